@@ -1,0 +1,119 @@
+//! Rigid transforms and the SO(3)/SE(3) helpers shared by kinematics and IK.
+//!
+//! Poses are `nalgebra::IsometryMatrix3<f64>` (rotation stored as a 3×3 matrix): composing matrices
+//! is cheaper than composing quaternions and then rotating vectors, which is what FK does most.
+//! Names follow `target_from_source`: `world_from_tcp = world_from_base * base_from_tcp`.
+
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
+
+/// A rigid transform with its rotation stored as a matrix.
+pub type Pose = IsometryMatrix3<f64>;
+
+/// Builds a pose from URDF `xyz` and `rpy` (fixed-axis roll, pitch, yaw: R = Rz(y)·Ry(p)·Rx(r)).
+pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
+    let rotation = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+    IsometryMatrix3::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation)
+}
+
+/// Builds a pose from a translation and a row-major 3×3 rotation matrix (no orthonormality check).
+pub fn pose_from_parts(translation: [f64; 3], rotation_rows: [[f64; 3]; 3]) -> Pose {
+    let m = Matrix3::from_fn(|r, c| rotation_rows[r][c]);
+    IsometryMatrix3::from_parts(
+        Translation3::new(translation[0], translation[1], translation[2]),
+        Rotation3::from_matrix_unchecked(m),
+    )
+}
+
+/// Returns the rotation of a pose as row-major rows, the layout of mpao's JSON.
+pub fn rotation_rows(pose: &Pose) -> [[f64; 3]; 3] {
+    let m = pose.rotation.matrix();
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
+/// Logarithm map of SO(3): the rotation vector (axis · angle, angle in [0, π]) of `r`.
+///
+/// Accurate near 0 (Taylor series) and near π (axis taken from the symmetric part).
+pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
+    let trace = r[(0, 0)] + r[(1, 1)] + r[(2, 2)];
+    let cos = ((trace - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let skew = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
+    if cos > 0.999_999 {
+        // θ/(2 sin θ) ≈ 1/2 + θ²/12, with θ² ≈ 2(1 - cos θ).
+        let theta_sq = 2.0 * (1.0 - cos);
+        return skew * (0.5 + theta_sq / 12.0);
+    }
+    let theta = cos.acos();
+    if cos > -0.99 {
+        return skew * (theta / (2.0 * theta.sin()));
+    }
+    // Near π the skew part vanishes; the symmetric part gives a aᵀ = (S − cos θ I) / (1 − cos θ).
+    let outer = ((r + r.transpose()) * 0.5 - Matrix3::identity() * cos) / (1.0 - cos);
+    let k = if outer[(0, 0)] >= outer[(1, 1)] && outer[(0, 0)] >= outer[(2, 2)] {
+        0
+    } else if outer[(1, 1)] >= outer[(2, 2)] {
+        1
+    } else {
+        2
+    };
+    let mut axis = outer.column(k).into_owned() / outer[(k, k)].max(1e-300).sqrt();
+    axis /= axis.norm();
+    // Pick the sign that agrees with the skew part (it is small but meaningful off exactly π).
+    if axis.dot(&skew) < 0.0 {
+        axis = -axis;
+    }
+    axis * theta
+}
+
+/// Angle in radians between two rotations: ‖log(Raᵀ Rb)‖.
+pub fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    let rel = a.transpose() * b;
+    let cos = ((rel.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    if cos > 0.999_999 {
+        // acos loses precision near 1; use the skew part instead.
+        log_so3(&rel).norm()
+    } else {
+        cos.acos()
+    }
+}
+
+/// Checks that every entry of a pose is finite.
+pub fn is_finite(pose: &Pose) -> bool {
+    pose.translation.vector.iter().all(|v| v.is_finite())
+        && pose.rotation.matrix().iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Unit;
+
+    #[test]
+    fn log_so3_round_trips_axis_angle_across_the_range() {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        for &angle in &[0.0, 1e-9, 1e-4, 0.3, 1.5, 2.9, 3.1, 3.141_592] {
+            let r = Rotation3::from_axis_angle(&axis, angle);
+            let v = log_so3(r.matrix());
+            assert!((v - axis.into_inner() * angle).norm() < 1e-9, "angle {angle}: {v:?}");
+            assert!((rotation_angle_between(&Matrix3::identity(), r.matrix()) - angle).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn rpy_matches_urdf_convention() {
+        // URDF: rotation = Rz(yaw) * Ry(pitch) * Rx(roll).
+        let p = pose_from_xyz_rpy([1.0, 2.0, 3.0], [0.1, 0.2, 0.3]);
+        let expected = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), 0.2)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1);
+        assert!((p.rotation.matrix() - expected.matrix()).norm() < 1e-15);
+        assert_eq!(p.translation.vector, Vector3::new(1.0, 2.0, 3.0));
+    }
+}

@@ -1,0 +1,223 @@
+//! Reading a serial chain out of a URDF: the path from a base link to a tip link, with fixed
+//! joints folded into the constant transforms between moving joints.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use crate::chain::{ChainFrame, Joint, JointKind, SerialChain};
+use crate::pose::{pose_from_xyz_rpy, Pose};
+use crate::RobotError;
+
+impl SerialChain {
+    /// Reads the chain from `base_link` (default: the URDF's root link) to `tip_link` from a file.
+    pub fn from_urdf_file(
+        path: &Path,
+        base_link: Option<&str>,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RobotError::Urdf {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        Self::from_urdf_str_at(&text, path, base_link, tip_link)
+    }
+
+    /// Reads the chain from URDF text (see [`SerialChain::from_urdf_file`]).
+    pub fn from_urdf_str(
+        text: &str,
+        base_link: Option<&str>,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
+        Self::from_urdf_str_at(text, Path::new("<string>"), base_link, tip_link)
+    }
+
+    fn from_urdf_str_at(
+        text: &str,
+        path: &Path,
+        base_link: Option<&str>,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Urdf {
+            path: PathBuf::from(path),
+            reason: e.to_string(),
+        })?;
+        chain_from_robot(&robot, base_link, tip_link)
+    }
+}
+
+fn chain_from_robot(
+    robot: &urdf_rs::Robot,
+    base_link: Option<&str>,
+    tip_link: &str,
+) -> Result<SerialChain, RobotError> {
+    let link_names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let not_found = |name: &str| RobotError::LinkNotFound {
+        name: name.to_string(),
+        robot: robot.name.clone(),
+        available: link_names.join(", "),
+    };
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    for joint in &robot.joints {
+        if parent_joint.insert(joint.child.link.as_str(), joint).is_some() {
+            return Err(RobotError::MalformedTree {
+                reason: format!("link `{}` is the child of two joints", joint.child.link),
+            });
+        }
+    }
+    if !link_names.contains(&tip_link) {
+        return Err(not_found(tip_link));
+    }
+    let base = match base_link {
+        Some(b) if link_names.contains(&b) => b.to_string(),
+        Some(b) => return Err(not_found(b)),
+        None => root_of(tip_link, &parent_joint, robot.joints.len())?.to_string(),
+    };
+
+    // Walk from the tip up to the base, then reverse.
+    let mut path: Vec<&urdf_rs::Joint> = Vec::new();
+    let mut link = tip_link;
+    while link != base {
+        let joint = parent_joint.get(link).ok_or_else(|| RobotError::NoChain {
+            base: base.clone(),
+            tip: tip_link.to_string(),
+        })?;
+        path.push(joint);
+        link = joint.parent.link.as_str();
+        if path.len() > robot.joints.len() {
+            return Err(RobotError::MalformedTree {
+                reason: format!("cycle above link `{tip_link}`"),
+            });
+        }
+    }
+    path.reverse();
+
+    let mut joints = Vec::new();
+    let mut frames = vec![ChainFrame {
+        name: base.clone(),
+        after_joint: None,
+        joint_from_frame: Pose::identity(),
+    }];
+    // Transform accumulated since the last moving joint (fixed joints folded in).
+    let mut since_last = Pose::identity();
+    for urdf_joint in path {
+        let origin = origin_pose(urdf_joint)?;
+        let kind = match urdf_joint.joint_type {
+            urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                Some(JointKind::Revolute)
+            }
+            urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+            ref other => {
+                return Err(RobotError::UnsupportedJoint {
+                    joint: urdf_joint.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                })
+            }
+        };
+        match kind {
+            None => since_last *= origin,
+            Some(kind) => {
+                if urdf_joint.mimic.is_some() {
+                    return Err(RobotError::UnsupportedJoint {
+                        joint: urdf_joint.name.clone(),
+                        kind: "mimic".into(),
+                    });
+                }
+                joints.push(moving_joint(urdf_joint, kind, since_last * origin)?);
+                since_last = Pose::identity();
+            }
+        }
+        frames.push(ChainFrame {
+            name: urdf_joint.child.link.clone(),
+            after_joint: joints.len().checked_sub(1),
+            joint_from_frame: since_last,
+        });
+    }
+    SerialChain::new(
+        robot.name.clone(),
+        base,
+        tip_link.to_string(),
+        joints,
+        frames,
+    )
+}
+
+fn root_of<'a>(
+    link: &'a str,
+    parent_joint: &HashMap<&str, &'a urdf_rs::Joint>,
+    max_depth: usize,
+) -> Result<&'a str, RobotError> {
+    let mut current = link;
+    for _ in 0..=max_depth {
+        match parent_joint.get(current) {
+            Some(j) => current = j.parent.link.as_str(),
+            None => return Ok(current),
+        }
+    }
+    Err(RobotError::MalformedTree {
+        reason: format!("cycle above link `{link}`"),
+    })
+}
+
+fn origin_pose(joint: &urdf_rs::Joint) -> Result<Pose, RobotError> {
+    let xyz = joint.origin.xyz.0;
+    let rpy = joint.origin.rpy.0;
+    for (field, values) in [("origin.xyz", xyz), ("origin.rpy", rpy)] {
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(invalid(joint, field, "not a finite number"));
+        }
+    }
+    Ok(pose_from_xyz_rpy(xyz, rpy))
+}
+
+fn moving_joint(
+    joint: &urdf_rs::Joint,
+    kind: JointKind,
+    previous_from_joint: Pose,
+) -> Result<Joint, RobotError> {
+    let axis = Vector3::from(joint.axis.xyz.0);
+    let norm = axis.norm();
+    if !norm.is_finite() || norm < 1e-9 {
+        return Err(invalid(joint, "axis.xyz", "must be a finite non-zero vector"));
+    }
+    let axis = axis / norm;
+    let (lower, upper) = if joint.joint_type == urdf_rs::JointType::Continuous {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        (joint.limit.lower, joint.limit.upper)
+    };
+    if lower.is_nan() || upper.is_nan() {
+        return Err(invalid(joint, "limit", "lower/upper is NaN"));
+    }
+    if lower > upper {
+        return Err(invalid(
+            joint,
+            "limit",
+            &format!("lower {lower} is above upper {upper}"),
+        ));
+    }
+    Ok(Joint {
+        name: joint.name.clone(),
+        kind,
+        previous_from_joint,
+        axis,
+        lower,
+        upper,
+        max_velocity: if joint.limit.velocity.is_finite() {
+            joint.limit.velocity
+        } else {
+            0.0
+        },
+        axis_is_z: axis == Vector3::z(),
+    })
+}
+
+fn invalid(joint: &urdf_rs::Joint, field: &str, reason: &str) -> RobotError {
+    RobotError::InvalidJoint {
+        joint: joint.name.clone(),
+        field: field.to_string(),
+        reason: reason.to_string(),
+    }
+}
