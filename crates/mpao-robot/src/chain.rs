@@ -34,6 +34,57 @@ pub struct Joint {
     pub max_velocity: f64,
     /// Whether the axis is exactly +z, which FK exploits (all Panda joints are).
     pub(crate) axis_is_z: bool,
+    /// Structure of `previous_from_joint`'s rotation, which FK exploits.
+    pub(crate) origin_rotation: OriginRotation,
+}
+
+/// Structure of a joint origin's rotation matrix.
+///
+/// URDF origins are mostly multiples of π/2 (all of the Panda's are): then composing with the
+/// parent only permutes and negates columns, with no multiplications at all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum OriginRotation {
+    /// Column `j` of the rotation is `signs[j]` times unit vector `e_{rows[j]}`.
+    SignedPermutation { rows: [usize; 3], signs: [f64; 3] },
+    /// Anything else.
+    General,
+}
+
+impl OriginRotation {
+    /// Classifies `pose`'s rotation, snapping entries within 1e-15 of 0 or ±1 (the rounding of
+    /// cos(π/2) in a URDF's `1.5707963267948966`), and returns the snapped pose.
+    pub(crate) fn classify(pose: Pose) -> (Self, Pose) {
+        let m = pose.rotation.matrix();
+        let mut rows = [0usize; 3];
+        let mut signs = [0.0f64; 3];
+        for c in 0..3 {
+            let mut found = None;
+            for r in 0..3 {
+                let v = m[(r, c)];
+                if (v.abs() - 1.0).abs() <= 1e-15 {
+                    if found.is_some() {
+                        return (Self::General, pose);
+                    }
+                    found = Some((r, v.signum()));
+                } else if v.abs() > 1e-15 {
+                    return (Self::General, pose);
+                }
+            }
+            match found {
+                Some((r, sign)) => {
+                    rows[c] = r;
+                    signs[c] = sign;
+                }
+                None => return (Self::General, pose),
+            }
+        }
+        let snapped = nalgebra::Matrix3::from_fn(|r, c| if rows[c] == r { signs[c] } else { 0.0 });
+        let pose = Pose::from_parts(
+            pose.translation,
+            nalgebra::Rotation3::from_matrix_unchecked(snapped),
+        );
+        (Self::SignedPermutation { rows, signs }, pose)
+    }
 }
 
 /// A named frame on the chain: a link, placed rigidly after some moving joint.

@@ -2,7 +2,8 @@
 
 use nalgebra::{Matrix6xX, Rotation3, Unit, Vector3};
 
-use crate::chain::{JointKind, SerialChain};
+use crate::chain::{Joint, JointKind, OriginRotation, SerialChain};
+use crate::fast_trig;
 use crate::pose::Pose;
 use crate::RobotError;
 
@@ -70,33 +71,40 @@ impl SerialChain {
     #[inline]
     pub fn forward_kinematics(&self, data: &mut KinematicsData, q: &[f64]) {
         debug_assert!(q.len() >= self.dof());
-        let mut parent = Pose::identity();
+        // The running base-from-joint rotation (as columns) and translation live in registers;
+        // nalgebra's generic products and dynamically indexed columns cost ~2× here (benched).
+        let mut cols = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut t = [0.0f64; 3];
         for (i, joint) in self.joints.iter().enumerate() {
-            let mut pose = parent * joint.previous_from_joint;
+            let ot = joint.previous_from_joint.translation.vector;
+            for r in 0..3 {
+                t[r] += cols[0][r] * ot[0] + cols[1][r] * ot[1] + cols[2][r] * ot[2];
+            }
             let value = q[i];
-            match joint.kind {
-                JointKind::Revolute if joint.axis_is_z => {
-                    // Post-multiplying by Rz(q) only mixes the first two columns: 12 multiplies
-                    // instead of a full 3×3 product (FK is the innermost loop of every IK solve).
-                    let (s, c) = value.sin_cos();
-                    let m = pose.rotation.matrix_mut_unchecked();
-                    for r in 0..3 {
-                        let x = m[(r, 0)];
-                        let y = m[(r, 1)];
-                        m[(r, 0)] = c * x + s * y;
-                        m[(r, 1)] = c * y - s * x;
+            match (joint.origin_rotation, joint.kind, joint.axis_is_z) {
+                (OriginRotation::SignedPermutation { rows, signs }, JointKind::Revolute, true) => {
+                    let (s, c) = fast_trig::sin_cos(value);
+                    cols = match rows {
+                        [0, 1, 2] => permute_then_rz::<0, 1, 2>(&cols, signs, s, c),
+                        [0, 2, 1] => permute_then_rz::<0, 2, 1>(&cols, signs, s, c),
+                        [1, 0, 2] => permute_then_rz::<1, 0, 2>(&cols, signs, s, c),
+                        [1, 2, 0] => permute_then_rz::<1, 2, 0>(&cols, signs, s, c),
+                        [2, 0, 1] => permute_then_rz::<2, 0, 1>(&cols, signs, s, c),
+                        _ => permute_then_rz::<2, 1, 0>(&cols, signs, s, c),
+                    };
+                }
+                _ => {
+                    let mut pose = pose_from_columns(&cols, &t);
+                    pose.rotation *= joint.previous_from_joint.rotation;
+                    apply_joint_motion(&mut pose, joint, value);
+                    t = pose.translation.vector.into();
+                    let m = pose.rotation.matrix();
+                    for (c, col) in cols.iter_mut().enumerate() {
+                        *col = [m[(0, c)], m[(1, c)], m[(2, c)]];
                     }
                 }
-                JointKind::Revolute => {
-                    let axis = Unit::new_unchecked(joint.axis);
-                    pose.rotation *= Rotation3::from_axis_angle(&axis, value);
-                }
-                JointKind::Prismatic => {
-                    pose.translation.vector += pose.rotation * (joint.axis * value);
-                }
             }
-            data.joint_poses[i] = pose;
-            parent = pose;
+            data.joint_poses[i] = pose_from_columns(&cols, &t);
         }
         data.tip = match self.tip_after_joint {
             Some(i) => data.joint_poses[i] * self.last_joint_from_tip,
@@ -123,10 +131,9 @@ impl SerialChain {
                 pose.rotation * joint.axis
             };
             let (linear, angular) = match joint.kind {
-                JointKind::Revolute => (
-                    axis.cross(&(tip_position - pose.translation.vector)),
-                    axis,
-                ),
+                JointKind::Revolute => {
+                    (axis.cross(&(tip_position - pose.translation.vector)), axis)
+                }
                 JointKind::Prismatic => (axis, Vector3::zeros()),
             };
             column.fixed_rows_mut::<3>(0).copy_from(&linear);
@@ -140,6 +147,54 @@ impl SerialChain {
         match f.after_joint {
             Some(i) => data.joint_poses[i] * f.joint_from_frame,
             None => f.joint_from_frame,
+        }
+    }
+}
+
+/// `R·P·Rz(q)` for a signed permutation `P` (column `j` of `P` is `signs[j]·e_{A,B,Z}`):
+/// `P` only picks and negates columns, `Rz` mixes the first two (12 multiplies in all).
+#[inline(always)]
+fn permute_then_rz<const A: usize, const B: usize, const Z: usize>(
+    cols: &[[f64; 3]; 3],
+    signs: [f64; 3],
+    s: f64,
+    c: f64,
+) -> [[f64; 3]; 3] {
+    let (a, b, z) = (cols[A], cols[B], cols[Z]);
+    let (ca, sa) = (c * signs[0], s * signs[0]);
+    let (cb, sb) = (c * signs[1], s * signs[1]);
+    let mut out = [[0.0; 3]; 3];
+    for r in 0..3 {
+        out[0][r] = ca * a[r] + sb * b[r];
+        out[1][r] = cb * b[r] - sa * a[r];
+        out[2][r] = signs[2] * z[r];
+    }
+    out
+}
+
+/// A pose from rotation columns and a translation.
+#[inline(always)]
+fn pose_from_columns(cols: &[[f64; 3]; 3], t: &[f64; 3]) -> Pose {
+    Pose::from_parts(
+        (*t).into(),
+        Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+            cols[0].into(),
+            cols[1].into(),
+            cols[2].into(),
+        ])),
+    )
+}
+
+/// Applies a joint's own motion (rotation about or translation along its axis) to `pose`.
+#[inline]
+fn apply_joint_motion(pose: &mut Pose, joint: &Joint, value: f64) {
+    match joint.kind {
+        JointKind::Revolute => {
+            let axis = Unit::new_unchecked(joint.axis);
+            pose.rotation *= Rotation3::from_axis_angle(&axis, value);
+        }
+        JointKind::Prismatic => {
+            pose.translation.vector += pose.rotation * (joint.axis * value);
         }
     }
 }

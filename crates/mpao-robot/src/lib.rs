@@ -16,6 +16,7 @@
 
 mod chain;
 mod error;
+mod fast_trig;
 mod kinematics;
 pub mod panda;
 pub mod pose;

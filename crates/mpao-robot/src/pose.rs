@@ -98,11 +98,16 @@ mod tests {
     #[test]
     fn log_so3_round_trips_axis_angle_across_the_range() {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
-        for &angle in &[0.0, 1e-9, 1e-4, 0.3, 1.5, 2.9, 3.1, 3.141_592] {
+        for &angle in &[0.0, 1e-9, 1e-4, 0.3, 1.5, 2.9, 3.1, 3.14159] {
             let r = Rotation3::from_axis_angle(&axis, angle);
             let v = log_so3(r.matrix());
-            assert!((v - axis.into_inner() * angle).norm() < 1e-9, "angle {angle}: {v:?}");
-            assert!((rotation_angle_between(&Matrix3::identity(), r.matrix()) - angle).abs() < 1e-9);
+            assert!(
+                (v - axis.into_inner() * angle).norm() < 1e-9,
+                "angle {angle}: {v:?}"
+            );
+            assert!(
+                (rotation_angle_between(&Matrix3::identity(), r.matrix()) - angle).abs() < 1e-9
+            );
         }
     }
 

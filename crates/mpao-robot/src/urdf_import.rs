@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use crate::chain::{ChainFrame, Joint, JointKind, SerialChain};
+use crate::chain::{ChainFrame, Joint, JointKind, OriginRotation, SerialChain};
 use crate::pose::{pose_from_xyz_rpy, Pose};
 use crate::RobotError;
 
@@ -60,7 +60,10 @@ fn chain_from_robot(
     };
     let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     for joint in &robot.joints {
-        if parent_joint.insert(joint.child.link.as_str(), joint).is_some() {
+        if parent_joint
+            .insert(joint.child.link.as_str(), joint)
+            .is_some()
+        {
             return Err(RobotError::MalformedTree {
                 reason: format!("link `{}` is the child of two joints", joint.child.link),
             });
@@ -180,7 +183,11 @@ fn moving_joint(
     let axis = Vector3::from(joint.axis.xyz.0);
     let norm = axis.norm();
     if !norm.is_finite() || norm < 1e-9 {
-        return Err(invalid(joint, "axis.xyz", "must be a finite non-zero vector"));
+        return Err(invalid(
+            joint,
+            "axis.xyz",
+            "must be a finite non-zero vector",
+        ));
     }
     let axis = axis / norm;
     let (lower, upper) = if joint.joint_type == urdf_rs::JointType::Continuous {
@@ -198,10 +205,12 @@ fn moving_joint(
             &format!("lower {lower} is above upper {upper}"),
         ));
     }
+    let (origin_rotation, previous_from_joint) = OriginRotation::classify(previous_from_joint);
     Ok(Joint {
         name: joint.name.clone(),
         kind,
         previous_from_joint,
+        origin_rotation,
         axis,
         lower,
         upper,

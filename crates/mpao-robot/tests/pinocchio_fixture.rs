@@ -10,7 +10,11 @@ fn fixture() -> Value {
 }
 
 fn as_vec(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 fn check_chain(chain: &SerialChain, link: &str, samples: &[Value]) -> (f64, f64) {
@@ -52,7 +56,10 @@ fn fk_and_jacobian_match_pinocchio_for_link8_hand_and_tcp() {
         "panda_hand_tcp",
     ] {
         // The full arm's chain with its tip moved, so every fixture Jacobian has 7 columns.
-        let chain = panda::chain(panda::TCP_LINK).unwrap().with_tip(link).unwrap();
+        let chain = panda::chain(panda::TCP_LINK)
+            .unwrap()
+            .with_tip(link)
+            .unwrap();
         let (pose_err, jac_err) = check_chain(&chain, link, samples);
         assert!(pose_err <= 1e-9, "{link}: pose error {pose_err:e}");
         assert!(jac_err <= 1e-9, "{link}: Jacobian error {jac_err:e}");

@@ -66,7 +66,10 @@ fn truncated_xml_names_the_file() {
 fn inverted_limits_and_zero_axis_are_rejected_with_the_field() {
     let inverted = TWO_LINK.replace(r#"lower="0" upper="0.5""#, r#"lower="0.5" upper="0""#);
     let err = SerialChain::from_urdf_str(&inverted, None, "tool").unwrap_err();
-    assert!(err.to_string().contains("slide") && err.to_string().contains("limit"), "{err}");
+    assert!(
+        err.to_string().contains("slide") && err.to_string().contains("limit"),
+        "{err}"
+    );
     let zero_axis = TWO_LINK.replace(r#"axis xyz="2 0 0""#, r#"axis xyz="0 0 0""#);
     let err = SerialChain::from_urdf_str(&zero_axis, None, "tool").unwrap_err();
     assert!(err.to_string().contains("axis"), "{err}");
@@ -78,7 +81,11 @@ fn inverted_limits_and_zero_axis_are_rejected_with_the_field() {
 #[test]
 fn validate_config_names_the_joint() {
     let chain = SerialChain::from_urdf_str(TWO_LINK, None, "tool").unwrap();
-    assert!(chain.validate_config(&[0.0]).unwrap_err().to_string().contains("expected 2"));
+    assert!(chain
+        .validate_config(&[0.0])
+        .unwrap_err()
+        .to_string()
+        .contains("expected 2"));
     let err = chain.validate_config(&[0.0, f64::NAN]).unwrap_err();
     assert!(err.to_string().contains("slide"), "{err}");
 }
