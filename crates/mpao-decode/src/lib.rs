@@ -1,1 +1,23 @@
-//! x
+//! Decoding for mpao: turning a strategy θ0 and end-effector waypoints into a joint trajectory
+//! (SeqIK, paper §IV-A), and the world-free half of the paper's plan metric.
+//!
+//! - [`ik`]: damped least-squares IK with joint limits and restarts;
+//! - [`seqik`]: IK per waypoint, warm-started from the previous solution;
+//! - [`densify`]: interpolation to ≤ 0.01 rad joint steps;
+//! - [`task_path`]: the continuous end-effector path (line or arc) a part imposes;
+//! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions.
+
+pub mod builtin;
+pub mod densify;
+pub mod ik;
+pub mod plan_check;
+pub mod seqik;
+pub mod task_path;
+
+pub use ik::{IkFailure, IkParams, IkReport, IkSolver};
+pub use plan_check::{
+    check_plan, CheckMode, NoCollisions, PlanEvaluation, PlanFailure, PlanTolerances,
+    StateValidator, StateViolation,
+};
+pub use seqik::{seqik, SeqIkFailure, SeqIkParams};
+pub use task_path::{PathDeviation, TaskPath};

@@ -98,7 +98,16 @@ mod tests {
     #[test]
     fn log_so3_round_trips_axis_angle_across_the_range() {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
-        for &angle in &[0.0, 1e-9, 1e-4, 0.3, 1.5, 2.9, 3.1, std::f64::consts::PI - 1e-6] {
+        for &angle in &[
+            0.0,
+            1e-9,
+            1e-4,
+            0.3,
+            1.5,
+            2.9,
+            3.1,
+            std::f64::consts::PI - 1e-6,
+        ] {
             let r = Rotation3::from_axis_angle(&axis, angle);
             let v = log_so3(r.matrix());
             assert!(

@@ -1,0 +1,408 @@
+//! Inverse kinematics: damped least squares (Levenberg–Marquardt) on the SE(3) error.
+//!
+//! Each iteration solves `(J Jᵀ + λ I) y = e`, `Δq = Jᵀ y` (a 6×6 Cholesky, whatever the DOF), with
+//! the damping `λ = μ (½‖e‖² + λ₀)` of Sugihara's LM so steps are cautious far from the target
+//! and Gauss–Newton near it, and `μ` adapted by accepting or rejecting each step. Joint limits are
+//! part of the iteration: a joint the step would push past its limit is pinned there and the step
+//! is re-solved without it, so every iterate is inside the limits.
+
+use mpao_robot::pose::{is_finite, log_so3, Pose};
+use mpao_robot::{KinematicsData, SerialChain};
+use nalgebra::{Matrix6, Vector6};
+use rand::Rng;
+
+/// Tolerances and iteration budget of an IK solve.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct IkParams {
+    /// Converged when the position error is at most this (m).
+    pub position_tolerance: f64,
+    /// Converged when the rotation error is at most this (rad).
+    pub rotation_tolerance: f64,
+    /// Iteration cap of one attempt (one seed).
+    pub max_iterations: usize,
+    /// Extra attempts from random seeds after the first attempt fails.
+    pub restarts: usize,
+    /// Base damping λ₀ added to ½‖e‖².
+    pub base_damping: f64,
+}
+
+impl Default for IkParams {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-5,
+            rotation_tolerance: 1e-5,
+            max_iterations: 60,
+            restarts: 0,
+            base_damping: 1e-4,
+        }
+    }
+}
+
+/// Why an IK solve did not converge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IkFailure {
+    /// The iteration cap was reached while the error was still shrinking.
+    IterationCap,
+    /// The iteration stalled with joints pinned at their limits.
+    JointLimit,
+    /// The iteration stalled at a (near) singular configuration.
+    Singular,
+    /// The target or the seed contains NaN or infinity.
+    NonFiniteInput,
+}
+
+impl IkFailure {
+    /// Short snake_case name, as written in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::IterationCap => "iteration_cap",
+            Self::JointLimit => "joint_limit",
+            Self::Singular => "singular",
+            Self::NonFiniteInput => "non_finite_input",
+        }
+    }
+}
+
+impl std::fmt::Display for IkFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What one IK solve did; the configuration itself is in [`IkSolver::solution`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkReport {
+    /// `None` when converged, otherwise why not.
+    pub failure: Option<IkFailure>,
+    /// Position error of the returned configuration (m).
+    pub position_error: f64,
+    /// Rotation error of the returned configuration (rad).
+    pub rotation_error: f64,
+    /// Iterations over all attempts.
+    pub iterations: usize,
+    /// Random restarts used.
+    pub restarts: usize,
+}
+
+impl IkReport {
+    /// Whether the solve met both tolerances.
+    pub fn converged(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// Reusable IK workspace for one chain: owns the kinematics data and scratch buffers.
+#[derive(Clone, Debug)]
+pub struct IkSolver<'a> {
+    chain: &'a SerialChain,
+    params: IkParams,
+    data: KinematicsData,
+    q: Vec<f64>,
+    trial: Vec<f64>,
+    best: Vec<f64>,
+    pinned: Vec<bool>,
+}
+
+/// Outcome of one attempt from one seed.
+struct Attempt {
+    converged: bool,
+    iterations: usize,
+    cost: f64,
+    stalled_at_limit: bool,
+    stalled_singular: bool,
+}
+
+impl<'a> IkSolver<'a> {
+    /// A solver for `chain` with `params` (allocates its buffers once).
+    pub fn new(chain: &'a SerialChain, params: IkParams) -> Self {
+        let n = chain.dof();
+        Self {
+            chain,
+            params,
+            data: KinematicsData::new(chain),
+            q: vec![0.0; n],
+            trial: vec![0.0; n],
+            best: vec![0.0; n],
+            pinned: vec![false; n],
+        }
+    }
+
+    /// The chain this solver works on.
+    pub fn chain(&self) -> &'a SerialChain {
+        self.chain
+    }
+
+    /// The solver's parameters.
+    pub fn params(&self) -> &IkParams {
+        &self.params
+    }
+
+    /// Replaces the parameters (e.g. a larger iteration cap for the first SeqIK waypoint).
+    pub fn set_params(&mut self, params: IkParams) {
+        self.params = params;
+    }
+
+    /// The configuration the last solve returned (the best one found if it failed).
+    pub fn solution(&self) -> &[f64] {
+        &self.best
+    }
+
+    /// Solves for `base_from_target` starting from `seed` (clamped into the limits), then from
+    /// random seeds drawn from `rng` for up to `params.restarts` more attempts.
+    pub fn solve<R: Rng>(
+        &mut self,
+        base_from_target: &Pose,
+        seed: &[f64],
+        rng: &mut R,
+    ) -> IkReport {
+        let n = self.chain.dof();
+        if !is_finite(base_from_target) || seed.len() != n || seed.iter().any(|v| !v.is_finite()) {
+            self.best.iter_mut().for_each(|v| *v = f64::NAN);
+            return IkReport {
+                failure: Some(IkFailure::NonFiniteInput),
+                position_error: f64::NAN,
+                rotation_error: f64::NAN,
+                iterations: 0,
+                restarts: 0,
+            };
+        }
+        self.q.copy_from_slice(seed);
+        self.chain.clamp_to_limits(&mut self.q);
+        self.run_attempts(base_from_target, rng)
+    }
+
+    /// Solves for `base_from_target` warm-started from the previous solve's solution (SeqIK's step).
+    pub fn solve_from_last<R: Rng>(&mut self, base_from_target: &Pose, rng: &mut R) -> IkReport {
+        if !is_finite(base_from_target) || self.best.iter().any(|v| !v.is_finite()) {
+            let seed = vec![f64::NAN; self.chain.dof()];
+            return self.solve(base_from_target, &seed, rng);
+        }
+        self.q.copy_from_slice(&self.best);
+        self.run_attempts(base_from_target, rng)
+    }
+
+    /// Solves from random seeds only (`1 + params.restarts` attempts).
+    pub fn solve_cold<R: Rng>(&mut self, base_from_target: &Pose, rng: &mut R) -> IkReport {
+        if !is_finite(base_from_target) {
+            let seed = vec![f64::NAN; self.chain.dof()];
+            return self.solve(base_from_target, &seed, rng);
+        }
+        self.randomize_seed(rng);
+        self.run_attempts(base_from_target, rng)
+    }
+
+    fn randomize_seed<R: Rng>(&mut self, rng: &mut R) {
+        for (v, joint) in self.q.iter_mut().zip(self.chain.joints()) {
+            let (lo, hi) = (
+                joint.lower.max(-std::f64::consts::PI),
+                joint.upper.min(std::f64::consts::PI),
+            );
+            *v = rng.random_range(lo..=hi);
+        }
+    }
+
+    fn run_attempts<R: Rng>(&mut self, target: &Pose, rng: &mut R) -> IkReport {
+        let mut iterations = 0;
+        let mut best_cost = f64::INFINITY;
+        let mut last = None;
+        for attempt in 0..=self.params.restarts {
+            if attempt > 0 {
+                self.randomize_seed(rng);
+            }
+            let result = self.attempt(target);
+            iterations += result.iterations;
+            if result.cost < best_cost || result.converged {
+                best_cost = result.cost;
+                self.best.copy_from_slice(&self.q);
+            }
+            let converged = result.converged;
+            last = Some(result);
+            if converged {
+                return self.report(target, None, iterations, attempt);
+            }
+        }
+        let last = last.expect("at least one attempt runs");
+        let reason = if last.stalled_at_limit {
+            IkFailure::JointLimit
+        } else if last.stalled_singular {
+            IkFailure::Singular
+        } else {
+            IkFailure::IterationCap
+        };
+        self.report(target, Some(reason), iterations, self.params.restarts)
+    }
+
+    fn report(
+        &mut self,
+        target: &Pose,
+        failure: Option<IkFailure>,
+        iterations: usize,
+        restarts: usize,
+    ) -> IkReport {
+        self.chain.forward_kinematics(&mut self.data, &self.best);
+        let e = pose_error(self.data.tip(), target);
+        IkReport {
+            failure,
+            position_error: e.fixed_rows::<3>(0).norm(),
+            rotation_error: e.fixed_rows::<3>(3).norm(),
+            iterations,
+            restarts,
+        }
+    }
+
+    /// One LM run from `self.q`; leaves the last accepted iterate in `self.q`.
+    fn attempt(&mut self, target: &Pose) -> Attempt {
+        let p = self.params;
+        let chain = self.chain;
+        chain.fk_and_jacobian(&mut self.data, &self.q);
+        let mut e = pose_error(self.data.tip(), target);
+        let mut cost = 0.5 * e.norm_squared();
+        let mut mu = 1.0;
+        let mut rejects = 0;
+        let mut stalled_at_limit = false;
+        let mut stalled_singular = false;
+        for it in 0..p.max_iterations {
+            if within_tolerance(&e, &p) {
+                return Attempt {
+                    converged: true,
+                    iterations: it,
+                    cost,
+                    stalled_at_limit,
+                    stalled_singular,
+                };
+            }
+            let lambda = mu * (cost + p.base_damping);
+            self.pinned.iter_mut().for_each(|v| *v = false);
+            let mut any_pinned = false;
+            // Solve, pin joints the step pushes past a limit, re-solve once without them.
+            for pass in 0..2 {
+                let Some(y) = solve_damped(self.data.jacobian(), &self.pinned, lambda, &e) else {
+                    // Not positive definite: treat as a rejected step (more damping next time).
+                    stalled_singular = true;
+                    self.trial.copy_from_slice(&self.q);
+                    break;
+                };
+                let mut newly_pinned = false;
+                for (i, joint) in chain.joints().iter().enumerate() {
+                    let dq = if self.pinned[i] {
+                        0.0
+                    } else {
+                        self.data.jacobian().column(i).dot(&y)
+                    };
+                    let v = self.q[i] + dq;
+                    if v < joint.lower || v > joint.upper {
+                        if pass == 0 && !self.pinned[i] {
+                            self.pinned[i] = true;
+                            newly_pinned = true;
+                        }
+                        self.trial[i] = v.clamp(joint.lower, joint.upper);
+                    } else {
+                        self.trial[i] = v;
+                    }
+                }
+                if newly_pinned {
+                    any_pinned = true;
+                    // Pinned joints go to their limit, the rest re-solve around them.
+                    for i in 0..self.q.len() {
+                        if self.pinned[i] {
+                            self.q[i] = self.trial[i];
+                        }
+                    }
+                    chain.fk_and_jacobian(&mut self.data, &self.q);
+                    e = pose_error(self.data.tip(), target);
+                    cost = 0.5 * e.norm_squared();
+                    continue;
+                }
+                break;
+            }
+            chain.fk_and_jacobian(&mut self.data, &self.trial);
+            let e_trial = pose_error(self.data.tip(), target);
+            let cost_trial = 0.5 * e_trial.norm_squared();
+            if cost_trial < cost {
+                std::mem::swap(&mut self.q, &mut self.trial);
+                e = e_trial;
+                cost = cost_trial;
+                mu = (mu * 0.5).max(1e-3);
+                rejects = 0;
+            } else {
+                mu *= 8.0;
+                rejects += 1;
+                chain.fk_and_jacobian(&mut self.data, &self.q);
+                if rejects >= 6 {
+                    // Stuck in a local minimum: report why and let a restart take over.
+                    stalled_at_limit = any_pinned;
+                    stalled_singular = !any_pinned && min_singular_sq(self.data.jacobian()) < 1e-8;
+                    return Attempt {
+                        converged: false,
+                        iterations: it + 1,
+                        cost,
+                        stalled_at_limit,
+                        stalled_singular,
+                    };
+                }
+            }
+            stalled_at_limit = any_pinned;
+        }
+        let converged = within_tolerance(&e, &p);
+        Attempt {
+            converged,
+            iterations: p.max_iterations,
+            cost,
+            stalled_at_limit: !converged && stalled_at_limit,
+            stalled_singular: !converged && stalled_singular,
+        }
+    }
+}
+
+/// SE(3) error from `current` to `target` in base-frame axes: `[p_t − p_c; log(R_t R_cᵀ)]`,
+/// which the geometric Jacobian maps joint velocities onto.
+#[inline]
+pub fn pose_error(current: &Pose, target: &Pose) -> Vector6<f64> {
+    let dp = target.translation.vector - current.translation.vector;
+    let r = target.rotation.matrix() * current.rotation.matrix().transpose();
+    let w = log_so3(&r);
+    Vector6::new(dp.x, dp.y, dp.z, w.x, w.y, w.z)
+}
+
+#[inline]
+fn within_tolerance(e: &Vector6<f64>, p: &IkParams) -> bool {
+    e.fixed_rows::<3>(0).norm_squared() <= p.position_tolerance * p.position_tolerance
+        && e.fixed_rows::<3>(3).norm_squared() <= p.rotation_tolerance * p.rotation_tolerance
+}
+
+/// Solves `(J_free J_freeᵀ + λ I) y = e`, skipping pinned columns; `None` if not positive definite.
+#[inline]
+fn solve_damped(
+    jacobian: &nalgebra::Matrix6xX<f64>,
+    pinned: &[bool],
+    lambda: f64,
+    e: &Vector6<f64>,
+) -> Option<Vector6<f64>> {
+    let mut a = Matrix6::<f64>::identity() * lambda;
+    for (i, column) in jacobian.column_iter().enumerate() {
+        if pinned[i] {
+            continue;
+        }
+        for c in 0..6 {
+            let jc = column[c];
+            for r in c..6 {
+                a[(r, c)] += column[r] * jc;
+            }
+        }
+    }
+    for c in 0..6 {
+        for r in 0..c {
+            a[(r, c)] = a[(c, r)];
+        }
+    }
+    let chol = a.cholesky()?;
+    let y = chol.solve(e);
+    y.iter().all(|v| v.is_finite()).then_some(y)
+}
+
+/// Smallest eigenvalue of `J Jᵀ` (the squared smallest singular value of J).
+fn min_singular_sq(jacobian: &nalgebra::Matrix6xX<f64>) -> f64 {
+    let a = jacobian * jacobian.transpose();
+    a.symmetric_eigenvalues().min()
+}
