@@ -1,1 +1,52 @@
-fn main() {}
+//! `mpao`: predict motion plans for a mobile manipulator to articulate everyday objects.
+//!
+//! The binary is a thin layer of argument parsing and JSON glue over the library crates.
+
+mod commands;
+mod json_input;
+mod robot_arg;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Command-line interface of mpao.
+#[derive(Parser, Debug)]
+#[command(
+    name = "mpao",
+    version,
+    about = "Motion plans to articulate everyday objects (SeqIK+θ0, ArtObjSim, MPAO)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Robot kinematics as JSON lines: forward kinematics and inverse kinematics.
+    Robot {
+        #[command(subcommand)]
+        command: commands::robot::RobotCommand,
+    },
+    /// Decode one SeqIK problem (θ0, waypoints, task path) read as JSON from stdin.
+    Seqik(commands::seqik::SeqikArgs),
+    /// Run the main job on the built-in problems and print the result.
+    Demo(commands::demo::DemoArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Robot { command } => commands::robot::run(command),
+        Command::Seqik(args) => commands::seqik::run(args),
+        Command::Demo(args) => commands::demo::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -16,7 +16,7 @@ pub mod task_path;
 
 pub use ik::{IkFailure, IkParams, IkReport, IkSolver};
 pub use plan_check::{
-    check_plan, CheckMode, NoCollisions, PlanEvaluation, PlanFailure, PlanTolerances,
+    CheckMode, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     StateValidator, StateViolation,
 };
 pub use seqik::{seqik, SeqIkFailure, SeqIkParams};

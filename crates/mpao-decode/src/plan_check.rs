@@ -144,90 +144,121 @@ pub enum CheckMode {
     Exhaustive,
 }
 
-/// Runs the metric on a joint trajectory (row-major, `states × dof`) against `path` (in the
-/// chain's base frame), calling `validator` on every densified state that is on the path.
-pub fn check_plan(
-    chain: &SerialChain,
-    data: &mut KinematicsData,
-    scratch: &mut [f64],
-    trajectory: &[f64],
-    path: &TaskPath,
-    tolerances: &PlanTolerances,
-    validator: &mut impl StateValidator,
-    mode: CheckMode,
-) -> PlanEvaluation {
-    let dof = chain.dof();
-    let mut eval = PlanEvaluation {
-        states: 0,
-        max_translation_deviation: 0.0,
-        max_rotation_deviation: 0.0,
-        goal_translation_error: f64::NAN,
-        goal_rotation_error: f64::NAN,
-        failure: None,
-    };
-    let total_states = trajectory.len() / dof;
-    if total_states == 0 {
-        eval.failure = Some(PlanFailure::GoalNotReached {
-            translation: f64::INFINITY,
-            rotation: f64::INFINITY,
-        });
-        return eval;
+/// Reusable workspace that runs the metric for one chain (FK data and a state buffer).
+#[derive(Clone, Debug)]
+pub struct PlanChecker<'a> {
+    chain: &'a SerialChain,
+    tolerances: PlanTolerances,
+    data: KinematicsData,
+    scratch: Vec<f64>,
+}
+
+impl<'a> PlanChecker<'a> {
+    /// A checker for `chain` with the metric's `tolerances`.
+    pub fn new(chain: &'a SerialChain, tolerances: PlanTolerances) -> Self {
+        Self {
+            chain,
+            tolerances,
+            data: KinematicsData::new(chain),
+            scratch: vec![0.0; chain.dof()],
+        }
     }
-    let goal = path.pose_at(path.end());
-    let last_input = total_states - 1;
-    let mut stopped = false;
-    let visited = for_each_densified_state(
-        trajectory,
-        dof,
-        tolerances.max_joint_step,
-        scratch,
-        |i, q| {
-            chain.forward_kinematics(data, q);
-            let d = path.deviation(data.tip());
-            eval.max_translation_deviation = eval.max_translation_deviation.max(d.translation);
-            eval.max_rotation_deviation = eval.max_rotation_deviation.max(d.rotation);
-            if d.translation > tolerances.path_translation || d.rotation > tolerances.path_rotation
-            {
-                eval.failure.get_or_insert(PlanFailure::PathDeviation {
-                    state: i,
-                    translation: d.translation,
-                    rotation: d.rotation,
-                });
-                if mode == CheckMode::FirstFailure {
-                    stopped = true;
-                    return false;
-                }
-            }
-            if eval.failure.is_none() || mode == CheckMode::Exhaustive {
-                if let Err(violation) = validator.check_state(i, q, d.parameter) {
-                    eval.failure.get_or_insert(PlanFailure::InvalidState {
+
+    /// The thresholds this checker applies.
+    pub fn tolerances(&self) -> &PlanTolerances {
+        &self.tolerances
+    }
+
+    /// Runs the metric on a joint trajectory (row-major, `states × dof`) against `path` (in the
+    /// chain's base frame), calling `validator` on every densified state that is on the path.
+    pub fn check(
+        &mut self,
+        trajectory: &[f64],
+        path: &TaskPath,
+        validator: &mut impl StateValidator,
+        mode: CheckMode,
+    ) -> PlanEvaluation {
+        let (chain, data, scratch, tolerances) = (
+            self.chain,
+            &mut self.data,
+            &mut self.scratch[..],
+            &self.tolerances,
+        );
+
+        let dof = chain.dof();
+        let mut eval = PlanEvaluation {
+            states: 0,
+            max_translation_deviation: 0.0,
+            max_rotation_deviation: 0.0,
+            goal_translation_error: f64::NAN,
+            goal_rotation_error: f64::NAN,
+            failure: None,
+        };
+        let total_states = trajectory.len() / dof;
+        if total_states == 0 {
+            eval.failure = Some(PlanFailure::GoalNotReached {
+                translation: f64::INFINITY,
+                rotation: f64::INFINITY,
+            });
+            return eval;
+        }
+        let goal = path.pose_at(path.end());
+        let last_input = total_states - 1;
+        let mut stopped = false;
+        let visited = for_each_densified_state(
+            trajectory,
+            dof,
+            tolerances.max_joint_step,
+            scratch,
+            |i, q| {
+                chain.forward_kinematics(data, q);
+                let d = path.deviation(data.tip());
+                eval.max_translation_deviation = eval.max_translation_deviation.max(d.translation);
+                eval.max_rotation_deviation = eval.max_rotation_deviation.max(d.rotation);
+                if d.translation > tolerances.path_translation
+                    || d.rotation > tolerances.path_rotation
+                {
+                    eval.failure.get_or_insert(PlanFailure::PathDeviation {
                         state: i,
-                        violation,
+                        translation: d.translation,
+                        rotation: d.rotation,
                     });
                     if mode == CheckMode::FirstFailure {
                         stopped = true;
                         return false;
                     }
                 }
+                if eval.failure.is_none() || mode == CheckMode::Exhaustive {
+                    if let Err(violation) = validator.check_state(i, q, d.parameter) {
+                        eval.failure.get_or_insert(PlanFailure::InvalidState {
+                            state: i,
+                            violation,
+                        });
+                        if mode == CheckMode::FirstFailure {
+                            stopped = true;
+                            return false;
+                        }
+                    }
+                }
+                true
+            },
+        );
+        eval.states = visited;
+        if !stopped {
+            let last = &trajectory[last_input * dof..];
+            chain.forward_kinematics(data, last);
+            let goal_error = crate::ik::pose_error(data.tip(), &goal);
+            eval.goal_translation_error = goal_error.fixed_rows::<3>(0).norm();
+            eval.goal_rotation_error = goal_error.fixed_rows::<3>(3).norm();
+            if eval.goal_translation_error > tolerances.goal_translation
+                || eval.goal_rotation_error > tolerances.goal_rotation
+            {
+                eval.failure.get_or_insert(PlanFailure::GoalNotReached {
+                    translation: eval.goal_translation_error,
+                    rotation: eval.goal_rotation_error,
+                });
             }
-            true
-        },
-    );
-    eval.states = visited;
-    if !stopped {
-        let last = &trajectory[last_input * dof..];
-        chain.forward_kinematics(data, last);
-        let goal_error = crate::ik::pose_error(data.tip(), &goal);
-        eval.goal_translation_error = goal_error.fixed_rows::<3>(0).norm();
-        eval.goal_rotation_error = goal_error.fixed_rows::<3>(3).norm();
-        if eval.goal_translation_error > tolerances.goal_translation
-            || eval.goal_rotation_error > tolerances.goal_rotation
-        {
-            eval.failure.get_or_insert(PlanFailure::GoalNotReached {
-                translation: eval.goal_translation_error,
-                rotation: eval.goal_rotation_error,
-            });
         }
+        eval
     }
-    eval
 }

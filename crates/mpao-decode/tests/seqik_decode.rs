@@ -2,10 +2,10 @@
 
 use mpao_decode::builtin::{panda_door, panda_drawer, DecodeProblem};
 use mpao_decode::{
-    check_plan, seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanFailure, PlanTolerances,
+    seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanFailure, PlanTolerances,
     SeqIkParams, StateValidator, StateViolation, TaskPath,
 };
-use mpao_robot::{panda, KinematicsData, SerialChain};
+use mpao_robot::{panda, SerialChain};
 
 fn decode(chain: &SerialChain, problem: &DecodeProblem) -> Vec<f64> {
     let mut solver = IkSolver::new(chain, IkParams::default());
@@ -28,15 +28,9 @@ fn evaluate(
     path: &TaskPath,
     v: &mut impl StateValidator,
 ) -> mpao_decode::PlanEvaluation {
-    let mut data = KinematicsData::new(chain);
-    let mut scratch = vec![0.0; chain.dof()];
-    check_plan(
-        chain,
-        &mut data,
-        &mut scratch,
+    PlanChecker::new(chain, PlanTolerances::default()).check(
         trajectory,
         path,
-        &PlanTolerances::default(),
         v,
         CheckMode::Exhaustive,
     )

@@ -1,0 +1,5 @@
+//! One module per `mpao` subcommand.
+
+pub mod demo;
+pub mod robot;
+pub mod seqik;

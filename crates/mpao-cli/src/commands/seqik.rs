@@ -1,0 +1,277 @@
+//! `mpao seqik < problem.json`: decode θ0 along waypoints and check the plan against its path.
+//!
+//! Input (one JSON document; lengths in metres, angles in radians, poses in the robot base frame):
+//! ```json
+//! {"theta0": [7 numbers],
+//!  "path": {"kind": "line", "start": {"translation": […], "rotation": [[…],[…],[…]]},
+//!           "direction": [x,y,z], "length": 0.3}
+//!       | {"kind": "arc", "start": {…}, "axis_point": […], "axis_direction": […], "angle": 1.57},
+//!  "waypoints": [{"translation": …, "rotation": …}, …],   // optional: default samples the path
+//!  "num_waypoints": 10,                                    // used when waypoints are absent
+//!  "tolerances": {"max_joint_step": 0.01, "path_translation": 0.01, …}}   // optional
+//! ```
+
+use std::io::Read;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mpao_decode::{
+    seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure,
+    PlanTolerances, SeqIkFailure, SeqIkParams, TaskPath,
+};
+use mpao_robot::pose::Pose;
+use mpao_robot::SerialChain;
+use nalgebra::{Unit, Vector3};
+use serde::Serialize;
+
+use crate::json_input::JsonObject;
+use crate::robot_arg::RobotArgs;
+
+/// Arguments of `mpao seqik`.
+#[derive(Args, Debug)]
+pub struct SeqikArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+}
+
+/// A parsed SeqIK problem.
+pub struct SeqikProblem {
+    /// Initial configuration.
+    pub theta0: Vec<f64>,
+    /// Task path in the base frame.
+    pub path: TaskPath,
+    /// Waypoints in the base frame.
+    pub waypoints: Vec<Pose>,
+    /// Metric thresholds.
+    pub tolerances: PlanTolerances,
+}
+
+/// The JSON written by `mpao seqik` (also used by `mpao demo --json`).
+#[derive(Serialize)]
+pub struct SeqikOutput {
+    /// Whether SeqIK decoded every waypoint and the plan passed the metric.
+    pub success: bool,
+    /// One configuration per decoded waypoint.
+    pub trajectory: Vec<Vec<f64>>,
+    /// Number of waypoints in the problem.
+    pub waypoints: usize,
+    /// Densified states the metric examined.
+    pub densified_states: usize,
+    /// Largest distance of a densified state from the path (m).
+    pub max_translation_deviation_m: f64,
+    /// Largest rotation of a densified state from the path (rad).
+    pub max_rotation_deviation_rad: f64,
+    /// Final state's distance from the goal (m).
+    pub goal_translation_error_m: Option<f64>,
+    /// Final state's rotation from the goal (rad).
+    pub goal_rotation_error_rad: Option<f64>,
+    /// `null` on success, otherwise the first failure.
+    pub failure: Option<serde_json::Value>,
+    /// Wall time of decoding plus checking (µs).
+    pub micros: f64,
+}
+
+/// Runs `mpao seqik`.
+pub fn run(args: SeqikArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    let mut text = String::new();
+    std::io::stdin()
+        .read_to_string(&mut text)
+        .context("reading the problem from stdin")?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).context("stdin: the problem is not valid JSON")?;
+    let problem = parse_problem(&value, &chain)?;
+    let output = decode_and_check(&chain, &problem);
+    println!("{}", serde_json::to_string(&output)?);
+    Ok(())
+}
+
+/// Decodes a problem with SeqIK and runs the world-free metric on the result.
+pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOutput {
+    let start = std::time::Instant::now();
+    let mut solver = IkSolver::new(chain, IkParams::default());
+    let mut trajectory = Vec::new();
+    let decoded = seqik(
+        &mut solver,
+        &SeqIkParams::default(),
+        &problem.theta0,
+        &problem.waypoints,
+        &mut trajectory,
+    );
+    let eval = match decoded {
+        Ok(()) => Some(PlanChecker::new(chain, problem.tolerances).check(
+            &trajectory,
+            &problem.path,
+            &mut NoCollisions,
+            CheckMode::Exhaustive,
+        )),
+        Err(_) => None,
+    };
+    let micros = start.elapsed().as_secs_f64() * 1e6;
+    output_of(
+        chain.dof(),
+        problem.waypoints.len(),
+        trajectory,
+        decoded.err(),
+        eval,
+        micros,
+    )
+}
+
+fn output_of(
+    dof: usize,
+    waypoints: usize,
+    trajectory: Vec<f64>,
+    seqik_failure: Option<SeqIkFailure>,
+    eval: Option<PlanEvaluation>,
+    micros: f64,
+) -> SeqikOutput {
+    let failure = match (&seqik_failure, &eval) {
+        (Some(f), _) => Some(serde_json::json!({
+            "stage": "seqik",
+            "waypoint": f.waypoint,
+            "reason": f.reason.as_str(),
+            "position_error_m": f.position_error,
+            "rotation_error_rad": f.rotation_error,
+        })),
+        (None, Some(e)) => e.failure.map(plan_failure_json),
+        (None, None) => None,
+    };
+    let finite = |v: f64| v.is_finite().then_some(v);
+    SeqikOutput {
+        success: failure.is_none(),
+        trajectory: trajectory.chunks(dof).map(<[f64]>::to_vec).collect(),
+        waypoints,
+        densified_states: eval.map_or(0, |e| e.states),
+        max_translation_deviation_m: eval.map_or(f64::NAN, |e| e.max_translation_deviation),
+        max_rotation_deviation_rad: eval.map_or(f64::NAN, |e| e.max_rotation_deviation),
+        goal_translation_error_m: eval.and_then(|e| finite(e.goal_translation_error)),
+        goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
+        failure,
+        micros,
+    }
+}
+
+/// The JSON of a metric failure, with `"stage"` naming which check failed.
+pub fn plan_failure_json(failure: PlanFailure) -> serde_json::Value {
+    match failure {
+        PlanFailure::PathDeviation {
+            state,
+            translation,
+            rotation,
+        } => serde_json::json!({
+            "stage": "path_deviation", "state": state,
+            "translation_m": translation, "rotation_rad": rotation,
+        }),
+        PlanFailure::InvalidState { state, violation } => serde_json::json!({
+            "stage": "collision", "state": state, "reason": violation.as_str(),
+        }),
+        PlanFailure::GoalNotReached {
+            translation,
+            rotation,
+        } => serde_json::json!({
+            "stage": "goal", "translation_m": translation, "rotation_rad": rotation,
+        }),
+    }
+}
+
+/// Parses and validates a SeqIK problem document.
+pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<SeqikProblem> {
+    let doc = JsonObject::new(value, "problem")?;
+    let theta0 = doc.numbers("theta0", Some(chain.dof()))?;
+    let path_obj = doc.object("path")?;
+    let start = path_obj.object("start")?.pose()?;
+    let unit = |field: &str| -> Result<Unit<Vector3<f64>>> {
+        let v = Vector3::from(path_obj.vector3(field)?);
+        if v.norm() < 1e-9 {
+            return Err(path_obj.error(field, "must be a non-zero vector"));
+        }
+        Ok(Unit::new_normalize(v))
+    };
+    let kind = path_obj
+        .required("kind")?
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
+    let path = match kind.as_str() {
+        "line" => {
+            let length = path_obj.number("length")?;
+            if length <= 0.0 {
+                return Err(path_obj.error("length", format!("{length} must be positive (metres)")));
+            }
+            TaskPath::Line {
+                start,
+                direction: unit("direction")?,
+                length,
+            }
+        }
+        "arc" => {
+            let angle = path_obj.number("angle")?;
+            if angle <= 0.0 || angle > std::f64::consts::TAU {
+                return Err(path_obj.error("angle", format!("{angle} must be in (0, 2π] radians")));
+            }
+            TaskPath::Arc {
+                start,
+                axis_point: Vector3::from(path_obj.vector3("axis_point")?),
+                axis_direction: unit("axis_direction")?,
+                angle,
+            }
+        }
+        other => {
+            return Err(path_obj.error("kind", format!("{other:?} is not \"line\" or \"arc\"")))
+        }
+    };
+    let waypoints = match doc.get("waypoints") {
+        Some(list) => {
+            let items = list
+                .as_array()
+                .ok_or_else(|| doc.error("waypoints", "expected an array of poses"))?;
+            if items.is_empty() {
+                bail!("problem: field `waypoints`: empty");
+            }
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, w)| JsonObject::new(w, format!("problem.waypoints[{i}]"))?.pose())
+                .collect::<Result<Vec<_>>>()?
+        }
+        None => {
+            let n = match doc.get("num_waypoints") {
+                Some(_) => doc.number("num_waypoints")?,
+                None => 10.0,
+            };
+            if n < 2.0 || n.fract() != 0.0 || n > 10_000.0 {
+                return Err(doc.error(
+                    "num_waypoints",
+                    format!("{n} must be an integer in 2..=10000"),
+                ));
+            }
+            path.waypoints(n as usize)
+        }
+    };
+    let mut tolerances = PlanTolerances::default();
+    if let Some(t) = doc.get("tolerances") {
+        let t = JsonObject::new(t, "problem.tolerances")?;
+        for (field, slot) in [
+            ("max_joint_step", &mut tolerances.max_joint_step),
+            ("path_translation", &mut tolerances.path_translation),
+            ("path_rotation", &mut tolerances.path_rotation),
+            ("goal_translation", &mut tolerances.goal_translation),
+            ("goal_rotation", &mut tolerances.goal_rotation),
+        ] {
+            if t.get(field).is_some() {
+                let v = t.number(field)?;
+                if v <= 0.0 {
+                    return Err(t.error(field, format!("{v} must be positive")));
+                }
+                *slot = v;
+            }
+        }
+    }
+    Ok(SeqikProblem {
+        theta0,
+        path,
+        waypoints,
+        tolerances,
+    })
+}

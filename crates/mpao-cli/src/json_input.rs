@@ -1,0 +1,141 @@
+//! Reading JSON input with errors that name the line and the field.
+
+use anyhow::{anyhow, bail, Result};
+use mpao_robot::pose::{pose_from_parts, Pose};
+use serde_json::{Map, Value};
+
+/// A JSON object from one input line (or document), with its location for error messages.
+pub struct JsonObject<'a> {
+    /// The object's fields.
+    pub map: &'a Map<String, Value>,
+    /// Where it came from, e.g. `stdin line 3` or `problem.waypoints[2]`.
+    pub location: String,
+}
+
+/// Parses one line of JSON lines input as an object.
+pub fn parse_line(line: &str, line_number: usize) -> Result<Value> {
+    serde_json::from_str(line).map_err(|e| anyhow!("stdin line {line_number}: not valid JSON: {e}"))
+}
+
+impl<'a> JsonObject<'a> {
+    /// Views `value` as an object, or fails naming `location`.
+    pub fn new(value: &'a Value, location: impl Into<String>) -> Result<Self> {
+        let location = location.into();
+        match value.as_object() {
+            Some(map) => Ok(Self { map, location }),
+            None => bail!("{location}: expected a JSON object, got {}", kind(value)),
+        }
+    }
+
+    /// Error naming this object's location and `field`.
+    pub fn error(&self, field: &str, reason: impl std::fmt::Display) -> anyhow::Error {
+        anyhow!("{}: field `{field}`: {reason}", self.location)
+    }
+
+    /// The raw value of an optional field.
+    pub fn get(&self, field: &str) -> Option<&'a Value> {
+        self.map.get(field).filter(|v| !v.is_null())
+    }
+
+    /// A required field's raw value.
+    pub fn required(&self, field: &str) -> Result<&'a Value> {
+        self.get(field).ok_or_else(|| self.error(field, "missing"))
+    }
+
+    /// A required finite number.
+    pub fn number(&self, field: &str) -> Result<f64> {
+        let v = self.required(field)?;
+        finite(v)
+            .ok_or_else(|| self.error(field, format!("expected a finite number, got {}", kind(v))))
+    }
+
+    /// A required array of finite numbers, of length `len` when given.
+    pub fn numbers(&self, field: &str, len: Option<usize>) -> Result<Vec<f64>> {
+        let v = self.required(field)?;
+        numbers_of(v, len).map_err(|reason| self.error(field, reason))
+    }
+
+    /// A required 3-vector.
+    pub fn vector3(&self, field: &str) -> Result<[f64; 3]> {
+        let v = self.numbers(field, Some(3))?;
+        Ok([v[0], v[1], v[2]])
+    }
+
+    /// A required 3×3 rotation matrix (rows), checked to be orthonormal with determinant +1.
+    pub fn rotation(&self, field: &str) -> Result<[[f64; 3]; 3]> {
+        let v = self.required(field)?;
+        let rows = v
+            .as_array()
+            .filter(|rows| rows.len() == 3)
+            .ok_or_else(|| self.error(field, "expected 3 rows of 3 numbers"))?;
+        let mut m = [[0.0; 3]; 3];
+        for (r, row) in rows.iter().enumerate() {
+            let values = numbers_of(row, Some(3))
+                .map_err(|reason| self.error(&format!("{field}[{r}]"), reason))?;
+            m[r].copy_from_slice(&values);
+        }
+        let mat = nalgebra::Matrix3::from_fn(|r, c| m[r][c]);
+        let orthogonality = (mat.transpose() * mat - nalgebra::Matrix3::identity()).norm();
+        if orthogonality > 1e-6 || mat.determinant() < 0.0 {
+            return Err(self.error(
+                field,
+                format!(
+                    "not a rotation matrix (‖RᵀR − I‖ = {orthogonality:.2e}, det = {:.3})",
+                    mat.determinant()
+                ),
+            ));
+        }
+        Ok(m)
+    }
+
+    /// A pose from `translation` (m) and `rotation` fields of this object.
+    pub fn pose(&self) -> Result<Pose> {
+        let t = self.vector3("translation")?;
+        if t.iter().any(|v| v.abs() > 100.0) {
+            return Err(self.error(
+                "translation",
+                format!("{t:?} is over 100 m from the base: translations are in metres"),
+            ));
+        }
+        Ok(pose_from_parts(t, self.rotation("rotation")?))
+    }
+
+    /// A nested object field.
+    pub fn object(&self, field: &str) -> Result<JsonObject<'a>> {
+        JsonObject::new(self.required(field)?, format!("{}.{field}", self.location))
+    }
+}
+
+fn finite(v: &Value) -> Option<f64> {
+    v.as_f64().filter(|x| x.is_finite())
+}
+
+fn numbers_of(v: &Value, len: Option<usize>) -> std::result::Result<Vec<f64>, String> {
+    let items = v
+        .as_array()
+        .ok_or_else(|| format!("expected an array of numbers, got {}", kind(v)))?;
+    if let Some(n) = len {
+        if items.len() != n {
+            return Err(format!("expected {n} numbers, got {}", items.len()));
+        }
+    }
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            finite(x).ok_or_else(|| format!("element {i} is {}, not a finite number", kind(x)))
+        })
+        .collect()
+}
+
+/// A short description of a JSON value's type for messages.
+pub fn kind(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => format!("the boolean {b}"),
+        Value::Number(n) => format!("the number {n}"),
+        Value::String(s) => format!("the string {s:?}"),
+        Value::Array(a) => format!("an array of {}", a.len()),
+        Value::Object(_) => "an object".into(),
+    }
+}

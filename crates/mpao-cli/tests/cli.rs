@@ -1,0 +1,228 @@
+//! End-to-end tests that drive the real `mpao` binary.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn mpao(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mpao starts");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn json_lines(out: &Output) -> Vec<serde_json::Value> {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("stdout is JSON lines"))
+        .collect()
+}
+
+mod robot_fk_ik {
+    use super::*;
+
+    #[test]
+    fn fk_of_zero_config_is_the_closed_form_panda_stack() {
+        let out = mpao(
+            &["robot", "fk", "--link", "panda_link8"],
+            "{\"q\":[0,0,0,0,0,0,0]}\n",
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rec = &json_lines(&out)[0];
+        assert_eq!(rec["link"], "panda_link8");
+        // At q = 0: x = a4 − a5 + a7 = 0.088, z = d1 + d3 + d5 − d_flange = 0.333 + 0.316 + 0.384 − 0.107.
+        let t: Vec<f64> = rec["translation"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!((t[0] - 0.088).abs() < 1e-12 && t[1].abs() < 1e-12, "{t:?}");
+        assert!(
+            (t[2] - (0.333 + 0.316 + 0.384 - 0.107)).abs() < 1e-12,
+            "{t:?}"
+        );
+    }
+
+    #[test]
+    fn ik_solves_what_fk_reports_and_fk_confirms_it() {
+        let fk = mpao(
+            &["robot", "fk"],
+            "{\"q\":[0.3,-0.5,0.2,-2.0,0.1,1.8,0.4]}\n{\"q\":[-1,0.2,0.5,-1.5,-0.3,2.5,-0.7]}\n",
+        );
+        let targets = String::from_utf8(fk.stdout).unwrap();
+        let ik = mpao(&["robot", "ik", "--seed", "3"], &targets);
+        assert!(ik.status.success());
+        let solutions = json_lines(&ik);
+        assert_eq!(solutions.len(), 2);
+        for (sol, target) in solutions.iter().zip(targets.lines()) {
+            assert_eq!(sol["converged"], true, "{sol}");
+            assert!(sol["position_error_m"].as_f64().unwrap() <= 1e-5);
+            assert!(sol["micros"].as_f64().unwrap() > 0.0);
+            let again = mpao(&["robot", "fk"], &format!("{{\"q\":{}}}\n", sol["q"]));
+            let pose = &json_lines(&again)[0];
+            let want: serde_json::Value = serde_json::from_str(target).unwrap();
+            for k in 0..3 {
+                let d = pose["translation"][k].as_f64().unwrap()
+                    - want["translation"][k].as_f64().unwrap();
+                assert!(d.abs() <= 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn ik_with_unreachable_target_reports_null_q_and_a_reason() {
+        let line = "{\"translation\":[3,0,0.5],\"rotation\":[[1,0,0],[0,1,0],[0,0,1]],\"q_seed\":[0,-0.785,0,-2.356,0,1.571,0.785]}\n";
+        let out = mpao(&["robot", "ik", "--restarts", "2"], line);
+        assert!(out.status.success());
+        let rec = &json_lines(&out)[0];
+        assert_eq!(rec["converged"], false);
+        assert!(rec["q"].is_null());
+        assert!(rec["failure"].is_string());
+    }
+
+    #[test]
+    fn bad_lines_name_the_line_and_field_and_exit_nonzero() {
+        let cases = [
+            ("{\"q\":[0,0,0,0,0,0,0]}\n{\"q\":[0,0]}\n", "line 2", "`q`"),
+            ("{\"q\":[0,0,0,\"a\",0,0,0]}\n", "line 1", "element 3"),
+            ("not json\n", "line 1", "not valid JSON"),
+            ("{\"x\":1}\n", "line 1", "missing"),
+        ];
+        for (input, line, field) in cases {
+            let out = mpao(&["robot", "fk"], input);
+            assert_eq!(out.status.code(), Some(2), "{input}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains(line) && err.contains(field), "{input}: {err}");
+        }
+        let out = mpao(
+            &["robot", "ik"],
+            "{\"translation\":[0.5,0,0.5],\"rotation\":[[1,0,0],[0,1,0]]}\n",
+        );
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("rotation"));
+        let out = mpao(
+            &["robot", "ik"],
+            "{\"translation\":[500,0,0],\"rotation\":[[1,0,0],[0,1,0],[0,0,1]]}\n",
+        );
+        assert!(String::from_utf8_lossy(&out.stderr).contains("metres"));
+    }
+
+    #[test]
+    fn a_user_urdf_and_a_missing_one() {
+        let dir = std::env::temp_dir().join(format!("mpao-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let urdf = dir.join("arm.urdf");
+        std::fs::write(&urdf, r#"<robot name="r"><link name="base"/><link name="tip"/>
+            <joint name="j" type="prismatic"><parent link="base"/><child link="tip"/>
+            <origin xyz="0 0 1" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#).unwrap();
+        let out = mpao(
+            &[
+                "robot",
+                "fk",
+                "--robot",
+                urdf.to_str().unwrap(),
+                "--link",
+                "tip",
+            ],
+            "{\"q\":[0.25]}\n",
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            json_lines(&out)[0]["translation"],
+            serde_json::json!([0.25, 0.0, 1.0])
+        );
+        let out = mpao(&["robot", "fk", "--robot", "/nonexistent/x.urdf"], "");
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.urdf"));
+    }
+}
+
+mod seqik_cli {
+    use super::*;
+
+    const DRAWER: &str = r#"{"theta0":[0,0,0,-1.9,0,3.4,0.785],
+        "path":{"kind":"line","start":{"translation":[0.75,0,0.6],"rotation":[[0,0,1],[0,-1,0],[1,0,0]]},
+                "direction":[-1,0,0],"length":0.3}}"#;
+
+    #[test]
+    fn drawer_problem_decodes_and_passes() {
+        let out = mpao(&["seqik"], DRAWER);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rec = &json_lines(&out)[0];
+        assert_eq!(rec["success"], true, "{rec}");
+        assert_eq!(rec["trajectory"].as_array().unwrap().len(), 10);
+        assert!(rec["densified_states"].as_u64().unwrap() > 10);
+        assert!(rec["max_translation_deviation_m"].as_f64().unwrap() < 0.01);
+        assert!(rec["failure"].is_null());
+    }
+
+    #[test]
+    fn tight_tolerance_turns_the_same_plan_into_a_path_deviation() {
+        let strict = DRAWER.replacen(
+            "\"theta0\"",
+            "\"tolerances\":{\"path_translation\":1e-6},\"theta0\"",
+            1,
+        );
+        let out = mpao(&["seqik"], &strict);
+        let rec = &json_lines(&out)[0];
+        assert_eq!(rec["success"], false);
+        assert_eq!(rec["failure"]["stage"], "path_deviation", "{rec}");
+    }
+
+    #[test]
+    fn malformed_problems_say_which_field() {
+        for (doc, needle) in [
+            (DRAWER.replace("\"length\":0.3", "\"length\":-1"), "length"),
+            (DRAWER.replace("\"line\"", "\"spiral\""), "kind"),
+            (
+                DRAWER.replace("[0,0,0,-1.9,0,3.4,0.785]", "[0,0]"),
+                "theta0",
+            ),
+            (DRAWER[..40].to_string(), "not valid JSON"),
+        ] {
+            let out = mpao(&["seqik"], &doc);
+            assert_eq!(out.status.code(), Some(2));
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains(needle), "{needle}: {err}");
+        }
+    }
+}
+
+#[test]
+fn demo_decodes_both_builtin_problems() {
+    let out = mpao(&["demo", "--random-theta0", "20", "--json"], "");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let problems = doc["problems"].as_array().unwrap();
+    assert_eq!(problems.len(), 2);
+    for p in problems {
+        assert_eq!(p["builtin_theta0"]["success"], true, "{p}");
+        assert_eq!(p["random_theta0_tried"], 20);
+    }
+}
