@@ -1,0 +1,1 @@
+//! Feasibility checking (work in progress).

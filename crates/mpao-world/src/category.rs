@@ -1,0 +1,109 @@
+//! The ten object categories and their realistic defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::object::ArticulationType;
+
+/// Object category (the paper has 10 across kitchens and bathrooms).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Category {
+    /// Kitchen or vanity drawer, including the drawer under an oven.
+    Drawer,
+    /// Door of a kitchen base cabinet.
+    BaseCabinetDoor,
+    /// Door of a wall cabinet (side-hinged or flip-up) or a bathroom mirror cabinet.
+    WallCabinetDoor,
+    /// Door of a tall pantry or linen cabinet.
+    PantryDoor,
+    /// Fridge or freezer door.
+    FridgeDoor,
+    /// Oven door (hinged at the bottom).
+    OvenDoor,
+    /// Dishwasher door (hinged at the bottom).
+    DishwasherDoor,
+    /// Microwave door (side-hinged).
+    MicrowaveDoor,
+    /// Door of a bathroom vanity.
+    VanityDoor,
+    /// Toilet lid (lifts about its own axis at the back).
+    ToiletLid,
+}
+
+/// Documented per-category defaults used by the generator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CategoryDefaults {
+    /// Opening range: pull distance (m) or angle (rad).
+    pub range: f64,
+    /// Depth of the moving part behind the face (m): drawer box depth, door/lid thickness.
+    pub part_depth: f64,
+    /// How far the grasp point stands off the face (m).
+    pub handle_standoff: f64,
+}
+
+impl Category {
+    /// All ten categories.
+    pub const ALL: [Self; 10] = [
+        Self::Drawer,
+        Self::BaseCabinetDoor,
+        Self::WallCabinetDoor,
+        Self::PantryDoor,
+        Self::FridgeDoor,
+        Self::OvenDoor,
+        Self::DishwasherDoor,
+        Self::MicrowaveDoor,
+        Self::VanityDoor,
+        Self::ToiletLid,
+    ];
+
+    /// snake_case name used in files and reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Drawer => "drawer",
+            Self::BaseCabinetDoor => "base_cabinet_door",
+            Self::WallCabinetDoor => "wall_cabinet_door",
+            Self::PantryDoor => "pantry_door",
+            Self::FridgeDoor => "fridge_door",
+            Self::OvenDoor => "oven_door",
+            Self::DishwasherDoor => "dishwasher_door",
+            Self::MicrowaveDoor => "microwave_door",
+            Self::VanityDoor => "vanity_door",
+            Self::ToiletLid => "toilet_lid",
+        }
+    }
+
+    /// Whether `articulation` is one this category can have.
+    pub fn allows(self, articulation: ArticulationType) -> bool {
+        use ArticulationType::*;
+        match self {
+            Self::Drawer => articulation == Prismatic,
+            Self::WallCabinetDoor => matches!(articulation, VerticalHinge | UpHinge),
+            Self::OvenDoor | Self::DishwasherDoor => articulation == DownHinge,
+            Self::ToiletLid => articulation == UpHinge,
+            _ => articulation == VerticalHinge,
+        }
+    }
+
+    /// Realistic defaults: drawers pull out 0.35 m (about 75% of a 0.5 m runner); side-hinged
+    /// doors open 90°; oven and dishwasher doors lower 85° to nearly flat; flip-up cabinet doors
+    /// and toilet lids lift 100° and rest past vertical.
+    pub fn defaults(self) -> CategoryDefaults {
+        let deg = std::f64::consts::PI / 180.0;
+        let (range, part_depth, handle_standoff) = match self {
+            Self::Drawer => (0.35, 0.45, 0.035),
+            Self::BaseCabinetDoor | Self::VanityDoor => (90.0 * deg, 0.019, 0.035),
+            Self::WallCabinetDoor => (90.0 * deg, 0.019, 0.035),
+            Self::PantryDoor => (90.0 * deg, 0.022, 0.035),
+            Self::FridgeDoor => (90.0 * deg, 0.07, 0.05),
+            Self::OvenDoor => (85.0 * deg, 0.05, 0.05),
+            Self::DishwasherDoor => (85.0 * deg, 0.05, 0.035),
+            Self::MicrowaveDoor => (90.0 * deg, 0.04, 0.03),
+            Self::ToiletLid => (100.0 * deg, 0.02, 0.0),
+        };
+        CategoryDefaults {
+            range,
+            part_depth,
+            handle_standoff,
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! Typed errors of world loading and validation: every one names the file, and where it can the
+//! field, and says why.
+
+use std::path::PathBuf;
+
+/// What can be wrong with a world on disk.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// A file could not be read or written.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        reason: String,
+    },
+    /// A manifest is not valid JSON or has a field of the wrong type.
+    #[error("{path}: line {line}, column {column}: {reason}")]
+    Json {
+        /// The manifest.
+        path: PathBuf,
+        /// 1-based line of the problem.
+        line: usize,
+        /// 1-based column of the problem.
+        column: usize,
+        /// serde's description (names the field for missing fields and wrong types).
+        reason: String,
+    },
+    /// A value parses but makes no sense (NaN, wrong units, degenerate face, axis off the face…).
+    #[error("{path}: field `{field}`: {reason}")]
+    Invalid {
+        /// The manifest.
+        path: PathBuf,
+        /// Dotted path of the field, e.g. `objects[3].face.width`.
+        field: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A mesh file is malformed or does not match the manifest.
+    #[error("{path}: {reason}")]
+    Mesh {
+        /// The mesh file.
+        path: PathBuf,
+        /// What is wrong (with the line number where there is one).
+        reason: String,
+    },
+}
+
+impl WorldError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, err: std::io::Error) -> Self {
+        Self::Io {
+            path: path.into(),
+            reason: err.to_string(),
+        }
+    }
+
+    /// A JSON error on `path`.
+    pub fn json(path: impl Into<PathBuf>, err: &serde_json::Error) -> Self {
+        Self::Json {
+            path: path.into(),
+            line: err.line(),
+            column: err.column(),
+            reason: err.to_string(),
+        }
+    }
+
+    /// An invalid field of `path`.
+    pub fn invalid(
+        path: impl Into<PathBuf>,
+        field: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}

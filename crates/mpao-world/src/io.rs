@@ -1,0 +1,246 @@
+//! The on-disk world format.
+//!
+//! ```text
+//! DIR/world.json                 {"format":"mpao-world","version":1,"units":"m","preset":…,"seed":…,
+//!                                 "scenes":[{"id":"s000","split":"train","manifest":"scenes/s000/scene.json"},…]}
+//! DIR/scenes/<id>/scene.json     the scene manifest: {"id","split","units":"m","mesh":"static.obj",
+//!                                 "rooms":[…],"static":[…],"objects":[…]} (see `Scene`)
+//! DIR/scenes/<id>/static.obj     static geometry, one OBJ object per `static[].name`
+//! ```
+//! Lengths are metres, angles radians, the scene frame has z up and the floor at z = 0. Writing is
+//! atomic per file (write to a temporary name, then rename) and byte-for-byte deterministic.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::mesh_obj::{boxes_to_obj, parse_obj};
+use crate::scene::{Room, Scene, Split, StaticElement, World};
+use crate::validate::validate_scene;
+use crate::{ArticulatedObject, WorldError};
+
+/// Format tag of `world.json`.
+pub const FORMAT: &str = "mpao-world";
+/// Format version written and read.
+pub const VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct WorldFile {
+    format: String,
+    version: u32,
+    units: String,
+    preset: String,
+    seed: u64,
+    scenes: Vec<SceneEntry>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct SceneEntry {
+    id: String,
+    split: Split,
+    manifest: String,
+}
+
+#[derive(Serialize, Deserialize)]
+struct SceneFile {
+    id: String,
+    split: Split,
+    units: String,
+    mesh: String,
+    rooms: Vec<Room>,
+    #[serde(rename = "static")]
+    static_elements: Vec<StaticElement>,
+    objects: Vec<ArticulatedObject>,
+}
+
+/// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| WorldError::io(dir, e))?;
+    }
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    std::fs::write(&tmp, contents).map_err(|e| WorldError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| WorldError::io(path, e))
+}
+
+/// Saves `world` under `dir` (created if needed).
+pub fn save_world(world: &World, dir: &Path) -> Result<(), WorldError> {
+    let mut entries = Vec::new();
+    for scene in &world.scenes {
+        let rel = format!("scenes/{}/scene.json", scene.id);
+        let file = SceneFile {
+            id: scene.id.clone(),
+            split: scene.split,
+            units: "m".into(),
+            mesh: "static.obj".into(),
+            rooms: scene.rooms.clone(),
+            static_elements: scene.static_elements.clone(),
+            objects: scene.objects.clone(),
+        };
+        let json = serde_json::to_vec_pretty(&file).expect("scene serialises");
+        write_atomic(&dir.join(&rel), &json)?;
+        let obj = boxes_to_obj(
+            scene
+                .static_elements
+                .iter()
+                .map(|e| (e.name.as_str(), &e.shape)),
+        );
+        write_atomic(
+            &dir.join(format!("scenes/{}/static.obj", scene.id)),
+            obj.as_bytes(),
+        )?;
+        entries.push(SceneEntry {
+            id: scene.id.clone(),
+            split: scene.split,
+            manifest: rel,
+        });
+    }
+    let index = WorldFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        units: "m".into(),
+        preset: world.preset.clone(),
+        seed: world.seed,
+        scenes: entries,
+    };
+    write_atomic(
+        &dir.join("world.json"),
+        &serde_json::to_vec_pretty(&index).expect("index serialises"),
+    )
+}
+
+fn read(path: &Path) -> Result<String, WorldError> {
+    std::fs::read_to_string(path).map_err(|e| WorldError::io(path, e))
+}
+
+/// Loads and validates a world saved by [`save_world`] (or written by hand in the same format).
+pub fn load_world(dir: &Path) -> Result<World, WorldError> {
+    let index_path = dir.join("world.json");
+    let text = read(&index_path)?;
+    let index: WorldFile =
+        serde_json::from_str(&text).map_err(|e| WorldError::json(&index_path, &e))?;
+    if index.format != FORMAT {
+        return Err(WorldError::invalid(
+            &index_path,
+            "format",
+            format!("{:?} is not {FORMAT:?}", index.format),
+        ));
+    }
+    if index.version != VERSION {
+        return Err(WorldError::invalid(
+            &index_path,
+            "version",
+            format!(
+                "{} is not supported (this mpao reads {VERSION})",
+                index.version
+            ),
+        ));
+    }
+    check_units(&index.units, &index_path)?;
+    let mut scenes = Vec::with_capacity(index.scenes.len());
+    for (i, entry) in index.scenes.iter().enumerate() {
+        let path = dir.join(&entry.manifest);
+        let scene = load_scene(&path)?;
+        if scene.id != entry.id || scene.split != entry.split {
+            return Err(WorldError::invalid(
+                &index_path,
+                format!("scenes[{i}]"),
+                format!(
+                    "lists {}/{} but {} holds {}/{}",
+                    entry.id,
+                    entry.split.as_str(),
+                    path.display(),
+                    scene.id,
+                    scene.split.as_str()
+                ),
+            ));
+        }
+        scenes.push(scene);
+    }
+    let mut seen = std::collections::HashSet::new();
+    for scene in &scenes {
+        for o in &scene.objects {
+            if !seen.insert(o.id.as_str()) {
+                return Err(WorldError::invalid(
+                    &index_path,
+                    "scenes",
+                    format!("object id {} appears twice", o.id),
+                ));
+            }
+        }
+    }
+    Ok(World {
+        preset: index.preset,
+        seed: index.seed,
+        scenes,
+    })
+}
+
+fn check_units(units: &str, path: &Path) -> Result<(), WorldError> {
+    if units == "m" {
+        Ok(())
+    } else {
+        Err(WorldError::invalid(
+            path,
+            "units",
+            format!("{units:?}: mpao worlds are in metres (\"m\"); convert the file"),
+        ))
+    }
+}
+
+/// Loads and validates one scene manifest and its mesh.
+pub fn load_scene(path: &Path) -> Result<Scene, WorldError> {
+    let text = read(path)?;
+    let file: SceneFile = serde_json::from_str(&text).map_err(|e| WorldError::json(path, &e))?;
+    check_units(&file.units, path)?;
+    let scene = Scene {
+        id: file.id,
+        split: file.split,
+        rooms: file.rooms,
+        static_elements: file.static_elements,
+        objects: file.objects,
+    };
+    validate_scene(&scene, path)?;
+    let mesh_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&file.mesh);
+    let mesh = parse_obj(&read(&mesh_path)?, &mesh_path)?;
+    check_mesh_matches(&scene, &mesh, &mesh_path)?;
+    Ok(scene)
+}
+
+/// Every static element must have an OBJ object whose vertices lie on its box (within 1 mm).
+fn check_mesh_matches(
+    scene: &Scene,
+    mesh: &crate::mesh_obj::ObjMesh,
+    path: &Path,
+) -> Result<(), WorldError> {
+    let by_object = mesh.vertices_by_object();
+    for e in &scene.static_elements {
+        let Some(indices) = by_object.get(e.name.as_str()) else {
+            return Err(WorldError::Mesh {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "no object named {:?} (static element of the manifest)",
+                    e.name
+                ),
+            });
+        };
+        for &i in indices {
+            let d = e.shape.signed_distance(&mesh.vertices[i]).abs();
+            if d > 1e-3 {
+                return Err(WorldError::Mesh {
+                    path: path.to_path_buf(),
+                    reason: format!(
+                        "object {:?}: vertex {} is {:.3} m off the box the manifest gives",
+                        e.name,
+                        i + 1,
+                        d
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}

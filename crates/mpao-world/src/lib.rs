@@ -1,0 +1,24 @@
+//! ArtObjSim for mpao: a kinematic simulator of articulated objects placed in cluttered scenes.
+//!
+//! - [`object`]: faces, handles, the four articulation types, axes, ranges, moving-part shapes, and
+//!   the kinematics placing the part and the grasp at any articulation value;
+//! - [`category`]: the ten categories and their documented defaults;
+//! - [`scene`]: static geometry (oriented boxes, also written as OBJ meshes) and objects, by split;
+//! - [`io`]: the on-disk format, with validation that names file, field and reason;
+//! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
+//! - [`stats`]: Table I of a world.
+
+pub mod category;
+mod error;
+pub mod generate;
+pub mod io;
+pub mod mesh_obj;
+pub mod object;
+pub mod scene;
+pub mod stats;
+pub mod validate;
+
+pub use category::Category;
+pub use error::WorldError;
+pub use object::{ArticulatedObject, ArticulationType, Axis, Face, Handle, HingeSide, PartShape};
+pub use scene::{ElementKind, OrientedBox, Room, RoomKind, Scene, Split, StaticElement, World};
