@@ -5,9 +5,9 @@ Reads crates/mpao-check/assets/panda_collision/*.stl (example-robot-data's colli
 finger collision boxes of its URDF, and writes crates/mpao-check/assets/panda_spheres.json.
 
 Per link: sample the mesh surface (vertices + area-weighted points), cluster the samples with k-means
-seeded along the principal axis, and give each cluster its minimal enclosing ball shrunk by 9 mm, so
+seeded along the principal axis, and give each cluster its minimal enclosing ball shrunk by 7.5 mm, so
 no surface point is more than 1 cm outside the union (the Rust test re-checks this on the meshes).
-Every k up to K_MAX is tried; the smallest k whose union/mesh volume ratio is within 8% of the best
+Every k up to K_MAX is tried, with plain and axis-stretched clustering; the smallest k whose union/mesh volume ratio is within 3% of the best
 ratio found wins (fewer spheres, nearly as tight).
 
 Setup: python3 -m venv .venv && .venv/bin/pip install numpy
@@ -25,7 +25,7 @@ ASSETS = ROOT / "crates/mpao-check/assets"
 MESHES = ASSETS / "panda_collision"
 SEED = 7
 COVER_TOLERANCE = 0.01  # m: allowed distance of a surface point outside the spheres
-SHRINK = 0.009  # m: radius reduction from the enclosing ball (1 mm margin under the tolerance)
+SHRINK = 0.0075  # m: radius reduction from the enclosing ball (2.5 mm margin under the tolerance)
 K_MAX = 10
 FINGER_OPENING = 0.01  # m per finger: the gripper closed on a ~2 cm handle
 
@@ -82,10 +82,14 @@ def enclosing_ball(points, iters=400):
     return c, np.linalg.norm(points - c, axis=1).max()
 
 
-def kmeans(points, k, rng, iters=60):
+def kmeans(points, k, rng, iters=60, axis_weight=1.0):
     centered = points - points.mean(axis=0)
-    axis = np.linalg.svd(centered, full_matrices=False)[2][0]
+    basis = np.linalg.svd(centered, full_matrices=False)[2]
+    axis = basis[0]
     order = np.argsort(centered @ axis)
+    # Stretching the principal axis makes clusters slabs across the link (spheres centred on its
+    # axis, tight on cylinders); weight 1 is plain k-means (better on boxy links).
+    points = (centered @ basis.T) * np.array([axis_weight, 1.0, 1.0])
     centers = np.array([points[order[int((i + 0.5) * len(points) / k)]] for i in range(k)])
     for _ in range(iters):
         labels = np.argmin(((points[:, None, :] - centers[None]) ** 2).sum(-1), axis=1)
@@ -110,8 +114,8 @@ def fit(tris, rng):
     pts = surface_samples(tris, rng)
     volume = mesh_volume(tris)
     fits = []
-    for k in range(1, K_MAX + 1):
-        labels = kmeans(pts, k, rng)
+    for k, weight in [(k, w) for k in range(1, K_MAX + 1) for w in (1.0, 3.0, 10.0)]:
+        labels = kmeans(pts, k, rng, axis_weight=weight)
         spheres = []
         for j in range(k):
             cluster = pts[labels == j]
@@ -122,7 +126,7 @@ def fit(tris, rng):
         spheres = np.array(spheres)
         fits.append((spheres, union_volume(spheres, rng) / volume))
     best_ratio = min(r for _, r in fits)
-    best = next(f for f in fits if f[1] <= 1.08 * best_ratio)
+    best = next(f for f in fits if f[1] <= 1.03 * best_ratio)
     return best, volume
 
 

@@ -62,12 +62,15 @@ impl StateViolation {
 
 /// Per-state validity hook: collision checks live in the world, not here.
 pub trait StateValidator {
-    /// Checks densified state `index` with joint values `q`, the part at articulation value
-    /// `articulation` (the task-path parameter closest to the state's end effector).
+    /// Checks densified state `index` with joint values `q`, whose forward kinematics the
+    /// checker has just computed into `kinematics` (reuse it rather than redoing FK), with the
+    /// part at articulation value `articulation` (the task-path parameter closest to the state's
+    /// end effector).
     fn check_state(
         &mut self,
         index: usize,
         q: &[f64],
+        kinematics: &KinematicsData,
         articulation: f64,
     ) -> Result<(), StateViolation>;
 }
@@ -77,7 +80,13 @@ pub trait StateValidator {
 pub struct NoCollisions;
 
 impl StateValidator for NoCollisions {
-    fn check_state(&mut self, _: usize, _: &[f64], _: f64) -> Result<(), StateViolation> {
+    fn check_state(
+        &mut self,
+        _: usize,
+        _: &[f64],
+        _: &KinematicsData,
+        _: f64,
+    ) -> Result<(), StateViolation> {
         Ok(())
     }
 }
@@ -229,7 +238,7 @@ impl<'a> PlanChecker<'a> {
                     }
                 }
                 if eval.failure.is_none() || mode == CheckMode::Exhaustive {
-                    if let Err(violation) = validator.check_state(i, q, d.parameter) {
+                    if let Err(violation) = validator.check_state(i, q, data, d.parameter) {
                         eval.failure.get_or_insert(PlanFailure::InvalidState {
                             state: i,
                             violation,

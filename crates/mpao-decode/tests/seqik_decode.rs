@@ -79,7 +79,13 @@ fn interpolation_that_leaves_the_path_fails_with_the_state_index() {
 /// Rejects states whose joint 1 exceeds a threshold: a stand-in obstacle.
 struct Joint1Wall(f64);
 impl StateValidator for Joint1Wall {
-    fn check_state(&mut self, _: usize, q: &[f64], _: f64) -> Result<(), StateViolation> {
+    fn check_state(
+        &mut self,
+        _: usize,
+        q: &[f64],
+        _: &mpao_robot::KinematicsData,
+        _: f64,
+    ) -> Result<(), StateViolation> {
         if q[0] > self.0 {
             Err(StateViolation::SceneCollision)
         } else {

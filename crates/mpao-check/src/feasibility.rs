@@ -1,0 +1,344 @@
+//! The paper's feasibility check (§V-A) of one candidate θ0 on one object: base placement, SeqIK,
+//! densification to ≤ 0.01 rad, deviation from the task path, goal error, and self, scene,
+//! base and moving-part collision at every densified state (the grasp's contact allowed).
+
+use mpao_decode::{
+    seqik, CheckMode, IkParams, IkSolver, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
+    SeqIkFailure, SeqIkParams, StateValidator, StateViolation, TaskPath,
+};
+use mpao_robot::pose::Pose;
+use mpao_robot::{KinematicsData, SerialChain};
+use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene};
+use serde::Serialize;
+
+use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
+use crate::moving_part::PartCollider;
+use crate::posed_spheres::PosedSpheres;
+use crate::scene_collider::SceneCollider;
+use crate::sphere_model::SphereModel;
+use crate::task::scene_task_path;
+
+/// Why a candidate failed, first failure only.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+pub enum CandidateFailure {
+    /// The base column overlaps the static scene where it stands.
+    BasePlacement,
+    /// SeqIK did not reach a waypoint.
+    Seqik(SeqIkFailure),
+    /// The decoded plan fails the metric.
+    Plan(PlanFailure),
+}
+
+/// The verdict on one candidate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CandidateOutcome {
+    /// `None` when the plan is feasible.
+    pub failure: Option<CandidateFailure>,
+    /// The metric's measurements (absent if SeqIK or the base placement failed).
+    pub evaluation: Option<PlanEvaluation>,
+    /// The decoded joint trajectory (row-major, one state per reached waypoint).
+    pub trajectory: Vec<f64>,
+}
+
+impl CandidateOutcome {
+    /// Whether the plan passes every check.
+    pub fn is_feasible(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// Reusable checker for one object of one scene.
+pub struct FeasibilityChecker<'a> {
+    chain: &'a SerialChain,
+    model: &'a SphereModel,
+    scene: &'a SceneCollider,
+    base: BaseBox,
+    seqik_params: SeqIkParams,
+    mode: CheckMode,
+    scene_path: TaskPath,
+    scene_waypoints: Vec<Pose>,
+    base_obstacles: Vec<OrientedBox>,
+    solver: IkSolver<'a>,
+    plan: PlanChecker<'a>,
+    collisions: CollisionValidator<'a>,
+    base_waypoints: Vec<Pose>,
+    trajectory: Vec<f64>,
+}
+
+impl<'a> FeasibilityChecker<'a> {
+    /// A checker for `object` in `scene` (whose static geometry `collider` was built from).
+    pub fn new(
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        scene: &'a SceneCollider,
+        scene_data: &Scene,
+        object: &ArticulatedObject,
+        tolerances: PlanTolerances,
+    ) -> Self {
+        let scene_path = scene_task_path(object);
+        let scene_waypoints = scene_path.waypoints(10);
+        let base_obstacles = scene_data
+            .static_elements
+            .iter()
+            .filter(|e| e.kind != ElementKind::Floor)
+            .map(|e| e.shape)
+            .collect();
+        Self {
+            chain,
+            model,
+            scene,
+            base: BaseBox::default(),
+            seqik_params: SeqIkParams::default(),
+            mode: CheckMode::FirstFailure,
+            scene_path,
+            scene_waypoints,
+            base_obstacles,
+            solver: IkSolver::new(chain, IkParams::default()),
+            plan: PlanChecker::new(chain, tolerances),
+            collisions: CollisionValidator::new(chain, model, scene, object),
+            base_waypoints: Vec::new(),
+            trajectory: Vec::new(),
+        }
+    }
+
+    /// Measures every densified state instead of stopping at the first failure (for reports).
+    pub fn set_exhaustive(&mut self, exhaustive: bool) {
+        self.mode = if exhaustive {
+            CheckMode::Exhaustive
+        } else {
+            CheckMode::FirstFailure
+        };
+    }
+
+    /// The object's 10 waypoints in the scene frame.
+    pub fn scene_waypoints(&self) -> &[Pose] {
+        &self.scene_waypoints
+    }
+
+    /// Runs the full check on one candidate (call [`Candidate::validate`] on user input first).
+    pub fn check(&mut self, candidate: &Candidate) -> CandidateOutcome {
+        let base_box = candidate.base_box(&self.base);
+        if self
+            .base_obstacles
+            .iter()
+            .any(|o| upright_boxes_overlap(&base_box, o))
+        {
+            return CandidateOutcome {
+                failure: Some(CandidateFailure::BasePlacement),
+                evaluation: None,
+                trajectory: Vec::new(),
+            };
+        }
+        let scene_from_base = candidate.scene_from_base();
+        let base_from_scene = scene_from_base.inverse();
+        self.base_waypoints.clear();
+        self.base_waypoints
+            .extend(self.scene_waypoints.iter().map(|w| base_from_scene * w));
+        if let Err(e) = seqik(
+            &mut self.solver,
+            &self.seqik_params,
+            &candidate.arm,
+            &self.base_waypoints,
+            &mut self.trajectory,
+        ) {
+            return CandidateOutcome {
+                failure: Some(CandidateFailure::Seqik(e)),
+                evaluation: None,
+                trajectory: self.trajectory.clone(),
+            };
+        }
+        let path = self.scene_path.transformed(&base_from_scene);
+        self.collisions.place(scene_from_base, base_box);
+        let evaluation = self
+            .plan
+            .check(&self.trajectory, &path, &mut self.collisions, self.mode);
+        CandidateOutcome {
+            failure: evaluation.failure.map(CandidateFailure::Plan),
+            evaluation: Some(evaluation),
+            trajectory: self.trajectory.clone(),
+        }
+    }
+
+    /// The chain, sphere model and scene this checker uses.
+    pub fn parts(&self) -> (&'a SerialChain, &'a SphereModel, &'a SceneCollider) {
+        (self.chain, self.model, self.scene)
+    }
+}
+
+/// The per-state collision hook: self, base, scene and moving part.
+pub struct CollisionValidator<'a> {
+    chain: &'a SerialChain,
+    model: &'a SphereModel,
+    scene: &'a SceneCollider,
+    posed: PosedSpheres,
+    part: PartCollider,
+    scene_from_base: Pose,
+    base_box: OrientedBox,
+    /// Links mounted on or next to the base, exempt from the base check.
+    base_adjacent: Vec<bool>,
+}
+
+impl<'a> CollisionValidator<'a> {
+    /// A validator for `object` (placed per state at the hook's articulation value).
+    pub fn new(
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        scene: &'a SceneCollider,
+        object: &ArticulatedObject,
+    ) -> Self {
+        let base_adjacent = model.links.iter().map(|l| l.frame <= 1).collect();
+        Self {
+            chain,
+            model,
+            scene,
+            posed: PosedSpheres::new(model),
+            part: PartCollider::new(object),
+            scene_from_base: Pose::identity(),
+            base_box: OrientedBox {
+                center: Default::default(),
+                half_extents: Default::default(),
+                yaw: 0.0,
+            },
+            base_adjacent,
+        }
+    }
+
+    /// Sets where the arm's base is and the base column's box.
+    pub fn place(&mut self, scene_from_base: Pose, base_box: OrientedBox) {
+        self.scene_from_base = scene_from_base;
+        self.base_box = base_box;
+    }
+
+    /// The spheres as placed by the last checked state.
+    pub fn posed(&self) -> &PosedSpheres {
+        &self.posed
+    }
+}
+
+impl StateValidator for CollisionValidator<'_> {
+    #[inline]
+    fn check_state(
+        &mut self,
+        _index: usize,
+        _q: &[f64],
+        kinematics: &KinematicsData,
+        articulation: f64,
+    ) -> Result<(), StateViolation> {
+        self.posed
+            .update(self.model, self.chain, kinematics, &self.scene_from_base);
+        if self.posed.self_collision(self.model).is_some() {
+            return Err(StateViolation::SelfCollision);
+        }
+        let base = PreparedUpright::new(&self.base_box);
+        for (i, link) in self.model.links.iter().enumerate() {
+            let (bc, br) = self.posed.bounds[i];
+            let (centers, radii) = self.posed.link(i);
+            if !self.scene.bound_is_free(&bc, br)
+                && centers
+                    .iter()
+                    .zip(radii)
+                    .any(|(c, r)| self.scene.sphere_collides(c, *r))
+            {
+                return Err(StateViolation::SceneCollision);
+            }
+            if !self.base_adjacent[i]
+                && base.near(&bc, br)
+                && centers
+                    .iter()
+                    .zip(radii)
+                    .any(|(c, r)| base.sphere_collides(c, *r))
+            {
+                return Err(StateViolation::SelfCollision);
+            }
+            let _ = link;
+        }
+        self.part.set_articulation(articulation);
+        for (i, link) in self.model.links.iter().enumerate() {
+            if link.touches_part {
+                continue;
+            }
+            let (bc, br) = self.posed.bounds[i];
+            if !self.part.sphere_collides(&bc, br) {
+                continue;
+            }
+            let (centers, radii) = self.posed.link(i);
+            if centers
+                .iter()
+                .zip(radii)
+                .any(|(c, r)| self.part.sphere_collides(c, *r))
+            {
+                return Err(StateViolation::MovingPartCollision);
+            }
+        }
+        let (pc, pr) = self.part.bound;
+        if base.near(&pc, pr) && part_hits_base(&self.part, &self.base_box) {
+            return Err(StateViolation::MovingPartCollision);
+        }
+        Ok(())
+    }
+}
+
+/// The base column prepared for sphere tests.
+struct PreparedUpright {
+    center: nalgebra::Vector3<f64>,
+    cos: f64,
+    sin: f64,
+    half: nalgebra::Vector3<f64>,
+}
+
+impl PreparedUpright {
+    fn new(b: &OrientedBox) -> Self {
+        Self {
+            center: b.center,
+            cos: b.yaw.cos(),
+            sin: b.yaw.sin(),
+            half: b.half_extents,
+        }
+    }
+
+    #[inline]
+    fn distance_sq(&self, p: &nalgebra::Vector3<f64>) -> f64 {
+        let d = p - self.center;
+        let local = [
+            self.cos * d.x + self.sin * d.y,
+            -self.sin * d.x + self.cos * d.y,
+            d.z,
+        ];
+        (0..3)
+            .map(|k| (local[k].abs() - self.half[k]).max(0.0).powi(2))
+            .sum()
+    }
+
+    #[inline]
+    fn near(&self, c: &nalgebra::Vector3<f64>, r: f64) -> bool {
+        self.distance_sq(c) < r * r
+    }
+
+    #[inline]
+    fn sphere_collides(&self, c: &nalgebra::Vector3<f64>, r: f64) -> bool {
+        self.distance_sq(c) < r * r
+    }
+}
+
+/// Whether the part's (bounding) box reaches into the base column: the part's corners and edge
+/// midpoints against the column, and the column's top corners against the part.
+fn part_hits_base(part: &PartCollider, base: &OrientedBox) -> bool {
+    let prepared = PreparedUpright::new(base);
+    let scene_from_part = part.scene_from_part();
+    let (center, half) = part.local_box();
+    for i in 0..27 {
+        let s = nalgebra::Vector3::new(
+            (i % 3) as f64 - 1.0,
+            ((i / 3) % 3) as f64 - 1.0,
+            (i / 9) as f64 - 1.0,
+        );
+        let p = scene_from_part
+            .transform_point(&(center + half.component_mul(&s)).into())
+            .coords;
+        if prepared.distance_sq(&p) == 0.0 {
+            return true;
+        }
+    }
+    base.corners().iter().any(|c| part.sphere_collides(c, 1e-6))
+}

@@ -1,0 +1,257 @@
+//! The static scene for sphere queries: exact oriented boxes behind a clearance grid.
+//!
+//! Chosen by measurement over a BVH of triangles (parry's sphere–trimesh test costs ~76 ns in free
+//! space, 5.5 µs in contact, see STACK.md) and a plain signed-distance grid (interpolation errors
+//! of several mm at box edges): each 5 cm cell stores a lower bound on the distance from any point
+//! in it to the geometry, so a sphere in free space costs one lookup; a sphere closer than that
+//! bound is tested exactly against the few boxes listed for its cell. Verdicts are exact.
+
+use mpao_world::OrientedBox;
+use nalgebra::{Matrix3, Vector3};
+
+/// Largest sphere radius the per-cell box lists are built for (larger spheres test every box).
+pub const MAX_QUERY_RADIUS: f64 = 0.15;
+/// Grid cell edge (m).
+pub const CELL: f64 = 0.05;
+/// Clearances are only resolved up to this distance (m); farther cells store this bound.
+const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
+
+/// A box prepared for fast exact sphere tests.
+#[derive(Clone, Copy, Debug)]
+struct PreparedBox {
+    center: Vector3<f64>,
+    /// Rows are the box axes: `local = axes * (p − center)`.
+    axes: Matrix3<f64>,
+    half: Vector3<f64>,
+}
+
+impl PreparedBox {
+    fn new(b: &OrientedBox) -> Self {
+        Self {
+            center: b.center,
+            axes: b.rotation().inverse().into_inner(),
+            half: b.half_extents,
+        }
+    }
+
+    /// Squared distance from `p` to the box (0 inside) and whether `p` is inside.
+    #[inline(always)]
+    fn distance_sq(&self, p: &Vector3<f64>) -> f64 {
+        let local = self.axes * (p - self.center);
+        let mut d = 0.0;
+        for k in 0..3 {
+            let excess = local[k].abs() - self.half[k];
+            if excess > 0.0 {
+                d += excess * excess;
+            }
+        }
+        d
+    }
+
+    /// Signed distance (negative inside).
+    fn signed_distance(&self, p: &Vector3<f64>) -> f64 {
+        let local = self.axes * (p - self.center);
+        let q = local.abs() - self.half;
+        Vector3::new(q.x.max(0.0), q.y.max(0.0), q.z.max(0.0)).norm() + q.max().min(0.0)
+    }
+}
+
+/// Static scene geometry for exact sphere collision queries.
+#[derive(Clone, Debug)]
+pub struct SceneCollider {
+    boxes: Vec<PreparedBox>,
+    origin: Vector3<f64>,
+    dims: [usize; 3],
+    /// Per cell: lower bound (m) on the distance from any point of the cell to any box.
+    clearance: Vec<f32>,
+    /// Per cell: `list_start[c]..list_start[c + 1]` index `lists`.
+    list_start: Vec<u32>,
+    lists: Vec<u32>,
+}
+
+impl SceneCollider {
+    /// Builds the grid over the boxes' bounds (plus a margin).
+    pub fn new(boxes: &[OrientedBox]) -> Self {
+        let prepared: Vec<PreparedBox> = boxes.iter().map(PreparedBox::new).collect();
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for b in boxes {
+            for c in b.corners() {
+                lo = lo.inf(&c);
+                hi = hi.sup(&c);
+            }
+        }
+        if boxes.is_empty() {
+            lo = Vector3::zeros();
+            hi = Vector3::zeros();
+        }
+        let origin = lo - Vector3::repeat(BAND);
+        let extent = hi - lo + Vector3::repeat(2.0 * BAND);
+        let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
+        let n = dims[0] * dims[1] * dims[2];
+        let half_diagonal = CELL * 3f64.sqrt() / 2.0;
+        let mut clearance = vec![(BAND - half_diagonal) as f32; n];
+        let mut near: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (bi, (b, raw)) in prepared.iter().zip(boxes).enumerate() {
+            // Cells within BAND of the box's axis-aligned bounds.
+            let mut blo = Vector3::repeat(f64::INFINITY);
+            let mut bhi = Vector3::repeat(f64::NEG_INFINITY);
+            for c in raw.corners() {
+                blo = blo.inf(&c);
+                bhi = bhi.sup(&c);
+            }
+            let cell_range = |k: usize| {
+                let a = (((blo[k] - BAND - origin[k]) / CELL).floor().max(0.0)) as usize;
+                let z = (((bhi[k] + BAND - origin[k]) / CELL).ceil() as usize).min(dims[k]);
+                a..z
+            };
+            for ix in cell_range(0) {
+                for iy in cell_range(1) {
+                    for iz in cell_range(2) {
+                        let center = origin
+                            + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.5)
+                                * CELL;
+                        let d = b.signed_distance(&center);
+                        let c = (iz * dims[1] + iy) * dims[0] + ix;
+                        let bound = (d - half_diagonal) as f32;
+                        if bound < clearance[c] {
+                            clearance[c] = bound;
+                        }
+                        if d <= half_diagonal + MAX_QUERY_RADIUS {
+                            near[c].push(bi as u32);
+                        }
+                    }
+                }
+            }
+        }
+        let mut list_start = Vec::with_capacity(n + 1);
+        let mut lists = Vec::new();
+        list_start.push(0);
+        for l in near {
+            lists.extend_from_slice(&l);
+            list_start.push(lists.len() as u32);
+        }
+        Self {
+            boxes: prepared,
+            origin,
+            dims,
+            clearance,
+            list_start,
+            lists,
+        }
+    }
+
+    /// Number of boxes.
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// Whether there is no geometry.
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
+    #[inline(always)]
+    fn cell_of(&self, p: &Vector3<f64>) -> Option<usize> {
+        let f = (p - self.origin) / CELL;
+        if f.x < 0.0 || f.y < 0.0 || f.z < 0.0 {
+            return None;
+        }
+        let (ix, iy, iz) = (f.x as usize, f.y as usize, f.z as usize);
+        if ix >= self.dims[0] || iy >= self.dims[1] || iz >= self.dims[2] {
+            return None;
+        }
+        Some((iz * self.dims[1] + iy) * self.dims[0] + ix)
+    }
+
+    /// Whether a sphere overlaps any box (touching counts as free).
+    #[inline]
+    pub fn sphere_collides(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        let Some(cell) = self.cell_of(center) else {
+            // Outside the grid: farther than BAND from every box.
+            return radius > BAND && self.sphere_collides_brute(center, radius);
+        };
+        if f64::from(self.clearance[cell]) >= radius {
+            return false;
+        }
+        if radius > MAX_QUERY_RADIUS {
+            return self.sphere_collides_brute(center, radius);
+        }
+        let r_sq = radius * radius;
+        let range = self.list_start[cell] as usize..self.list_start[cell + 1] as usize;
+        self.lists[range]
+            .iter()
+            .any(|&bi| self.boxes[bi as usize].distance_sq(center) < r_sq)
+    }
+
+    /// Exact test against every box (reference for the grid, and for big spheres).
+    pub fn sphere_collides_brute(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        let r_sq = radius * radius;
+        self.boxes.iter().any(|b| b.distance_sq(center) < r_sq)
+    }
+
+    /// Whether a sphere that passes [`SceneCollider::sphere_collides`] only because its bound
+    /// is free can skip its fine spheres: the bound sphere itself is free.
+    #[inline]
+    pub fn bound_is_free(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        match self.cell_of(center) {
+            Some(cell) => f64::from(self.clearance[cell]) >= radius,
+            None => radius <= BAND,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn grid_verdicts_equal_brute_force_everywhere() {
+        let boxes = [
+            OrientedBox {
+                center: Vector3::new(0.0, 0.0, 0.45),
+                half_extents: Vector3::new(1.0, 0.3, 0.45),
+                yaw: 0.0,
+            },
+            OrientedBox {
+                center: Vector3::new(1.5, 1.0, 1.0),
+                half_extents: Vector3::new(0.2, 0.4, 1.0),
+                yaw: 0.7,
+            },
+            OrientedBox {
+                center: Vector3::new(0.0, 2.0, 1.3),
+                half_extents: Vector3::new(2.0, 0.05, 1.3),
+                yaw: 0.0,
+            },
+        ];
+        let collider = SceneCollider::new(&boxes);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut hits = 0;
+        for _ in 0..200_000 {
+            let p = Vector3::new(
+                rng.random_range(-2.5..2.5),
+                rng.random_range(-1.0..3.0),
+                rng.random_range(-0.3..2.8),
+            );
+            let r = rng.random_range(0.005..0.2);
+            let exact = collider.sphere_collides_brute(&p, r);
+            assert_eq!(collider.sphere_collides(&p, r), exact, "{p:?} r={r}");
+            hits += usize::from(exact);
+        }
+        assert!(hits > 10_000 && hits < 150_000, "{hits}");
+    }
+
+    #[test]
+    fn box_distance_is_closed_form() {
+        let b = PreparedBox::new(&OrientedBox {
+            center: Vector3::zeros(),
+            half_extents: Vector3::new(1.0, 2.0, 3.0),
+            yaw: std::f64::consts::FRAC_PI_2,
+        });
+        // Rotated 90° about z: the 1 m half extent now lies along y.
+        assert!((b.distance_sq(&Vector3::new(0.0, 1.5, 0.0)) - 0.25).abs() < 1e-12);
+        assert!((b.distance_sq(&Vector3::new(2.5, 0.0, 0.0)) - 0.25).abs() < 1e-12);
+        assert!((b.signed_distance(&Vector3::zeros()) + 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,175 @@
+//! The robot as spheres: per link, spheres fixed in one of the chain's frames, plus the link pairs
+//! that self-collision checks (all pairs minus the SRDF's `disable_collisions`).
+
+use mpao_robot::SerialChain;
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+use crate::CheckError;
+
+/// The Panda's fitted spheres (`tools/fit_panda_spheres.py`).
+pub const PANDA_SPHERES_JSON: &str = include_str!("../assets/panda_spheres.json");
+/// The Panda's SRDF (example-robot-data), for the self-collision pairs.
+pub const PANDA_SRDF: &str = include_str!("../assets/panda_collision/panda.srdf");
+
+/// Spheres of one link, in the frame of a chain link.
+#[derive(Clone, Debug)]
+pub struct SphereLink {
+    /// Link name (as in the SRDF).
+    pub name: String,
+    /// Index into [`SerialChain::frames`] of the frame the spheres are expressed in.
+    pub frame: usize,
+    /// Centres (m) in that frame.
+    pub centers: Vec<Vector3<f64>>,
+    /// Radii (m).
+    pub radii: Vec<f64>,
+    /// One sphere enclosing all of this link's spheres (centre in the frame, radius).
+    pub bound: (Vector3<f64>, f64),
+    /// Whether the link may touch the articulated part (the fingers hold the handle).
+    pub touches_part: bool,
+}
+
+/// A robot's sphere model bound to a chain.
+#[derive(Clone, Debug)]
+pub struct SphereModel {
+    /// Links with spheres.
+    pub links: Vec<SphereLink>,
+    /// Pairs of link indices checked for self-collision.
+    pub self_pairs: Vec<(usize, usize)>,
+    /// Index of the link that sits on the base (checked against nothing it is mounted on).
+    pub base_link: Option<usize>,
+}
+
+#[derive(Deserialize)]
+struct SphereFile {
+    links: Vec<SphereFileLink>,
+}
+
+#[derive(Deserialize)]
+struct SphereFileLink {
+    link: String,
+    frame: String,
+    spheres: Vec<[f64; 4]>,
+}
+
+impl SphereModel {
+    /// The built-in Panda model for a Panda chain (any tip at or beyond `panda_hand`).
+    pub fn panda(chain: &SerialChain) -> Result<Self, CheckError> {
+        Self::from_json(
+            chain,
+            PANDA_SPHERES_JSON,
+            PANDA_SRDF,
+            &["panda_leftfinger", "panda_rightfinger"],
+        )
+    }
+
+    /// A model from a sphere JSON (`{"links":[{"link","frame","spheres":[[x,y,z,r],…]}]}`) and an SRDF;
+    /// `grasping` names the links allowed to touch the articulated part.
+    pub fn from_json(
+        chain: &SerialChain,
+        json: &str,
+        srdf: &str,
+        grasping: &[&str],
+    ) -> Result<Self, CheckError> {
+        let file: SphereFile =
+            serde_json::from_str(json).map_err(|e| CheckError::SphereModel(e.to_string()))?;
+        let mut links = Vec::new();
+        for l in file.links {
+            let frame = chain.frame_index(&l.frame).ok_or_else(|| {
+                CheckError::SphereModel(format!(
+                    "link {} uses frame {} which is not on the chain {} → {}",
+                    l.link, l.frame, chain.base_link, chain.tip_link
+                ))
+            })?;
+            if l.spheres.is_empty()
+                || l.spheres.iter().flatten().any(|v| !v.is_finite())
+                || l.spheres.iter().any(|s| s[3] <= 0.0)
+            {
+                return Err(CheckError::SphereModel(format!(
+                    "link {}: spheres must be finite with positive radii",
+                    l.link
+                )));
+            }
+            let centers: Vec<Vector3<f64>> = l
+                .spheres
+                .iter()
+                .map(|s| Vector3::new(s[0], s[1], s[2]))
+                .collect();
+            let radii: Vec<f64> = l.spheres.iter().map(|s| s[3]).collect();
+            let mid = centers.iter().sum::<Vector3<f64>>() / centers.len() as f64;
+            let reach = centers
+                .iter()
+                .zip(&radii)
+                .map(|(c, r)| (c - mid).norm() + r)
+                .fold(0.0, f64::max);
+            links.push(SphereLink {
+                touches_part: grasping.contains(&l.link.as_str()),
+                name: l.link,
+                frame,
+                centers,
+                radii,
+                bound: (mid, reach),
+            });
+        }
+        let disabled = disabled_pairs(srdf);
+        let mut self_pairs = Vec::new();
+        for i in 0..links.len() {
+            for j in i + 1..links.len() {
+                let (a, b) = (&links[i].name, &links[j].name);
+                if !disabled
+                    .iter()
+                    .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
+                {
+                    self_pairs.push((i, j));
+                }
+            }
+        }
+        let base_link = links.iter().position(|l| l.frame == 0);
+        Ok(Self {
+            links,
+            self_pairs,
+            base_link,
+        })
+    }
+
+    /// Total number of spheres.
+    pub fn sphere_count(&self) -> usize {
+        self.links.iter().map(|l| l.radii.len()).sum()
+    }
+}
+
+/// `(link1, link2)` of every `<disable_collisions …/>` in an SRDF.
+pub fn disabled_pairs(srdf: &str) -> Vec<(String, String)> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let key = format!("{name}=\"");
+        let start = tag.find(&key)? + key.len();
+        Some(tag[start..].split('"').next()?.to_string())
+    };
+    srdf.split("<disable_collisions")
+        .skip(1)
+        .filter_map(|rest| {
+            let tag = rest.split('>').next()?;
+            Some((attr(tag, "link1")?, attr(tag, "link2")?))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn panda_model_binds_to_the_tcp_chain_with_the_srdf_pairs() {
+        let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
+        let model = SphereModel::panda(&chain).unwrap();
+        assert_eq!(model.links.len(), 11);
+        // 11 bodies give 55 pairs; the SRDF disables 35 of them.
+        assert_eq!(disabled_pairs(PANDA_SRDF).len(), 35);
+        assert_eq!(model.self_pairs.len(), 20);
+        assert!(model.links.iter().filter(|l| l.touches_part).count() == 2);
+        assert_eq!(
+            model.base_link.map(|i| model.links[i].name.as_str()),
+            Some("panda_link0")
+        );
+    }
+}
