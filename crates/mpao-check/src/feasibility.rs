@@ -148,15 +148,49 @@ impl<'a> FeasibilityChecker<'a> {
                 trajectory: self.trajectory.clone(),
             };
         }
-        let path = self.scene_path.transformed(&base_from_scene);
+        let trajectory = std::mem::take(&mut self.trajectory);
+        let outcome = self.check_plan_from(scene_from_base, base_box, &trajectory);
+        self.trajectory = trajectory;
+        outcome
+    }
+
+    /// Checks a given joint trajectory (row-major, one state per waypoint) from `candidate`'s
+    /// base placement: everything but SeqIK.
+    pub fn check_trajectory(
+        &mut self,
+        candidate: &Candidate,
+        trajectory: &[f64],
+    ) -> CandidateOutcome {
+        let base_box = candidate.base_box(&self.base);
+        if self
+            .base_obstacles
+            .iter()
+            .any(|o| upright_boxes_overlap(&base_box, o))
+        {
+            return CandidateOutcome {
+                failure: Some(CandidateFailure::BasePlacement),
+                evaluation: None,
+                trajectory: trajectory.to_vec(),
+            };
+        }
+        self.check_plan_from(candidate.scene_from_base(), base_box, trajectory)
+    }
+
+    fn check_plan_from(
+        &mut self,
+        scene_from_base: Pose,
+        base_box: OrientedBox,
+        trajectory: &[f64],
+    ) -> CandidateOutcome {
+        let path = self.scene_path.transformed(&scene_from_base.inverse());
         self.collisions.place(scene_from_base, base_box);
         let evaluation = self
             .plan
-            .check(&self.trajectory, &path, &mut self.collisions, self.mode);
+            .check(trajectory, &path, &mut self.collisions, self.mode);
         CandidateOutcome {
             failure: evaluation.failure.map(CandidateFailure::Plan),
             evaluation: Some(evaluation),
-            trajectory: self.trajectory.clone(),
+            trajectory: trajectory.to_vec(),
         }
     }
 

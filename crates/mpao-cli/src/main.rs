@@ -31,6 +31,13 @@ enum Command {
     },
     /// Decode one SeqIK problem (θ0, waypoints, task path) read as JSON from stdin.
     Seqik(commands::seqik::SeqikArgs),
+    /// ArtObjSim worlds: generate, Table I statistics, overview pictures.
+    World {
+        #[command(subcommand)]
+        command: commands::world::WorldCommand,
+    },
+    /// Run the paper's feasibility check on one candidate θ0 for one object.
+    Check(commands::check::CheckArgs),
     /// Run the main job on the built-in problems and print the result.
     Demo(commands::demo::DemoArgs),
 }
@@ -40,6 +47,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Robot { command } => commands::robot::run(command),
         Command::Seqik(args) => commands::seqik::run(args),
+        Command::World { command } => commands::world::run(command),
+        Command::Check(args) => commands::check::run(args),
         Command::Demo(args) => commands::demo::run(args),
     };
     match result {

@@ -309,19 +309,27 @@ fn generate_house(rng: &mut ChaCha8Rng, id: &str, split: Split, small: bool) -> 
         bathroom::add_bathroom(&mut b, rng, room);
         x += bw + 2.0 * WALL;
     }
-    let depth = b.rooms.iter().map(|r| r.max[1]).fold(0.0, f64::max);
-    b.elements.insert(
-        0,
-        crate::scene::StaticElement {
-            name: "floor".into(),
+    // One floor slab per room (its top is z = 0), under the room and its walls.
+    let floors: Vec<crate::scene::StaticElement> = b
+        .rooms
+        .iter()
+        .enumerate()
+        .map(|(k, r)| crate::scene::StaticElement {
+            name: format!("floor_{k}"),
             kind: ElementKind::Floor,
-            material: "tile".into(),
+            material: if r.kind == crate::scene::RoomKind::Kitchen {
+                "wood"
+            } else {
+                "tile"
+            }
+            .into(),
             shape: OrientedBox::from_min_max(
-                Vector3::new(-WALL, -WALL, -0.05),
-                Vector3::new(x - WALL, depth + WALL, 0.0),
+                Vector3::new(r.min[0] - WALL, r.min[1] - WALL, -0.05),
+                Vector3::new(r.max[0] + WALL, r.max[1] + WALL, 0.0),
             ),
-        },
-    );
+        })
+        .collect();
+    b.elements.splice(0..0, floors);
     Scene {
         id: id.to_string(),
         split,

@@ -1,0 +1,172 @@
+//! `mpao check`: the paper's feasibility check of one candidate θ0 on one object.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mpao_check::feasibility::CandidateFailure;
+use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_robot::panda;
+use mpao_world::io::load_world;
+use serde::Serialize;
+
+use super::seqik::plan_failure_json;
+
+/// Arguments of `mpao check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// World directory.
+    #[arg(long)]
+    world: PathBuf,
+    /// Object id (e.g. `s000_o003`).
+    #[arg(long)]
+    object: String,
+    /// Base position and mount height: `X,Y,H` in metres, X and Y in the scene frame; the base
+    /// faces the handle unless `--yaw` is given.
+    #[arg(long, value_name = "X,Y,H")]
+    base: String,
+    /// Base heading in radians (default: facing the object's handle).
+    #[arg(long, allow_hyphen_values = true)]
+    yaw: Option<f64>,
+    /// Initial arm configuration θ0: `q1,…,q7` in radians.
+    #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true)]
+    arm: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct CheckOutput {
+    object: String,
+    feasible: bool,
+    base: [f64; 3],
+    yaw: f64,
+    arm: Vec<f64>,
+    failure: Option<serde_json::Value>,
+    densified_states: usize,
+    max_translation_deviation_m: Option<f64>,
+    max_rotation_deviation_rad: Option<f64>,
+    goal_translation_error_m: Option<f64>,
+    goal_rotation_error_rad: Option<f64>,
+    trajectory: Vec<Vec<f64>>,
+    micros: f64,
+}
+
+fn numbers(text: &str, flag: &str, n: usize) -> Result<Vec<f64>> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .with_context(|| format!("{flag}: {s:?} is not a number"))
+        })
+        .collect::<Result<_>>()?;
+    if values.len() != n {
+        bail!(
+            "{flag}: expected {n} comma-separated numbers, got {}",
+            values.len()
+        );
+    }
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        bail!("{flag}: {v} is not a finite number");
+    }
+    Ok(values)
+}
+
+/// Runs `mpao check`.
+pub fn run(args: CheckArgs) -> Result<()> {
+    let world = load_world(&args.world)
+        .with_context(|| format!("loading the world in {}", args.world.display()))?;
+    let Some((scene, object)) = world.object(&args.object) else {
+        bail!(
+            "--object {}: no such object in {}",
+            args.object,
+            args.world.display()
+        );
+    };
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let base = numbers(&args.base, "--base", 3)?;
+    let arm = numbers(&args.arm, "--arm", chain.dof())?;
+    let mut candidate = Candidate::facing(object, base[0], base[1], base[2], arm);
+    if let Some(yaw) = args.yaw {
+        candidate.yaw = yaw;
+    }
+    candidate.validate(chain.dof()).context("the candidate")?;
+    let model = SphereModel::panda(&chain)?;
+    let boxes: Vec<_> = scene.static_elements.iter().map(|e| e.shape).collect();
+    let start = std::time::Instant::now();
+    let collider = SceneCollider::new(&boxes);
+    let build = start.elapsed();
+    let mut checker = FeasibilityChecker::new(
+        &chain,
+        &model,
+        &collider,
+        scene,
+        object,
+        PlanTolerances::default(),
+    );
+    checker.set_exhaustive(true);
+    let start = std::time::Instant::now();
+    let outcome = checker.check(&candidate);
+    let micros = start.elapsed().as_secs_f64() * 1e6;
+    let failure = outcome.failure.map(|f| match f {
+        CandidateFailure::BasePlacement => serde_json::json!({"stage": "base_placement"}),
+        CandidateFailure::Seqik(e) => serde_json::json!({
+            "stage": "seqik", "waypoint": e.waypoint, "reason": e.reason.as_str(),
+            "position_error_m": e.position_error, "rotation_error_rad": e.rotation_error,
+        }),
+        CandidateFailure::Plan(p) => plan_failure_json(p),
+    });
+    let eval = outcome.evaluation;
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let out = CheckOutput {
+        object: object.id.clone(),
+        feasible: outcome.is_feasible(),
+        base: [candidate.x, candidate.y, candidate.height],
+        yaw: candidate.yaw,
+        arm: candidate.arm.clone(),
+        failure,
+        densified_states: eval.map_or(0, |e| e.states),
+        max_translation_deviation_m: eval.map(|e| e.max_translation_deviation),
+        max_rotation_deviation_rad: eval.map(|e| e.max_rotation_deviation),
+        goal_translation_error_m: eval.and_then(|e| finite(e.goal_translation_error)),
+        goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
+        trajectory: outcome
+            .trajectory
+            .chunks(chain.dof())
+            .map(<[f64]>::to_vec)
+            .collect(),
+        micros,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "object {} ({} in scene {}), base ({:.2}, {:.2}) at {:.2} m, yaw {:.2} rad",
+            out.object,
+            object.category.as_str(),
+            scene.id,
+            out.base[0],
+            out.base[1],
+            out.base[2],
+            out.yaw
+        );
+        match &out.failure {
+            None => println!(
+                "feasible: {} densified states, max deviation {:.4} m / {:.4} rad",
+                out.densified_states,
+                out.max_translation_deviation_m.unwrap_or(f64::NAN),
+                out.max_rotation_deviation_rad.unwrap_or(f64::NAN)
+            ),
+            Some(f) => println!("infeasible: {f}"),
+        }
+        println!(
+            "check {:.0} µs (scene collider built in {:.1} ms)",
+            micros,
+            build.as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,122 @@
+//! `mpao world generate|stats|show`: ArtObjSim worlds on disk.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use mpao_world::generate::{generate_world, Preset};
+use mpao_world::io::{load_world, save_world};
+use mpao_world::stats::{stats_markdown, world_stats};
+
+/// `mpao world` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum WorldCommand {
+    /// Generate a procedural world (kitchens and bathrooms) into a directory.
+    Generate(GenerateArgs),
+    /// Print Table I of a world: scenes and objects per split and articulation type.
+    Stats(StatsArgs),
+    /// Draw an overview picture of one scene (PNG).
+    Show(ShowArgs),
+}
+
+/// Arguments of `mpao world generate`.
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// `paper` (97 scenes, Table I exactly) or `small` (4 scenes for tests and the demo).
+    #[arg(long, default_value = "small")]
+    preset: String,
+    /// Seed: the same seed gives a byte-identical world.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Arguments of `mpao world stats`.
+#[derive(Args, Debug)]
+pub struct StatsArgs {
+    /// World directory.
+    dir: PathBuf,
+    /// Print JSON instead of a markdown table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `mpao world show`.
+#[derive(Args, Debug)]
+pub struct ShowArgs {
+    /// World directory.
+    dir: PathBuf,
+    /// Scene id (e.g. `s000`).
+    #[arg(long)]
+    scene: String,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+    /// Picture width in pixels.
+    #[arg(long, default_value_t = 1600)]
+    width: u32,
+    /// Picture height in pixels.
+    #[arg(long, default_value_t = 800)]
+    height: u32,
+}
+
+/// Runs a `mpao world` subcommand.
+pub fn run(command: WorldCommand) -> Result<()> {
+    match command {
+        WorldCommand::Generate(a) => {
+            let Some(preset) = Preset::parse(&a.preset) else {
+                bail!("--preset {:?}: expected `paper` or `small`", a.preset);
+            };
+            let start = std::time::Instant::now();
+            let world = generate_world(preset, a.seed);
+            save_world(&world, &a.out)
+                .with_context(|| format!("writing the world to {}", a.out.display()))?;
+            let stats = world_stats(&world);
+            eprintln!(
+                "generated {} scenes with {} objects ({} preset, seed {}) in {:.2} s into {}",
+                stats.total.scenes,
+                stats.total.objects,
+                preset.as_str(),
+                a.seed,
+                start.elapsed().as_secs_f64(),
+                a.out.display()
+            );
+            Ok(())
+        }
+        WorldCommand::Stats(a) => {
+            let world = load_world(&a.dir)
+                .with_context(|| format!("loading the world in {}", a.dir.display()))?;
+            let stats = world_stats(&world);
+            if a.json {
+                println!("{}", serde_json::to_string_pretty(&stats)?);
+            } else {
+                print!("{}", stats_markdown(&stats));
+            }
+            Ok(())
+        }
+        WorldCommand::Show(a) => {
+            let world = load_world(&a.dir)
+                .with_context(|| format!("loading the world in {}", a.dir.display()))?;
+            let Some(scene) = world.scene(&a.scene) else {
+                let ids: Vec<&str> = world.scenes.iter().map(|s| s.id.as_str()).collect();
+                bail!(
+                    "--scene {}: no such scene (there are {}: {} … {})",
+                    a.scene,
+                    ids.len(),
+                    ids.first().unwrap_or(&""),
+                    ids.last().unwrap_or(&"")
+                );
+            };
+            mpao_render::render_overview(scene, &a.out, a.width, a.height)?;
+            eprintln!(
+                "wrote {} ({} objects, {} static elements)",
+                a.out.display(),
+                scene.objects.len(),
+                scene.static_elements.len()
+            );
+            Ok(())
+        }
+    }
+}
