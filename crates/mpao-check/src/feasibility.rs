@@ -96,7 +96,7 @@ impl<'a> FeasibilityChecker<'a> {
             base_obstacles,
             solver: IkSolver::new(chain, IkParams::default()),
             plan: PlanChecker::new(chain, tolerances),
-            collisions: CollisionValidator::new(chain, model, scene, object),
+            collisions: CollisionValidator::new(model, scene, object),
             base_waypoints: Vec::new(),
             trajectory: Vec::new(),
         }
@@ -202,7 +202,6 @@ impl<'a> FeasibilityChecker<'a> {
 
 /// The per-state collision hook: self, base, scene and moving part.
 pub struct CollisionValidator<'a> {
-    chain: &'a SerialChain,
     model: &'a SphereModel,
     scene: &'a SceneCollider,
     posed: PosedSpheres,
@@ -211,19 +210,19 @@ pub struct CollisionValidator<'a> {
     base_box: OrientedBox,
     /// Links mounted on or next to the base, exempt from the base check.
     base_adjacent: Vec<bool>,
+    /// Whether the part's swept volume reaches the base column at all (decided per candidate).
+    part_may_hit_base: bool,
 }
 
 impl<'a> CollisionValidator<'a> {
     /// A validator for `object` (placed per state at the hook's articulation value).
     pub fn new(
-        chain: &'a SerialChain,
         model: &'a SphereModel,
         scene: &'a SceneCollider,
         object: &ArticulatedObject,
     ) -> Self {
         let base_adjacent = model.links.iter().map(|l| l.frame <= 1).collect();
         Self {
-            chain,
             model,
             scene,
             posed: PosedSpheres::new(model),
@@ -235,6 +234,7 @@ impl<'a> CollisionValidator<'a> {
                 yaw: 0.0,
             },
             base_adjacent,
+            part_may_hit_base: true,
         }
     }
 
@@ -242,11 +242,13 @@ impl<'a> CollisionValidator<'a> {
     pub fn place(&mut self, scene_from_base: Pose, base_box: OrientedBox) {
         self.scene_from_base = scene_from_base;
         self.base_box = base_box;
+        let (c, r) = self.part.swept_bound();
+        self.part_may_hit_base = PreparedUpright::new(&base_box).near(&c, r);
     }
 
     /// The spheres as placed by the last checked state.
-    pub fn posed(&self) -> &PosedSpheres {
-        &self.posed
+    pub fn posed(&mut self) -> &mut PosedSpheres {
+        &mut self.posed
     }
 }
 
@@ -259,44 +261,53 @@ impl StateValidator for CollisionValidator<'_> {
         kinematics: &KinematicsData,
         articulation: f64,
     ) -> Result<(), StateViolation> {
+        let model = self.model;
         self.posed
-            .update(self.model, self.chain, kinematics, &self.scene_from_base);
-        if self.posed.self_collision(self.model).is_some() {
+            .place_bounds(model, kinematics, &self.scene_from_base);
+        if self.posed.self_collision(model).is_some() {
             return Err(StateViolation::SelfCollision);
         }
         let base = PreparedUpright::new(&self.base_box);
-        for (i, link) in self.model.links.iter().enumerate() {
+        for i in 0..model.links.len() {
             let (bc, br) = self.posed.bounds[i];
-            let (centers, radii) = self.posed.link(i);
-            if !self.scene.bound_is_free(&bc, br)
-                && centers
+            if !self.scene.bound_is_free(&bc, br) {
+                let (centers, radii) = self.posed.link(model, i);
+                if centers
                     .iter()
                     .zip(radii)
                     .any(|(c, r)| self.scene.sphere_collides(c, *r))
-            {
-                return Err(StateViolation::SceneCollision);
+                {
+                    return Err(StateViolation::SceneCollision);
+                }
             }
-            if !self.base_adjacent[i]
-                && base.near(&bc, br)
-                && centers
+            if !self.base_adjacent[i] && base.near(&bc, br) {
+                let (centers, radii) = self.posed.link(model, i);
+                if centers
                     .iter()
                     .zip(radii)
                     .any(|(c, r)| base.sphere_collides(c, *r))
-            {
-                return Err(StateViolation::SelfCollision);
+                {
+                    return Err(StateViolation::SelfCollision);
+                }
             }
-            let _ = link;
         }
-        self.part.set_articulation(articulation);
-        for (i, link) in self.model.links.iter().enumerate() {
+        let mut part_placed = false;
+        for (i, link) in model.links.iter().enumerate() {
             if link.touches_part {
                 continue;
             }
             let (bc, br) = self.posed.bounds[i];
+            if !self.part.swept_bound_touches(&bc, br) {
+                continue;
+            }
+            if !part_placed {
+                self.part.set_articulation(articulation);
+                part_placed = true;
+            }
             if !self.part.sphere_collides(&bc, br) {
                 continue;
             }
-            let (centers, radii) = self.posed.link(i);
+            let (centers, radii) = self.posed.link(model, i);
             if centers
                 .iter()
                 .zip(radii)
@@ -305,9 +316,14 @@ impl StateValidator for CollisionValidator<'_> {
                 return Err(StateViolation::MovingPartCollision);
             }
         }
-        let (pc, pr) = self.part.bound;
-        if base.near(&pc, pr) && part_hits_base(&self.part, &self.base_box) {
-            return Err(StateViolation::MovingPartCollision);
+        if self.part_may_hit_base {
+            if !part_placed {
+                self.part.set_articulation(articulation);
+            }
+            let (pc, pr) = self.part.bound;
+            if base.near(&pc, pr) && part_hits_base(&self.part, &self.base_box) {
+                return Err(StateViolation::MovingPartCollision);
+            }
         }
         Ok(())
     }

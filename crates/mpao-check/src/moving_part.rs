@@ -8,6 +8,8 @@ use nalgebra::{Matrix3, Vector3};
 #[derive(Clone, Debug)]
 pub struct PartCollider {
     object: ArticulatedObject,
+    /// Hinge axis (point, unit direction), or `None` for prismatic parts.
+    axis: Option<(Vector3<f64>, nalgebra::Unit<Vector3<f64>>)>,
     scene_from_face: Pose,
     /// Half extents in the face frame of the part's bounding box, and its centre.
     half: Vector3<f64>,
@@ -19,6 +21,8 @@ pub struct PartCollider {
     face_from_scene_t: Vector3<f64>,
     /// Current world bounding sphere of the part.
     pub bound: (Vector3<f64>, f64),
+    /// A sphere containing the part at every articulation value.
+    swept: (Vector3<f64>, f64),
 }
 
 impl PartCollider {
@@ -60,6 +64,9 @@ impl PartCollider {
         let scene_from_face = object.scene_from_face();
         let mut me = Self {
             object: object.clone(),
+            axis: object
+                .hinge_axis()
+                .map(|a| (a.point, nalgebra::Unit::new_normalize(a.direction))),
             scene_from_face,
             half,
             center,
@@ -67,15 +74,54 @@ impl PartCollider {
             face_from_scene_rot: Matrix3::identity(),
             face_from_scene_t: Vector3::zeros(),
             bound: (Vector3::zeros(), half.norm()),
+            swept: (Vector3::zeros(), 0.0),
         };
+        me.swept = me.sweep();
         me.set_articulation(0.0);
         me
+    }
+
+    /// A sphere around the part's bounding spheres over its whole range (41 samples; the arc
+    /// between samples bulges by under 0.1 mm for these ranges, covered by a 1 cm margin).
+    fn sweep(&mut self) -> (Vector3<f64>, f64) {
+        let samples: Vec<Vector3<f64>> = (0..=40)
+            .map(|k| {
+                self.set_articulation(self.object.range * k as f64 / 40.0);
+                self.bound.0
+            })
+            .collect();
+        let mid = samples.iter().sum::<Vector3<f64>>() / samples.len() as f64;
+        let reach = samples.iter().map(|p| (p - mid).norm()).fold(0.0, f64::max);
+        (mid, reach + self.half.norm() + 0.01)
+    }
+
+    /// The sphere containing the part at every articulation value.
+    pub fn swept_bound(&self) -> (Vector3<f64>, f64) {
+        self.swept
+    }
+
+    /// Whether a sphere can touch the part at any articulation value (cheap pre-test).
+    #[inline]
+    pub fn swept_bound_touches(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        let reach = self.swept.1 + radius;
+        (center - self.swept.0).norm_squared() < reach * reach
     }
 
     /// Places the part at articulation value `value` (m or rad).
     #[inline]
     pub fn set_articulation(&mut self, value: f64) {
-        let scene_from_part = self.object.part_motion(value) * self.scene_from_face;
+        // The object's own `part_motion`, with its hinge axis looked up once.
+        let motion = match &self.axis {
+            None => Pose::from_parts(
+                (self.object.face.normal * value).into(),
+                nalgebra::Rotation3::identity(),
+            ),
+            Some((point, direction)) => {
+                let rotation = nalgebra::Rotation3::from_axis_angle(direction, value);
+                Pose::from_parts((point - rotation * point).into(), rotation)
+            }
+        };
+        let scene_from_part = motion * self.scene_from_face;
         let inv = scene_from_part.inverse();
         self.face_from_scene_rot = *inv.rotation.matrix();
         self.face_from_scene_t = inv.translation.vector;

@@ -62,7 +62,9 @@ pub struct SceneCollider {
     boxes: Vec<PreparedBox>,
     origin: Vector3<f64>,
     dims: [usize; 3],
-    /// Per cell: lower bound (m) on the distance from any point of the cell to any box.
+    /// Per cell: distance (m) from the cell centre to the nearest box (capped at the band),
+    /// rounded down to f32; by the 1-Lipschitz property, a point at offset δ from the centre is
+    /// at least `clearance − |δ|` from every box.
     clearance: Vec<f32>,
     /// Per cell: `list_start[c]..list_start[c + 1]` index `lists`.
     list_start: Vec<u32>,
@@ -90,7 +92,7 @@ impl SceneCollider {
         let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
         let n = dims[0] * dims[1] * dims[2];
         let half_diagonal = CELL * 3f64.sqrt() / 2.0;
-        let mut clearance = vec![(BAND - half_diagonal) as f32; n];
+        let mut clearance = vec![BAND as f32; n];
         let mut near: Vec<Vec<u32>> = vec![Vec::new(); n];
         for (bi, (b, raw)) in prepared.iter().zip(boxes).enumerate() {
             // Cells within BAND of the box's axis-aligned bounds.
@@ -113,7 +115,7 @@ impl SceneCollider {
                                 * CELL;
                         let d = b.signed_distance(&center);
                         let c = (iz * dims[1] + iy) * dims[0] + ix;
-                        let bound = (d - half_diagonal) as f32;
+                        let bound = round_down(d);
                         if bound < clearance[c] {
                             clearance[c] = bound;
                         }
@@ -151,9 +153,18 @@ impl SceneCollider {
         self.boxes.is_empty()
     }
 
+    /// Whether the sphere (`p`, `radius`) is certainly clear of every box by the cell's
+    /// clearance: `clearance − |δ| ≥ radius`, tested without a square root.
     #[inline(always)]
-    fn cell_of(&self, p: &Vector3<f64>) -> Option<usize> {
-        let f = (p - self.origin) / CELL;
+    fn clear_by_grid(&self, cell: usize, offset_sq: f64, radius: f64) -> bool {
+        let slack = f64::from(self.clearance[cell]) - radius;
+        slack >= 0.0 && offset_sq <= slack * slack
+    }
+
+    /// The cell containing `p` and `p`'s squared offset from the cell centre.
+    #[inline(always)]
+    fn cell_of(&self, p: &Vector3<f64>) -> Option<(usize, f64)> {
+        let f = (p - self.origin) * (1.0 / CELL);
         if f.x < 0.0 || f.y < 0.0 || f.z < 0.0 {
             return None;
         }
@@ -161,17 +172,23 @@ impl SceneCollider {
         if ix >= self.dims[0] || iy >= self.dims[1] || iz >= self.dims[2] {
             return None;
         }
-        Some((iz * self.dims[1] + iy) * self.dims[0] + ix)
+        let cell = (iz * self.dims[1] + iy) * self.dims[0] + ix;
+        let offset = Vector3::new(
+            f.x - ix as f64 - 0.5,
+            f.y - iy as f64 - 0.5,
+            f.z - iz as f64 - 0.5,
+        ) * CELL;
+        Some((cell, offset.norm_squared()))
     }
 
     /// Whether a sphere overlaps any box (touching counts as free).
     #[inline]
     pub fn sphere_collides(&self, center: &Vector3<f64>, radius: f64) -> bool {
-        let Some(cell) = self.cell_of(center) else {
+        let Some((cell, offset_sq)) = self.cell_of(center) else {
             // Outside the grid: farther than BAND from every box.
             return radius > BAND && self.sphere_collides_brute(center, radius);
         };
-        if f64::from(self.clearance[cell]) >= radius {
+        if self.clear_by_grid(cell, offset_sq, radius) {
             return false;
         }
         if radius > MAX_QUERY_RADIUS {
@@ -195,9 +212,25 @@ impl SceneCollider {
     #[inline]
     pub fn bound_is_free(&self, center: &Vector3<f64>, radius: f64) -> bool {
         match self.cell_of(center) {
-            Some(cell) => f64::from(self.clearance[cell]) >= radius,
+            Some((cell, offset_sq)) => self.clear_by_grid(cell, offset_sq, radius),
             None => radius <= BAND,
         }
+    }
+}
+
+/// The largest f32 not above `d` (so the stored clearance never overstates the distance).
+fn round_down(d: f64) -> f32 {
+    let f = d as f32;
+    if f64::from(f) > d {
+        f32::from_bits(if f > 0.0 {
+            f.to_bits() - 1
+        } else if f < 0.0 {
+            f.to_bits() + 1
+        } else {
+            (-f32::MIN_POSITIVE).to_bits()
+        })
+    } else {
+        f
     }
 }
 

@@ -27,6 +27,13 @@ pub struct SphereLink {
     pub bound: (Vector3<f64>, f64),
     /// Whether the link may touch the articulated part (the fingers hold the handle).
     pub touches_part: bool,
+    /// The moving joint whose frame carries the link (`None`: fixed to the base).
+    pub joint: Option<usize>,
+    /// Centres in that joint's frame (or the base frame), precomputed so placing a sphere costs
+    /// one rotation and one translation.
+    pub centers_in_joint: Vec<Vector3<f64>>,
+    /// The bound's centre in that joint's frame.
+    pub bound_in_joint: Vector3<f64>,
 }
 
 /// A robot's sphere model bound to a chain.
@@ -102,10 +109,20 @@ impl SphereModel {
                 .zip(&radii)
                 .map(|(c, r)| (c - mid).norm() + r)
                 .fold(0.0, f64::max);
+            let placement = &chain.frames()[frame];
+            let to_joint = |c: &Vector3<f64>| {
+                placement
+                    .joint_from_frame
+                    .transform_point(&(*c).into())
+                    .coords
+            };
             links.push(SphereLink {
                 touches_part: grasping.contains(&l.link.as_str()),
                 name: l.link,
                 frame,
+                joint: placement.after_joint,
+                centers_in_joint: centers.iter().map(to_joint).collect(),
+                bound_in_joint: to_joint(&mid),
                 centers,
                 radii,
                 bound: (mid, reach),

@@ -307,7 +307,7 @@ fn plans_hitting_the_opening_door_fail_as_moving_part_collisions() {
             .enumerate()
             .filter(|(_, l)| !l.touches_part)
             .any(|(i, _)| {
-                let (centers, radii) = posed.link(i);
+                let (centers, radii) = posed.link(&model, i);
                 centers.iter().zip(radii).any(|(c, r)| {
                     let p = door_from_scene.transform_point(&(*c).into());
                     let d = Vector3::new(
