@@ -1,0 +1,258 @@
+//! End-to-end tests of `mpao world …` and `mpao check` on the real binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_robot::panda;
+use rand::{Rng, SeedableRng};
+
+fn mpao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .output()
+        .expect("mpao runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpao-cli-world-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn generate(preset: &str, seed: &str, dir: &Path) {
+    let out = mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        preset,
+        "--seed",
+        seed,
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn paper_world_stats_print_table_one_in_the_contract_shape() {
+    let dir = temp("paper");
+    generate("paper", "0", &dir);
+    let out = mpao(&["world", "stats", dir.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let expect = serde_json::json!({
+        "train": {"scenes": 65, "objects": 2538, "prismatic": 865, "vertical_hinge": 1325, "down_hinge": 146, "up_hinge": 202},
+        "val": {"scenes": 17, "objects": 590, "prismatic": 191, "vertical_hinge": 335, "down_hinge": 40, "up_hinge": 24},
+        "test": {"scenes": 15, "objects": 630, "prismatic": 211, "vertical_hinge": 332, "down_hinge": 40, "up_hinge": 47},
+    });
+    for (split, want) in expect.as_object().unwrap() {
+        for (key, value) in want.as_object().unwrap() {
+            assert_eq!(&stats["splits"][split][key], value, "{split}.{key}");
+        }
+    }
+    let table = mpao(&["world", "stats", dir.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&table.stdout).contains("| # Scenes | 65 | 17 | 15 | 97 |"));
+}
+
+#[test]
+fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
+    let dir = temp("show");
+    generate("small", "3", &dir);
+    let png = dir.join("s000.png");
+    let out = mpao(&[
+        "world",
+        "show",
+        dir.to_str().unwrap(),
+        "--scene",
+        "s000",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let out = mpao(&[
+        "world",
+        "show",
+        dir.to_str().unwrap(),
+        "--scene",
+        "s999",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("s999"));
+    // A truncated manifest: exit 2, the file named.
+    let manifest = dir.join("scenes/s001/scene.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    std::fs::write(&manifest, &text[..text.len() / 3]).unwrap();
+    let out = mpao(&["world", "stats", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("s001/scene.json") && err.contains("line"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let out = mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        "huge",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
+    let dir = temp("check");
+    generate("small", "4", &dir);
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    let scene = &world.scenes[0];
+    let object = scene
+        .objects
+        .iter()
+        .find(|o| o.articulation == mpao_world::ArticulationType::Prismatic)
+        .unwrap();
+    // Find a feasible candidate with the library, then ask the binary about it.
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let collider = SceneCollider::new(
+        &scene
+            .static_elements
+            .iter()
+            .map(|e| e.shape)
+            .collect::<Vec<_>>(),
+    );
+    let mut checker = FeasibilityChecker::new(
+        &chain,
+        &model,
+        &collider,
+        scene,
+        object,
+        PlanTolerances::default(),
+    );
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let n = object.face.normal;
+    let candidate = (0..50_000)
+        .map(|_| {
+            let p = object.handle.position
+                + n * rng.random_range(0.45..1.1)
+                + nalgebra::Vector3::new(-n.y, n.x, 0.0) * rng.random_range(-0.6..0.6);
+            let arm = chain
+                .joints()
+                .iter()
+                .map(|j| rng.random_range(j.lower..=j.upper))
+                .collect();
+            Candidate::facing(
+                object,
+                p.x,
+                p.y,
+                [0.25, 0.5, 1.0, 1.5][rng.random_range(0..4)],
+                arm,
+            )
+        })
+        .find(|c| checker.check(c).is_feasible())
+        .expect("some random candidate opens this drawer");
+    let base = format!("{},{},{}", candidate.x, candidate.y, candidate.height);
+    let arm = candidate
+        .arm
+        .iter()
+        .map(|v| format!("{v}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let args = [
+        "check",
+        "--world",
+        dir.to_str().unwrap(),
+        "--object",
+        &object.id,
+        "--base",
+        &base,
+        "--arm",
+        &arm,
+        "--json",
+    ];
+    let out = mpao(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rec["feasible"], true, "{rec}");
+    assert!(rec["max_translation_deviation_m"].as_f64().unwrap() <= 0.01);
+    assert_eq!(rec["trajectory"].as_array().unwrap().len(), 10);
+    // The same arm with the base inside the cabinet: rejected at placement.
+    let inside = format!(
+        "{},{},0.5",
+        object.face.center.x - n.x * 0.3,
+        object.face.center.y - n.y * 0.3
+    );
+    let out = mpao(&[
+        "check",
+        "--world",
+        dir.to_str().unwrap(),
+        "--object",
+        &object.id,
+        "--base",
+        &inside,
+        "--arm",
+        &arm,
+        "--json",
+    ]);
+    let rec: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rec["feasible"], false);
+    assert_eq!(rec["failure"]["stage"], "base_placement", "{rec}");
+    // Malformed candidates.
+    for (flag, value, needle) in [
+        ("--arm", "1,2,3", "expected 7"),
+        ("--base", "1,x,0.5", "not a number"),
+        ("--base", "1,1,-0.5", "height"),
+    ] {
+        let mut a: Vec<&str> = vec![
+            "check",
+            "--world",
+            dir.to_str().unwrap(),
+            "--object",
+            &object.id,
+            "--base",
+            &base,
+            "--arm",
+            &arm,
+        ];
+        let i = a.iter().position(|s| *s == flag).unwrap();
+        a[i + 1] = value;
+        let out = mpao(&a);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(needle),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = mpao(&[
+        "check",
+        "--world",
+        dir.to_str().unwrap(),
+        "--object",
+        "nope",
+        "--base",
+        &base,
+        "--arm",
+        &arm,
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
