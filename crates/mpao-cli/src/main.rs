@@ -38,6 +38,15 @@ enum Command {
     },
     /// Run the paper's feasibility check on one candidate θ0 for one object.
     Check(commands::check::CheckArgs),
+    /// The candidate set Θ: choose its arm configurations.
+    Theta {
+        #[command(subcommand)]
+        command: commands::search::ThetaCommand,
+    },
+    /// Full-information search over Θ per object: Table II and Fig. 5.
+    Search(commands::search::SearchArgs),
+    /// Label every candidate of every object (resumable, shardable); `label merge` combines.
+    Label(commands::label::LabelArgs),
     /// Run the main job on the built-in problems and print the result.
     Demo(commands::demo::DemoArgs),
 }
@@ -49,6 +58,9 @@ fn main() -> ExitCode {
         Command::Seqik(args) => commands::seqik::run(args),
         Command::World { command } => commands::world::run(command),
         Command::Check(args) => commands::check::run(args),
+        Command::Theta { command } => commands::search::run_theta(command),
+        Command::Search(args) => commands::search::run_search(args),
+        Command::Label(args) => commands::label::run(args),
         Command::Demo(args) => commands::demo::run(args),
     };
     match result {

@@ -2,6 +2,9 @@
 
 pub mod check;
 pub mod demo;
+pub mod label;
+pub mod progress;
 pub mod robot;
+pub mod search;
 pub mod seqik;
 pub mod world;

@@ -1,0 +1,191 @@
+//! `mpao label`: decode and check all 7040 candidates of every object into a dataset, resumable
+//! and shardable; `mpao label merge` combines the per-object files.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use mpao_check::SphereModel;
+use mpao_robot::panda;
+use mpao_search::dataset::{self, Manifest};
+use mpao_search::label::ObjectLabeler;
+use mpao_search::search::scene_collider;
+use mpao_world::io::load_world;
+
+use super::progress::bar;
+use super::search::load_or_select_theta;
+
+/// Arguments of `mpao label`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct LabelArgs {
+    #[command(subcommand)]
+    command: Option<LabelCommand>,
+    #[command(flatten)]
+    run: LabelRunArgs,
+}
+
+/// `mpao label` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum LabelCommand {
+    /// Combine the per-object files of DATA into DATA/labels.safetensors.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `mpao label merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Dataset directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Arguments of a labelling run.
+#[derive(Args, Debug)]
+pub struct LabelRunArgs {
+    /// World directory.
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// Dataset directory (created; a rerun resumes where a killed run stopped).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Label only shard I of N (objects whose index modulo N is I), e.g. `--shard 3/16`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Skip the early rejections (slower; the labels are identical).
+    #[arg(long)]
+    no_early_rejection: bool,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let (i, n) = s
+        .split_once('/')
+        .with_context(|| format!("--shard {s:?}: expected I/N, e.g. 0/4"))?;
+    let (i, n): (usize, usize) = (
+        i.trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: I is not a number"))?,
+        n.trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: N is not a number"))?,
+    );
+    if n == 0 || i >= n {
+        bail!("--shard {s:?}: need 0 <= I < N");
+    }
+    Ok((i, n))
+}
+
+/// Runs `mpao label …`.
+pub fn run(args: LabelArgs) -> Result<()> {
+    if let Some(LabelCommand::Merge(m)) = args.command {
+        let n = dataset::merge(&m.out)?;
+        eprintln!(
+            "merged {n} objects into {}",
+            m.out.join("labels.safetensors").display()
+        );
+        return Ok(());
+    }
+    let a = args.run;
+    let (Some(world_dir), Some(out)) = (a.world, a.out) else {
+        bail!("mpao label needs --world DIR and --out DATA (or the `merge` subcommand)");
+    };
+    let (shard, shards) = match &a.shard {
+        Some(s) => parse_shard(s)?,
+        None => (0, 1),
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        pool = pool.num_threads(t.max(1));
+    }
+    let pool = pool.build().context("starting worker threads")?;
+    let world = load_world(&world_dir)
+        .with_context(|| format!("loading the world in {}", world_dir.display()))?;
+    let theta = load_or_select_theta(&world, &world_dir)?;
+    let objects: Vec<String> = world
+        .scenes
+        .iter()
+        .flat_map(|s| s.objects.iter().map(|o| o.id.clone()))
+        .collect();
+    let manifest = Manifest::new(
+        dataset::world_hash(&world_dir)?,
+        theta.clone(),
+        objects.clone(),
+    );
+    let manifest_path = out.join("manifest.json");
+    if manifest_path.exists() {
+        let text = std::fs::read_to_string(&manifest_path)
+            .with_context(|| format!("reading {}", manifest_path.display()))?;
+        let existing: Manifest = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a label manifest", manifest_path.display()))?;
+        if existing != manifest {
+            bail!("{}: was made for another world, Θ or mpao version (world hash {} vs {}); use a new --out", manifest_path.display(), existing.world_hash, manifest.world_hash);
+        }
+    } else {
+        dataset::write_atomic(
+            &manifest_path,
+            serde_json::to_string_pretty(&manifest)?.as_bytes(),
+        )?;
+    }
+    dataset::remove_stale_temporaries(&out)?;
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let todo: Vec<(usize, usize, usize)> = world
+        .scenes
+        .iter()
+        .enumerate()
+        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
+        .enumerate()
+        .filter(|(k, _)| k % shards == shard)
+        .map(|(k, (si, oi))| (k, si, oi))
+        .filter(|&(_, si, oi)| {
+            !dataset::object_path(&out, &world.scenes[si].objects[oi].id).exists()
+        })
+        .collect();
+    let total_in_shard = objects
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % shards == shard)
+        .count();
+    eprintln!(
+        "labelling {} of {} objects in shard {shard}/{shards} ({} already done), {} threads",
+        todo.len(),
+        total_in_shard,
+        total_in_shard - todo.len(),
+        pool.current_num_threads()
+    );
+    let pb = bar(todo.len() as u64, "label");
+    let mut times = Vec::with_capacity(todo.len());
+    let mut current: Option<(usize, mpao_check::SceneCollider)> = None;
+    let start = Instant::now();
+    for &(_, si, oi) in &todo {
+        let scene = &world.scenes[si];
+        if current.as_ref().is_none_or(|(s, _)| *s != si) {
+            current = Some((si, scene_collider(scene)));
+        }
+        let collider = &current.as_ref().expect("just set").1;
+        let object = &scene.objects[oi];
+        let t0 = Instant::now();
+        let mut labeler = ObjectLabeler::new(&chain, &model, collider, scene, object, &theta);
+        labeler.early_rejection = !a.no_early_rejection;
+        let labels = pool.install(|| labeler.label_all());
+        times.push(t0.elapsed().as_secs_f64());
+        dataset::write_object(&out, &object.id, &labels)?;
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    times.sort_by(f64::total_cmp);
+    if !times.is_empty() {
+        eprintln!(
+            "labelled {} objects × 7040 candidates in {:.1} s: median {:.3} s per object, {:.1} µs per candidate",
+            times.len(),
+            start.elapsed().as_secs_f64(),
+            times[times.len() / 2],
+            1e6 * times.iter().sum::<f64>() / (times.len() * 7040) as f64
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,245 @@
+//! `mpao theta select` and `mpao search`: choosing Θ's arm configurations, and full-information
+//! search with Table II and Fig. 5.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use mpao_check::SphereModel;
+use mpao_robot::panda;
+use mpao_search::search::{
+    fixed_order, search_split, select_theta, success_vs_threshold, table_two, ObjectSearch,
+    TableTwoRow,
+};
+use mpao_search::theta::ThetaSet;
+use mpao_world::io::load_world;
+use mpao_world::{Split, World};
+
+use super::progress::bar;
+
+/// `mpao theta` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum ThetaCommand {
+    /// Choose Θ's 10 arm configurations from 20 random ones by training successes; saves DIR/theta.json.
+    Select(SelectArgs),
+}
+
+/// Arguments of `mpao theta select`.
+#[derive(Args, Debug)]
+pub struct SelectArgs {
+    /// World directory.
+    #[arg(long)]
+    world: PathBuf,
+    /// Random arm configurations to choose from.
+    #[arg(long, default_value_t = 20)]
+    pool: usize,
+    /// Training objects (an even sample) to count successes on.
+    #[arg(long, default_value_t = 60)]
+    objects: usize,
+    /// Seed of the random configurations.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// Arguments of `mpao search`.
+#[derive(Args, Debug)]
+pub struct SearchArgs {
+    /// World directory (with theta.json, or `mpao theta select` runs first).
+    #[arg(long)]
+    world: PathBuf,
+    /// Split to search.
+    #[arg(long, default_value = "test")]
+    split: String,
+    /// Write Table II (markdown + JSON) and Fig. 5 (PNG + CSV) into this directory.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Print JSON (Table II and per-object results) instead of markdown.
+    #[arg(long)]
+    json: bool,
+    /// Seed of the fixed order in which Θ is tried.
+    #[arg(long, default_value_t = 0)]
+    order_seed: u64,
+}
+
+/// Runs `mpao theta …`.
+pub fn run_theta(command: ThetaCommand) -> Result<()> {
+    match command {
+        ThetaCommand::Select(a) => {
+            let world = load_world(&a.world)
+                .with_context(|| format!("loading the world in {}", a.world.display()))?;
+            let theta = select_and_save(&world, &a.world, a.pool, a.objects, a.seed)?;
+            println!("{}", theta.provenance);
+            Ok(())
+        }
+    }
+}
+
+fn select_and_save(
+    world: &World,
+    dir: &Path,
+    pool: usize,
+    objects: usize,
+    seed: u64,
+) -> Result<ThetaSet> {
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let pb = bar(objects as u64, "theta select: training objects");
+    let (theta, _) = select_theta(&chain, &model, world, pool, objects, seed, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let path = dir.join("theta.json");
+    mpao_world::io::write_atomic(&path, serde_json::to_string_pretty(&theta)?.as_bytes())?;
+    eprintln!("wrote {}", path.display());
+    Ok(theta)
+}
+
+/// Loads DIR/theta.json, selecting it first (with the defaults) if the world has none.
+pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
+    let path = dir.join("theta.json");
+    if !path.exists() {
+        eprintln!(
+            "{} not found: selecting Θ's arm configurations first (mpao theta select)",
+            path.display()
+        );
+        return select_and_save(world, dir, 20, 60, 0);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let theta: ThetaSet =
+        serde_json::from_str(&text).with_context(|| format!("{}: not a Θ file", path.display()))?;
+    if theta.arms.len() != mpao_search::theta::ARMS
+        || theta
+            .arms
+            .iter()
+            .any(|a| a.len() != 7 || a.iter().any(|v| !v.is_finite()))
+    {
+        bail!(
+            "{}: field `arms`: expected {} finite 7-joint configurations",
+            path.display(),
+            mpao_search::theta::ARMS
+        );
+    }
+    Ok(theta)
+}
+
+/// Table II as markdown.
+pub fn table_two_markdown(rows: &[TableTwoRow]) -> String {
+    let mut out = String::from("| Articulation type | Objects | Success rate (%) | Translational deviation (m) | Rotational deviation (rad) | Median # initializations | Time per object (s) |\n|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        out += &format!(
+            "| {} | {} | {:.1} | {:.4} | {:.4} | {} | {:.3} |\n",
+            r.articulation.as_str(),
+            r.objects,
+            r.success_rate_percent,
+            r.mean_translation_deviation_m,
+            r.mean_rotation_deviation_rad,
+            r.median_initializations,
+            r.mean_seconds
+        );
+    }
+    out
+}
+
+/// Runs `mpao search`.
+pub fn run_search(a: SearchArgs) -> Result<()> {
+    let Some(split) = Split::parse(&a.split) else {
+        bail!("--split {:?}: expected train, val or test", a.split);
+    };
+    let world = load_world(&a.world)
+        .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let theta = load_or_select_theta(&world, &a.world)?;
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let order = fixed_order(a.order_seed);
+    let n: usize = world
+        .scenes
+        .iter()
+        .filter(|s| s.split == split)
+        .map(|s| s.objects.len())
+        .sum();
+    let pb = bar(n as u64, "search");
+    let start = std::time::Instant::now();
+    let results = search_split(&chain, &model, &world, split, &theta, &order, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let rows = table_two(&results);
+    eprintln!(
+        "searched {} objects in {:.1} s",
+        results.len(),
+        start.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = &a.report {
+        write_report(dir, &rows, &results, &a)?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({"split": split.as_str(), "table_ii": rows, "objects": results})
+            )?
+        );
+    } else {
+        print!("{}", table_two_markdown(&rows));
+    }
+    Ok(())
+}
+
+fn write_report(
+    dir: &Path,
+    rows: &[TableTwoRow],
+    results: &[ObjectSearch],
+    a: &SearchArgs,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let command = format!(
+        "mpao search --world {} --split {} --order-seed {} --report {}",
+        a.world.display(),
+        a.split,
+        a.order_seed,
+        dir.display()
+    );
+    let md = format!(
+        "# Table II on split `{}`\n\nMade by `{command}`.\n\n{}",
+        a.split,
+        table_two_markdown(rows)
+    );
+    mpao_world::io::write_atomic(&dir.join("table_ii.md"), md.as_bytes())?;
+    mpao_world::io::write_atomic(
+        &dir.join("table_ii.json"),
+        serde_json::to_string_pretty(
+            &serde_json::json!({"command": command, "rows": rows, "objects": results}),
+        )?
+        .as_bytes(),
+    )?;
+    let thresholds: Vec<f64> = (0..=50).map(|i| 0.0002 * i as f64).collect();
+    let curves = success_vs_threshold(results, &thresholds);
+    let mut csv = String::from("threshold");
+    for (t, _) in &curves {
+        csv += &format!(",{}", t.as_str());
+    }
+    csv += "\n";
+    for (i, tau) in thresholds.iter().enumerate() {
+        csv += &format!("{tau:.4}");
+        for (_, c) in &curves {
+            csv += &format!(",{:.2}", c[i]);
+        }
+        csv += "\n";
+    }
+    mpao_world::io::write_atomic(&dir.join("fig5.csv"), csv.as_bytes())?;
+    let series: Vec<(String, Vec<(f64, f64)>)> = curves
+        .iter()
+        .map(|(t, c)| {
+            (
+                t.as_str().to_string(),
+                thresholds.iter().copied().zip(c.iter().copied()).collect(),
+            )
+        })
+        .collect();
+    mpao_render::plot::line_chart(
+        &dir.join("fig5.png"),
+        "Success rate vs deviation threshold (SeqIK+θ0, full information)",
+        "max deviation threshold (m / rad)",
+        "success rate (%)",
+        &series,
+    )?;
+    eprintln!("wrote Table II and Fig. 5 to {}", dir.display());
+    Ok(())
+}

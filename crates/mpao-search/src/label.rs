@@ -1,0 +1,296 @@
+//! Labelling one object: decode and check every candidate of Θ (paper §IV-B), with early
+//! rejections that never change a label.
+
+use mpao_check::feasibility::CandidateFailure;
+use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_decode::{IkFailure, PlanFailure, PlanTolerances, StateViolation};
+use mpao_robot::{JointKind, SerialChain};
+use mpao_world::{ArticulatedObject, Scene};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::theta::{ThetaSet, SIZE};
+
+/// Why a candidate is infeasible, as stored in datasets (`reason` byte).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[repr(u8)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// The plan passes every check.
+    Feasible = 0,
+    /// The base column overlaps the static scene.
+    BasePlacement = 1,
+    /// A waypoint lies beyond the arm's reach from this base (early rejection).
+    OutOfReach = 2,
+    /// SeqIK hit the iteration cap at some waypoint.
+    IkIterationCap = 3,
+    /// SeqIK stalled at joint limits.
+    IkJointLimit = 4,
+    /// SeqIK stalled at a singularity.
+    IkSingular = 5,
+    /// A densified state leaves the task path.
+    PathDeviation = 6,
+    /// The last state misses the goal.
+    Goal = 7,
+    /// Self-collision (or the arm against its base).
+    SelfCollision = 8,
+    /// Collision with the static scene.
+    SceneCollision = 9,
+    /// Collision with the moving part.
+    MovingPartCollision = 10,
+}
+
+impl Reason {
+    /// All reasons, indexed by their byte.
+    pub const ALL: [Self; 11] = [
+        Self::Feasible,
+        Self::BasePlacement,
+        Self::OutOfReach,
+        Self::IkIterationCap,
+        Self::IkJointLimit,
+        Self::IkSingular,
+        Self::PathDeviation,
+        Self::Goal,
+        Self::SelfCollision,
+        Self::SceneCollision,
+        Self::MovingPartCollision,
+    ];
+
+    /// snake_case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Feasible => "feasible",
+            Self::BasePlacement => "base_placement",
+            Self::OutOfReach => "out_of_reach",
+            Self::IkIterationCap => "ik_iteration_cap",
+            Self::IkJointLimit => "ik_joint_limit",
+            Self::IkSingular => "ik_singular",
+            Self::PathDeviation => "path_deviation",
+            Self::Goal => "goal",
+            Self::SelfCollision => "self_collision",
+            Self::SceneCollision => "scene_collision",
+            Self::MovingPartCollision => "moving_part_collision",
+        }
+    }
+
+    fn of(failure: Option<CandidateFailure>) -> Self {
+        match failure {
+            None => Self::Feasible,
+            Some(CandidateFailure::BasePlacement) => Self::BasePlacement,
+            Some(CandidateFailure::Seqik(e)) => match e.reason {
+                IkFailure::IterationCap | IkFailure::NonFiniteInput => Self::IkIterationCap,
+                IkFailure::JointLimit => Self::IkJointLimit,
+                IkFailure::Singular => Self::IkSingular,
+            },
+            Some(CandidateFailure::Plan(PlanFailure::PathDeviation { .. })) => Self::PathDeviation,
+            Some(CandidateFailure::Plan(PlanFailure::GoalNotReached { .. })) => Self::Goal,
+            Some(CandidateFailure::Plan(PlanFailure::InvalidState { violation, .. })) => {
+                match violation {
+                    StateViolation::SelfCollision | StateViolation::BaseCollision => {
+                        Self::SelfCollision
+                    }
+                    StateViolation::SceneCollision => Self::SceneCollision,
+                    StateViolation::MovingPartCollision => Self::MovingPartCollision,
+                }
+            }
+        }
+    }
+}
+
+/// The label of one candidate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CandidateLabel {
+    /// Why it fails, or `Feasible`.
+    pub reason: Reason,
+    /// Largest translational deviation over the densified states examined (m; NaN if not decoded).
+    pub translation_deviation: f32,
+    /// Largest rotational deviation over the densified states examined (rad; NaN if not decoded).
+    pub rotation_deviation: f32,
+}
+
+impl CandidateLabel {
+    /// The binary label.
+    pub fn feasible(&self) -> bool {
+        self.reason == Reason::Feasible
+    }
+}
+
+/// A sphere (centre in the base frame, radius) the tip cannot leave: centred on the first joint's
+/// origin — or on the second's when it lies on the first (revolute) joint's axis, as the Panda's
+/// shoulder does — with the sum of the offsets after it as radius (triangle inequality).
+pub fn reach_bound(chain: &SerialChain) -> (Vector3<f64>, f64) {
+    let joints = chain.joints();
+    let Some(first) = joints.first() else {
+        return (Vector3::zeros(), 0.0);
+    };
+    let mut anchor = first.previous_from_joint;
+    let mut rest = 1;
+    if let Some(second) = joints.get(1) {
+        let offset = second.previous_from_joint.translation.vector;
+        if first.kind == JointKind::Revolute && offset.cross(&first.axis).norm() < 1e-12 {
+            anchor *= second.previous_from_joint;
+            rest = 2;
+        }
+    }
+    let mut reach: f64 = joints[rest..]
+        .iter()
+        .map(|j| j.previous_from_joint.translation.vector.norm())
+        .sum();
+    for j in &joints[rest.saturating_sub(1)..] {
+        if j.kind == JointKind::Prismatic {
+            reach += j.lower.abs().max(j.upper.abs());
+        }
+    }
+    let tip = chain
+        .frames()
+        .iter()
+        .find(|f| f.name == chain.tip_link)
+        .map_or(0.0, |f| f.joint_from_frame.translation.vector.norm());
+    (anchor.translation.vector, reach + tip)
+}
+
+/// Labels every candidate of Θ for one object.
+pub struct ObjectLabeler<'a> {
+    chain: &'a SerialChain,
+    model: &'a SphereModel,
+    collider: &'a SceneCollider,
+    scene: &'a Scene,
+    object: &'a ArticulatedObject,
+    theta: &'a ThetaSet,
+    reach: (Vector3<f64>, f64),
+    /// Whether to apply the early rejections (they never change a label).
+    pub early_rejection: bool,
+}
+
+impl<'a> ObjectLabeler<'a> {
+    /// A labeller for `object` of `scene` (whose static boxes built `collider`).
+    pub fn new(
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        collider: &'a SceneCollider,
+        scene: &'a Scene,
+        object: &'a ArticulatedObject,
+        theta: &'a ThetaSet,
+    ) -> Self {
+        Self {
+            chain,
+            model,
+            collider,
+            scene,
+            object,
+            theta,
+            reach: reach_bound(chain),
+            early_rejection: true,
+        }
+    }
+
+    fn checker(&self) -> FeasibilityChecker<'a> {
+        FeasibilityChecker::new(
+            self.chain,
+            self.model,
+            self.collider,
+            self.scene,
+            self.object,
+            PlanTolerances::default(),
+        )
+    }
+
+    /// Labels one candidate with a checker made by [`ObjectLabeler::checker`].
+    fn label_one(
+        &self,
+        checker: &mut FeasibilityChecker<'a>,
+        candidate: &Candidate,
+    ) -> CandidateLabel {
+        if self.early_rejection {
+            let anchor = candidate
+                .scene_from_base()
+                .transform_point(&self.reach.0.into())
+                .coords;
+            let r_sq = self.reach.1 * self.reach.1;
+            if checker
+                .scene_waypoints()
+                .iter()
+                .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
+            {
+                return CandidateLabel {
+                    reason: Reason::OutOfReach,
+                    translation_deviation: f32::NAN,
+                    rotation_deviation: f32::NAN,
+                };
+            }
+        }
+        let out = checker.check(candidate);
+        let (t, r) = out.evaluation.map_or((f32::NAN, f32::NAN), |e| {
+            (
+                e.max_translation_deviation as f32,
+                e.max_rotation_deviation as f32,
+            )
+        });
+        CandidateLabel {
+            reason: Reason::of(out.failure),
+            translation_deviation: t,
+            rotation_deviation: r,
+        }
+    }
+
+    /// Labels all 7040 candidates, in index order, on the current rayon pool.
+    pub fn label_all(&self) -> Vec<CandidateLabel> {
+        let indices: Vec<usize> = (0..SIZE).collect();
+        indices
+            .par_chunks(64)
+            .flat_map_iter(|chunk| {
+                let mut checker = self.checker();
+                chunk
+                    .iter()
+                    .map(move |&i| {
+                        self.label_one(&mut checker, &self.theta.candidate(self.object, i))
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Number of feasible candidates among `indices` (the candidate set may have any number of
+    /// arms: indices follow [`crate::theta::ThetaIndex`]'s layout).
+    pub fn count_feasible(&self, indices: &[usize]) -> usize {
+        let mut checker = self.checker();
+        indices
+            .iter()
+            .filter(|&&i| {
+                self.label_one(&mut checker, &self.theta.candidate(self.object, i))
+                    .feasible()
+            })
+            .count()
+    }
+
+    /// Tries candidates in `order` and returns the first feasible one (index, tries, outcome).
+    pub fn first_feasible(
+        &self,
+        order: &[usize],
+    ) -> (Option<(usize, mpao_check::CandidateOutcome)>, usize) {
+        let mut checker = self.checker();
+        for (tries, &i) in order.iter().enumerate() {
+            let candidate = self.theta.candidate(self.object, i);
+            if self.early_rejection {
+                let anchor = candidate
+                    .scene_from_base()
+                    .transform_point(&self.reach.0.into())
+                    .coords;
+                let r_sq = self.reach.1 * self.reach.1;
+                if checker
+                    .scene_waypoints()
+                    .iter()
+                    .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
+                {
+                    continue;
+                }
+            }
+            let out = checker.check(&candidate);
+            if out.is_feasible() {
+                return (Some((i, out)), tries + 1);
+            }
+        }
+        (None, order.len())
+    }
+}

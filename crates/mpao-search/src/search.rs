@@ -1,0 +1,268 @@
+//! Full-information search (paper §V-A): per object, try Θ in a fixed order and stop at the first
+//! feasible plan; and the choice of Θ's arm configurations from training successes.
+
+use std::time::Instant;
+
+use mpao_check::{SceneCollider, SphereModel};
+use mpao_robot::SerialChain;
+use mpao_world::{ArticulationType, Scene, Split, World};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::label::ObjectLabeler;
+use crate::theta::{random_arm_pool, ThetaSet, ARMS, COLS, HEIGHTS, ROWS, SIZE};
+
+/// The fixed order in which search tries Θ: one seeded permutation, the same for every object.
+pub fn fixed_order(seed: u64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..SIZE).collect();
+    order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+    order
+}
+
+/// The static boxes of a scene as a collider.
+pub fn scene_collider(scene: &Scene) -> SceneCollider {
+    SceneCollider::new(
+        &scene
+            .static_elements
+            .iter()
+            .map(|e| e.shape)
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// The outcome of searching one object.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ObjectSearch {
+    /// Object id.
+    pub object: String,
+    /// Its articulation type.
+    pub articulation: ArticulationType,
+    /// Index into Θ of the first feasible candidate, if any.
+    pub found: Option<usize>,
+    /// Candidates tried (including the successful one; all of Θ on failure).
+    pub tries: usize,
+    /// Max translational deviation of the found plan (m).
+    pub translation_deviation: Option<f64>,
+    /// Max rotational deviation of the found plan (rad).
+    pub rotation_deviation: Option<f64>,
+    /// Wall time of this object's search (s).
+    pub seconds: f64,
+}
+
+/// Searches every object of `split`, objects in parallel (results in world order, identical for
+/// any thread count); `progress` is called once per finished object.
+pub fn search_split(
+    chain: &SerialChain,
+    model: &SphereModel,
+    world: &World,
+    split: Split,
+    theta: &ThetaSet,
+    order: &[usize],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<ObjectSearch> {
+    let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
+    scenes
+        .par_iter()
+        .flat_map_iter(|scene| {
+            let collider = scene_collider(scene);
+            scene
+                .objects
+                .iter()
+                .map(|object| {
+                    let start = Instant::now();
+                    let labeler = ObjectLabeler::new(chain, model, &collider, scene, object, theta);
+                    let (found, tries) = labeler.first_feasible(order);
+                    progress();
+                    let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
+                    ObjectSearch {
+                        object: object.id.clone(),
+                        articulation: object.articulation,
+                        found: found.map(|(i, _)| i),
+                        tries,
+                        translation_deviation: eval.map(|e| e.max_translation_deviation),
+                        rotation_deviation: eval.map(|e| e.max_rotation_deviation),
+                        seconds: start.elapsed().as_secs_f64(),
+                    }
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// One row of Table II.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TableTwoRow {
+    /// Articulation type.
+    pub articulation: ArticulationType,
+    /// Objects of this type.
+    pub objects: usize,
+    /// Share of objects with a feasible plan (%).
+    pub success_rate_percent: f64,
+    /// Mean max translational deviation of the successful plans (m).
+    pub mean_translation_deviation_m: f64,
+    /// Mean max rotational deviation of the successful plans (rad).
+    pub mean_rotation_deviation_rad: f64,
+    /// Median candidates tried until the first success, over successful objects.
+    pub median_initializations: f64,
+    /// Mean search time per object (s).
+    pub mean_seconds: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// Table II from per-object search results.
+pub fn table_two(results: &[ObjectSearch]) -> Vec<TableTwoRow> {
+    ArticulationType::ALL
+        .iter()
+        .map(|&t| {
+            let rows: Vec<&ObjectSearch> = results.iter().filter(|r| r.articulation == t).collect();
+            let ok: Vec<&&ObjectSearch> = rows.iter().filter(|r| r.found.is_some()).collect();
+            let mean = |f: &dyn Fn(&ObjectSearch) -> f64, v: &[&&ObjectSearch]| {
+                if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v.iter().map(|r| f(r)).sum::<f64>() / v.len() as f64
+                }
+            };
+            TableTwoRow {
+                articulation: t,
+                objects: rows.len(),
+                success_rate_percent: if rows.is_empty() {
+                    f64::NAN
+                } else {
+                    100.0 * ok.len() as f64 / rows.len() as f64
+                },
+                mean_translation_deviation_m: mean(
+                    &|r| r.translation_deviation.unwrap_or(f64::NAN),
+                    &ok,
+                ),
+                mean_rotation_deviation_rad: mean(
+                    &|r| r.rotation_deviation.unwrap_or(f64::NAN),
+                    &ok,
+                ),
+                median_initializations: median(ok.iter().map(|r| r.tries as f64).collect()),
+                mean_seconds: if rows.is_empty() {
+                    f64::NAN
+                } else {
+                    rows.iter().map(|r| r.seconds).sum::<f64>() / rows.len() as f64
+                },
+            }
+        })
+        .collect()
+}
+
+/// Fig. 5: per type, the share of objects (%) whose found plan's max(translation, rotation)
+/// deviation is within each threshold.
+pub fn success_vs_threshold(
+    results: &[ObjectSearch],
+    thresholds: &[f64],
+) -> Vec<(ArticulationType, Vec<f64>)> {
+    ArticulationType::ALL
+        .iter()
+        .map(|&t| {
+            let rows: Vec<&ObjectSearch> = results.iter().filter(|r| r.articulation == t).collect();
+            let curve = thresholds
+                .iter()
+                .map(|&tau| {
+                    let hits = rows
+                        .iter()
+                        .filter(|r| {
+                            r.found.is_some()
+                                && r.translation_deviation
+                                    .unwrap_or(f64::INFINITY)
+                                    .max(r.rotation_deviation.unwrap_or(f64::INFINITY))
+                                    <= tau
+                        })
+                        .count();
+                    if rows.is_empty() {
+                        f64::NAN
+                    } else {
+                        100.0 * hits as f64 / rows.len() as f64
+                    }
+                })
+                .collect();
+            (t, curve)
+        })
+        .collect()
+}
+
+/// Chooses Θ's arm configurations as the paper does: draw `pool` random configurations, count
+/// each one's feasible candidates over every base position and height for a deterministic sample
+/// of `sample_objects` training objects, keep the `ARMS` best (ties by draw order).
+pub fn select_theta(
+    chain: &SerialChain,
+    model: &SphereModel,
+    world: &World,
+    pool: usize,
+    sample_objects: usize,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> (ThetaSet, Vec<usize>) {
+    let arms = random_arm_pool(chain, pool, seed);
+    let train: Vec<(&Scene, usize)> = world
+        .scenes
+        .iter()
+        .filter(|s| s.split == Split::Train)
+        .flat_map(|s| (0..s.objects.len()).map(move |i| (s, i)))
+        .collect();
+    let step = (train.len() / sample_objects.max(1)).max(1);
+    let sample: Vec<(&Scene, usize)> = train
+        .iter()
+        .step_by(step)
+        .take(sample_objects)
+        .copied()
+        .collect();
+    let probe = ThetaSet {
+        arms: arms.clone(),
+        provenance: String::new(),
+    };
+    let per_object: Vec<Vec<usize>> = sample
+        .par_iter()
+        .map(|(scene, oi)| {
+            let collider = scene_collider(scene);
+            let object = &scene.objects[*oi];
+            let labeler = ObjectLabeler::new(chain, model, &collider, scene, object, &probe);
+            let counts = (0..arms.len())
+                .map(|a| {
+                    let cells: Vec<usize> = (0..HEIGHTS.len() * ROWS * COLS)
+                        .map(|c| a * HEIGHTS.len() * ROWS * COLS + c)
+                        .collect();
+                    labeler.count_feasible(&cells)
+                })
+                .collect();
+            progress();
+            counts
+        })
+        .collect();
+    let mut totals = vec![0usize; arms.len()];
+    for counts in &per_object {
+        for (t, c) in totals.iter_mut().zip(counts) {
+            *t += c;
+        }
+    }
+    let mut ranked: Vec<usize> = (0..arms.len()).collect();
+    ranked.sort_by_key(|&a| (std::cmp::Reverse(totals[a]), a));
+    let kept: Vec<usize> = ranked.into_iter().take(ARMS).collect();
+    let theta = ThetaSet {
+        arms: kept.iter().map(|&a| arms[a].clone()).collect(),
+        provenance: format!(
+            "{pool} random arm configurations (seed {seed}); the {ARMS} with most feasible candidates over {} training objects × 704 base positions; successes per kept arm: {:?}",
+            sample.len(),
+            kept.iter().map(|&a| totals[a]).collect::<Vec<_>>()
+        ),
+    };
+    (theta, kept.iter().map(|&a| totals[a]).collect())
+}

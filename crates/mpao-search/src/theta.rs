@@ -1,0 +1,138 @@
+//! The candidate set Θ (paper §IV-B): 704 base positions (an 11 × 16 grid at 10 cm over 1 m × 1.5 m in
+//! the object's frame, at 4 mount heights) × 10 arm configurations = 7040 strategies θ0.
+//!
+//! The object's frame: origin on the floor under the handle; x horizontal, out of the face (the face
+//! normal projected on the floor; for a horizontal face such as a toilet lid, its `up` direction,
+//! from the hinge toward the tip); y = z × x, to the left of someone facing the face. Grid row `r`
+//! (0…10) stands `0.3 + 0.1 r` m out along x, column `c` (0…15) at `−0.75 + 0.1 c` m along y;
+//! the base faces the handle. Index `((arm · 4 + height) · 11 + row) · 16 + col` matches the
+//! ranking's 40 × 11 × 16 output (channel = arm · 4 + height).
+
+use mpao_check::Candidate;
+use mpao_robot::SerialChain;
+use mpao_world::ArticulatedObject;
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Grid rows (out from the face).
+pub const ROWS: usize = 11;
+/// Grid columns (across the face).
+pub const COLS: usize = 16;
+/// Grid spacing (m).
+pub const SPACING: f64 = 0.1;
+/// Distance of row 0 from the handle along the face normal (m).
+pub const FIRST_ROW: f64 = 0.3;
+/// Mount heights (m), the paper's four.
+pub const HEIGHTS: [f64; 4] = [0.25, 0.5, 1.0, 1.5];
+/// Arm configurations kept.
+pub const ARMS: usize = 10;
+/// Candidates in Θ.
+pub const SIZE: usize = ARMS * HEIGHTS.len() * ROWS * COLS;
+
+/// The candidate set: the arm configurations (the grid and heights are fixed).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThetaSet {
+    /// The `ARMS` arm configurations θ0, in index order.
+    pub arms: Vec<Vec<f64>>,
+    /// How they were chosen (for the record).
+    pub provenance: String,
+}
+
+/// Decoded parts of a candidate index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ThetaIndex {
+    /// Arm configuration 0…9.
+    pub arm: usize,
+    /// Height 0…3 (index into [`HEIGHTS`]).
+    pub height: usize,
+    /// Grid row 0…10.
+    pub row: usize,
+    /// Grid column 0…15.
+    pub col: usize,
+}
+
+impl ThetaIndex {
+    /// From a flat index in `0..SIZE`.
+    pub fn from_flat(i: usize) -> Self {
+        Self {
+            col: i % COLS,
+            row: (i / COLS) % ROWS,
+            height: (i / (COLS * ROWS)) % HEIGHTS.len(),
+            arm: i / (COLS * ROWS * HEIGHTS.len()),
+        }
+    }
+
+    /// The flat index.
+    pub fn flat(&self) -> usize {
+        ((self.arm * HEIGHTS.len() + self.height) * ROWS + self.row) * COLS + self.col
+    }
+}
+
+/// Horizontal unit vector pointing out of the object toward where a robot would stand.
+pub fn outward(object: &ArticulatedObject) -> Vector3<f64> {
+    let n = object.face.normal;
+    let flat = Vector3::new(n.x, n.y, 0.0);
+    if flat.norm() > 0.5 {
+        return flat.normalize();
+    }
+    let up = object.face.up;
+    Vector3::new(up.x, up.y, 0.0)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::x)
+}
+
+/// The scene position (x, y) of grid cell (`row`, `col`) for `object`.
+pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64, f64) {
+    let x_axis = outward(object);
+    let y_axis = Vector3::z().cross(&x_axis);
+    let h = object.handle.position;
+    let p = Vector3::new(h.x, h.y, 0.0)
+        + x_axis * (FIRST_ROW + SPACING * row as f64)
+        + y_axis * (-0.75 + SPACING * col as f64);
+    (p.x, p.y)
+}
+
+impl ThetaSet {
+    /// The candidate with flat index `i` for `object`.
+    pub fn candidate(&self, object: &ArticulatedObject, i: usize) -> Candidate {
+        let t = ThetaIndex::from_flat(i);
+        let (x, y) = grid_position(object, t.row, t.col);
+        Candidate::facing(object, x, y, HEIGHTS[t.height], self.arms[t.arm].clone())
+    }
+}
+
+/// `n` arm configurations drawn uniformly within the joint limits (the paper draws 20 and keeps 10).
+pub fn random_arm_pool(chain: &SerialChain, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            chain
+                .joints()
+                .iter()
+                .map(|j| rng.random_range(j.lower..=j.upper))
+                .collect()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn index_round_trips_and_channels_are_arm_major() {
+        assert_eq!(SIZE, 7040);
+        for i in [0, 1, 15, 16, 175, 176, 703, 704, SIZE - 1] {
+            assert_eq!(ThetaIndex::from_flat(i).flat(), i);
+        }
+        // 704 candidates per arm, 176 per height, 16 per row.
+        let t = ThetaIndex::from_flat(704 * 3 + 176 * 2 + 16 * 5 + 7);
+        assert_eq!((t.arm, t.height, t.row, t.col), (3, 2, 5, 7));
+        assert_eq!(
+            t.arm * HEIGHTS.len() + t.height,
+            14,
+            "channel of the 40 × 11 × 16 output"
+        );
+    }
+}
