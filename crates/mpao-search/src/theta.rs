@@ -1,7 +1,9 @@
 //! The candidate set Θ (paper §IV-B): 704 base positions (an 11 × 16 grid at 10 cm over 1 m × 1.5 m in
 //! the object's frame, at 4 mount heights) × 10 arm configurations = 7040 strategies θ0.
 //!
-//! The object's frame: origin on the floor under the handle; x horizontal, out of the face (the face
+//! The object's frame: origin on the floor under the handle (moved back by half the grasp's
+//! retreat for parts whose grasp moves away from the robot, see [`grid_origin`]); x horizontal,
+//! out of the face (the face
 //! normal projected on the floor; for a horizontal face such as a toilet lid, its `up` direction,
 //! from the hinge toward the tip); y = z × x, to the left of someone facing the face. Grid row `r`
 //! (0…10) stands `0.3 + 0.1 r` m out along x, column `c` (0…15) at `−0.75 + 0.1 c` m along y;
@@ -82,11 +84,26 @@ pub fn outward(object: &ArticulatedObject) -> Vector3<f64> {
         .unwrap_or_else(Vector3::x)
 }
 
+/// The origin of the object's frame on the floor: under the handle, moved back by half of how
+/// far the grasp retreats from the robot's side over the motion (a toilet lid's tip rises back
+/// over its hinge; handles of drawers and doors only come toward the robot, so they stay put).
+pub fn grid_origin(object: &ArticulatedObject) -> Vector3<f64> {
+    let out = outward(object);
+    let h = object.handle.position;
+    let retreat = object
+        .waypoints(10)
+        .iter()
+        .map(|w| (w.translation.vector - h).dot(&out))
+        .fold(0.0, f64::min);
+    let origin = h + out * (retreat / 2.0);
+    Vector3::new(origin.x, origin.y, 0.0)
+}
+
 /// The scene position (x, y) of grid cell (`row`, `col`) for `object`.
 pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64, f64) {
     let x_axis = outward(object);
     let y_axis = Vector3::z().cross(&x_axis);
-    let h = object.handle.position;
+    let h = grid_origin(object);
     let p = Vector3::new(h.x, h.y, 0.0)
         + x_axis * (FIRST_ROW + SPACING * row as f64)
         + y_axis * (-0.75 + SPACING * col as f64);

@@ -218,9 +218,15 @@ impl ArticulatedObject {
     }
 
     /// The grasp frame on the closed part: TCP z along −normal (approaching the face), x along the
-    /// handle bar (fingers close across it), at the handle point.
+    /// handle bar (fingers close across it), at the handle point. A toilet lid has no handle: the
+    /// gripper pinches its tip edge, approaching along −up (toward the hinge), so the hand stays on
+    /// the user's side of the lid as it rises.
     pub fn scene_from_grasp(&self) -> Pose {
-        let z = -self.face.normal;
+        let z = if self.category == Category::ToiletLid {
+            -self.face.up
+        } else {
+            -self.face.normal
+        };
         let bar = self.handle.direction;
         let x = (bar - z * bar.dot(&z)).normalize();
         let y = z.cross(&x);

@@ -75,7 +75,38 @@ pub fn add_kitchen<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
     };
     let depth = style.base_depth;
     let mut features = Features::draw(rng);
-    add_run(b, rng, &style, &back, (0.0, w), true, true, &mut features);
+    // Where runs meet, the corner is a blind cabinet: the back run's fronts start after it, so no
+    // front faces the side of the other run.
+    let corner_left = layout != "straight";
+    let corner_right = layout == "u_shape";
+    for (at_start, present) in [(true, corner_left), (false, corner_right)] {
+        if present {
+            let s = if at_start {
+                (0.0, depth)
+            } else {
+                (w - depth, w)
+            };
+            b.add_static(
+                ElementKind::Carcass,
+                style.carcass,
+                back.cuboid(s, (0.0, depth), (0.0, style.counter_height - 0.04)),
+            );
+            b.add_static(
+                ElementKind::Counter,
+                style.top,
+                back.cuboid(
+                    s,
+                    (0.0, depth + 0.025),
+                    (style.counter_height - 0.04, style.counter_height),
+                ),
+            );
+        }
+    }
+    let back_span = (
+        if corner_left { depth } else { 0.0 },
+        if corner_right { w - depth } else { w },
+    );
+    add_run(b, rng, &style, &back, back_span, true, true, &mut features);
     if layout != "straight" {
         add_run(
             b,
