@@ -1,0 +1,181 @@
+//! `mpao label` end to end: SIGKILL in the middle and rerun gives the same bytes as an
+//! uninterrupted run, on 1 and 2 threads; shards merge into the same dataset.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn mpao() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpao-label-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((
+                    p.strip_prefix(dir).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn world(name: &str) -> PathBuf {
+    let dir = temp(name);
+    assert!(mpao()
+        .args([
+            "world",
+            "generate",
+            "--preset",
+            "small",
+            "--seed",
+            "1",
+            "--out",
+            dir.to_str().unwrap()
+        ])
+        .status()
+        .unwrap()
+        .success());
+    // Select Θ once here so every run below uses the same one.
+    assert!(mpao()
+        .args([
+            "theta",
+            "select",
+            "--world",
+            dir.to_str().unwrap(),
+            "--objects",
+            "4"
+        ])
+        .status()
+        .unwrap()
+        .success());
+    dir
+}
+
+fn label(world: &Path, out: &Path, extra: &[&str]) {
+    let status = mpao()
+        .args([
+            "label",
+            "--world",
+            world.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(extra)
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+#[test]
+fn killed_runs_resume_to_identical_bytes_on_one_and_two_threads() {
+    let world = world("world-kill");
+    let reference = temp("reference");
+    label(&world, &reference, &["--threads", "2"]);
+    let objects = files(&reference)
+        .iter()
+        .filter(|(n, _)| n.starts_with("objects"))
+        .count();
+    assert_eq!(objects, 40);
+    for threads in ["1", "2"] {
+        let out = temp(&format!("killed-{threads}"));
+        let mut child = mpao()
+            .args([
+                "label",
+                "--world",
+                world.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--threads",
+                threads,
+            ])
+            .spawn()
+            .unwrap();
+        // Kill it once a few objects are done (or give up waiting after 60 s).
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_secs(60) {
+            let done = std::fs::read_dir(out.join("objects"))
+                .map(|d| d.count())
+                .unwrap_or(0);
+            if done >= 3 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        let partial = std::fs::read_dir(out.join("objects"))
+            .map(|d| d.count())
+            .unwrap_or(0);
+        assert!(
+            partial < 40,
+            "the run finished before it could be killed ({partial} files)"
+        );
+        label(&world, &out, &["--threads", threads]);
+        assert_eq!(
+            files(&out),
+            files(&reference),
+            "{threads} thread(s): resumed output differs"
+        );
+    }
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_dataset() {
+    let world = world("world-shards");
+    let whole = temp("whole");
+    label(&world, &whole, &[]);
+    assert!(mpao()
+        .args(["label", "merge", "--out", whole.to_str().unwrap()])
+        .status()
+        .unwrap()
+        .success());
+    let sharded = temp("sharded");
+    label(&world, &sharded, &["--shard", "1/3"]);
+    // Merging before every shard is done fails and says how many are missing.
+    let out = mpao()
+        .args(["label", "merge", "--out", sharded.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not labelled yet"));
+    label(&world, &sharded, &["--shard", "0/3"]);
+    label(&world, &sharded, &["--shard", "2/3"]);
+    assert!(mpao()
+        .args(["label", "merge", "--out", sharded.to_str().unwrap()])
+        .status()
+        .unwrap()
+        .success());
+    assert_eq!(
+        std::fs::read(whole.join("labels.safetensors")).unwrap(),
+        std::fs::read(sharded.join("labels.safetensors")).unwrap()
+    );
+    let bad = mpao()
+        .args([
+            "label",
+            "--world",
+            world.to_str().unwrap(),
+            "--out",
+            sharded.to_str().unwrap(),
+            "--shard",
+            "3/3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}

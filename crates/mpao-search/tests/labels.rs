@@ -1,0 +1,125 @@
+//! Labels: early rejection never changes a label, thread count never changes anything, the reach
+//! bound holds, and datasets round-trip.
+
+use mpao_check::SphereModel;
+use mpao_robot::{panda, KinematicsData};
+use mpao_search::dataset::{read_object, write_object};
+use mpao_search::label::{reach_bound, ObjectLabeler};
+use mpao_search::search::scene_collider;
+use mpao_search::theta::{random_arm_pool, ThetaSet};
+use mpao_world::generate::{generate_world, Preset};
+use rand::{Rng, SeedableRng};
+
+fn theta(chain: &mpao_robot::SerialChain) -> ThetaSet {
+    ThetaSet {
+        arms: random_arm_pool(chain, 10, 3),
+        provenance: "test".into(),
+    }
+}
+
+#[test]
+fn reach_bound_contains_every_tcp_position() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let (anchor, reach) = reach_bound(&chain);
+    // The Panda's shoulder, and at most the sum of its link offsets beyond it.
+    assert!((anchor - nalgebra::Vector3::new(0.0, 0.0, 0.333)).norm() < 1e-12);
+    assert!(reach > 0.85 && reach < 1.2, "{reach}");
+    let mut data = KinematicsData::new(&chain);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut farthest = 0.0f64;
+    for _ in 0..20_000 {
+        let q: Vec<f64> = chain
+            .joints()
+            .iter()
+            .map(|j| rng.random_range(j.lower..=j.upper))
+            .collect();
+        chain.forward_kinematics(&mut data, &q);
+        farthest = farthest.max((data.tip().translation.vector - anchor).norm());
+    }
+    assert!(farthest <= reach, "{farthest} > {reach}");
+}
+
+#[test]
+fn early_rejection_and_thread_count_never_change_labels() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let world = generate_world(Preset::Small, 2);
+    let theta = theta(&chain);
+    let scene = &world.scenes[0];
+    let collider = scene_collider(scene);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut rejected = 0;
+    for object in scene.objects.iter().take(4) {
+        let mut labeler = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+        let fast = two.install(|| labeler.label_all());
+        let fast_one_thread = one.install(|| labeler.label_all());
+        labeler.early_rejection = false;
+        let slow = two.install(|| labeler.label_all());
+        assert_eq!(fast.len(), 7040);
+        for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
+            assert_eq!(
+                a.feasible(),
+                b.feasible(),
+                "{} candidate {i}: {a:?} vs {b:?}",
+                object.id
+            );
+        }
+        rejected += fast
+            .iter()
+            .filter(|l| l.reason == mpao_search::label::Reason::OutOfReach)
+            .count();
+        // Bit-identical, NaNs included, whatever the thread count.
+        let bits = |v: &[mpao_search::label::CandidateLabel]| {
+            v.iter()
+                .map(|l| {
+                    (
+                        l.reason as u8,
+                        l.translation_deviation.to_bits(),
+                        l.rotation_deviation.to_bits(),
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&fast), bits(&fast_one_thread));
+    }
+    assert!(
+        rejected > 1000,
+        "early rejection should prune many candidates ({rejected})"
+    );
+}
+
+#[test]
+fn object_labels_round_trip_through_safetensors() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let world = generate_world(Preset::Small, 2);
+    let theta = theta(&chain);
+    let scene = &world.scenes[1];
+    let collider = scene_collider(scene);
+    let object = &scene.objects[0];
+    let labels = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta).label_all();
+    let dir = std::env::temp_dir().join(format!("mpao-labels-{}", std::process::id()));
+    write_object(&dir, &object.id, &labels).unwrap();
+    let back = read_object(&mpao_search::dataset::object_path(&dir, &object.id)).unwrap();
+    for (a, b) in labels.iter().zip(&back) {
+        assert_eq!(a.reason, b.reason);
+        assert_eq!(
+            a.translation_deviation.to_bits(),
+            b.translation_deviation.to_bits()
+        );
+    }
+    std::fs::write(
+        mpao_search::dataset::object_path(&dir, "broken"),
+        b"not safetensors",
+    )
+    .unwrap();
+    let err = read_object(&mpao_search::dataset::object_path(&dir, "broken")).unwrap_err();
+    assert!(err.to_string().contains("broken.safetensors"), "{err}");
+}
