@@ -31,6 +31,22 @@ pub struct LabelArgs {
 pub enum LabelCommand {
     /// Combine the per-object files of DATA into DATA/labels.safetensors.
     Merge(MergeArgs),
+    /// Share of candidates per failure reason and articulation type, for one split.
+    Stats(StatsArgs),
+}
+
+/// Arguments of `mpao label stats`.
+#[derive(Args, Debug)]
+pub struct StatsArgs {
+    /// World directory the dataset was made from.
+    #[arg(long)]
+    world: PathBuf,
+    /// Dataset directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Split to summarise.
+    #[arg(long, default_value = "test")]
+    split: String,
 }
 
 /// Arguments of `mpao label merge`.
@@ -81,13 +97,17 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
 
 /// Runs `mpao label …`.
 pub fn run(args: LabelArgs) -> Result<()> {
-    if let Some(LabelCommand::Merge(m)) = args.command {
-        let n = dataset::merge(&m.out)?;
-        eprintln!(
-            "merged {n} objects into {}",
-            m.out.join("labels.safetensors").display()
-        );
-        return Ok(());
+    match args.command {
+        Some(LabelCommand::Merge(m)) => {
+            let n = dataset::merge(&m.out)?;
+            eprintln!(
+                "merged {n} objects into {}",
+                m.out.join("labels.safetensors").display()
+            );
+            return Ok(());
+        }
+        Some(LabelCommand::Stats(st)) => return stats(&st),
+        None => {}
     }
     let a = args.run;
     let (Some(world_dir), Some(out)) = (a.world, a.out) else {
@@ -186,6 +206,52 @@ pub fn run(args: LabelArgs) -> Result<()> {
             times[times.len() / 2],
             1e6 * times.iter().sum::<f64>() / (times.len() * 7040) as f64
         );
+    }
+    Ok(())
+}
+
+fn stats(a: &StatsArgs) -> Result<()> {
+    use mpao_search::label::Reason;
+    use mpao_world::ArticulationType;
+    let Some(split) = mpao_world::Split::parse(&a.split) else {
+        bail!("--split {:?}: expected train, val or test", a.split);
+    };
+    let world = load_world(&a.world)
+        .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let mut counts = vec![[0usize; Reason::ALL.len()]; ArticulationType::ALL.len()];
+    let mut objects_with_success = [0usize; 4];
+    let mut objects = [0usize; 4];
+    for scene in world.scenes.iter().filter(|s| s.split == split) {
+        for o in &scene.objects {
+            let labels = dataset::read_object(&dataset::object_path(&a.out, &o.id))?;
+            let t = ArticulationType::ALL
+                .iter()
+                .position(|x| *x == o.articulation)
+                .expect("known type");
+            for l in &labels {
+                counts[t][l.reason as usize] += 1;
+            }
+            objects[t] += 1;
+            objects_with_success[t] += usize::from(labels.iter().any(|l| l.feasible()));
+        }
+    }
+    print!("| type | objects | with a feasible candidate |");
+    for r in Reason::ALL {
+        print!(" {} |", r.as_str());
+    }
+    println!("\n|---|---|---|{}", "---|".repeat(Reason::ALL.len()));
+    for (t, row) in counts.iter().enumerate() {
+        let total: usize = row.iter().sum::<usize>().max(1);
+        print!(
+            "| {} | {} | {:.1}% |",
+            ArticulationType::ALL[t].as_str(),
+            objects[t],
+            100.0 * objects_with_success[t] as f64 / objects[t].max(1) as f64
+        );
+        for c in row {
+            print!(" {:.2}% |", 100.0 * *c as f64 / total as f64);
+        }
+        println!();
     }
     Ok(())
 }
