@@ -211,8 +211,19 @@ mod seqik_cli {
 }
 
 #[test]
-fn demo_decodes_both_builtin_problems() {
-    let out = mpao(&["demo", "--random-theta0", "20", "--json"], "");
+fn demo_decodes_both_builtin_problems_and_searches_the_small_world() {
+    let out_dir = std::env::temp_dir().join(format!("mpao-demo-{}", std::process::id()));
+    let out = mpao(
+        &[
+            "demo",
+            "--random-theta0",
+            "20",
+            "--json",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+        "",
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -224,5 +235,16 @@ fn demo_decodes_both_builtin_problems() {
     for p in problems {
         assert_eq!(p["builtin_theta0"]["success"], true, "{p}");
         assert_eq!(p["random_theta0_tried"], 20);
+    }
+    assert_eq!(doc["world"]["objects"], 40);
+    assert_eq!(doc["world"]["table_ii"].as_array().unwrap().len(), 4);
+    for f in [
+        "table_ii.md",
+        "table_ii.json",
+        "fig5.png",
+        "fig5.csv",
+        "test_scene.png",
+    ] {
+        assert!(out_dir.join("report").join(f).exists(), "{f}");
     }
 }

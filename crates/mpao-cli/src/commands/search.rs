@@ -167,7 +167,14 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     if let Some(dir) = &a.report {
-        write_report(dir, &rows, &results, &a)?;
+        let command = format!(
+            "mpao search --world {} --split {} --order-seed {} --report {}",
+            a.world.display(),
+            a.split,
+            a.order_seed,
+            dir.display()
+        );
+        write_report(dir, split, &rows, &results, &command)?;
     }
     if a.json {
         println!(
@@ -182,23 +189,18 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_report(
+/// Writes Table II (markdown, JSON) and Fig. 5 (PNG, CSV) of `results` into `dir`.
+pub fn write_report(
     dir: &Path,
+    split: Split,
     rows: &[TableTwoRow],
     results: &[ObjectSearch],
-    a: &SearchArgs,
+    command: &str,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let command = format!(
-        "mpao search --world {} --split {} --order-seed {} --report {}",
-        a.world.display(),
-        a.split,
-        a.order_seed,
-        dir.display()
-    );
     let md = format!(
         "# Table II on split `{}`\n\nMade by `{command}`.\n\n{}",
-        a.split,
+        split.as_str(),
         table_two_markdown(rows)
     );
     mpao_world::io::write_atomic(&dir.join("table_ii.md"), md.as_bytes())?;
