@@ -3,10 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
-use mpao_decode::PlanTolerances;
+use mpao_check::SphereModel;
 use mpao_robot::panda;
-use rand::{Rng, SeedableRng};
 
 fn mpao(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mpao"))
@@ -126,46 +124,21 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
         .iter()
         .find(|o| o.articulation == mpao_world::ArticulationType::Prismatic)
         .unwrap();
-    // Find a feasible candidate with the library, then ask the binary about it.
+    // Find a feasible candidate with the library's search over Θ, then ask the binary about it.
     let chain = panda::chain(panda::TCP_LINK).unwrap();
     let model = SphereModel::panda(&chain).unwrap();
-    let collider = SceneCollider::new(
-        &scene
-            .static_elements
-            .iter()
-            .map(|e| e.shape)
-            .collect::<Vec<_>>(),
-    );
-    let mut checker = FeasibilityChecker::new(
-        &chain,
-        &model,
-        &collider,
-        scene,
+    let collider = mpao_search::search::scene_collider(scene);
+    let theta = mpao_search::theta::ThetaSet {
+        arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
+        provenance: "test".into(),
+    };
+    let labeler =
+        mpao_search::label::ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+    let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));
+    let candidate = theta.candidate(
         object,
-        PlanTolerances::default(),
+        found.expect("some candidate of Θ opens this drawer").0,
     );
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let n = object.face.normal;
-    let candidate = (0..50_000)
-        .map(|_| {
-            let p = object.handle.position
-                + n * rng.random_range(0.45..1.1)
-                + nalgebra::Vector3::new(-n.y, n.x, 0.0) * rng.random_range(-0.6..0.6);
-            let arm = chain
-                .joints()
-                .iter()
-                .map(|j| rng.random_range(j.lower..=j.upper))
-                .collect();
-            Candidate::facing(
-                object,
-                p.x,
-                p.y,
-                [0.25, 0.5, 1.0, 1.5][rng.random_range(0..4)],
-                arm,
-            )
-        })
-        .find(|c| checker.check(c).is_feasible())
-        .expect("some random candidate opens this drawer");
     let base = format!("{},{},{}", candidate.x, candidate.y, candidate.height);
     let arm = candidate
         .arm
@@ -198,8 +171,8 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     // The same arm with the base inside the cabinet: rejected at placement.
     let inside = format!(
         "{},{},0.5",
-        object.face.center.x - n.x * 0.3,
-        object.face.center.y - n.y * 0.3
+        object.face.center.x - object.face.normal.x * 0.3,
+        object.face.center.y - object.face.normal.y * 0.3
     );
     let out = mpao(&[
         "check",

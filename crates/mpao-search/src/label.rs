@@ -196,29 +196,31 @@ impl<'a> ObjectLabeler<'a> {
         )
     }
 
+    /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base.
+    fn out_of_reach(&self, checker: &FeasibilityChecker<'a>, candidate: &Candidate) -> bool {
+        let anchor = candidate
+            .scene_from_base()
+            .transform_point(&self.reach.0.into())
+            .coords;
+        let r_sq = self.reach.1 * self.reach.1;
+        checker
+            .scene_waypoints()
+            .iter()
+            .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
+    }
+
     /// Labels one candidate with a checker made by [`ObjectLabeler::checker`].
     fn label_one(
         &self,
         checker: &mut FeasibilityChecker<'a>,
         candidate: &Candidate,
     ) -> CandidateLabel {
-        if self.early_rejection {
-            let anchor = candidate
-                .scene_from_base()
-                .transform_point(&self.reach.0.into())
-                .coords;
-            let r_sq = self.reach.1 * self.reach.1;
-            if checker
-                .scene_waypoints()
-                .iter()
-                .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
-            {
-                return CandidateLabel {
-                    reason: Reason::OutOfReach,
-                    translation_deviation: f32::NAN,
-                    rotation_deviation: f32::NAN,
-                };
-            }
+        if self.early_rejection && self.out_of_reach(checker, candidate) {
+            return CandidateLabel {
+                reason: Reason::OutOfReach,
+                translation_deviation: f32::NAN,
+                rotation_deviation: f32::NAN,
+            };
         }
         let out = checker.check(candidate);
         let (t, r) = out.evaluation.map_or((f32::NAN, f32::NAN), |e| {
@@ -264,7 +266,9 @@ impl<'a> ObjectLabeler<'a> {
             .count()
     }
 
-    /// Tries candidates in `order` and returns the first feasible one (index, tries, outcome).
+    /// Tries candidates in `order` and returns the first feasible one and the number of candidates
+    /// tried: its position in `order` (candidates the reach bound rules out count as tried, as they
+    /// would be decoded and fail without the bound).
     pub fn first_feasible(
         &self,
         order: &[usize],
@@ -272,19 +276,8 @@ impl<'a> ObjectLabeler<'a> {
         let mut checker = self.checker();
         for (tries, &i) in order.iter().enumerate() {
             let candidate = self.theta.candidate(self.object, i);
-            if self.early_rejection {
-                let anchor = candidate
-                    .scene_from_base()
-                    .transform_point(&self.reach.0.into())
-                    .coords;
-                let r_sq = self.reach.1 * self.reach.1;
-                if checker
-                    .scene_waypoints()
-                    .iter()
-                    .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
-                {
-                    continue;
-                }
+            if self.early_rejection && self.out_of_reach(&checker, &candidate) {
+                continue;
             }
             let out = checker.check(&candidate);
             if out.is_feasible() {
