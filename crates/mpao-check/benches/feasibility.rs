@@ -116,5 +116,48 @@ fn bench_feasibility(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_feasibility);
+/// The check as labelling meets it: every plan SeqIK fully decodes for random candidates in front
+/// of the scene's objects (most fail the metric part-way), timed one by one; prints the median.
+fn median_over_decoded_plans(c: &mut Criterion) {
+    let _ = c;
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let world = generate_world(Preset::Small, 4);
+    let scene = &world.scenes[0];
+    let boxes: Vec<_> = scene.static_elements.iter().map(|e| e.shape).collect();
+    let collider = SceneCollider::new(&boxes);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let mut times = Vec::new();
+    for object in &scene.objects {
+        let mut checker = FeasibilityChecker::new(
+            &chain,
+            &model,
+            &collider,
+            scene,
+            object,
+            PlanTolerances::default(),
+        );
+        for _ in 0..3000 {
+            let cand = random_candidate(&chain, object, &mut rng);
+            let out = checker.check(&cand);
+            if out.trajectory.len() == 70 && out.evaluation.is_some() {
+                let start = std::time::Instant::now();
+                for _ in 0..20 {
+                    black_box(checker.check_trajectory(&cand, &out.trajectory));
+                }
+                times.push(start.elapsed().as_secs_f64() * 1e6 / 20.0);
+            }
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    eprintln!(
+        "feasibility check of every fully decoded plan ({} plans over {} objects): median {:.1} µs, p90 {:.1} µs",
+        times.len(),
+        scene.objects.len(),
+        times[times.len() / 2],
+        times[times.len() * 9 / 10]
+    );
+}
+
+criterion_group!(benches, bench_feasibility, median_over_decoded_plans);
 criterion_main!(benches);

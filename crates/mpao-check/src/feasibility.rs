@@ -212,6 +212,8 @@ pub struct CollisionValidator<'a> {
     base_adjacent: Vec<bool>,
     /// Whether the part's swept volume reaches the base column at all (decided per candidate).
     part_may_hit_base: bool,
+    /// The base column with its heading's sine and cosine, computed once per candidate.
+    base_prepared: PreparedUpright,
 }
 
 impl<'a> CollisionValidator<'a> {
@@ -235,6 +237,11 @@ impl<'a> CollisionValidator<'a> {
             },
             base_adjacent,
             part_may_hit_base: true,
+            base_prepared: PreparedUpright::new(&OrientedBox {
+                center: Default::default(),
+                half_extents: Default::default(),
+                yaw: 0.0,
+            }),
         }
     }
 
@@ -244,6 +251,7 @@ impl<'a> CollisionValidator<'a> {
         self.base_box = base_box;
         let (c, r) = self.part.swept_bound();
         self.part_may_hit_base = PreparedUpright::new(&base_box).near(&c, r);
+        self.base_prepared = PreparedUpright::new(&base_box);
     }
 
     /// The spheres as placed by the last checked state.
@@ -267,7 +275,7 @@ impl StateValidator for CollisionValidator<'_> {
         if self.posed.self_collision(model).is_some() {
             return Err(StateViolation::SelfCollision);
         }
-        let base = PreparedUpright::new(&self.base_box);
+        let base = &self.base_prepared;
         for i in 0..model.links.len() {
             let (bc, br) = self.posed.bounds[i];
             if !self.scene.bound_is_free(&bc, br) {
