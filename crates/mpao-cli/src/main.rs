@@ -36,6 +36,8 @@ enum Command {
         #[command(subcommand)]
         command: commands::world::WorldCommand,
     },
+    /// Render RGB-D views of one object (RGB with the target marker, depth, ids, camera JSON).
+    Render(commands::render::RenderArgs),
     /// Run the paper's feasibility check on one candidate θ0 for one object.
     Check(commands::check::CheckArgs),
     /// The candidate set Θ: choose its arm configurations.
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Robot { command } => commands::robot::run(command),
         Command::Seqik(args) => commands::seqik::run(args),
         Command::World { command } => commands::world::run(command),
+        Command::Render(args) => commands::render::run(args),
         Command::Check(args) => commands::check::run(args),
         Command::Theta { command } => commands::search::run_theta(command),
         Command::Search(args) => commands::search::run_search(args),

@@ -3,10 +3,16 @@
 //! - [`raster`]: a small z-buffered triangle rasterizer with flat shading and overlays;
 //! - [`overview`]: `mpao world show`'s picture of a scene: an axonometric view and a plan view,
 //!   with walls cut away, fronts coloured by articulation type, handles and hinge axes drawn;
-//! - [`plot`]: line charts (Fig. 5 and friends) as PNG.
+//! - [`plot`]: line charts (Fig. 5 and friends) as PNG;
+//! - [`camera`], [`rgbd`], [`materials`]: pinhole RGB-D views with metric depth and instance ids;
+//! - [`views`]: camera poses a robot would see an object from, occlusion checks, the target marker.
 
+pub mod camera;
+pub mod materials;
 pub mod overview;
 pub mod plot;
 pub mod raster;
+pub mod rgbd;
+pub mod views;
 
 pub use overview::{render_overview, OverviewError};

@@ -4,6 +4,7 @@ pub mod check;
 pub mod demo;
 pub mod label;
 pub mod progress;
+pub mod render;
 pub mod robot;
 pub mod search;
 pub mod seqik;

@@ -1,0 +1,202 @@
+//! Views of an object as a robot would see it: camera poses, visibility checks and the target
+//! marker, and writing a view to disk.
+//!
+//! Cameras stand 1.0–2.2 m from the handle (horizontally), within ±35° of the object's outward
+//! direction, 1.0–1.6 m above the floor (a head camera), looking at the handle with up to 5 cm
+//! of jitter. A view is kept when the camera is in free space (≥ 10 cm from static geometry), the
+//! handle projects at least 10 px inside the image, and the pixel there sees this object (its
+//! id) no more than 3 cm in front of the handle's depth.
+
+use std::path::Path;
+
+use image::{ImageBuffer, Luma, Rgb};
+use mpao_world::{ArticulatedObject, Scene};
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use serde::Serialize;
+
+use crate::camera::Camera;
+use crate::rgbd::{render, RenderScene, RgbdImage, OBJECT_ID_BASE};
+
+/// A kept view: its camera and where the target marker is.
+#[derive(Clone, Debug, Serialize)]
+pub struct View {
+    /// The camera.
+    pub camera: Camera,
+    /// Pixel of the handle (the target marker's centre).
+    pub handle_pixel: [f64; 2],
+    /// The rendered image (without the marker).
+    #[serde(skip)]
+    pub image: RgbdImage,
+}
+
+/// Render settings of views.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewSettings {
+    /// Image width (pixels).
+    pub width: u32,
+    /// Image height (pixels).
+    pub height: u32,
+    /// Horizontal field of view (degrees).
+    pub hfov_deg: f64,
+}
+
+impl Default for ViewSettings {
+    fn default() -> Self {
+        Self {
+            width: crate::camera::DEFAULT_SIZE.0,
+            height: crate::camera::DEFAULT_SIZE.1,
+            hfov_deg: crate::camera::DEFAULT_HFOV_DEG,
+        }
+    }
+}
+
+fn outward(object: &ArticulatedObject) -> Vector3<f64> {
+    let n = object.face.normal;
+    let flat = Vector3::new(n.x, n.y, 0.0);
+    if flat.norm() > 0.5 {
+        return flat.normalize();
+    }
+    let up = object.face.up;
+    Vector3::new(up.x, up.y, 0.0)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::x)
+}
+
+/// Up to `n` views of object `index` of `scene` (deterministic from `seed`), trying at most 60 n poses.
+pub fn sample_views(
+    scene: &Scene,
+    render_scene: &RenderScene,
+    index: usize,
+    n: usize,
+    seed: u64,
+    settings: ViewSettings,
+) -> Vec<View> {
+    let object = &scene.objects[index];
+    let id = OBJECT_ID_BASE + index as u16;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+        seed ^ object
+            .id
+            .bytes()
+            .fold(0u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b))),
+    );
+    let out = outward(object);
+    let h = object.handle.position;
+    let mut views = Vec::new();
+    for _ in 0..60 * n.max(1) {
+        if views.len() >= n {
+            break;
+        }
+        let yaw = rng.random_range(-35f64..35.0).to_radians();
+        let dir = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * out;
+        let d = rng.random_range(1.0..2.2);
+        let eye = Vector3::new(h.x, h.y, 0.0) + dir * d + Vector3::z() * rng.random_range(1.0..1.6);
+        if scene
+            .static_elements
+            .iter()
+            .any(|e| e.shape.signed_distance(&eye) < 0.1)
+        {
+            continue;
+        }
+        let target = h + Vector3::new(
+            rng.random_range(-0.05..0.05),
+            rng.random_range(-0.05..0.05),
+            rng.random_range(-0.05..0.05),
+        );
+        let camera = Camera::look_at(
+            eye,
+            target,
+            settings.width,
+            settings.height,
+            settings.hfov_deg,
+        );
+        let Some((u, v, z)) = camera.project(&h) else {
+            continue;
+        };
+        if u < 10.0
+            || v < 10.0
+            || u > settings.width as f64 - 10.0
+            || v > settings.height as f64 - 10.0
+        {
+            continue;
+        }
+        let image = render(render_scene, &camera);
+        let i = v as usize * settings.width as usize + u as usize;
+        if image.ids[i] != id || (image.depth[i] as f64) < z - 0.03 {
+            continue;
+        }
+        views.push(View {
+            camera,
+            handle_pixel: [u, v],
+            image,
+        });
+    }
+    views
+}
+
+/// Errors of writing a view.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {reason}")]
+pub struct ViewWriteError {
+    /// The file.
+    pub path: String,
+    /// What failed.
+    pub reason: String,
+}
+
+/// Writes `view` as `<stem>_rgb.png` (with the red target marker), `<stem>_depth.png` (16-bit,
+/// millimetres, 0 where nothing is seen or beyond 65.535 m), `<stem>_ids.png` (16-bit instance
+/// ids) and `<stem>_camera.json` into `dir`.
+pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewWriteError> {
+    let err = |p: &Path, e: &dyn std::fmt::Display| ViewWriteError {
+        path: p.display().to_string(),
+        reason: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
+    let img = &view.image;
+    let (w, h) = (img.width, img.height);
+    let mut rgb = ImageBuffer::from_fn(w, h, |x, y| Rgb(img.rgb[(y * w + x) as usize]));
+    let (mu, mv) = (view.handle_pixel[0], view.handle_pixel[1]);
+    for dy in -3i64..=3 {
+        for dx in -3i64..=3 {
+            let (x, y) = (mu as i64 + dx, mv as i64 + dy);
+            if dx * dx + dy * dy <= 9 && x >= 0 && y >= 0 && x < w as i64 && y < h as i64 {
+                rgb.put_pixel(x as u32, y as u32, Rgb([230, 20, 20]));
+            }
+        }
+    }
+    let depth: ImageBuffer<Luma<u16>, Vec<u16>> = ImageBuffer::from_fn(w, h, |x, y| {
+        let d = img.depth[(y * w + x) as usize];
+        Luma([if d.is_finite() && d * 1000.0 < 65535.0 {
+            (d * 1000.0).round() as u16
+        } else {
+            0
+        }])
+    });
+    let ids: ImageBuffer<Luma<u16>, Vec<u16>> =
+        ImageBuffer::from_fn(w, h, |x, y| Luma([img.ids[(y * w + x) as usize]]));
+    for (suffix, result) in [
+        ("rgb.png", rgb.save(dir.join(format!("{stem}_rgb.png")))),
+        (
+            "depth.png",
+            depth.save(dir.join(format!("{stem}_depth.png"))),
+        ),
+        ("ids.png", ids.save(dir.join(format!("{stem}_ids.png")))),
+    ] {
+        result.map_err(|e| err(&dir.join(format!("{stem}_{suffix}")), &e))?;
+    }
+    let cam = &view.camera;
+    let pose = &cam.scene_from_camera;
+    let json = serde_json::json!({
+        "width": cam.width, "height": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy,
+        "convention": "OpenCV: x right, y down, z forward; depth = camera-frame z in metres; PNG depth in millimetres",
+        "scene_from_camera": {"translation": pose.translation.vector.as_slice(), "rotation": mpao_robot::pose::rotation_rows(pose)},
+        "handle_pixel": view.handle_pixel,
+    });
+    let path = dir.join(format!("{stem}_camera.json"));
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&json).expect("serialises"),
+    )
+    .map_err(|e| err(&path, &e))
+}
