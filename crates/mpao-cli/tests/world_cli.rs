@@ -229,3 +229,47 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn render_writes_rgb_depth_ids_and_camera() {
+    let dir = temp("render");
+    generate("small", "2", &dir);
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    let object = &world.scenes[0].objects[0].id;
+    let out = dir.join("views");
+    let o = mpao(&[
+        "render",
+        "--world",
+        dir.to_str().unwrap(),
+        "--object",
+        object,
+        "--views",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for suffix in ["rgb.png", "depth.png", "ids.png", "camera.json"] {
+        assert!(
+            out.join(format!("{object}_view0_{suffix}")).exists(),
+            "{suffix}"
+        );
+    }
+    let cam: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join(format!("{object}_view0_camera.json"))).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(cam["width"], 320);
+    let o = mpao(&[
+        "render",
+        "--world",
+        dir.to_str().unwrap(),
+        "--object",
+        "nope",
+        "--views",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
