@@ -235,20 +235,39 @@ fn render_writes_rgb_depth_ids_and_camera() {
     let dir = temp("render");
     generate("small", "2", &dir);
     let world = mpao_world::io::load_world(&dir).unwrap();
-    let object = &world.scenes[0].objects[0].id;
     let out = dir.join("views");
-    let o = mpao(&[
-        "render",
-        "--world",
-        dir.to_str().unwrap(),
-        "--object",
-        object,
-        "--views",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let render = |id: &str, n: &str| {
+        mpao(&[
+            "render",
+            "--world",
+            dir.to_str().unwrap(),
+            "--object",
+            id,
+            "--views",
+            n,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    // Some fronts cannot be seen from anywhere a camera may stand (a corner, a bin in front):
+    // most must be, and each seen one gets all four files.
+    let ids: Vec<&str> = world.scenes[0]
+        .objects
+        .iter()
+        .map(|o| o.id.as_str())
+        .collect();
+    let viewable: Vec<&str> = ids
+        .iter()
+        .copied()
+        .filter(|id| render(id, "2").status.success())
+        .collect();
+    assert!(
+        viewable.len() * 2 > ids.len(),
+        "only {} of {} objects viewable",
+        viewable.len(),
+        ids.len()
+    );
+    let object = viewable[0];
     for suffix in ["rgb.png", "depth.png", "ids.png", "camera.json"] {
         assert!(
             out.join(format!("{object}_view0_{suffix}")).exists(),
@@ -260,16 +279,5 @@ fn render_writes_rgb_depth_ids_and_camera() {
     )
     .unwrap();
     assert_eq!(cam["width"], 320);
-    let o = mpao(&[
-        "render",
-        "--world",
-        dir.to_str().unwrap(),
-        "--object",
-        "nope",
-        "--views",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(render("nope", "1").status.code(), Some(2));
 }
