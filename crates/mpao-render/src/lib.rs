@@ -5,10 +5,12 @@
 //!   with walls cut away, fronts coloured by articulation type, handles and hinge axes drawn;
 //! - [`plot`]: line charts (Fig. 5 and friends) as PNG;
 //! - [`camera`], [`rgbd`], [`materials`]: pinhole RGB-D views with metric depth and instance ids;
-//! - [`views`]: camera poses a robot would see an object from, occlusion checks, the target marker.
+//! - [`views`]: camera poses a robot would see an object from, occlusion checks, the target marker;
+//! - [`observation`]: the partial observation — what one depth image shows, as occupied voxels.
 
 pub mod camera;
 pub mod materials;
+pub mod observation;
 pub mod overview;
 pub mod plot;
 pub mod raster;
