@@ -25,13 +25,18 @@ pub const MAX_RANGE: f64 = 5.0;
 /// Growth of each voxel's point bounds (m).
 pub const MARGIN: f64 = 0.003;
 
+/// Integer voxel coordinates.
+type VoxelKey = (i64, i64, i64);
+/// Min and max corner of the points that fell into a voxel.
+type PointBounds = (Vector3<f64>, Vector3<f64>);
+
 /// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids`.
 pub fn observed_voxels(
     image: &RgbdImage,
     camera: &Camera,
     exclude_ids: &[u16],
 ) -> Vec<OrientedBox> {
-    let mut cells: BTreeMap<(i64, i64, i64), (Vector3<f64>, Vector3<f64>)> = BTreeMap::new();
+    let mut cells: BTreeMap<VoxelKey, PointBounds> = BTreeMap::new();
     let forward = camera.forward();
     for v in 0..image.height {
         for u in 0..image.width {
