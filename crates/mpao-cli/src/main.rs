@@ -38,6 +38,11 @@ enum Command {
     },
     /// Render RGB-D views of one object (RGB with the target marker, depth, ids, camera JSON).
     Render(commands::render::RenderArgs),
+    /// Annotations: lift a 2D annotation to a 3D articulated object with a view's depth.
+    Annotate {
+        #[command(subcommand)]
+        command: commands::annotate::AnnotateCommand,
+    },
     /// Run the paper's feasibility check on one candidate θ0 for one object.
     Check(commands::check::CheckArgs),
     /// The candidate set Θ: choose its arm configurations.
@@ -60,6 +65,7 @@ fn main() -> ExitCode {
         Command::Seqik(args) => commands::seqik::run(args),
         Command::World { command } => commands::world::run(command),
         Command::Render(args) => commands::render::run(args),
+        Command::Annotate { command } => commands::annotate::run(command),
         Command::Check(args) => commands::check::run(args),
         Command::Theta { command } => commands::search::run_theta(command),
         Command::Search(args) => commands::search::run_search(args),

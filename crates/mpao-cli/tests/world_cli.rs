@@ -281,3 +281,93 @@ fn render_writes_rgb_depth_ids_and_camera() {
     assert_eq!(cam["width"], 320);
     assert_eq!(render("nope", "1").status.code(), Some(2));
 }
+
+#[test]
+fn annotate_lift_recovers_the_object_from_a_rendered_view() {
+    let dir = temp("lift");
+    generate("small", "2", &dir);
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    let out = dir.join("views");
+    let scene = &world.scenes[0];
+    let gt = scene
+        .objects
+        .iter()
+        .find(|o| {
+            o.articulation == mpao_world::ArticulationType::Prismatic
+                && mpao(&[
+                    "render",
+                    "--world",
+                    dir.to_str().unwrap(),
+                    "--object",
+                    &o.id,
+                    "--views",
+                    "1",
+                    "--out",
+                    out.to_str().unwrap(),
+                ])
+                .status
+                .success()
+        })
+        .expect("a viewable drawer");
+    let cam_json: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join(format!("{}_view0_camera.json", gt.id))).unwrap(),
+    )
+    .unwrap();
+    let rows: Vec<Vec<f64>> =
+        serde_json::from_value(cam_json["scene_from_camera"]["rotation"].clone()).unwrap();
+    let t: Vec<f64> =
+        serde_json::from_value(cam_json["scene_from_camera"]["translation"].clone()).unwrap();
+    let r = nalgebra::Matrix3::from_fn(|i, j| rows[i][j]);
+    let f = |k: &str| cam_json[k].as_f64().unwrap();
+    let project = |p: &nalgebra::Vector3<f64>| {
+        let c = r.transpose() * (p - nalgebra::Vector3::new(t[0], t[1], t[2]));
+        [f("fx") * c.x / c.z + f("cx"), f("fy") * c.y / c.z + f("cy")]
+    };
+    let annotation = serde_json::json!({
+        "category": gt.category, "articulation": gt.articulation,
+        "face_polygon": gt.face.corners().iter().map(project).collect::<Vec<_>>(),
+        "handle": project(&gt.handle.position),
+    });
+    let ann_path = dir.join("annotation.json");
+    std::fs::write(&ann_path, annotation.to_string()).unwrap();
+    let depth = out.join(format!("{}_view0_depth.png", gt.id));
+    let camera = out.join(format!("{}_view0_camera.json", gt.id));
+    let o = mpao(&[
+        "annotate",
+        "lift",
+        "--annotation",
+        ann_path.to_str().unwrap(),
+        "--depth",
+        depth.to_str().unwrap(),
+        "--camera",
+        camera.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lifted: mpao_world::ArticulatedObject = serde_json::from_slice(&o.stdout).unwrap();
+    // Depth is quantised to millimetres in the PNG: centimetre agreement.
+    assert!(
+        (lifted.face.center - gt.face.center).norm() < 0.01,
+        "{:?} vs {:?}",
+        lifted.face.center,
+        gt.face.center
+    );
+    assert!((lifted.handle.position - gt.handle.position).norm() < 0.01);
+    assert!(lifted.face.normal.dot(&gt.face.normal) > 0.999);
+    std::fs::write(
+        &ann_path,
+        r#"{"category":"drawer","articulation":"prismatic","face_polygon":[[1,1]],"handle":[2,2]}"#,
+    )
+    .unwrap();
+    let o = mpao(&[
+        "annotate",
+        "lift",
+        "--annotation",
+        ann_path.to_str().unwrap(),
+        "--depth",
+        depth.to_str().unwrap(),
+        "--camera",
+        camera.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("face_polygon"));
+}

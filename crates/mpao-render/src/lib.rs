@@ -6,9 +6,11 @@
 //! - [`plot`]: line charts (Fig. 5 and friends) as PNG;
 //! - [`camera`], [`rgbd`], [`materials`]: pinhole RGB-D views with metric depth and instance ids;
 //! - [`views`]: camera poses a robot would see an object from, occlusion checks, the target marker;
-//! - [`observation`]: the partial observation — what one depth image shows, as occupied voxels.
+//! - [`observation`]: the partial observation — what one depth image shows, as occupied voxels;
+//! - [`lift`]: 2D annotations lifted to 3D articulated objects with the depth image (paper §III).
 
 pub mod camera;
+pub mod lift;
 pub mod materials;
 pub mod observation;
 pub mod overview;

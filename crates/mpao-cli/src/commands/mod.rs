@@ -1,5 +1,6 @@
 //! One module per `mpao` subcommand.
 
+pub mod annotate;
 pub mod check;
 pub mod demo;
 pub mod label;
