@@ -371,3 +371,103 @@ fn annotate_lift_recovers_the_object_from_a_rendered_view() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("face_polygon"));
 }
+
+#[test]
+fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
+    // The "scan" is a generated scene's own mesh; its objects come back as lifted JSON.
+    let dir = temp("import-src");
+    generate("small", "4", &dir);
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    let scene = &world.scenes[0];
+    let objects = dir.join("objects.json");
+    std::fs::write(&objects, serde_json::to_string(&scene.objects).unwrap()).unwrap();
+    let imported = temp("import-out");
+    let mesh = dir.join("scenes/s000/static.obj");
+    let o = mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--objects",
+        objects.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scan = mpao_world::io::load_world(&imported).unwrap();
+    assert_eq!(scan.scenes[0].objects.len(), scene.objects.len());
+    // A candidate that opens a drawer in the generated scene opens it in the scan too.
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let (index, object) = scene
+        .objects
+        .iter()
+        .enumerate()
+        .find(|(_, o)| o.articulation == mpao_world::ArticulationType::Prismatic)
+        .unwrap();
+    let collider = mpao_search::search::scene_collider(scene);
+    let theta = mpao_search::theta::ThetaSet {
+        arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
+        provenance: "test".into(),
+    };
+    let labeler =
+        mpao_search::label::ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+    let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));
+    let candidate = theta.candidate(object, found.expect("a feasible candidate").0);
+    let base = format!("{},{},{}", candidate.x, candidate.y, candidate.height);
+    let arm = candidate
+        .arm
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let id = format!("s000_o{index:03}");
+    let o = mpao(&[
+        "check",
+        "--world",
+        imported.to_str().unwrap(),
+        "--object",
+        &id,
+        "--base",
+        &base,
+        "--arm",
+        &arm,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rec: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rec["feasible"], true, "{rec}");
+    // Bad meshes: an unknown extension and a truncated PLY.
+    let bad = dir.join("scan.glb");
+    std::fs::write(&bad, b"glTF").unwrap();
+    let o = mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        bad.to_str().unwrap(),
+        "--objects",
+        objects.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("OBJ or PLY"));
+    let ply = dir.join("scan.ply");
+    std::fs::write(&ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n").unwrap();
+    let o = mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        ply.to_str().unwrap(),
+        "--objects",
+        objects.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("truncated"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -10,10 +10,7 @@
 //! articulation model, as in the paper. The floor plane (z < 2 cm) is known and left out too, so
 //! the base column can stand on it.
 
-use std::collections::BTreeMap;
-
 use mpao_world::{ElementKind, OrientedBox, Scene, StaticElement};
-use nalgebra::Vector3;
 
 use crate::camera::Camera;
 use crate::rgbd::RgbdImage;
@@ -25,18 +22,13 @@ pub const MAX_RANGE: f64 = 5.0;
 /// Growth of each voxel's point bounds (m).
 pub const MARGIN: f64 = 0.003;
 
-/// Integer voxel coordinates.
-type VoxelKey = (i64, i64, i64);
-/// Min and max corner of the points that fell into a voxel.
-type PointBounds = (Vector3<f64>, Vector3<f64>);
-
 /// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids`.
 pub fn observed_voxels(
     image: &RgbdImage,
     camera: &Camera,
     exclude_ids: &[u16],
 ) -> Vec<OrientedBox> {
-    let mut cells: BTreeMap<VoxelKey, PointBounds> = BTreeMap::new();
+    let mut voxels = mpao_world::voxels::VoxelBounds::new(VOXEL);
     let forward = camera.forward();
     for v in 0..image.height {
         for u in 0..image.width {
@@ -50,22 +42,10 @@ pub fn observed_voxels(
             if p.z < VOXEL {
                 continue;
             }
-            let key = (
-                (p.x / VOXEL).floor() as i64,
-                (p.y / VOXEL).floor() as i64,
-                (p.z / VOXEL).floor() as i64,
-            );
-            let cell = cells.entry(key).or_insert((p, p));
-            cell.0 = cell.0.inf(&p);
-            cell.1 = cell.1.sup(&p);
+            voxels.add(p);
         }
     }
-    cells
-        .into_values()
-        .map(|(lo, hi)| {
-            OrientedBox::from_min_max(lo - Vector3::repeat(MARGIN), hi + Vector3::repeat(MARGIN))
-        })
-        .collect()
+    voxels.into_boxes(MARGIN).collect()
 }
 
 /// The scene as the robot knows it from one view: observed voxels as static geometry, and the

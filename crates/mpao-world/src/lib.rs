@@ -6,17 +6,21 @@
 //! - [`scene`]: static geometry (oriented boxes, also written as OBJ meshes) and objects, by split;
 //! - [`io`]: the on-disk format, with validation that names file, field and reason;
 //! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
-//! - [`stats`]: Table I of a world.
+//! - [`stats`]: Table I of a world;
+//! - [`import`]: real scans (OBJ/PLY meshes) with lifted objects as scenes.
 
 pub mod category;
 mod error;
 pub mod generate;
+pub mod import;
 pub mod io;
 pub mod mesh_obj;
+pub mod mesh_ply;
 pub mod object;
 pub mod scene;
 pub mod stats;
 pub mod validate;
+pub mod voxels;
 
 pub use category::Category;
 pub use error::WorldError;

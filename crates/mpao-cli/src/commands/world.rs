@@ -17,6 +17,34 @@ pub enum WorldCommand {
     Stats(StatsArgs),
     /// Draw an overview picture of one scene (PNG).
     Show(ShowArgs),
+    /// Import a real scan (OBJ/PLY mesh, metres) with lifted objects as a one-scene world.
+    Import(ImportArgs),
+}
+
+/// Arguments of `mpao world import`.
+#[derive(Args, Debug)]
+pub struct ImportArgs {
+    /// The scan's mesh: OBJ or PLY, in metres.
+    #[arg(long)]
+    mesh: PathBuf,
+    /// Lifted objects: a JSON array of objects, or one object, as `mpao annotate lift` prints.
+    #[arg(long)]
+    objects: PathBuf,
+    /// Output world directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Scene id.
+    #[arg(long, default_value = "s000")]
+    scene_id: String,
+    /// Split of the scene.
+    #[arg(long, default_value = "test")]
+    split: String,
+    /// Voxel edge of the static geometry (m).
+    #[arg(long, default_value_t = 0.04)]
+    voxel: f64,
+    /// The mesh is y-up (glTF, HM3D): rotate it to z-up.
+    #[arg(long)]
+    y_up: bool,
 }
 
 /// Arguments of `mpao world generate`.
@@ -94,6 +122,52 @@ pub fn run(command: WorldCommand) -> Result<()> {
             } else {
                 print!("{}", stats_markdown(&stats));
             }
+            Ok(())
+        }
+        WorldCommand::Import(a) => {
+            let Some(split) = mpao_world::Split::parse(&a.split) else {
+                bail!("--split {:?}: expected train, val or test", a.split);
+            };
+            let text = std::fs::read_to_string(&a.objects)
+                .with_context(|| format!("reading {}", a.objects.display()))?;
+            let value: serde_json::Value = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not valid JSON", a.objects.display()))?;
+            let list = if value.is_array() {
+                value
+            } else {
+                serde_json::Value::Array(vec![value])
+            };
+            let objects: Vec<mpao_world::ArticulatedObject> = serde_json::from_value(list)
+                .with_context(|| {
+                    format!("{}: not a list of articulated objects", a.objects.display())
+                })?;
+            let triangles = mpao_world::import::read_mesh(&a.mesh)?;
+            let settings = mpao_world::import::ImportSettings {
+                voxel: a.voxel,
+                y_up: a.y_up,
+            };
+            let scene = mpao_world::import::scene_from_scan(
+                &a.scene_id,
+                split,
+                &triangles,
+                objects,
+                settings,
+                &a.mesh,
+            )?;
+            let world = mpao_world::World {
+                preset: "import".into(),
+                seed: 0,
+                scenes: vec![scene],
+            };
+            save_world(&world, &a.out)
+                .with_context(|| format!("writing the world to {}", a.out.display()))?;
+            eprintln!(
+                "imported {} triangles as {} static boxes with {} objects into {}",
+                triangles.len(),
+                world.scenes[0].static_elements.len(),
+                world.scenes[0].objects.len(),
+                a.out.display()
+            );
             Ok(())
         }
         WorldCommand::Show(a) => {
