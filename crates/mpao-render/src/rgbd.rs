@@ -247,6 +247,7 @@ pub fn render(scene: &RenderScene, camera: &Camera) -> RgbdImage {
                 }
             }
         });
+    ambient_occlusion(&mut rgb, &depth, w, h, camera.fx);
     RgbdImage {
         width: camera.width,
         height: camera.height,
@@ -254,6 +255,47 @@ pub fn render(scene: &RenderScene, camera: &Camera) -> RgbdImage {
         depth,
         ids,
     }
+}
+
+/// Screen-space ambient occlusion: darkens a pixel in a crease — where, along a pair of opposite
+/// neighbours about 8 cm away on the surface, the depths bend toward the camera by 2–50 cm in
+/// all (a plane, even seen at a grazing angle, bends by nothing). Up to 45% darker with all four
+/// pairs bent; runs after all bands, in parallel rows, so shapes read without cast shadows.
+fn ambient_occlusion(rgb: &mut [[u8; 3]], depth: &[f32], w: usize, h: usize, fx: f64) {
+    const PAIRS: [(f64, f64); 4] = [(1.0, 0.0), (0.707, 0.707), (0.0, 1.0), (-0.707, 0.707)];
+    let at = |x: f64, y: f64| -> Option<f64> {
+        let (sx, sy) = (x as i64, y as i64);
+        if sx < 0 || sy < 0 || sx >= w as i64 || sy >= h as i64 {
+            return None;
+        }
+        Some(f64::from(depth[sy as usize * w + sx as usize])).filter(|d| d.is_finite())
+    };
+    let bent: Vec<u8> = (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            let (x, y) = ((i % w) as f64, (i / w) as f64);
+            let z = f64::from(depth[i]);
+            if !z.is_finite() {
+                return 0;
+            }
+            let r = (0.08 * fx / z).clamp(2.0, 12.0);
+            PAIRS
+                .iter()
+                .filter(
+                    |(dx, dy)| match (at(x + dx * r, y + dy * r), at(x - dx * r, y - dy * r)) {
+                        (Some(a), Some(b)) => (0.02..0.5).contains(&(2.0 * z - a - b)),
+                        _ => false,
+                    },
+                )
+                .count() as u8
+        })
+        .collect();
+    rgb.par_iter_mut()
+        .zip(bent.par_iter())
+        .for_each(|(px, &n)| {
+            let factor = 1.0 - 0.45 * f64::from(n) / PAIRS.len() as f64;
+            *px = px.map(|c| (c as f64 * factor).round() as u8);
+        });
 }
 
 /// Clips a camera-frame triangle against z = NEAR; 0, 1 or 2 triangles remain.
