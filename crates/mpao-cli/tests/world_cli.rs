@@ -438,8 +438,8 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
     let rec: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(rec["feasible"], true, "{rec}");
     // Bad meshes: an unknown extension and a truncated PLY.
-    let bad = dir.join("scan.glb");
-    std::fs::write(&bad, b"glTF").unwrap();
+    let bad = dir.join("scan.fbx");
+    std::fs::write(&bad, b"Kaydara").unwrap();
     let o = mpao(&[
         "world",
         "import",
@@ -451,7 +451,21 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
         imported.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("OBJ or PLY"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("GLB, OBJ or PLY"));
+    let glb = dir.join("scan.glb");
+    std::fs::write(&glb, b"glTF\x02\0\0\0").unwrap();
+    let o = mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        glb.to_str().unwrap(),
+        "--objects",
+        objects.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("scan.glb"));
     let ply = dir.join("scan.ply");
     std::fs::write(&ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n").unwrap();
     let o = mpao(&[

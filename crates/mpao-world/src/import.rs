@@ -1,4 +1,4 @@
-//! Importing a real scan: a user's triangle mesh (OBJ or PLY, metres) and their lifted articulated
+//! Importing a real scan: a user's triangle mesh (GLB, OBJ or PLY, metres) and their lifted articulated
 //! objects become an ArtObjSim scene that runs through the whole pipeline.
 //!
 //! The mesh's surface is sampled and gathered into voxels (default 4 cm); each voxel becomes the
@@ -36,7 +36,7 @@ impl Default for ImportSettings {
     }
 }
 
-/// Reads a mesh file's triangles (OBJ or PLY, by extension).
+/// Reads a mesh file's triangles (GLB, OBJ or PLY, by extension).
 pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
     let bytes = std::fs::read(path).map_err(|e| WorldError::io(path, e))?;
     let ext = path
@@ -46,15 +46,22 @@ pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
         .to_ascii_lowercase();
     let (vertices, triangles) = match ext.as_str() {
         "obj" => {
-            let text = String::from_utf8(bytes).map_err(|_| WorldError::Mesh { path: path.to_path_buf(), reason: "not UTF-8 text".into() })?;
+            let text = String::from_utf8(bytes).map_err(|_| WorldError::Mesh {
+                path: path.to_path_buf(),
+                reason: "not UTF-8 text".into(),
+            })?;
             let mesh = parse_obj(&text, path)?;
-            (mesh.vertices, mesh.triangles.into_iter().map(|(t, _)| t).collect())
+            (
+                mesh.vertices,
+                mesh.triangles.into_iter().map(|(t, _)| t).collect(),
+            )
         }
         "ply" => read_ply(&bytes, path)?,
+        "glb" => return read_glb(&bytes, path),
         other => {
             return Err(WorldError::Mesh {
                 path: path.to_path_buf(),
-                reason: format!("`.{other}` meshes are not read; use OBJ or PLY (convert GLB with e.g. `assimp export scan.glb scan.obj`)"),
+                reason: format!("`.{other}` meshes are not read; use GLB, OBJ or PLY"),
             })
         }
     };
@@ -62,6 +69,66 @@ pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
         .into_iter()
         .map(|t| t.map(|i| vertices[i]))
         .collect())
+}
+
+/// Triangles of a binary glTF (GLB, as HM3D ships), every mesh placed by its node transforms.
+/// Buffers must be embedded (the GLB's BIN chunk); coordinates are taken as metres.
+pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
+    let bad = |reason: String| WorldError::Mesh {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let gltf =
+        gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF/GLB: {e}")))?;
+    let blob = gltf.blob.as_deref();
+    let mut out = Vec::new();
+    let mut stack: Vec<(gltf::Node<'_>, nalgebra::Matrix4<f64>)> = gltf
+        .scenes()
+        .flat_map(|s| s.nodes())
+        .map(|n| (n, nalgebra::Matrix4::identity()))
+        .collect();
+    while let Some((node, parent)) = stack.pop() {
+        let local = nalgebra::Matrix4::from_fn(|r, c| f64::from(node.transform().matrix()[c][r]));
+        let transform = parent * local;
+        if let Some(mesh) = node.mesh() {
+            for primitive in mesh.primitives() {
+                if primitive.mode() != gltf::mesh::Mode::Triangles {
+                    continue;
+                }
+                let reader = primitive.reader(|buffer| match buffer.source() {
+                    gltf::buffer::Source::Bin => blob,
+                    gltf::buffer::Source::Uri(_) => None,
+                });
+                let positions: Vec<Vector3<f64>> = reader
+                    .read_positions()
+                    .ok_or_else(|| bad(format!("mesh {}: positions missing or in an external buffer (embed buffers in the GLB)", mesh.index())))?
+                    .map(|p| (transform * nalgebra::Vector4::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]), 1.0)).xyz())
+                    .collect();
+                let indices: Vec<usize> = match reader.read_indices() {
+                    Some(i) => i.into_u32().map(|v| v as usize).collect(),
+                    None => (0..positions.len()).collect(),
+                };
+                for t in indices.chunks_exact(3) {
+                    let tri = [t[0], t[1], t[2]].map(|i| positions.get(i).copied());
+                    match tri {
+                        [Some(a), Some(b), Some(c)] => out.push([a, b, c]),
+                        _ => {
+                            return Err(bad(format!(
+                                "mesh {}: an index is beyond its {} positions",
+                                mesh.index(),
+                                positions.len()
+                            )))
+                        }
+                    }
+                }
+            }
+        }
+        stack.extend(node.children().map(|c| (c, transform)));
+    }
+    if out.is_empty() {
+        return Err(bad("no triangles".into()));
+    }
+    Ok(out)
 }
 
 /// Builds a scene from mesh triangles (scene frame, metres) and lifted objects.
@@ -179,4 +246,46 @@ pub fn scene_from_scan(
         static_elements,
         objects,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A minimal GLB: one triangle, its node translated by (1, 2, 3).
+    fn one_triangle_glb() -> Vec<u8> {
+        let mut bin = Vec::new();
+        for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+        let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+            "nodes":[{"mesh":0,"translation":[1,2,3]}],
+            "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+            "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+            "bufferViews":[{"buffer":0,"byteLength":36}],"buffers":[{"byteLength":36}]}"#;
+        let mut json = json.as_bytes().to_vec();
+        while !json.len().is_multiple_of(4) {
+            json.push(b' ');
+        }
+        let mut out = Vec::new();
+        out.extend_from_slice(b"glTF");
+        out.extend_from_slice(&2u32.to_le_bytes());
+        out.extend_from_slice(&((12 + 8 + json.len() + 8 + bin.len()) as u32).to_le_bytes());
+        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"JSON");
+        out.extend_from_slice(&json);
+        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&bin);
+        out
+    }
+
+    #[test]
+    fn glb_triangles_are_placed_by_their_node() {
+        let tris = read_glb(&one_triangle_glb(), Path::new("t.glb")).unwrap();
+        assert_eq!(tris.len(), 1);
+        assert_eq!(tris[0][1], Vector3::new(2.0, 2.0, 3.0));
+        let err = read_glb(b"glTF....", Path::new("bad.glb")).unwrap_err();
+        assert!(err.to_string().contains("bad.glb"), "{err}");
+    }
 }
