@@ -14,25 +14,16 @@ use mpao_world::{
 use nalgebra::{Rotation3, Translation3, Vector3};
 use rand::{Rng, SeedableRng};
 
-fn element(name: &str, kind: ElementKind, min: [f64; 3], max: [f64; 3]) -> StaticElement {
-    StaticElement {
-        name: name.into(),
-        kind,
-        material: "wood".into(),
-        shape: OrientedBox::from_min_max(Vector3::from(min), Vector3::from(max)),
-    }
-}
-
 /// A cabinet against the wall at x = 2, its front at x = 1.4 facing −x, with one front.
 fn cabinet_scene(object: ArticulatedObject, extra: Vec<StaticElement>) -> Scene {
     let mut static_elements = vec![
-        element(
+        StaticElement::aligned_box(
             "floor",
             ElementKind::Floor,
             [-1.0, -2.0, -0.05],
             [2.2, 2.0, 0.0],
         ),
-        element(
+        StaticElement::aligned_box(
             "cabinet",
             ElementKind::Carcass,
             [1.42, -0.6, 0.0],
@@ -163,7 +154,7 @@ fn a_plan_through_a_wall_fails_as_a_scene_collision() {
         .position(|l| l.name == "panda_link4")
         .unwrap();
     let c = posed.bounds[link4].0;
-    let wall = element(
+    let wall = StaticElement::aligned_box(
         "wall",
         ElementKind::Wall,
         [c.x - 0.06, c.y - 0.06, c.z - 0.06],

@@ -10,20 +10,11 @@ use mpao_render::observation::observed_scene;
 use mpao_render::rgbd::{render, RenderScene, OBJECT_ID_BASE};
 use mpao_robot::{panda, KinematicsData, SerialChain};
 use mpao_world::{
-    ArticulatedObject, ArticulationType, Category, ElementKind, Face, Handle, OrientedBox,
-    PartShape, Scene, Split, StaticElement,
+    ArticulatedObject, ArticulationType, Category, ElementKind, Face, Handle, PartShape, Scene,
+    Split, StaticElement,
 };
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
-
-fn element(name: &str, kind: ElementKind, min: [f64; 3], max: [f64; 3]) -> StaticElement {
-    StaticElement {
-        name: name.into(),
-        kind,
-        material: "wood".into(),
-        shape: OrientedBox::from_min_max(Vector3::from(min), Vector3::from(max)),
-    }
-}
 
 fn drawer_scene(extra: Vec<StaticElement>) -> Scene {
     let face = Face {
@@ -48,19 +39,19 @@ fn drawer_scene(extra: Vec<StaticElement>) -> Scene {
         part: PartShape::Box { depth: 0.45 },
     };
     let mut static_elements = vec![
-        element(
+        StaticElement::aligned_box(
             "floor",
             ElementKind::Floor,
             [-1.0, -2.0, -0.05],
             [2.2, 2.0, 0.0],
         ),
-        element(
+        StaticElement::aligned_box(
             "cabinet",
             ElementKind::Carcass,
             [1.42, -0.6, 0.0],
             [2.0, 0.6, 0.6],
         ),
-        element(
+        StaticElement::aligned_box(
             "counter",
             ElementKind::Counter,
             [1.42, -0.6, 0.8],
@@ -156,7 +147,7 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
         .position(|l| l.name == "panda_link4")
         .unwrap();
     let c = posed.bounds[link4].0;
-    let blocked = drawer_scene(vec![element(
+    let blocked = drawer_scene(vec![StaticElement::aligned_box(
         "block",
         ElementKind::Clutter,
         [c.x - 0.06, c.y - 0.06, c.z - 0.06],

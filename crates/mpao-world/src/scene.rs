@@ -121,6 +121,18 @@ pub struct StaticElement {
     pub shape: OrientedBox,
 }
 
+impl StaticElement {
+    /// An axis-aligned box element of `kind` between `min` and `max` (m), material `wood`.
+    pub fn aligned_box(name: &str, kind: ElementKind, min: [f64; 3], max: [f64; 3]) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            material: "wood".into(),
+            shape: OrientedBox::from_min_max(Vector3::from(min), Vector3::from(max)),
+        }
+    }
+}
+
 /// Room type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
