@@ -379,24 +379,117 @@ impl PreparedUpright {
     }
 }
 
-/// Whether the part's (bounding) box reaches into the base column: the part's corners and edge
-/// midpoints against the column, and the column's top corners against the part.
+/// Whether the part's bounding box overlaps the base column: the exact separating-axis test for
+/// two oriented boxes (3 + 3 face axes and 9 edge cross products).
 fn part_hits_base(part: &PartCollider, base: &OrientedBox) -> bool {
-    let prepared = PreparedUpright::new(base);
     let scene_from_part = part.scene_from_part();
-    let (center, half) = part.local_box();
-    for i in 0..27 {
-        let s = nalgebra::Vector3::new(
-            (i % 3) as f64 - 1.0,
-            ((i / 3) % 3) as f64 - 1.0,
-            (i / 9) as f64 - 1.0,
-        );
-        let p = scene_from_part
-            .transform_point(&(center + half.component_mul(&s)).into())
-            .coords;
-        if prepared.distance_sq(&p) == 0.0 {
-            return true;
+    let (center, half_a) = part.local_box();
+    let center_a = scene_from_part.transform_point(&center.into()).coords;
+    let axes_a = *scene_from_part.rotation.matrix();
+    let axes_b = *base.rotation().matrix();
+    obb_overlap(
+        &center_a,
+        &axes_a,
+        &half_a,
+        &base.center,
+        &axes_b,
+        &base.half_extents,
+    )
+}
+
+/// Separating-axis test of two oriented boxes (axes as matrix columns, half extents).
+fn obb_overlap(
+    ca: &nalgebra::Vector3<f64>,
+    a: &nalgebra::Matrix3<f64>,
+    ha: &nalgebra::Vector3<f64>,
+    cb: &nalgebra::Vector3<f64>,
+    b: &nalgebra::Matrix3<f64>,
+    hb: &nalgebra::Vector3<f64>,
+) -> bool {
+    // R expresses b's axes in a's frame; t is the centre offset in a's frame.
+    let r = a.transpose() * b;
+    let t = a.transpose() * (cb - ca);
+    let abs_r = r.map(|v| v.abs() + 1e-12);
+    for i in 0..3 {
+        if t[i].abs() > ha[i] + (0..3).map(|j| hb[j] * abs_r[(i, j)]).sum::<f64>() {
+            return false;
         }
     }
-    base.corners().iter().any(|c| part.sphere_collides(c, 1e-6))
+    for j in 0..3 {
+        let tj = t[0] * r[(0, j)] + t[1] * r[(1, j)] + t[2] * r[(2, j)];
+        if tj.abs() > (0..3).map(|i| ha[i] * abs_r[(i, j)]).sum::<f64>() + hb[j] {
+            return false;
+        }
+    }
+    for i in 0..3 {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra = ha[i1] * abs_r[(i2, j)] + ha[i2] * abs_r[(i1, j)];
+            let rb = hb[j1] * abs_r[(i, j2)] + hb[j2] * abs_r[(i, j1)];
+            if (t[i2] * r[(i1, j)] - t[i1] * r[(i2, j)]).abs() > ra + rb {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+
+    #[test]
+    fn obb_overlap_closed_form_cases() {
+        let id = Matrix3::identity();
+        let h = Vector3::new(0.5, 0.5, 0.5);
+        assert!(obb_overlap(
+            &Vector3::zeros(),
+            &id,
+            &h,
+            &Vector3::new(0.9, 0.0, 0.0),
+            &id,
+            &h
+        ));
+        assert!(!obb_overlap(
+            &Vector3::zeros(),
+            &id,
+            &h,
+            &Vector3::new(1.1, 0.0, 0.0),
+            &id,
+            &h
+        ));
+        // Turned 45° about z, the second cube reaches 0.707 along x: 1.1 apart still separate,
+        // 1.15 with a 45° turn about the diagonal edge case too.
+        let r45 =
+            *Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_4).matrix();
+        assert!(obb_overlap(
+            &Vector3::zeros(),
+            &id,
+            &h,
+            &Vector3::new(1.15, 0.0, 0.0),
+            &r45,
+            &h
+        ));
+        assert!(!obb_overlap(
+            &Vector3::zeros(),
+            &id,
+            &h,
+            &Vector3::new(1.25, 0.0, 0.0),
+            &r45,
+            &h
+        ));
+        // Edge-edge separation: two cubes turned 45° about different axes, offset diagonally.
+        let rx =
+            *Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_4).matrix();
+        assert!(!obb_overlap(
+            &Vector3::zeros(),
+            &r45,
+            &h,
+            &Vector3::new(0.0, 0.0, 1.3),
+            &rx,
+            &h
+        ));
+    }
 }
