@@ -109,6 +109,15 @@ impl PosedSpheres {
         (&self.centers[range.clone()], &self.radii[range])
     }
 
+    /// Link `i`'s capsule (segment ends, radius) in the world for the current state.
+    #[inline]
+    fn capsule(&self, model: &SphereModel, i: usize) -> (Vector3<f64>, Vector3<f64>, f64) {
+        let (r, t) = self.placements[i];
+        let (rb, tb) = self.world_from_base;
+        let (a, b, radius) = model.links[i].capsule_in_joint;
+        (rb * (r * a + t) + tb, rb * (r * b + t) + tb, radius)
+    }
+
     /// The first pair of links (of `model.self_pairs`) whose spheres overlap, if any.
     #[inline]
     pub fn self_collision(&mut self, model: &SphereModel) -> Option<(usize, usize)> {
@@ -116,6 +125,12 @@ impl PosedSpheres {
             let ((ca, ra), (cb, rb)) = (self.bounds[a], self.bounds[b]);
             let reach = ra + rb;
             if (ca - cb).norm_squared() >= reach * reach {
+                continue;
+            }
+            // Long links: their capsules are much tighter than their bounding spheres.
+            let (pa, qa, ra_c) = self.capsule(model, a);
+            let (pb, qb, rb_c) = self.capsule(model, b);
+            if segments_distance(&pa, &qa, &pb, &qb) >= ra_c + rb_c {
                 continue;
             }
             self.link(model, a);
@@ -139,5 +154,87 @@ impl PosedSpheres {
             }
         }
         None
+    }
+}
+
+/// Distance between segments `p1`–`q1` and `p2`–`q2` (Ericson, Real-Time Collision Detection §5.1.9).
+fn segments_distance(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let (s, t) = if a <= 1e-18 && e <= 1e-18 {
+        (0.0, 0.0)
+    } else if a <= 1e-18 {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= 1e-18 {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > 1e-18 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p1 + d1 * s) - (p2 + d2 * t)).norm()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_distance_closed_form() {
+        let z = Vector3::zeros;
+        // Crossing perpendicular segments 1 apart in z.
+        assert!(
+            (segments_distance(
+                &Vector3::new(-1.0, 0.0, 0.0),
+                &Vector3::new(1.0, 0.0, 0.0),
+                &Vector3::new(0.0, -1.0, 1.0),
+                &Vector3::new(0.0, 1.0, 1.0)
+            ) - 1.0)
+                .abs()
+                < 1e-12
+        );
+        // Parallel, offset along their length: end to end.
+        assert!(
+            (segments_distance(
+                &z(),
+                &Vector3::new(1.0, 0.0, 0.0),
+                &Vector3::new(3.0, 0.0, 0.0),
+                &Vector3::new(4.0, 0.0, 0.0)
+            ) - 2.0)
+                .abs()
+                < 1e-12
+        );
+        // A point against a segment.
+        assert!(
+            (segments_distance(
+                &Vector3::new(0.5, 2.0, 0.0),
+                &Vector3::new(0.5, 2.0, 0.0),
+                &z(),
+                &Vector3::new(1.0, 0.0, 0.0)
+            ) - 2.0)
+                .abs()
+                < 1e-12
+        );
     }
 }

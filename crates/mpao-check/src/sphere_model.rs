@@ -34,6 +34,53 @@ pub struct SphereLink {
     pub centers_in_joint: Vec<Vector3<f64>>,
     /// The bound's centre in that joint's frame.
     pub bound_in_joint: Vector3<f64>,
+    /// A capsule (segment ends in the joint's frame, radius) around all the link's spheres:
+    /// tighter than the bound for long links, used to skip self-collision pairs cheaply.
+    pub capsule_in_joint: (Vector3<f64>, Vector3<f64>, f64),
+}
+
+/// The capsule around spheres: the segment through the two farthest-apart centres, spanning
+/// every centre's projection, and the radius that covers every sphere.
+fn enclosing_capsule(centers: &[Vector3<f64>], radii: &[f64]) -> (Vector3<f64>, Vector3<f64>, f64) {
+    let (mut i0, mut i1, mut far) = (0, 0, 0.0);
+    for i in 0..centers.len() {
+        for j in i + 1..centers.len() {
+            let d = (centers[i] - centers[j]).norm_squared();
+            if d > far {
+                (i0, i1, far) = (i, j, d);
+            }
+        }
+    }
+    let Some(dir) = (centers[i1] - centers[i0]).try_normalize(1e-12) else {
+        let r = centers
+            .iter()
+            .zip(radii)
+            .map(|(c, r)| (c - centers[0]).norm() + r)
+            .fold(0.0, f64::max);
+        return (centers[0], centers[0], r);
+    };
+    let t: Vec<f64> = centers
+        .iter()
+        .map(|c| (c - centers[i0]).dot(&dir))
+        .collect();
+    let (t0, t1) = (
+        t.iter().cloned().fold(f64::INFINITY, f64::min),
+        t.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let (a, b) = (centers[i0] + dir * t0, centers[i0] + dir * t1);
+    let r = centers
+        .iter()
+        .zip(radii)
+        .map(|(c, r)| segment_distance(c, &a, &b) + r)
+        .fold(0.0, f64::max);
+    (a, b, r)
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+pub fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-24)).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
 }
 
 /// A robot's sphere model bound to a chain.
@@ -123,6 +170,10 @@ impl SphereModel {
                 joint: placement.after_joint,
                 centers_in_joint: centers.iter().map(to_joint).collect(),
                 bound_in_joint: to_joint(&mid),
+                capsule_in_joint: {
+                    let in_joint: Vec<Vector3<f64>> = centers.iter().map(to_joint).collect();
+                    enclosing_capsule(&in_joint, &radii)
+                },
                 centers,
                 radii,
                 bound: (mid, reach),
