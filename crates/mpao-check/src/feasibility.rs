@@ -64,6 +64,8 @@ pub struct FeasibilityChecker<'a> {
     collisions: CollisionValidator<'a>,
     base_waypoints: Vec<Pose>,
     trajectory: Vec<f64>,
+    /// Workspace and base-frame task path of [`FeasibilityChecker::configuration_is_free`].
+    single: Option<(KinematicsData, TaskPath)>,
 }
 
 impl<'a> FeasibilityChecker<'a> {
@@ -99,6 +101,7 @@ impl<'a> FeasibilityChecker<'a> {
             collisions: CollisionValidator::new(model, scene, object),
             base_waypoints: Vec::new(),
             trajectory: Vec::new(),
+            single: None,
         }
     }
 
@@ -192,6 +195,45 @@ impl<'a> FeasibilityChecker<'a> {
             evaluation: Some(evaluation),
             trajectory: trajectory.to_vec(),
         }
+    }
+
+    /// Prepares single-configuration checks (for planners) from `candidate`'s base; `false` when
+    /// the base itself cannot stand there.
+    pub fn prepare_configuration_checks(&mut self, candidate: &Candidate) -> bool {
+        let base_box = candidate.base_box(&self.base);
+        if self
+            .base_obstacles
+            .iter()
+            .any(|o| upright_boxes_overlap(&base_box, o))
+        {
+            return false;
+        }
+        let scene_from_base = candidate.scene_from_base();
+        self.collisions.place(scene_from_base, base_box);
+        self.single = Some((
+            KinematicsData::new(self.chain),
+            self.scene_path.transformed(&scene_from_base.inverse()),
+        ));
+        true
+    }
+
+    /// Whether arm configuration `q` is collision-free (self, base, scene, and the part at the
+    /// articulation of the path point nearest its end effector), from the base of the last
+    /// [`FeasibilityChecker::prepare_configuration_checks`].
+    pub fn configuration_is_free(&mut self, q: &[f64]) -> bool {
+        let Some((data, path)) = self.single.as_mut() else {
+            return false;
+        };
+        self.chain.forward_kinematics(data, q);
+        let articulation = path.deviation(data.tip()).parameter;
+        self.collisions
+            .check_state(0, q, data, articulation)
+            .is_ok()
+    }
+
+    /// The object's task path in the base frame prepared last (for planners that follow it).
+    pub fn prepared_path(&self) -> Option<&TaskPath> {
+        self.single.as_ref().map(|(_, p)| p)
     }
 
     /// The chain, sphere model and scene this checker uses.

@@ -54,6 +54,11 @@ enum Command {
     Search(commands::search::SearchArgs),
     /// Label every candidate of every object (resumable, shardable); `label merge` combines.
     Label(commands::label::LabelArgs),
+    /// Planning baselines on a split (RRT-Connect), rows beside Table II.
+    Baseline {
+        #[command(subcommand)]
+        command: commands::baseline::BaselineCommand,
+    },
     /// Run the main job on the built-in problems and print the result.
     Demo(commands::demo::DemoArgs),
 }
@@ -70,6 +75,7 @@ fn main() -> ExitCode {
         Command::Theta { command } => commands::search::run_theta(command),
         Command::Search(args) => commands::search::run_search(args),
         Command::Label(args) => commands::label::run(args),
+        Command::Baseline { command } => commands::baseline::run(command),
         Command::Demo(args) => commands::demo::run(args),
     };
     match result {

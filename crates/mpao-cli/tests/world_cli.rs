@@ -485,3 +485,44 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn rrt_baseline_reports_a_table_ii_row_per_type() {
+    let dir = temp("rrt");
+    generate("small", "4", &dir);
+    let o = mpao(&[
+        "baseline",
+        "rrt",
+        "--world",
+        dir.to_str().unwrap(),
+        "--split",
+        "train",
+        "--budget",
+        "0.3",
+        "--objects",
+        "4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["rows"].as_array().unwrap().len(), 4);
+    let objects = doc["objects"].as_array().unwrap();
+    assert_eq!(objects.len(), 4);
+    for r in objects {
+        // A plan that passes the metric must have been planned, and its deviations within 1 cm.
+        if r["success"] == true {
+            assert_eq!(r["planned"], true);
+            assert!(r["translation_deviation"].as_f64().unwrap() <= 0.01);
+        }
+        assert!(r["seconds"].as_f64().unwrap() < 5.0);
+    }
+    let o = mpao(&[
+        "baseline",
+        "rrt",
+        "--world",
+        dir.to_str().unwrap(),
+        "--budget",
+        "-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -1,6 +1,7 @@
 //! One module per `mpao` subcommand.
 
 pub mod annotate;
+pub mod baseline;
 pub mod check;
 pub mod demo;
 pub mod label;
