@@ -80,8 +80,7 @@ pub fn run_object(
             ..IkParams::default()
         },
     );
-    let lower: Vec<f64> = chain.lower_limits().collect();
-    let upper: Vec<f64> = chain.upper_limits().collect();
+    let bounds: Vec<(f64, f64)> = chain.lower_limits().zip(chain.upper_limits()).collect();
     let result =
         |planned: bool, eval: Option<mpao_decode::PlanEvaluation>, success: bool| BaselineResult {
             object: object.id.clone(),
@@ -127,8 +126,7 @@ pub fn run_object(
             match rrt_connect(
                 &pair[0],
                 &pair[1],
-                &lower,
-                &upper,
+                &bounds,
                 &mut valid,
                 &settings.rrt,
                 &mut rng,

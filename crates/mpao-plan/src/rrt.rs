@@ -122,12 +122,12 @@ fn extend(
     }
 }
 
-/// A collision-free joint path from `start` to `goal` (both included), or `None` by `deadline`.
+/// A collision-free joint path from `start` to `goal` (both included) within the joint `bounds`
+/// (lower, upper per joint), or `None` by `deadline`.
 pub fn rrt_connect<R: Rng>(
     start: &[f64],
     goal: &[f64],
-    lower: &[f64],
-    upper: &[f64],
+    bounds: &[(f64, f64)],
     valid: &mut dyn FnMut(&[f64]) -> bool,
     settings: &RrtSettings,
     rng: &mut R,
@@ -214,8 +214,7 @@ mod tests {
         let mut path = rrt_connect(
             &[0.1, 0.1],
             &[0.9, 0.1],
-            &[0.0, 0.0],
-            &[1.0, 1.0],
+            &[(0.0, 1.0), (0.0, 1.0)],
             &mut valid,
             &settings,
             &mut rng,
@@ -234,8 +233,7 @@ mod tests {
         assert!(rrt_connect(
             &[0.5, 0.1],
             &[0.9, 0.1],
-            &[0.0, 0.0],
-            &[1.0, 1.0],
+            &[(0.0, 1.0), (0.0, 1.0)],
             &mut valid,
             &settings,
             &mut rng,
