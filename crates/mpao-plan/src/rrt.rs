@@ -142,9 +142,8 @@ pub fn rrt_connect<R: Rng>(
     let (mut a, mut b) = (Tree::new(start), Tree::new(goal));
     let mut a_is_start = true;
     while Instant::now() < deadline {
-        let sample: Vec<f64> = lower
+        let sample: Vec<f64> = bounds
             .iter()
-            .zip(upper)
             .map(|(l, u)| rng.random_range(*l..=*u))
             .collect();
         let new = match extend(&mut a, &sample, settings, valid) {
