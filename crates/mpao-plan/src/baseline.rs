@@ -12,17 +12,31 @@ use mpao_world::{ArticulatedObject, ArticulationType, Scene};
 use rand::SeedableRng;
 use serde::Serialize;
 
+use crate::constrained::{constrained_rrt_connect, ConstrainedSettings, TaskManifold};
 use crate::rrt::{rrt_connect, shortcut, RrtSettings};
+
+/// Which planner the baseline runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Unconstrained RRT-Connect from the first waypoint's IK solution to the last's.
+    Rrt,
+    /// Unconstrained RRT-Connect through all ten waypoints' IK solutions.
+    RrtThroughWaypoints,
+    /// RRT-Connect on the task manifold (projected state space), first to last waypoint.
+    Constrained,
+}
 
 /// Settings of the baseline.
 #[derive(Clone, Copy, Debug)]
 pub struct BaselineSettings {
     /// Wall-clock budget per object.
     pub budget: Duration,
-    /// Plan through all ten waypoints (as intermediate goals) instead of first → last.
-    pub through_waypoints: bool,
-    /// RRT-Connect settings.
+    /// The planner.
+    pub method: Method,
+    /// RRT-Connect settings (unconstrained).
     pub rrt: RrtSettings,
+    /// Projected-state-space settings (constrained).
+    pub constrained: ConstrainedSettings,
 }
 
 /// The baseline's outcome on one object.
@@ -91,7 +105,7 @@ pub fn run_object(
             rotation_deviation: eval.map(|e| e.max_rotation_deviation),
             seconds: start.elapsed().as_secs_f64(),
         };
-    let goals: Vec<usize> = if settings.through_waypoints {
+    let goals: Vec<usize> = if settings.method == Method::RrtThroughWaypoints {
         (0..10).collect()
     } else {
         vec![0, 9]
@@ -119,32 +133,54 @@ pub fn run_object(
         if configs.len() < goals.len() {
             continue;
         }
-        let mut valid = |q: &[f64]| checker.configuration_is_free(q);
-        let mut path: Vec<Vec<f64>> = vec![configs[0].clone()];
-        let mut complete = true;
-        for pair in configs.windows(2) {
-            match rrt_connect(
-                &pair[0],
-                &pair[1],
-                &bounds,
+        let path: Vec<Vec<f64>> = if settings.method == Method::Constrained {
+            let task = checker.prepared_path().expect("prepared above").clone();
+            let mut manifold = TaskManifold::new(chain, &task);
+            let (mut start, mut goal) = (configs[0].clone(), configs[1].clone());
+            start.push(0.0);
+            goal.push(task.end());
+            let dof = chain.dof();
+            let mut valid = |x: &[f64]| checker.configuration_is_free(&x[..dof]);
+            match constrained_rrt_connect(
+                &mut manifold,
+                &start,
+                &goal,
                 &mut valid,
-                &settings.rrt,
+                &settings.constrained,
                 &mut rng,
                 deadline,
             ) {
-                Some(mut segment) => {
-                    shortcut(&mut segment, &mut valid, &settings.rrt, &mut rng);
-                    path.extend(segment.into_iter().skip(1));
-                }
-                None => {
-                    complete = false;
-                    break;
+                Some(states) => states
+                    .into_iter()
+                    .map(|mut x| {
+                        x.truncate(dof);
+                        x
+                    })
+                    .collect(),
+                None => return result(false, None, false),
+            }
+        } else {
+            let mut valid = |q: &[f64]| checker.configuration_is_free(q);
+            let mut path: Vec<Vec<f64>> = vec![configs[0].clone()];
+            for pair in configs.windows(2) {
+                match rrt_connect(
+                    &pair[0],
+                    &pair[1],
+                    &bounds,
+                    &mut valid,
+                    &settings.rrt,
+                    &mut rng,
+                    deadline,
+                ) {
+                    Some(mut segment) => {
+                        shortcut(&mut segment, &mut valid, &settings.rrt, &mut rng);
+                        path.extend(segment.into_iter().skip(1));
+                    }
+                    None => return result(false, None, false),
                 }
             }
-        }
-        if !complete {
-            return result(false, None, false);
-        }
+            path
+        };
         let flat: Vec<f64> = path.into_iter().flatten().collect();
         let outcome = checker.check_trajectory(&candidate, &flat);
         return result(true, outcome.evaluation, outcome.is_feasible());

@@ -3,7 +3,9 @@
 //! metric as SeqIK+θ0.
 //!
 //! - [`rrt`]: RRT-Connect with shortcutting over any validity predicate;
-//! - [`baseline`]: the per-object baseline and its Table II row.
+//! - [`constrained`]: RRT-Connect on the task manifold with Newton projection (OMPL's projected state space);
+//! - [`baseline`]: the per-object baselines and their Table II rows.
 
 pub mod baseline;
+pub mod constrained;
 pub mod rrt;

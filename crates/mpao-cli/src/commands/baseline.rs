@@ -1,4 +1,4 @@
-//! `mpao baseline rrt`: the unconstrained planning baseline on a split, as a Table II row.
+//! `mpao baseline rrt|constrained`: the planning baselines on a split, as Table II rows.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -6,7 +6,8 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::SphereModel;
-use mpao_plan::baseline::{rows, run_object, BaselineSettings};
+use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
+use mpao_plan::constrained::ConstrainedSettings;
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
 use mpao_search::search::{fixed_order, scene_collider};
@@ -22,6 +23,8 @@ use super::search::load_or_select_theta;
 pub enum BaselineCommand {
     /// RRT-Connect in joint space between IK solutions of the first and last waypoints.
     Rrt(RrtArgs),
+    /// RRT-Connect on the task manifold (projected state space), first to last waypoint.
+    Constrained(RrtArgs),
 }
 
 /// Arguments of `mpao baseline rrt`.
@@ -36,7 +39,7 @@ pub struct RrtArgs {
     /// Wall-clock budget per object (s).
     #[arg(long, default_value_t = 5.0)]
     budget: f64,
-    /// Plan through all ten waypoints as intermediate goals.
+    /// Plan through all ten waypoints as intermediate goals (`rrt` only).
     #[arg(long)]
     through_waypoints: bool,
     /// Only the first N objects of the split (for quick runs).
@@ -49,7 +52,16 @@ pub struct RrtArgs {
 
 /// Runs `mpao baseline …`.
 pub fn run(command: BaselineCommand) -> Result<()> {
-    let BaselineCommand::Rrt(a) = command;
+    let (a, constrained) = match command {
+        BaselineCommand::Rrt(a) => (a, false),
+        BaselineCommand::Constrained(a) => (a, true),
+    };
+    let method = match (constrained, a.through_waypoints) {
+        (true, true) => bail!("--through-waypoints is for `mpao baseline rrt`"),
+        (true, false) => Method::Constrained,
+        (false, true) => Method::RrtThroughWaypoints,
+        (false, false) => Method::Rrt,
+    };
     let Some(split) = Split::parse(&a.split) else {
         bail!("--split {:?}: expected train, val or test", a.split);
     };
@@ -76,11 +88,12 @@ pub fn run(command: BaselineCommand) -> Result<()> {
     }
     let settings = BaselineSettings {
         budget: Duration::from_secs_f64(a.budget),
-        through_waypoints: a.through_waypoints,
+        method,
         rrt: RrtSettings::default(),
+        constrained: ConstrainedSettings::default(),
     };
     let order = fixed_order(0);
-    let pb = bar(jobs.len() as u64, "rrt baseline");
+    let pb = bar(jobs.len() as u64, "baseline");
     let results: Vec<_> = jobs
         .par_iter()
         .map(|&(si, oi)| {
@@ -104,7 +117,7 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({"method": if a.through_waypoints { "rrt_connect_waypoints" } else { "rrt_connect" }, "budget_s": a.budget, "rows": table, "objects": results})
+                &serde_json::json!({"method": match method { Method::Rrt => "rrt_connect", Method::RrtThroughWaypoints => "rrt_connect_waypoints", Method::Constrained => "constrained_projected" }, "budget_s": a.budget, "rows": table, "objects": results})
             )?
         );
         return Ok(());
