@@ -14,7 +14,7 @@ use serde::Serialize;
 use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
 use crate::moving_part::PartCollider;
 use crate::posed_spheres::PosedSpheres;
-use crate::scene_collider::SceneCollider;
+use crate::scene_collider::{PreparedBox, SceneCollider};
 use crate::sphere_model::SphereModel;
 use crate::task::scene_task_path;
 
@@ -255,7 +255,7 @@ pub struct CollisionValidator<'a> {
     /// Whether the part's swept volume reaches the base column at all (decided per candidate).
     part_may_hit_base: bool,
     /// The base column with its heading's sine and cosine, computed once per candidate.
-    base_prepared: PreparedUpright,
+    base_prepared: PreparedBox,
 }
 
 impl<'a> CollisionValidator<'a> {
@@ -279,7 +279,7 @@ impl<'a> CollisionValidator<'a> {
             },
             base_adjacent,
             part_may_hit_base: true,
-            base_prepared: PreparedUpright::new(&OrientedBox {
+            base_prepared: PreparedBox::new(&OrientedBox {
                 center: Default::default(),
                 half_extents: Default::default(),
                 yaw: 0.0,
@@ -292,8 +292,8 @@ impl<'a> CollisionValidator<'a> {
         self.scene_from_base = scene_from_base;
         self.base_box = base_box;
         let (c, r) = self.part.swept_bound();
-        self.part_may_hit_base = PreparedUpright::new(&base_box).near(&c, r);
-        self.base_prepared = PreparedUpright::new(&base_box);
+        self.part_may_hit_base = PreparedBox::new(&base_box).sphere_collides(&c, r);
+        self.base_prepared = PreparedBox::new(&base_box);
     }
 
     /// The spheres as placed by the last checked state.
@@ -330,7 +330,7 @@ impl StateValidator for CollisionValidator<'_> {
                     return Err(StateViolation::SceneCollision);
                 }
             }
-            if !self.base_adjacent[i] && base.near(&bc, br) {
+            if !self.base_adjacent[i] && base.sphere_collides(&bc, br) {
                 let (centers, radii) = self.posed.link(model, i);
                 if centers
                     .iter()
@@ -371,53 +371,11 @@ impl StateValidator for CollisionValidator<'_> {
                 self.part.set_articulation(articulation);
             }
             let (pc, pr) = self.part.bound;
-            if base.near(&pc, pr) && part_hits_base(&self.part, &self.base_box) {
+            if base.sphere_collides(&pc, pr) && part_hits_base(&self.part, &self.base_box) {
                 return Err(StateViolation::MovingPartCollision);
             }
         }
         Ok(())
-    }
-}
-
-/// The base column prepared for sphere tests.
-struct PreparedUpright {
-    center: nalgebra::Vector3<f64>,
-    cos: f64,
-    sin: f64,
-    half: nalgebra::Vector3<f64>,
-}
-
-impl PreparedUpright {
-    fn new(b: &OrientedBox) -> Self {
-        Self {
-            center: b.center,
-            cos: b.yaw.cos(),
-            sin: b.yaw.sin(),
-            half: b.half_extents,
-        }
-    }
-
-    #[inline]
-    fn distance_sq(&self, p: &nalgebra::Vector3<f64>) -> f64 {
-        let d = p - self.center;
-        let local = [
-            self.cos * d.x + self.sin * d.y,
-            -self.sin * d.x + self.cos * d.y,
-            d.z,
-        ];
-        (0..3)
-            .map(|k| (local[k].abs() - self.half[k]).max(0.0).powi(2))
-            .sum()
-    }
-
-    #[inline]
-    fn near(&self, c: &nalgebra::Vector3<f64>, r: f64) -> bool {
-        self.distance_sq(c) < r * r
-    }
-
-    #[inline]
-    fn sphere_collides(&self, c: &nalgebra::Vector3<f64>, r: f64) -> bool {
-        self.distance_sq(c) < r * r
     }
 }
 

@@ -16,9 +16,10 @@ pub const CELL: f64 = 0.05;
 /// Clearances are only resolved up to this distance (m); farther cells store this bound.
 const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
 
-/// A box prepared for fast exact sphere tests.
+/// A box prepared for fast exact sphere tests (static boxes here, the base column in the
+/// feasibility check).
 #[derive(Clone, Copy, Debug)]
-struct PreparedBox {
+pub(crate) struct PreparedBox {
     center: Vector3<f64>,
     /// Rows are the box axes: `local = axes * (p − center)`.
     axes: Matrix3<f64>,
@@ -26,7 +27,7 @@ struct PreparedBox {
 }
 
 impl PreparedBox {
-    fn new(b: &OrientedBox) -> Self {
+    pub(crate) fn new(b: &OrientedBox) -> Self {
         Self {
             center: b.center,
             axes: b.rotation().inverse().into_inner(),
@@ -34,9 +35,9 @@ impl PreparedBox {
         }
     }
 
-    /// Squared distance from `p` to the box (0 inside) and whether `p` is inside.
+    /// Squared distance from `p` to the box (0 inside).
     #[inline(always)]
-    fn distance_sq(&self, p: &Vector3<f64>) -> f64 {
+    pub(crate) fn distance_sq(&self, p: &Vector3<f64>) -> f64 {
         let local = self.axes * (p - self.center);
         let mut d = 0.0;
         for k in 0..3 {
@@ -46,6 +47,12 @@ impl PreparedBox {
             }
         }
         d
+    }
+
+    /// Whether a sphere overlaps the box.
+    #[inline(always)]
+    pub(crate) fn sphere_collides(&self, c: &Vector3<f64>, r: f64) -> bool {
+        self.distance_sq(c) < r * r
     }
 
     /// Signed distance (negative inside).

@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use image::{ImageBuffer, Luma, Rgb};
-use mpao_world::{ArticulatedObject, Scene};
+use mpao_world::Scene;
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use serde::Serialize;
@@ -51,18 +51,6 @@ impl Default for ViewSettings {
     }
 }
 
-fn outward(object: &ArticulatedObject) -> Vector3<f64> {
-    let n = object.face.normal;
-    let flat = Vector3::new(n.x, n.y, 0.0);
-    if flat.norm() > 0.5 {
-        return flat.normalize();
-    }
-    let up = object.face.up;
-    Vector3::new(up.x, up.y, 0.0)
-        .try_normalize(1e-9)
-        .unwrap_or_else(Vector3::x)
-}
-
 /// Up to `n` views of object `index` of `scene` (deterministic from `seed`), trying at most 60 n poses.
 pub fn sample_views(
     scene: &Scene,
@@ -80,7 +68,7 @@ pub fn sample_views(
             .bytes()
             .fold(0u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b))),
     );
-    let out = outward(object);
+    let out = object.outward();
     let h = object.handle.position;
     let mut views = Vec::new();
     for _ in 0..60 * n.max(1) {

@@ -71,24 +71,11 @@ impl ThetaIndex {
     }
 }
 
-/// Horizontal unit vector pointing out of the object toward where a robot would stand.
-pub fn outward(object: &ArticulatedObject) -> Vector3<f64> {
-    let n = object.face.normal;
-    let flat = Vector3::new(n.x, n.y, 0.0);
-    if flat.norm() > 0.5 {
-        return flat.normalize();
-    }
-    let up = object.face.up;
-    Vector3::new(up.x, up.y, 0.0)
-        .try_normalize(1e-9)
-        .unwrap_or_else(Vector3::x)
-}
-
 /// The origin of the object's frame on the floor: under the handle, moved back by half of how
 /// far the grasp retreats from the robot's side over the motion (a toilet lid's tip rises back
 /// over its hinge; handles of drawers and doors only come toward the robot, so they stay put).
 pub fn grid_origin(object: &ArticulatedObject) -> Vector3<f64> {
-    let out = outward(object);
+    let out = object.outward();
     let h = object.handle.position;
     let retreat = object
         .waypoints(10)
@@ -101,7 +88,7 @@ pub fn grid_origin(object: &ArticulatedObject) -> Vector3<f64> {
 
 /// The scene position (x, y) of grid cell (`row`, `col`) for `object`.
 pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64, f64) {
-    let x_axis = outward(object);
+    let x_axis = object.outward();
     let y_axis = Vector3::z().cross(&x_axis);
     let h = grid_origin(object);
     let p = Vector3::new(h.x, h.y, 0.0)

@@ -192,6 +192,20 @@ impl ArticulatedObject {
         })
     }
 
+    /// Horizontal unit direction out of the object toward where a robot or camera would stand:
+    /// the face normal on the floor plane, or for a horizontal face (a toilet lid) its `up`.
+    pub fn outward(&self) -> Vector3<f64> {
+        let n = self.face.normal;
+        let flat = Vector3::new(n.x, n.y, 0.0);
+        if flat.norm() > 0.5 {
+            return flat.normalize();
+        }
+        let up = self.face.up;
+        Vector3::new(up.x, up.y, 0.0)
+            .try_normalize(1e-9)
+            .unwrap_or_else(Vector3::x)
+    }
+
     /// Placement of the moving part at articulation `value` relative to closed (scene frame).
     pub fn part_motion(&self, value: f64) -> Pose {
         match self.hinge_axis() {
