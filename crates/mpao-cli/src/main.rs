@@ -54,6 +54,12 @@ enum Command {
     Search(commands::search::SearchArgs),
     /// Label every candidate of every object (resumable, shardable); `label merge` combines.
     Label(commands::label::LabelArgs),
+    /// Train MPAO's ranking network on a label dataset (resumable).
+    Train(commands::train::TrainArgs),
+    /// One MPAO query: rank Θ from a view, decode in order, return the first plan that passes.
+    Plan(commands::plan::PlanArgs),
+    /// MPAO and its baselines on a split: success vs number of tries (Fig. 6).
+    Eval(commands::eval::EvalArgs),
     /// Planning baselines on a split (RRT-Connect), rows beside Table II.
     Baseline {
         #[command(subcommand)]
@@ -77,6 +83,9 @@ fn main() -> ExitCode {
         Command::Label(args) => commands::label::run(args),
         Command::Baseline { command } => commands::baseline::run(command),
         Command::Demo(args) => commands::demo::run(args),
+        Command::Train(args) => commands::train::run(args),
+        Command::Plan(args) => commands::plan::run(args),
+        Command::Eval(args) => commands::eval::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

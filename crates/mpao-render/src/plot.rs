@@ -44,6 +44,28 @@ pub fn line_chart(
     y_label: &str,
     series: &[(String, Vec<(f64, f64)>)],
 ) -> Result<(), PlotError> {
+    draw_lines(path, title, x_label, y_label, series, true)
+}
+
+/// Like [`line_chart`] but y always spans 0 to just above the largest value (losses, times).
+pub fn line_chart_fitted(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), PlotError> {
+    draw_lines(path, title, x_label, y_label, series, false)
+}
+
+fn draw_lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    percent_axis: bool,
+) -> Result<(), PlotError> {
     register_font();
     let err = |e: &dyn std::fmt::Display| PlotError {
         path: path.display().to_string(),
@@ -64,7 +86,13 @@ pub fn line_chart(
     } else {
         (0.0, 1.0)
     };
-    let y1 = if y1 <= 100.0 { 100.0 } else { y1 * 1.05 };
+    let y1 = if percent_axis && y1 <= 100.0 {
+        100.0
+    } else if y1 > 0.0 {
+        y1 * 1.05
+    } else {
+        1.0
+    };
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
@@ -107,4 +135,77 @@ pub fn line_chart(
         .map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// Draws `values` (row-major, `rows × cols`, in [0, 1]) as a heat map with a colour bar: the
+/// ranking over the base grid (paper Fig. 7b). Row 0 is drawn at the bottom (nearest the object
+/// when rows count outward).
+pub fn heat_map(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    rows: usize,
+    cols: usize,
+    values: &[f64],
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    if values.len() != rows * cols {
+        return Err(err(&format!(
+            "expected {} values, got {}",
+            rows * cols,
+            values.len()
+        )));
+    }
+    let root = BitMapBackend::new(path, (760, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0..cols as i32, 0..rows as i32)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(&e))?;
+    chart
+        .draw_series((0..rows).flat_map(|r| {
+            (0..cols).map(move |c| {
+                let v = values[r * cols + c].clamp(0.0, 1.0);
+                let color = viridis(v);
+                Rectangle::new(
+                    [(c as i32, r as i32), (c as i32 + 1, r as i32 + 1)],
+                    color.filled(),
+                )
+            })
+        }))
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// A five-stop approximation of matplotlib's viridis colour map (`v` in [0, 1]).
+fn viridis(v: f64) -> RGBColor {
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = v.clamp(0.0, 1.0) * 4.0;
+    let i = (x.floor() as usize).min(3);
+    let f = x - i as f64;
+    let c = |k: usize| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8;
+    RGBColor(c(0), c(1), c(2))
 }

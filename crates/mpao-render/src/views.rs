@@ -30,6 +30,32 @@ pub struct View {
     pub image: RgbdImage,
 }
 
+/// Colour of the target marker.
+pub const MARKER_RGB: [u8; 3] = [230, 20, 20];
+/// Radius of the target marker (pixels of a 320 × 240 image).
+pub const MARKER_RADIUS: i64 = 3;
+
+impl View {
+    /// The RGB image with the red target marker (a disc of [`MARKER_RADIUS`]) on the handle:
+    /// what the robot's ranking network sees.
+    pub fn rgb_with_marker(&self) -> Vec<[u8; 3]> {
+        let img = &self.image;
+        let (w, h) = (img.width as i64, img.height as i64);
+        let mut rgb = img.rgb.clone();
+        let (mu, mv) = (self.handle_pixel[0] as i64, self.handle_pixel[1] as i64);
+        let r = MARKER_RADIUS;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (x, y) = (mu + dx, mv + dy);
+                if dx * dx + dy * dy <= r * r && x >= 0 && y >= 0 && x < w && y < h {
+                    rgb[(y * w + x) as usize] = MARKER_RGB;
+                }
+            }
+        }
+        rgb
+    }
+}
+
 /// Render settings of views.
 #[derive(Clone, Copy, Debug)]
 pub struct ViewSettings {
@@ -143,16 +169,8 @@ pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewWriteEr
     std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
     let img = &view.image;
     let (w, h) = (img.width, img.height);
-    let mut rgb = ImageBuffer::from_fn(w, h, |x, y| Rgb(img.rgb[(y * w + x) as usize]));
-    let (mu, mv) = (view.handle_pixel[0], view.handle_pixel[1]);
-    for dy in -3i64..=3 {
-        for dx in -3i64..=3 {
-            let (x, y) = (mu as i64 + dx, mv as i64 + dy);
-            if dx * dx + dy * dy <= 9 && x >= 0 && y >= 0 && x < w as i64 && y < h as i64 {
-                rgb.put_pixel(x as u32, y as u32, Rgb([230, 20, 20]));
-            }
-        }
-    }
+    let marked = view.rgb_with_marker();
+    let rgb = ImageBuffer::from_fn(w, h, |x, y| Rgb(marked[(y * w + x) as usize]));
     let depth: ImageBuffer<Luma<u16>, Vec<u16>> = ImageBuffer::from_fn(w, h, |x, y| {
         let d = img.depth[(y * w + x) as usize];
         Luma([if d.is_finite() && d * 1000.0 < 65535.0 {

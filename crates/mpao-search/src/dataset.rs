@@ -69,6 +69,9 @@ pub struct Manifest {
     pub reasons: Vec<String>,
     /// Every object of the world, in order.
     pub objects: Vec<String>,
+    /// The world directory the labels were made from, as given (not part of the identity check).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world_dir: Option<String>,
 }
 
 impl Manifest {
@@ -86,6 +89,7 @@ impl Manifest {
             }),
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
             objects,
+            world_dir: None,
         }
     }
 }

@@ -130,7 +130,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
         .iter()
         .flat_map(|s| s.objects.iter().map(|o| o.id.clone()))
         .collect();
-    let manifest = Manifest::new(
+    let mut manifest = Manifest::new(
         dataset::world_hash(&world_dir)?,
         theta.clone(),
         objects.clone(),
@@ -139,12 +139,14 @@ pub fn run(args: LabelArgs) -> Result<()> {
     if manifest_path.exists() {
         let text = std::fs::read_to_string(&manifest_path)
             .with_context(|| format!("reading {}", manifest_path.display()))?;
-        let existing: Manifest = serde_json::from_str(&text)
+        let mut existing: Manifest = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a label manifest", manifest_path.display()))?;
+        existing.world_dir = None;
         if existing != manifest {
             bail!("{}: was made for another world, Θ or mpao version (world hash {} vs {}); use a new --out", manifest_path.display(), existing.world_hash, manifest.world_hash);
         }
     } else {
+        manifest.world_dir = Some(world_dir.display().to_string());
         dataset::write_atomic(
             &manifest_path,
             serde_json::to_string_pretty(&manifest)?.as_bytes(),

@@ -1,0 +1,167 @@
+//! `mpao eval`: MPAO and its baselines on one split, success vs number of tries (paper Fig. 6).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mpao_check::SphereModel;
+use mpao_eval::report::{csv, curves, markdown, plots};
+use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
+use mpao_rank::ranker::Ranker;
+use mpao_robot::panda;
+use mpao_world::io::load_world;
+
+use super::progress::bar;
+use super::search::load_or_select_theta;
+
+/// Arguments of `mpao eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// World directory.
+    #[arg(long)]
+    world: PathBuf,
+    /// Split to evaluate.
+    #[arg(long, default_value = "test")]
+    split: String,
+    /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)".
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Methods, comma-separated: mpao, no-nn, random, ik-init.
+    #[arg(long, default_value = "mpao,no-nn,random,ik-init")]
+    methods: String,
+    /// Tries per query.
+    #[arg(long, default_value_t = 100)]
+    max_tries: usize,
+    /// Seed of views (must differ from training's only in split, which it does), orders and IK.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where the report goes (fig6.md, fig6.csv, fig6_<type>.png, eval.json).
+    #[arg(long, default_value = "mpao-eval")]
+    out: PathBuf,
+    /// Print the curves as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_methods(s: &str) -> Result<Vec<Method>> {
+    s.split(',')
+        .map(|m| match m.trim() {
+            "mpao" => Ok(Method::Mpao),
+            "no-nn" => Ok(Method::NoNetwork),
+            "random" => Ok(Method::RandomOrder),
+            "ik-init" => Ok(Method::IkInitialization),
+            other => bail!("--methods: unknown method {other:?} (mpao, no-nn, random, ik-init)"),
+        })
+        .collect()
+}
+
+/// Runs `mpao eval`.
+pub fn run(args: EvalArgs) -> Result<()> {
+    let methods = parse_methods(&args.methods)?;
+    if args.max_tries == 0 {
+        bail!("--max-tries must be at least 1");
+    }
+    let Some(split) = mpao_world::Split::parse(&args.split) else {
+        bail!("--split {:?}: expected train, val or test", args.split);
+    };
+    let world = load_world(&args.world)
+        .with_context(|| format!("loading the world in {}", args.world.display()))?;
+    let theta = load_or_select_theta(&world, &args.world)?;
+    let needs_model = methods
+        .iter()
+        .any(|m| matches!(m, Method::Mpao | Method::NoNetwork));
+    let ranker = match (&args.model, methods.contains(&Method::Mpao)) {
+        (Some(dir), true) => Some(Ranker::load(dir)?),
+        (None, _) if needs_model => {
+            bail!("methods mpao and no-nn need --model MODEL (from mpao train)")
+        }
+        _ => None,
+    };
+    let prior: Option<Vec<f64>> = match (&args.model, methods.contains(&Method::NoNetwork)) {
+        (Some(dir), true) => {
+            let path = dir.join("prior.json");
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let prior: Vec<f64> = serde_json::from_str(&text).with_context(|| {
+                format!("{}: expected an array of 7040 numbers", path.display())
+            })?;
+            if prior.len() != mpao_search::theta::SIZE || prior.iter().any(|v| !v.is_finite()) {
+                bail!(
+                    "{}: expected 7040 finite numbers, got {}",
+                    path.display(),
+                    prior.len()
+                );
+            }
+            Some(prior)
+        }
+        _ => None,
+    };
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let n: usize = world
+        .scenes
+        .iter()
+        .filter(|s| s.split == split)
+        .map(|s| s.objects.len())
+        .sum();
+    let pb = bar(n as u64, "evaluating");
+    let start = Instant::now();
+    let inputs = EvalInputs {
+        chain: &chain,
+        model: &model,
+        theta: &theta,
+        ranker: ranker.as_ref(),
+        prior: prior.as_deref(),
+    };
+    let settings = EvalSettings {
+        max_tries: args.max_tries,
+        seed: args.seed,
+        methods: methods.clone(),
+    };
+    let (results, full) = evaluate_split(&world, split, &inputs, &settings, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let curves = curves(&results, &methods, args.max_tries);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let command = format!(
+        "mpao eval --world {} --split {} {}--methods {} --max-tries {} --seed {}",
+        args.world.display(),
+        args.split,
+        args.model
+            .as_ref()
+            .map(|m| format!("--model {} ", m.display()))
+            .unwrap_or_default(),
+        args.methods,
+        args.max_tries,
+        args.seed
+    );
+    let md = markdown(&curves, &full, &command);
+    let write = |name: &str, text: &str| -> Result<()> {
+        let path = args.out.join(name);
+        mpao_search::dataset::write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+    };
+    write("fig6.md", &md)?;
+    write("fig6.csv", &csv(&curves))?;
+    write(
+        "eval.json",
+        &serde_json::to_string_pretty(&serde_json::json!({
+            "command": command, "seconds": seconds, "curves": curves, "results": results, "full_search": full,
+        }))?,
+    )?;
+    plots(&curves, &full, &args.out)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&curves)?);
+    } else {
+        print!("{md}");
+        eprintln!(
+            "{} queries in {:.1} s; report in {}",
+            results.len(),
+            seconds,
+            args.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,259 @@
+//! `mpao plan`: one MPAO query — rank Θ from a view's RGB image, decode in ranking order, return
+//! the first plan the view's partial observation accepts; then judge it in the full simulator.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mpao_check::{FeasibilityChecker, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_rank::data::{input_of_view, view_seed};
+use mpao_rank::metrics::ranking;
+use mpao_rank::query::{first_passing_plan, Observation};
+use mpao_rank::ranker::Ranker;
+use mpao_render::rgbd::RenderScene;
+use mpao_render::views::{sample_views, write_view, ViewSettings};
+use mpao_robot::panda;
+use mpao_search::search::scene_collider;
+use mpao_search::theta::{COLS, ROWS, SIZE};
+use mpao_world::io::load_world;
+use serde::Serialize;
+
+use super::search::load_or_select_theta;
+
+/// Arguments of `mpao plan`.
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// World directory.
+    #[arg(long)]
+    world: PathBuf,
+    /// Object id.
+    #[arg(long)]
+    object: String,
+    /// View index (views are drawn deterministically from --seed and the object's split).
+    #[arg(long, default_value_t = 0)]
+    view: usize,
+    /// Trained model directory (from `mpao train`).
+    #[arg(long)]
+    model: PathBuf,
+    /// Tries before giving up.
+    #[arg(long, default_value_t = 100)]
+    max_tries: usize,
+    /// Seed of the views.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Also write the view (RGB with marker, depth, ids, camera) and the ranking heat map here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Timings of one query (s).
+#[derive(Serialize)]
+pub struct QueryTimes {
+    /// Network forward pass.
+    pub rank: f64,
+    /// Partial observation from the depth image.
+    pub observe: f64,
+    /// Decoding and checking candidates.
+    pub decode: f64,
+    /// All of it.
+    pub total: f64,
+}
+
+/// What `mpao plan` prints.
+#[derive(Serialize)]
+pub struct PlanOutput {
+    /// Object id.
+    pub object: String,
+    /// View index.
+    pub view: usize,
+    /// Whether a plan passed the internal check within --max-tries.
+    pub found: bool,
+    /// Candidates decoded.
+    pub tries: usize,
+    /// Index into Θ of the returned plan's θ0.
+    pub candidate_index: Option<usize>,
+    /// Base of the returned plan: x, y, height (m), heading (rad).
+    pub base: Option<[f64; 4]>,
+    /// Its initial arm configuration θ0.
+    pub arm: Option<Vec<f64>>,
+    /// The plan: one 7-joint configuration per waypoint.
+    pub trajectory: Vec<Vec<f64>>,
+    /// Whether the returned plan is feasible in the full simulator.
+    pub full_check_feasible: Option<bool>,
+    /// The full check's first failure, if any.
+    pub full_check_failure: Option<serde_json::Value>,
+    /// Max translational deviation of the plan in the full check (m).
+    pub max_translation_deviation: Option<f64>,
+    /// Max rotational deviation (rad).
+    pub max_rotation_deviation: Option<f64>,
+    /// Timings.
+    pub seconds: QueryTimes,
+}
+
+/// Runs `mpao plan`.
+pub fn run(args: PlanArgs) -> Result<()> {
+    if args.max_tries == 0 {
+        bail!("--max-tries must be at least 1");
+    }
+    let world = load_world(&args.world)
+        .with_context(|| format!("loading the world in {}", args.world.display()))?;
+    let theta = load_or_select_theta(&world, &args.world)?;
+    let (scene, object) = world.object(&args.object).with_context(|| {
+        format!(
+            "--object {:?}: no such object in {}",
+            args.object,
+            args.world.display()
+        )
+    })?;
+    let index = scene
+        .objects
+        .iter()
+        .position(|o| o.id == object.id)
+        .expect("object is in its scene");
+    let ranker = Ranker::load(&args.model)?;
+    let views = sample_views(
+        scene,
+        &RenderScene::new(scene),
+        index,
+        args.view + 1,
+        view_seed(args.seed, scene.split),
+        ViewSettings::default(),
+    );
+    let Some(view) = views.get(args.view) else {
+        bail!(
+            "--view {}: object {} has only {} valid views",
+            args.view,
+            object.id,
+            views.len()
+        );
+    };
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let start = Instant::now();
+    let (scores, rank_s) = ranker.scores(&input_of_view(view, ranker.config()));
+    let order = ranking(&scores);
+    let t = Instant::now();
+    let observation = Observation::from_view(scene, index, view);
+    let observe_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let (plan, tries) = first_passing_plan(
+        &chain,
+        &model,
+        &observation,
+        index,
+        &theta,
+        &order,
+        args.max_tries,
+    );
+    let decode_s = t.elapsed().as_secs_f64();
+    let total = start.elapsed().as_secs_f64();
+    let collider = scene_collider(scene);
+    let mut judge = FeasibilityChecker::new(
+        &chain,
+        &model,
+        &collider,
+        scene,
+        object,
+        PlanTolerances::default(),
+    );
+    let mut out = PlanOutput {
+        object: object.id.clone(),
+        view: args.view,
+        found: plan.is_some(),
+        tries,
+        candidate_index: None,
+        base: None,
+        arm: None,
+        trajectory: Vec::new(),
+        full_check_feasible: None,
+        full_check_failure: None,
+        max_translation_deviation: None,
+        max_rotation_deviation: None,
+        seconds: QueryTimes {
+            rank: rank_s,
+            observe: observe_s,
+            decode: decode_s,
+            total,
+        },
+    };
+    if let Some(p) = &plan {
+        let c = theta.candidate(object, p.candidate);
+        let verdict = judge.check_trajectory(&c, &p.outcome.trajectory);
+        out.candidate_index = Some(p.candidate);
+        out.base = Some([c.x, c.y, c.height, c.yaw]);
+        out.trajectory = p
+            .outcome
+            .trajectory
+            .chunks(chain.dof())
+            .map(<[f64]>::to_vec)
+            .collect();
+        out.arm = Some(c.arm);
+        out.full_check_feasible = Some(verdict.failure.is_none());
+        out.full_check_failure = verdict
+            .failure
+            .map(|f| serde_json::to_value(f).unwrap_or_default());
+        out.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
+        out.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+    }
+    if let Some(dir) = &args.out {
+        write_view(view, dir, "view")?;
+        let probabilities: Vec<f64> = scores
+            .iter()
+            .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
+            .collect();
+        mpao_render::plot::heat_map(
+            &dir.join("ranking_heatmap.png"),
+            &format!(
+                "MPAO ranking over the base grid: {} (best over arms and heights)",
+                object.id
+            ),
+            "grid column (0.1 m steps across the object)",
+            "grid row (0.1 m steps outward)",
+            ROWS,
+            COLS,
+            &grid_maximum(&probabilities),
+        )?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else if let (Some(i), Some(b)) = (out.candidate_index, out.base) {
+        println!(
+            "{}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries; full check: {}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
+            out.object,
+            b[0],
+            b[1],
+            b[2],
+            out.tries,
+            if out.full_check_feasible == Some(true) { "feasible" } else { "infeasible" },
+            1000.0 * total,
+            1000.0 * rank_s,
+            1000.0 * observe_s,
+            1000.0 * decode_s
+        );
+    } else {
+        println!(
+            "{}: no plan passed the check within {} tries ({:.1} ms)",
+            out.object,
+            out.tries,
+            1000.0 * total
+        );
+    }
+    Ok(())
+}
+
+/// Per base-grid cell, the best value over every arm and height channel.
+pub fn grid_maximum(values: &[f64]) -> Vec<f64> {
+    let cells = ROWS * COLS;
+    (0..cells)
+        .map(|cell| {
+            (0..SIZE / cells)
+                .map(|ch| values[ch * cells + cell])
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect()
+}

@@ -1,0 +1,243 @@
+//! `mpao train`: train the ranking network f on a label dataset (train split), validating on the
+//! val split after every epoch; resumable; writes weights, metrics, a loss curve and the
+//! training-split prior the "No NN" baseline ranks by.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mpao_rank::data::{build_samples, read_labels, world_of_labels};
+use mpao_rank::model::{prior_logits, RankNetConfig};
+use mpao_rank::train::{train, EpochMetrics, TrainEvent, TrainInit, TrainOptions};
+use mpao_search::theta::SIZE;
+use mpao_world::io::load_world;
+use mpao_world::{Split, World};
+
+use super::progress::bar;
+
+/// Arguments of `mpao train`.
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// Label dataset (from `mpao label`).
+    #[arg(long)]
+    data: PathBuf,
+    /// World directory (default: the one the dataset's manifest records).
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// Model directory (created; a rerun resumes from its last checkpoint).
+    #[arg(long)]
+    out: PathBuf,
+    /// Architecture: resnet18-w16 (CPU default), resnet34-w16, resnet18, resnet34 (the paper's).
+    #[arg(long, default_value = "resnet18-w16")]
+    arch: String,
+    /// Epochs.
+    #[arg(long, default_value_t = 12)]
+    epochs: usize,
+    /// Images per step.
+    #[arg(long, default_value_t = 32)]
+    batch_size: usize,
+    /// Adam's initial learning rate (cosine decay to 5 %).
+    #[arg(long, default_value_t = 1e-3)]
+    learning_rate: f64,
+    /// Training views per object.
+    #[arg(long, default_value_t = 2)]
+    views: usize,
+    /// Seed of views, initialisation, shuffles and augmentations.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Pretrained weights (safetensors with this network's tensor names) to start from; tensors
+    /// the file lacks keep their random initialisation.
+    #[arg(long)]
+    init_weights: Option<PathBuf>,
+    /// Print the metrics as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Training-split success count of every candidate (the "No NN" ranking).
+pub fn training_prior(world: &World, data: &Path) -> Result<Vec<f64>> {
+    let mut counts = vec![0f64; SIZE];
+    for scene in world.scenes.iter().filter(|s| s.split == Split::Train) {
+        for object in &scene.objects {
+            for (c, l) in counts.iter_mut().zip(read_labels(data, &object.id)?) {
+                *c += f64::from(l);
+            }
+        }
+    }
+    Ok(counts)
+}
+
+/// Runs `mpao train`.
+pub fn run(args: TrainArgs) -> Result<()> {
+    let config = RankNetConfig::by_name(&args.arch).with_context(|| {
+        format!(
+            "--arch {:?}: expected resnet18-w16, resnet34-w16, resnet18 or resnet34",
+            args.arch
+        )
+    })?;
+    if args.epochs == 0 || args.batch_size == 0 || args.views == 0 {
+        bail!("--epochs, --batch-size and --views must be at least 1");
+    }
+    if !(args.learning_rate.is_finite() && args.learning_rate > 0.0) {
+        bail!(
+            "--learning-rate {}: must be a positive number",
+            args.learning_rate
+        );
+    }
+    let world_dir = match args.world.clone().or_else(|| world_of_labels(&args.data)) {
+        Some(w) => w,
+        None => bail!(
+            "{}: the manifest records no world; pass --world DIR",
+            args.data.join("manifest.json").display()
+        ),
+    };
+    let world = load_world(&world_dir)
+        .with_context(|| format!("loading the world in {}", world_dir.display()))?;
+    let count = |split| {
+        world
+            .scenes
+            .iter()
+            .filter(|s| s.split == split)
+            .map(|s| s.objects.len())
+            .sum::<usize>() as u64
+    };
+    let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
+    let tick = || pb.inc(1);
+    let train_samples = build_samples(
+        &world,
+        &args.data,
+        Split::Train,
+        args.views,
+        args.seed,
+        &config,
+        &tick,
+    )?;
+    let val_samples = build_samples(&world, &args.data, Split::Val, 1, args.seed, &config, &tick)?;
+    pb.finish_and_clear();
+    eprintln!(
+        "{} training images ({} views per object), {} validation images, {}×{} input, {}",
+        train_samples.len(),
+        args.views,
+        val_samples.len(),
+        config.input_width,
+        config.input_height,
+        args.arch
+    );
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let prior = training_prior(&world, &args.data)?;
+    let train_objects = count(Split::Train) as usize;
+    mpao_search::dataset::write_atomic(
+        &args.out.join("prior.json"),
+        serde_json::to_string(&prior)?.as_bytes(),
+    )?;
+    let options = TrainOptions {
+        epochs: args.epochs,
+        batch_size: args.batch_size,
+        learning_rate: args.learning_rate,
+        seed: args.seed,
+        ..TrainOptions::default()
+    };
+    let mut pb: Option<indicatif::ProgressBar> = None;
+    let mut report = |e: TrainEvent<'_>| match e {
+        TrainEvent::Start {
+            epoch,
+            epochs,
+            steps,
+        } => {
+            let b = bar(((epochs + 1 - epoch) * steps) as u64, "training");
+            pb = Some(b);
+        }
+        TrainEvent::Step(loss) => {
+            if let Some(b) = &pb {
+                b.set_message(format!("training (loss {loss:.4})"));
+                b.inc(1);
+            }
+        }
+        TrainEvent::Epoch(m) => {
+            let line = format!(
+                "epoch {:>3}: train loss {:.4}, val loss {:.4}, val AP {:.3}, val success@1 {:.1} %, @10 {:.1} % (ceiling {:.1} %), {:.0} s",
+                m.epoch, m.train_loss, m.val_loss, m.val_average_precision, m.val_success_at_1,
+                m.val_success_at_10, m.val_any_feasible, m.seconds
+            );
+            match &pb {
+                Some(b) => b.suspend(|| eprintln!("{line}")),
+                None => eprintln!("{line}"),
+            }
+        }
+    };
+    let metrics = train(
+        &args.out,
+        config,
+        &options,
+        &train_samples,
+        &val_samples,
+        &TrainInit {
+            prior_logits: Some(&prior_logits(&prior, train_objects)),
+            weights: args.init_weights.as_deref(),
+        },
+        &mut report,
+    )?;
+    write_curves(&args.out, &metrics)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&metrics)?);
+    } else {
+        eprintln!(
+            "model written to {} (model.safetensors, model.json, metrics.csv, loss.png, prior.json)",
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_curves(dir: &Path, metrics: &[EpochMetrics]) -> Result<()> {
+    let mut csv = String::from(
+        "epoch,train_loss,val_loss,val_average_precision,val_success_at_1,val_success_at_10,val_any_feasible,seconds\n",
+    );
+    for m in metrics {
+        csv.push_str(&format!(
+            "{},{:.6},{:.6},{:.5},{:.3},{:.3},{:.3},{:.2}\n",
+            m.epoch,
+            m.train_loss,
+            m.val_loss,
+            m.val_average_precision,
+            m.val_success_at_1,
+            m.val_success_at_10,
+            m.val_any_feasible,
+            m.seconds
+        ));
+    }
+    mpao_search::dataset::write_atomic(&dir.join("metrics.csv"), csv.as_bytes())?;
+    let points = |f: &dyn Fn(&EpochMetrics) -> f64| -> Vec<(f64, f64)> {
+        metrics.iter().map(|m| (m.epoch as f64, f(m))).collect()
+    };
+    mpao_render::plot::line_chart_fitted(
+        &dir.join("loss.png"),
+        "Training of the ranking network",
+        "epoch",
+        "binary cross-entropy",
+        &[
+            ("train".into(), points(&|m| m.train_loss)),
+            ("validation".into(), points(&|m| m.val_loss)),
+        ],
+    )?;
+    mpao_render::plot::line_chart(
+        &dir.join("val_success.png"),
+        "Validation ranking quality",
+        "epoch",
+        "%",
+        &[
+            ("success@1".into(), points(&|m| m.val_success_at_1)),
+            ("success@10".into(), points(&|m| m.val_success_at_10)),
+            (
+                "ceiling (any feasible)".into(),
+                points(&|m| m.val_any_feasible),
+            ),
+            (
+                "AP × 100".into(),
+                points(&|m| 100.0 * m.val_average_precision),
+            ),
+        ],
+    )?;
+    Ok(())
+}

@@ -1,0 +1,312 @@
+//! One query loop for every method (paper §V-B): for each object and view, a method proposes
+//! candidates try by try; the first plan that passes the check against the view's partial
+//! observation is returned and then judged in the full simulator. Success within k tries means
+//! the returned plan came at try ≤ k and is feasible in the full scene.
+
+use std::time::Instant;
+
+use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_rank::data::{input_of_view, map_objects, view_seed};
+use mpao_rank::metrics::ranking;
+use mpao_rank::query::{first_passing_plan, Observation};
+use mpao_rank::ranker::Ranker;
+use mpao_render::views::{sample_views, View, ViewSettings};
+use mpao_robot::SerialChain;
+use mpao_search::label::ObjectLabeler;
+use mpao_search::search::scene_collider;
+use mpao_search::theta::{ThetaSet, SIZE};
+use mpao_world::{ArticulationType, Split, World};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::ik_init::MobileIk;
+
+/// A way of choosing the candidates to decode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The learned ranking (MPAO).
+    Mpao,
+    /// Θ ranked by training-split success, the same for every object ("MPAO (No NN)").
+    NoNetwork,
+    /// Θ in a random order per object.
+    RandomOrder,
+    /// IK for base and arm at the first waypoint, then SeqIK with the base fixed.
+    IkInitialization,
+}
+
+impl Method {
+    /// Display name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Mpao => "MPAO",
+            Self::NoNetwork => "MPAO (No NN)",
+            Self::RandomOrder => "Random Order",
+            Self::IkInitialization => "IK initialization",
+        }
+    }
+}
+
+/// The outcome of one method on one object view.
+#[derive(Clone, Debug, Serialize)]
+pub struct QueryResult {
+    /// Object id.
+    pub object: String,
+    /// Its articulation type.
+    pub articulation: ArticulationType,
+    /// The method.
+    pub method: Method,
+    /// Tries until a plan passed the internal check (`None`: none within the budget).
+    pub tries: Option<usize>,
+    /// Whether the returned plan is feasible in the full simulator.
+    pub success: bool,
+    /// Max translational deviation of the returned plan (m), when one was returned.
+    pub translation_deviation: Option<f64>,
+    /// Max rotational deviation of the returned plan (rad).
+    pub rotation_deviation: Option<f64>,
+    /// Wall time of the query: observation, ranking and decoding (s).
+    pub seconds: f64,
+    /// Of which the network's forward pass (s; 0 for methods without one).
+    pub rank_seconds: f64,
+}
+
+/// Evaluation settings.
+#[derive(Clone, Debug)]
+pub struct EvalSettings {
+    /// Tries per query.
+    pub max_tries: usize,
+    /// Seed of views, random orders and IK seeds.
+    pub seed: u64,
+    /// Methods to run.
+    pub methods: Vec<Method>,
+}
+
+/// The full-information search's verdict for one object (all of Θ in the fixed order).
+#[derive(Clone, Debug, Serialize)]
+pub struct FullSearch {
+    /// Object id.
+    pub object: String,
+    /// Its articulation type.
+    pub articulation: ArticulationType,
+    /// Whether any candidate of Θ is feasible.
+    pub feasible: bool,
+}
+
+/// Everything the evaluation needs besides the world.
+pub struct EvalInputs<'a> {
+    /// The robot.
+    pub chain: &'a SerialChain,
+    /// Its spheres.
+    pub model: &'a SphereModel,
+    /// The candidate set.
+    pub theta: &'a ThetaSet,
+    /// The trained network (for [`Method::Mpao`]).
+    pub ranker: Option<&'a Ranker>,
+    /// Training-split success counts per candidate (for [`Method::NoNetwork`]).
+    pub prior: Option<&'a [f64]>,
+}
+
+fn object_seed(seed: u64, id: &str) -> u64 {
+    id.bytes().fold(seed ^ 0xA076_1D64_78BD_642F, |h, b| {
+        h.wrapping_mul(0x100_0000_01B3).wrapping_add(u64::from(b))
+    })
+}
+
+/// Runs every method on one view of every object of `split`; results in world order, then method
+/// order, identical for any thread count. `progress` is called once per object.
+pub fn evaluate_split(
+    world: &World,
+    split: Split,
+    inputs: &EvalInputs<'_>,
+    settings: &EvalSettings,
+    progress: &(dyn Fn() + Sync),
+) -> (Vec<QueryResult>, Vec<FullSearch>) {
+    // Views (rendered in parallel); the network then scores them one image at a time, as a query would.
+    let views: Vec<Option<View>> = map_objects(world, split, &|scene, render_scene, i| {
+        sample_views(
+            scene,
+            render_scene,
+            i,
+            1,
+            view_seed(settings.seed, split),
+            ViewSettings::default(),
+        )
+        .into_iter()
+        .next()
+    });
+    let rankings: Vec<Option<(Vec<usize>, f64)>> = views
+        .iter()
+        .map(|v| {
+            let (ranker, v) = (inputs.ranker?, v.as_ref()?);
+            let (scores, seconds) = ranker.scores(&input_of_view(v, ranker.config()));
+            Some((ranking(&scores), seconds))
+        })
+        .collect();
+    let prior_order = inputs.prior.map(|p| {
+        let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
+        ranking(&scores)
+    });
+    let objects: Vec<(usize, usize)> = world
+        .scenes
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.split == split)
+        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
+        .collect();
+    let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
+        .par_iter()
+        .enumerate()
+        .map(|(k, &(si, oi))| {
+            let scene = &world.scenes[si];
+            let object = &scene.objects[oi];
+            let collider = scene_collider(scene);
+            let full = ObjectLabeler::new(
+                inputs.chain,
+                inputs.model,
+                &collider,
+                scene,
+                object,
+                inputs.theta,
+            )
+            .first_feasible(&mpao_search::search::fixed_order(settings.seed))
+            .0
+            .is_some();
+            let mut results = Vec::new();
+            if let Some(view) = &views[k] {
+                let mut judge = FeasibilityChecker::new(
+                    inputs.chain,
+                    inputs.model,
+                    &collider,
+                    scene,
+                    object,
+                    PlanTolerances::default(),
+                );
+                let t0 = Instant::now();
+                let observation = Observation::from_view(scene, oi, view);
+                let observe_seconds = t0.elapsed().as_secs_f64();
+                for &method in &settings.methods {
+                    let t = Instant::now();
+                    let mut rank_seconds = 0.0;
+                    let returned: Option<(usize, Candidate, Vec<f64>)> = match method {
+                        Method::Mpao | Method::NoNetwork | Method::RandomOrder => {
+                            let order: Vec<usize> = match method {
+                                Method::Mpao => match &rankings[k] {
+                                    Some((o, s)) => {
+                                        rank_seconds = *s;
+                                        o.clone()
+                                    }
+                                    None => continue,
+                                },
+                                Method::NoNetwork => match &prior_order {
+                                    Some(o) => o.clone(),
+                                    None => continue,
+                                },
+                                _ => {
+                                    let mut o: Vec<usize> = (0..SIZE).collect();
+                                    o.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(
+                                        object_seed(settings.seed, &object.id),
+                                    ));
+                                    o
+                                }
+                            };
+                            let (plan, tries) = first_passing_plan(
+                                inputs.chain,
+                                inputs.model,
+                                &observation,
+                                oi,
+                                inputs.theta,
+                                &order,
+                                settings.max_tries,
+                            );
+                            plan.map(|p| {
+                                (
+                                    tries,
+                                    inputs.theta.candidate(object, p.candidate),
+                                    p.outcome.trajectory,
+                                )
+                            })
+                        }
+                        Method::IkInitialization => {
+                            ik_initialization(inputs, &observation, oi, settings, &object.id)
+                        }
+                    };
+                    let (tries, success, t_dev, r_dev) = match returned {
+                        Some((tries, candidate, trajectory)) => {
+                            let verdict = judge.check_trajectory(&candidate, &trajectory);
+                            let e = verdict.evaluation;
+                            (
+                                Some(tries),
+                                verdict.failure.is_none(),
+                                e.map(|e| e.max_translation_deviation),
+                                e.map(|e| e.max_rotation_deviation),
+                            )
+                        }
+                        None => (None, false, None, None),
+                    };
+                    results.push(QueryResult {
+                        object: object.id.clone(),
+                        articulation: object.articulation,
+                        method,
+                        tries,
+                        success,
+                        translation_deviation: t_dev,
+                        rotation_deviation: r_dev,
+                        seconds: observe_seconds + rank_seconds + t.elapsed().as_secs_f64(),
+                        rank_seconds,
+                    });
+                }
+            }
+            progress();
+            (
+                results,
+                FullSearch {
+                    object: object.id.clone(),
+                    articulation: object.articulation,
+                    feasible: full,
+                },
+            )
+        })
+        .collect();
+    let mut results = Vec::new();
+    let mut full = Vec::new();
+    for (r, f) in per_object {
+        results.extend(r);
+        full.push(f);
+    }
+    (results, full)
+}
+
+/// IK initialization: up to `max_tries` IK solves for base + arm, each decoded with SeqIK and
+/// checked against the observation; the first that passes.
+fn ik_initialization(
+    inputs: &EvalInputs<'_>,
+    observation: &Observation,
+    index: usize,
+    settings: &EvalSettings,
+    id: &str,
+) -> Option<(usize, Candidate, Vec<f64>)> {
+    let object = &observation.scene.objects[index];
+    let mut checker = FeasibilityChecker::new(
+        inputs.chain,
+        inputs.model,
+        &observation.collider,
+        &observation.scene,
+        object,
+        PlanTolerances::default(),
+    );
+    let ik = MobileIk::new(object, &checker.scene_waypoints()[0]).ok()?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, id));
+    for tries in 1..=settings.max_tries {
+        let Some(candidate) = ik.propose(&mut rng) else {
+            continue;
+        };
+        let out = checker.check(&candidate);
+        if out.is_feasible() {
+            return Some((tries, candidate, out.trajectory));
+        }
+    }
+    None
+}

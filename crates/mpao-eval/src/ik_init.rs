@@ -1,0 +1,139 @@
+//! The "IK initialization" baseline (paper §V-B): solve IK for the base position, heading and arm
+//! configuration that reach the first waypoint, then run SeqIK from that arm configuration with
+//! the base fixed. Each try is one IK solve from a random seed.
+//!
+//! The base is modelled as a planar chain in front of the Panda — prismatic x, prismatic y
+//! (±1.5 m around the handle) and a heading joint — mounted at one of Θ's heights, drawn per try.
+
+use mpao_check::Candidate;
+use mpao_decode::{IkParams, IkSolver};
+use mpao_robot::{panda, Pose, RobotError, SerialChain};
+use mpao_search::theta::HEIGHTS;
+use mpao_world::ArticulatedObject;
+use nalgebra::{Translation3, Vector3};
+use rand::Rng;
+
+/// Half-width of the base's x/y range around the handle (m).
+pub const BASE_RANGE: f64 = 1.5;
+
+/// The Panda's URDF with a planar mobile base (x, y, heading) mounted at `height`.
+pub fn mobile_panda_urdf(height: f64) -> String {
+    let base = format!(
+        r#"<robot name="panda">
+  <link name="mobile_world"/>
+  <link name="mobile_x"/>
+  <link name="mobile_y"/>
+  <link name="mobile_heading"/>
+  <joint name="mobile_joint_x" type="prismatic">
+    <parent link="mobile_world"/><child link="mobile_x"/><axis xyz="1 0 0"/>
+    <limit lower="{lo}" upper="{hi}" effort="100" velocity="1"/>
+  </joint>
+  <joint name="mobile_joint_y" type="prismatic">
+    <parent link="mobile_x"/><child link="mobile_y"/><axis xyz="0 1 0"/>
+    <limit lower="{lo}" upper="{hi}" effort="100" velocity="1"/>
+  </joint>
+  <joint name="mobile_joint_heading" type="revolute">
+    <parent link="mobile_y"/><child link="mobile_heading"/><axis xyz="0 0 1"/>
+    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="1"/>
+  </joint>
+  <joint name="mobile_mount" type="fixed">
+    <parent link="mobile_heading"/><child link="panda_link0"/><origin xyz="0 0 {height}" rpy="0 0 0"/>
+  </joint>
+"#,
+        lo = -BASE_RANGE,
+        hi = BASE_RANGE,
+    );
+    panda::URDF.replacen("<robot name=\"panda\">\n", &base, 1)
+}
+
+/// IK over base and arm for one object.
+pub struct MobileIk {
+    chains: Vec<SerialChain>,
+    handle: Vector3<f64>,
+    /// The first waypoint relative to the point on the floor under the handle.
+    first: Pose,
+}
+
+impl MobileIk {
+    /// Prepares the mobile chains (one per height of Θ) for `object`, whose first waypoint in the
+    /// scene frame is `first_waypoint`.
+    pub fn new(object: &ArticulatedObject, first_waypoint: &Pose) -> Result<Self, RobotError> {
+        let chains = HEIGHTS
+            .iter()
+            .map(|&h| {
+                SerialChain::from_urdf_str(
+                    &mobile_panda_urdf(h),
+                    Some("mobile_world"),
+                    panda::TCP_LINK,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let handle = Vector3::new(object.handle.position.x, object.handle.position.y, 0.0);
+        Ok(Self {
+            chains,
+            handle,
+            first: Translation3::from(-handle) * first_waypoint,
+        })
+    }
+
+    /// One try: a random height and a random seed; the candidate if IK converged.
+    pub fn propose(&self, rng: &mut impl Rng) -> Option<Candidate> {
+        let h = rng.random_range(0..HEIGHTS.len());
+        let chain = &self.chains[h];
+        let mut solver = IkSolver::new(
+            chain,
+            IkParams {
+                restarts: 0,
+                ..IkParams::default()
+            },
+        );
+        let report = solver.solve_cold(&self.first, rng);
+        if !report.converged() {
+            return None;
+        }
+        let q = solver.solution();
+        Some(Candidate {
+            x: self.handle.x + q[0],
+            y: self.handle.y + q[1],
+            height: HEIGHTS[h],
+            yaw: q[2],
+            arm: q[3..].to_vec(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn mobile_chain_reaches_what_the_candidate_reaches() {
+        // FK of the mobile chain at (x, y, heading, arm) equals the Panda's FK from that base.
+        let chain = SerialChain::from_urdf_str(
+            &mobile_panda_urdf(0.5),
+            Some("mobile_world"),
+            panda::TCP_LINK,
+        )
+        .unwrap();
+        let arm_chain = panda::chain(panda::TCP_LINK).unwrap();
+        assert_eq!(chain.dof(), 10);
+        let q = [0.3, -0.4, 0.7, 0.1, -0.5, 0.2, -2.0, 0.3, 1.6, 0.4];
+        let mut data = mpao_robot::KinematicsData::new(&chain);
+        chain.forward_kinematics(&mut data, &q);
+        let mut arm = mpao_robot::KinematicsData::new(&arm_chain);
+        arm_chain.forward_kinematics(&mut arm, &q[3..]);
+        let c = Candidate {
+            x: 0.3,
+            y: -0.4,
+            height: 0.5,
+            yaw: 0.7,
+            arm: q[3..].to_vec(),
+        };
+        let expect = c.scene_from_base() * arm.tip();
+        let got = data.tip();
+        assert!((got.translation.vector - expect.translation.vector).norm() < 1e-12);
+        assert!(got.rotation.angle_to(&expect.rotation) < 1e-12);
+        let _ = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    }
+}

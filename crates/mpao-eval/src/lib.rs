@@ -1,0 +1,12 @@
+//! MPAO's evaluation (paper §V-B, Fig. 6): MPAO and its baselines in the same query loop on the
+//! test split, success vs number of tries per articulation type.
+//!
+//! - [`evaluate`]: the query loop for every method, judged in the full simulator;
+//! - [`ik_init`]: the IK-initialization baseline (IK over base and arm, then SeqIK);
+//! - [`report`]: curves, the markdown table, CSV and the Fig. 6 plots.
+
+pub mod evaluate;
+pub mod ik_init;
+pub mod report;
+
+pub use evaluate::{evaluate_split, EvalInputs, EvalSettings, Method, QueryResult};

@@ -1,0 +1,182 @@
+//! Fig. 6 of the paper from query results: success vs number of tries per articulation type and
+//! method, as CSV, a markdown table and one PNG per type.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use mpao_render::plot::{line_chart, PlotError};
+use mpao_world::ArticulationType;
+use serde::Serialize;
+
+use crate::evaluate::{FullSearch, Method, QueryResult};
+
+/// Tries shown in the markdown table.
+pub const TABLE_TRIES: [usize; 6] = [1, 5, 10, 20, 50, 100];
+
+/// Success vs tries of one method on one articulation type.
+#[derive(Clone, Debug, Serialize)]
+pub struct Curve {
+    /// The method.
+    pub method: Method,
+    /// The articulation type.
+    pub articulation: ArticulationType,
+    /// Object views evaluated.
+    pub queries: usize,
+    /// Success (%) within k tries, k = 1 … max tries (index k − 1).
+    pub success_percent: Vec<f64>,
+    /// Median query time (s).
+    pub median_seconds: f64,
+    /// Median time of the network's forward pass (s).
+    pub median_rank_seconds: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The curves of every (method, type) pair present in `results`.
+pub fn curves(results: &[QueryResult], methods: &[Method], max_tries: usize) -> Vec<Curve> {
+    let mut out = Vec::new();
+    for &method in methods {
+        for &t in &ArticulationType::ALL {
+            let rs: Vec<&QueryResult> = results
+                .iter()
+                .filter(|r| r.method == method && r.articulation == t)
+                .collect();
+            if rs.is_empty() {
+                continue;
+            }
+            let success_percent = (1..=max_tries)
+                .map(|k| {
+                    let n = rs
+                        .iter()
+                        .filter(|r| r.success && r.tries.is_some_and(|x| x <= k))
+                        .count();
+                    100.0 * n as f64 / rs.len() as f64
+                })
+                .collect();
+            out.push(Curve {
+                method,
+                articulation: t,
+                queries: rs.len(),
+                success_percent,
+                median_seconds: median(rs.iter().map(|r| r.seconds).collect()),
+                median_rank_seconds: median(rs.iter().map(|r| r.rank_seconds).collect()),
+            });
+        }
+    }
+    out
+}
+
+/// Full-information search success (%) per type: the ceiling any ordering of Θ can reach.
+pub fn full_search_percent(full: &[FullSearch], t: ArticulationType) -> f64 {
+    let of: Vec<&FullSearch> = full.iter().filter(|f| f.articulation == t).collect();
+    100.0 * of.iter().filter(|f| f.feasible).count() as f64 / of.len().max(1) as f64
+}
+
+/// Success at `k` tries (k clamped to the curve's length).
+pub fn at(curve: &Curve, k: usize) -> f64 {
+    let k = k.clamp(1, curve.success_percent.len().max(1));
+    curve
+        .success_percent
+        .get(k - 1)
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+/// The markdown report: success at 1 … 100 tries per type and method, beside full search.
+pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Success vs number of tries (paper Fig. 6)\n");
+    let _ = writeln!(s, "Made by `{command}`.\n");
+    let _ = writeln!(
+        s,
+        "A query returns the first plan that passes the check against the view's partial observation; \
+         it succeeds within k tries when that plan came at try ≤ k and is feasible in the full simulator \
+         (0.01 m / 0.01 rad, no collision). Full search = some candidate of all 7040 is feasible.\n"
+    );
+    for &t in &ArticulationType::ALL {
+        let of: Vec<&Curve> = curves.iter().filter(|c| c.articulation == t).collect();
+        if of.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "## {} ({} objects, full search {:.1} %)\n",
+            t.as_str(),
+            of[0].queries,
+            full_search_percent(full, t)
+        );
+        let _ = write!(s, "| method |");
+        for k in TABLE_TRIES {
+            let _ = write!(s, " {k} |");
+        }
+        let _ = writeln!(s, " median query (ms) |");
+        let _ = writeln!(s, "|---|{}---:|", "---:|".repeat(TABLE_TRIES.len()));
+        for c in of {
+            let _ = write!(s, "| {} |", c.method.label());
+            for k in TABLE_TRIES {
+                let _ = write!(s, " {:.1} |", at(c, k));
+            }
+            let _ = writeln!(s, " {:.1} |", 1000.0 * c.median_seconds);
+        }
+        let _ = writeln!(s);
+    }
+    s
+}
+
+/// CSV rows `method,articulation,tries,success_percent`.
+pub fn csv(curves: &[Curve]) -> String {
+    let mut s = String::from("method,articulation,tries,success_percent\n");
+    for c in curves {
+        for (k, v) in c.success_percent.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{:?},{},{},{:.3}",
+                c.method,
+                c.articulation.as_str(),
+                k + 1,
+                v
+            );
+        }
+    }
+    s
+}
+
+/// One PNG per articulation type: `fig6_<type>.png` in `dir`.
+pub fn plots(curves: &[Curve], full: &[FullSearch], dir: &Path) -> Result<(), PlotError> {
+    for &t in &ArticulationType::ALL {
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = curves
+            .iter()
+            .filter(|c| c.articulation == t)
+            .map(|c| {
+                (
+                    c.method.label().to_string(),
+                    c.success_percent
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &v)| ((k + 1) as f64, v))
+                        .collect(),
+                )
+            })
+            .collect();
+        if series.is_empty() {
+            continue;
+        }
+        let n = series[0].1.len() as f64;
+        let f = full_search_percent(full, t);
+        series.push(("Full search (7040)".into(), vec![(1.0, f), (n, f)]));
+        line_chart(
+            &dir.join(format!("fig6_{}.png", t.as_str())),
+            &format!("Success vs tries: {}", t.as_str()),
+            "number of tries",
+            "success (%)",
+            &series,
+        )?;
+    }
+    Ok(())
+}

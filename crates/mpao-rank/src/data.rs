@@ -1,0 +1,132 @@
+//! Training samples: views of each object rendered from the world (the same views the evaluation
+//! uses, by seed) paired with the object's 7040 feasibility labels from `mpao label`.
+
+use std::path::{Path, PathBuf};
+
+use mpao_render::rgbd::RenderScene;
+use mpao_render::views::{sample_views, View, ViewSettings};
+use mpao_search::dataset::{object_path, read_object};
+use mpao_search::theta::SIZE;
+use mpao_world::{ArticulationType, Scene, Split, World};
+use rayon::prelude::*;
+
+use crate::input::InputImage;
+use crate::model::RankNetConfig;
+use crate::RankError;
+
+/// One image of one object with its labels.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Object id.
+    pub object: String,
+    /// Its articulation type.
+    pub articulation: ArticulationType,
+    /// The network's input image.
+    pub image: InputImage,
+    /// 1 where the candidate θ0 of that index is feasible, else 0 (`SIZE` entries).
+    pub labels: Vec<u8>,
+}
+
+/// Seed of the views of a split: training, validation and test views never coincide.
+pub fn view_seed(seed: u64, split: Split) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (split as u64 + 1)
+}
+
+/// The network input of one view.
+pub fn input_of_view(view: &View, config: &RankNetConfig) -> InputImage {
+    let img = &view.image;
+    InputImage::from_rgb(
+        &view.rgb_with_marker(),
+        img.width as usize,
+        img.height as usize,
+        view.handle_pixel,
+        config.input_width,
+        config.input_height,
+    )
+}
+
+/// The feasibility labels of `object` in the label dataset `dir`.
+pub fn read_labels(dir: &Path, object: &str) -> Result<Vec<u8>, RankError> {
+    let path = object_path(dir, object);
+    if !path.exists() {
+        return Err(RankError::MissingLabels {
+            path,
+            object: object.into(),
+        });
+    }
+    let labels = read_object(&path).map_err(|e| RankError::Labels(e.to_string()))?;
+    Ok(labels.iter().map(|l| u8::from(l.feasible())).collect())
+}
+
+/// Calls `f(scene, object index)` for every object of `split`, scenes in parallel; results in
+/// world order.
+pub fn map_objects<T: Send>(
+    world: &World,
+    split: Split,
+    f: &(dyn Fn(&Scene, &RenderScene, usize) -> T + Sync),
+) -> Vec<T> {
+    let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
+    scenes
+        .par_iter()
+        .flat_map_iter(|scene| {
+            let render_scene = RenderScene::new(scene);
+            (0..scene.objects.len())
+                .map(|i| f(scene, &render_scene, i))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Samples of `split`: up to `views` views per object (objects with no valid view are skipped),
+/// labels from `labels_dir`. `progress` is called once per object.
+pub fn build_samples(
+    world: &World,
+    labels_dir: &Path,
+    split: Split,
+    views: usize,
+    seed: u64,
+    config: &RankNetConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Sample>, RankError> {
+    let settings = ViewSettings::default();
+    let per_object = map_objects(world, split, &|scene, render_scene, i| {
+        let object = &scene.objects[i];
+        let labels = read_labels(labels_dir, &object.id);
+        let images: Vec<InputImage> = sample_views(
+            scene,
+            render_scene,
+            i,
+            views,
+            view_seed(seed, split),
+            settings,
+        )
+        .iter()
+        .map(|v| input_of_view(v, config))
+        .collect();
+        progress();
+        labels.map(|labels| {
+            images
+                .into_iter()
+                .map(|image| Sample {
+                    object: object.id.clone(),
+                    articulation: object.articulation,
+                    image,
+                    labels: labels.clone(),
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    let mut samples = Vec::new();
+    for s in per_object {
+        samples.extend(s?);
+    }
+    debug_assert!(samples.iter().all(|s| s.labels.len() == SIZE));
+    Ok(samples)
+}
+
+/// Where a label dataset's manifest says its world is, if it recorded it.
+pub fn world_of_labels(labels_dir: &Path) -> Option<PathBuf> {
+    let text = std::fs::read_to_string(labels_dir.join("manifest.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("world_dir")?.as_str().map(PathBuf::from)
+}

@@ -1,0 +1,50 @@
+//! MPAO's learned ranking (paper §IV-B): a CNN f that scores the 7040 candidate θ0 of Θ from one
+//! RGB image with the target marker, trained with binary cross-entropy against the labels.
+//!
+//! - [`model`]: the network (ResNet backbone → 2 FC → 40 × 11 × 16 map → 3 convolutions);
+//! - [`input`]: the input image (marker, resolution, normalisation) and augmentations;
+//! - [`data`]: training samples from the world's views and the label dataset;
+//! - [`train`]: the training loop, validation metrics, checkpoints and resume;
+//! - [`store`]: model files (safetensors weights + JSON);
+//! - [`metrics`]: average precision and success@k of a ranking;
+//! - [`ranker`]: a trained model scoring one image at query time;
+//! - [`query`]: the MPAO loop — rank, decode in order, return the first plan the partial
+//!   observation accepts.
+
+pub mod data;
+pub mod input;
+pub mod metrics;
+pub mod model;
+pub mod query;
+pub mod ranker;
+pub mod store;
+pub mod train;
+
+use std::path::PathBuf;
+
+/// Errors of the learned ranking.
+#[derive(Debug, thiserror::Error)]
+pub enum RankError {
+    /// An object has no label file.
+    #[error("{path}: no labels for object {object} (run `mpao label` on this world first)")]
+    MissingLabels {
+        /// The missing file.
+        path: PathBuf,
+        /// The object.
+        object: String,
+    },
+    /// A label file could not be read.
+    #[error("{0}")]
+    Labels(String),
+    /// A model or checkpoint file could not be written or read.
+    #[error("{path}: {reason}")]
+    Model {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// A split has no samples.
+    #[error("no {0} samples (no object of that split has a valid view)")]
+    NoSamples(String),
+}

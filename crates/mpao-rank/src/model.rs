@@ -1,0 +1,225 @@
+//! The ranking network f (paper §IV-B): a ResNet backbone, two fully connected layers to 7040
+//! values, reshaped to the 40 × 11 × 16 candidate map, and three convolutions over that map to
+//! one logit per candidate θ0 (channel = arm × 4 + height, then grid row and column — the same
+//! layout as [`mpao_search::theta::ThetaIndex`]).
+
+use burn::module::{Module, Param};
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
+use burn::nn::Initializer;
+use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor, TensorData};
+use mpao_search::theta::{ARMS, COLS, HEIGHTS, ROWS, SIZE};
+use serde::{Deserialize, Serialize};
+
+/// Channels of the candidate map: arm configurations × heights.
+pub const MAP_CHANNELS: usize = ARMS * HEIGHTS.len();
+
+/// Architecture and input of the ranking network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RankNetConfig {
+    /// Basic blocks per ResNet stage: `[2, 2, 2, 2]` is ResNet-18, `[3, 4, 6, 3]` ResNet-34.
+    pub blocks: [usize; 4],
+    /// Channels of the first stage (64 in the standard ResNets; later stages double it).
+    pub width: usize,
+    /// Hidden units of the first fully connected layer.
+    pub hidden: usize,
+    /// Channels of the convolutions over the candidate map.
+    pub head_channels: usize,
+    /// Input image width (pixels).
+    pub input_width: usize,
+    /// Input image height (pixels).
+    pub input_height: usize,
+}
+
+impl RankNetConfig {
+    /// The CPU default: ResNet-18's topology at a quarter of its width, 160 × 120 input.
+    pub fn cpu_default() -> Self {
+        Self {
+            blocks: [2, 2, 2, 2],
+            width: 16,
+            hidden: 512,
+            head_channels: 64,
+            input_width: 160,
+            input_height: 120,
+        }
+    }
+
+    /// The paper's backbone: ResNet-34 (full width), 160 × 120 input.
+    pub fn resnet34() -> Self {
+        Self {
+            blocks: [3, 4, 6, 3],
+            width: 64,
+            ..Self::cpu_default()
+        }
+    }
+
+    /// A configuration by name: `resnet18-w16` (default), `resnet18`, `resnet34`, `resnet34-w16`.
+    pub fn by_name(name: &str) -> Option<Self> {
+        let base = Self::cpu_default();
+        Some(match name {
+            "resnet18-w16" => base,
+            "resnet18" => Self { width: 64, ..base },
+            "resnet34" => Self::resnet34(),
+            "resnet34-w16" => Self {
+                blocks: [3, 4, 6, 3],
+                ..base
+            },
+            _ => return None,
+        })
+    }
+
+    /// Builds the network with freshly initialised weights on `device`.
+    pub fn init(&self, device: &Device) -> RankNet {
+        let conv = |i: usize, o: usize, k: usize, s: usize| {
+            Conv2dConfig::new([i, o], [k, k])
+                .with_stride([s, s])
+                .with_padding(PaddingConfig2d::Explicit(k / 2, k / 2, k / 2, k / 2))
+                .with_bias(false)
+                .init(device)
+        };
+        let mut stages = Vec::new();
+        let mut channels = self.width;
+        for (s, &n) in self.blocks.iter().enumerate() {
+            let out = self.width << s;
+            for b in 0..n {
+                let stride = if b == 0 && s > 0 { 2 } else { 1 };
+                let downsample = (stride != 1 || channels != out).then(|| Downsample {
+                    conv: conv(channels, out, 1, stride),
+                    bn: BatchNormConfig::new(out).init(device),
+                });
+                stages.push(BasicBlock {
+                    conv1: conv(channels, out, 3, stride),
+                    bn1: BatchNormConfig::new(out).init(device),
+                    conv2: conv(out, out, 3, 1),
+                    bn2: BatchNormConfig::new(out).init(device),
+                    downsample,
+                });
+                channels = out;
+            }
+        }
+        let head_conv = |i: usize, o: usize| {
+            Conv2dConfig::new([i, o], [3, 3])
+                .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                .init(device)
+        };
+        RankNet {
+            stem: conv(3, self.width, 7, 2),
+            stem_bn: BatchNormConfig::new(self.width).init(device),
+            pool: MaxPool2dConfig::new([3, 3])
+                .with_strides([2, 2])
+                .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                .init(),
+            blocks: stages,
+            fc1: LinearConfig::new(channels, self.hidden).init(device),
+            // Small weights: at the start the logits are the bias, which
+            // [`RankNet::set_prior_logits`] sets to the training-split prior.
+            fc2: LinearConfig::new(self.hidden, SIZE)
+                .with_initializer(Initializer::Uniform {
+                    min: -0.005,
+                    max: 0.005,
+                })
+                .init(device),
+            map1: head_conv(MAP_CHANNELS, self.head_channels),
+            map2: head_conv(self.head_channels, self.head_channels),
+            // Zero: the convolutions start as the identity of the residual head.
+            map3: Conv2dConfig::new([self.head_channels, MAP_CHANNELS], [3, 3])
+                .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                .with_initializer(Initializer::Zeros)
+                .init(device),
+        }
+    }
+}
+
+/// A 1 × 1 projection of a residual branch.
+#[derive(Module, Debug)]
+pub struct Downsample {
+    conv: Conv2d,
+    bn: BatchNorm,
+}
+
+/// ResNet's basic block: two 3 × 3 convolutions with batch norm and a residual connection.
+#[derive(Module, Debug)]
+pub struct BasicBlock {
+    conv1: Conv2d,
+    bn1: BatchNorm,
+    conv2: Conv2d,
+    bn2: BatchNorm,
+    downsample: Option<Downsample>,
+}
+
+impl BasicBlock {
+    fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        let y = relu(self.bn1.forward(self.conv1.forward(x.clone())));
+        let y = self.bn2.forward(self.conv2.forward(y));
+        let skip = match &self.downsample {
+            Some(d) => d.bn.forward(d.conv.forward(x)),
+            None => x,
+        };
+        relu(y + skip)
+    }
+}
+
+/// The ranking network f: RGB image → one logit per candidate θ0. The three convolutions over
+/// the candidate map are residual (they refine the fully connected layers' map), which lets the
+/// network start from the training-split prior and learn what the image adds.
+#[derive(Module, Debug)]
+pub struct RankNet {
+    stem: Conv2d,
+    stem_bn: BatchNorm,
+    pool: MaxPool2d,
+    blocks: Vec<BasicBlock>,
+    fc1: Linear,
+    /// The second fully connected layer (7040 outputs).
+    pub fc2: Linear,
+    map1: Conv2d,
+    map2: Conv2d,
+    map3: Conv2d,
+}
+
+impl RankNet {
+    /// Logits `[batch, 7040]` (candidate index order) of normalised images `[batch, 3, H, W]`.
+    pub fn forward(&self, images: Tensor<4>) -> Tensor<2> {
+        let [batch, _, _, _] = images.dims();
+        let mut x = self
+            .pool
+            .forward(relu(self.stem_bn.forward(self.stem.forward(images))));
+        for block in &self.blocks {
+            x = block.forward(x);
+        }
+        let [_, c, h, w] = x.dims();
+        let pooled = x.reshape([batch, c, h * w]).mean_dim(2).reshape([batch, c]);
+        let values = self.fc2.forward(relu(self.fc1.forward(pooled)));
+        let map = values.reshape([batch, MAP_CHANNELS, ROWS, COLS]);
+        let refined = relu(self.map1.forward(map.clone()));
+        let refined = relu(self.map2.forward(refined));
+        (map + self.map3.forward(refined)).reshape([batch, SIZE])
+    }
+
+    /// Sets the bias of the last fully connected layer to `logits` (one per candidate), so that
+    /// an untrained network ranks Θ as the training split's success rates do.
+    pub fn set_prior_logits(&mut self, logits: &[f32], device: &Device) {
+        let bias = Tensor::<1>::from_data(TensorData::new(logits.to_vec(), [SIZE]), device);
+        self.fc2.bias = Some(Param::from_tensor(bias));
+    }
+}
+
+/// Log-odds of each candidate's training-split success rate, from `counts` successes out of
+/// `objects` (add-½ smoothing, so no candidate is ruled out for ever).
+pub fn prior_logits(counts: &[f64], objects: usize) -> Vec<f32> {
+    counts
+        .iter()
+        .map(|&c| {
+            let p = (c + 0.5) / (objects as f64 + 1.0);
+            (p / (1.0 - p)).ln() as f32
+        })
+        .collect()
+}
+
+/// Mean binary cross-entropy of `logits` against 0/1 `targets` (both `[batch, 7040]`), computed
+/// as max(x, 0) − x·y + log(1 + e^−|x|), which never overflows.
+pub fn bce_with_logits(logits: Tensor<2>, targets: Tensor<2>) -> Tensor<1> {
+    let stable = relu(logits.clone()) - logits.clone() * targets + logits.abs().neg().exp().log1p();
+    stable.mean()
+}

@@ -1,0 +1,88 @@
+//! Model files: weights as safetensors (`model.safetensors`, tensor names are the module paths,
+//! e.g. `blocks.0.conv1.weight`) and `model.json` (architecture, input, training metrics).
+
+use std::path::Path;
+
+use burn::store::{ModuleSnapshot, SafetensorsStore};
+use burn::tensor::Device;
+use serde::{Deserialize, Serialize};
+
+use crate::model::{RankNet, RankNetConfig};
+use crate::train::{EpochMetrics, TrainOptions};
+use crate::RankError;
+
+/// What `model.json` records.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ModelInfo {
+    /// `mpao-ranknet`.
+    pub format: String,
+    /// Architecture and input resolution.
+    pub config: RankNetConfig,
+    /// How it was trained.
+    pub options: TrainOptions,
+    /// Per-epoch metrics.
+    pub metrics: Vec<EpochMetrics>,
+}
+
+fn err(path: &Path, reason: impl std::fmt::Display) -> RankError {
+    RankError::Model {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    }
+}
+
+/// Writes `model.safetensors` and `model.json` into `dir` (each atomically).
+pub fn save_model(dir: &Path, model: &RankNet, info: &ModelInfo) -> Result<(), RankError> {
+    std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    let weights = dir.join("model.safetensors");
+    let tmp = dir.join("model.safetensors.tmp");
+    let mut store = SafetensorsStore::from_file(&tmp);
+    model.save_into(&mut store).map_err(|e| err(&weights, e))?;
+    std::fs::rename(&tmp, &weights).map_err(|e| err(&weights, e))?;
+    let json_path = dir.join("model.json");
+    let json = serde_json::to_vec_pretty(info).map_err(|e| err(&json_path, e))?;
+    let tmp = dir.join("model.json.tmp");
+    std::fs::write(&tmp, json).map_err(|e| err(&json_path, e))?;
+    std::fs::rename(&tmp, &json_path).map_err(|e| err(&json_path, e))
+}
+
+/// Loads weights from a safetensors file into `model`. With `partial`, tensors missing from the
+/// file keep their values (e.g. pretrained backbone weights without the head); otherwise every
+/// tensor must be present with the right shape.
+pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<RankNet, RankError> {
+    if !path.exists() {
+        return Err(err(path, "file not found"));
+    }
+    let mut store = SafetensorsStore::from_file(path).allow_partial(partial);
+    let result = model.load_from(&mut store).map_err(|e| err(path, e))?;
+    if !partial && !result.missing.is_empty() {
+        let names: Vec<&str> = result.missing.iter().map(|(p, _)| p.as_str()).collect();
+        return Err(err(path, format!("missing tensors: {}", names.join(", "))));
+    }
+    if result.applied.is_empty() {
+        return Err(err(path, "no tensor of the file matches the network"));
+    }
+    Ok(model)
+}
+
+/// Loads a trained model directory (`model.json` + `model.safetensors`) onto `device`.
+pub fn load_model(dir: &Path, device: &Device) -> Result<(RankNet, ModelInfo), RankError> {
+    let json_path = dir.join("model.json");
+    let text = std::fs::read_to_string(&json_path).map_err(|e| err(&json_path, e))?;
+    let info: ModelInfo = serde_json::from_str(&text).map_err(|e| err(&json_path, e))?;
+    if info.format != "mpao-ranknet" {
+        return Err(err(
+            &json_path,
+            format!(
+                "field `format`: expected \"mpao-ranknet\", got {:?}",
+                info.format
+            ),
+        ));
+    }
+    let model = load_weights(
+        info.config.init(device),
+        &dir.join("model.safetensors"),
+        false,
+    )?;
+    Ok((model, info))
+}

@@ -1,0 +1,358 @@
+//! Training f with binary cross-entropy against the labels (paper §IV-B): Adam, seeded shuffles
+//! and augmentations, per-epoch validation metrics, and checkpoints a killed run resumes from.
+//!
+//! Layout of a model directory:
+//! `checkpoint/state.json` (epochs done, metrics; written last and atomically, so it only ever
+//! names complete files), `checkpoint/epoch-N.model` and `epoch-N.optim` (burn records, which keep
+//! parameter ids so Adam's moments resume exactly), and when training ends `model.safetensors`
+//! (the weights) and `model.json` (architecture, input, metrics).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::store::ModuleRecord;
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::data::Sample;
+use crate::input::Augmentation;
+use crate::metrics::{average_precision, first_hit, ranking};
+use crate::model::{bce_with_logits, RankNet, RankNetConfig};
+use crate::store::{save_model, ModelInfo};
+use crate::RankError;
+
+/// Training hyper-parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainOptions {
+    /// Passes over the training samples.
+    pub epochs: usize,
+    /// Images per step.
+    pub batch_size: usize,
+    /// Adam's learning rate (cosine-decayed to 5% over the run).
+    pub learning_rate: f64,
+    /// Seed of initialisation, shuffles and augmentations.
+    pub seed: u64,
+    /// Augmentation of training images.
+    #[serde(skip, default)]
+    pub augmentation: Augmentation,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        Self {
+            epochs: 12,
+            batch_size: 32,
+            learning_rate: 1e-3,
+            seed: 0,
+            augmentation: Augmentation::default(),
+        }
+    }
+}
+
+/// How the network starts.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TrainInit<'a> {
+    /// Bias of the last fully connected layer (see [`crate::model::prior_logits`]).
+    pub prior_logits: Option<&'a [f32]>,
+    /// Pretrained weights (safetensors; tensors the file lacks keep their initialisation).
+    pub weights: Option<&'a Path>,
+}
+
+/// Metrics after one epoch.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochMetrics {
+    /// 1-based epoch.
+    pub epoch: usize,
+    /// Mean training loss over the epoch's steps.
+    pub train_loss: f64,
+    /// Mean loss on the validation samples.
+    pub val_loss: f64,
+    /// Mean average precision of the ranking over validation samples with a feasible candidate.
+    pub val_average_precision: f64,
+    /// Validation samples whose top-ranked candidate is feasible (%).
+    pub val_success_at_1: f64,
+    /// Validation samples with a feasible candidate among the top 10 (%).
+    pub val_success_at_10: f64,
+    /// Validation samples with any feasible candidate: the ceiling of success@k (%).
+    pub val_any_feasible: f64,
+    /// Wall time of the epoch (s).
+    pub seconds: f64,
+}
+
+/// What the training loop reports as it goes.
+pub enum TrainEvent<'a> {
+    /// Training (re)starts at `epoch` (1-based) of `epochs`, `steps` steps each.
+    Start {
+        /// First epoch to run.
+        epoch: usize,
+        /// All epochs.
+        epochs: usize,
+        /// Steps per epoch.
+        steps: usize,
+    },
+    /// One step done, with its loss.
+    Step(f64),
+    /// An epoch finished.
+    Epoch(&'a EpochMetrics),
+}
+
+#[derive(Serialize, Deserialize)]
+struct CheckpointState {
+    config: RankNetConfig,
+    options: TrainOptions,
+    train_samples: usize,
+    epochs_done: usize,
+    metrics: Vec<EpochMetrics>,
+}
+
+fn checkpoint_dir(dir: &Path) -> PathBuf {
+    dir.join("checkpoint")
+}
+
+fn epoch_files(dir: &Path, epoch: usize) -> (PathBuf, PathBuf) {
+    let c = checkpoint_dir(dir);
+    (
+        c.join(format!("epoch-{epoch}.model")),
+        c.join(format!("epoch-{epoch}.optim")),
+    )
+}
+
+fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
+    RankError::Model {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
+/// A batch as tensors: normalised images `[b, 3, H, W]` and labels `[b, 7040]`.
+pub fn batch_tensors(
+    samples: &[&Sample],
+    config: &RankNetConfig,
+    augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
+    device: &Device,
+) -> (Tensor<4>, Tensor<2>) {
+    let (w, h) = (config.input_width, config.input_height);
+    let plane = 3 * w * h;
+    let mut pixels = vec![0f32; samples.len() * plane];
+    let mut labels = Vec::with_capacity(samples.len() * mpao_search::theta::SIZE);
+    let mut augment = augment;
+    for (k, s) in samples.iter().enumerate() {
+        let out = &mut pixels[k * plane..(k + 1) * plane];
+        match augment.as_mut() {
+            Some((aug, rng)) => aug.apply(&s.image, *rng).write_normalised(out),
+            None => s.image.write_normalised(out),
+        }
+        labels.extend(s.labels.iter().map(|&l| f32::from(l)));
+    }
+    let n = samples.len();
+    (
+        Tensor::from_data(TensorData::new(pixels, [n, 3, h, w]), device),
+        Tensor::from_data(
+            TensorData::new(labels, [n, mpao_search::theta::SIZE]),
+            device,
+        ),
+    )
+}
+
+/// Scores `[n][7040]` and mean loss of `model` on `samples`, in batches, without gradients.
+pub fn evaluate(
+    model: &RankNet,
+    config: &RankNetConfig,
+    samples: &[Sample],
+    batch_size: usize,
+    device: &Device,
+) -> (Vec<Vec<f32>>, f64) {
+    let mut scores = Vec::with_capacity(samples.len());
+    let mut loss_sum = 0.0;
+    for chunk in samples.chunks(batch_size.max(1)) {
+        let refs: Vec<&Sample> = chunk.iter().collect();
+        let (x, y) = batch_tensors(&refs, config, None, device);
+        let logits = model.forward(x);
+        let loss = bce_with_logits(logits.clone(), y);
+        loss_sum += f64::from(scalar(loss)) * chunk.len() as f64;
+        let flat: Vec<f32> = logits.into_data().try_to_vec().unwrap_or_default();
+        scores.extend(flat.chunks(mpao_search::theta::SIZE).map(<[f32]>::to_vec));
+    }
+    (scores, loss_sum / samples.len().max(1) as f64)
+}
+
+fn scalar(t: Tensor<1>) -> f32 {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .ok()
+        .and_then(|v| v.first().copied())
+        .unwrap_or(f32::NAN)
+}
+
+/// Ranking metrics of `scores` against the samples' labels.
+pub fn ranking_metrics(scores: &[Vec<f32>], samples: &[Sample]) -> (f64, f64, f64, f64) {
+    let (mut ap_sum, mut ap_n, mut s1, mut s10, mut any) = (0.0, 0usize, 0usize, 0usize, 0usize);
+    for (s, sample) in scores.iter().zip(samples) {
+        let order = ranking(s);
+        if let Some(ap) = average_precision(&order, &sample.labels) {
+            ap_sum += ap;
+            ap_n += 1;
+            any += 1;
+        }
+        match first_hit(&order, &sample.labels) {
+            Some(1) => {
+                s1 += 1;
+                s10 += 1
+            }
+            Some(r) if r <= 10 => s10 += 1,
+            _ => {}
+        }
+    }
+    let pct = |k: usize| 100.0 * k as f64 / samples.len().max(1) as f64;
+    (ap_sum / ap_n.max(1) as f64, pct(s1), pct(s10), pct(any))
+}
+
+/// Trains (or resumes training) a network of `config` in `dir`; returns every epoch's metrics.
+pub fn train(
+    dir: &Path,
+    config: RankNetConfig,
+    options: &TrainOptions,
+    train: &[Sample],
+    val: &[Sample],
+    init: &TrainInit<'_>,
+    report: &mut dyn FnMut(TrainEvent<'_>),
+) -> Result<Vec<EpochMetrics>, RankError> {
+    if train.is_empty() {
+        return Err(RankError::NoSamples("train".into()));
+    }
+    let device = Device::flex().autodiff();
+    device.seed(options.seed);
+    let mut model = config.init(&device);
+    if let Some(logits) = init.prior_logits {
+        model.set_prior_logits(logits, &device);
+    }
+    if let Some(path) = init.weights {
+        model = crate::store::load_weights(model, path, true)?;
+    }
+    let mut optim: ModuleOptimizer = AdamConfig::new().init();
+    let state_path = checkpoint_dir(dir).join("state.json");
+    let mut metrics = Vec::new();
+    let mut start = 0;
+    if state_path.exists() {
+        let text = std::fs::read_to_string(&state_path).map_err(|e| record_err(&state_path, e))?;
+        let state: CheckpointState =
+            serde_json::from_str(&text).map_err(|e| record_err(&state_path, e))?;
+        if state.config != config || state.train_samples != train.len() {
+            return Err(record_err(
+                &state_path,
+                "checkpoint is of another architecture or dataset; use a new --out",
+            ));
+        }
+        let (m, o) = epoch_files(dir, state.epochs_done);
+        let record = ModuleRecord::load(&m).map_err(|e| record_err(&m, e))?;
+        model = model
+            .try_load_record(record)
+            .map_err(|e| record_err(&m, e))?;
+        optim = optim.load(&o).map_err(|e| record_err(&o, e))?;
+        start = state.epochs_done;
+        metrics = state.metrics;
+    }
+    let steps = train.len().div_ceil(options.batch_size.max(1));
+    report(TrainEvent::Start {
+        epoch: start + 1,
+        epochs: options.epochs,
+        steps,
+    });
+    let plain = Device::flex();
+    for epoch in start..options.epochs {
+        let t0 = Instant::now();
+        let mut rng =
+            rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ (epoch as u64 + 1) * 0x5851_F42D);
+        let mut order: Vec<usize> = (0..train.len()).collect();
+        order.shuffle(&mut rng);
+        let progress = (epoch * steps) as f64 / (options.epochs * steps).max(1) as f64;
+        let mut loss_sum = 0.0;
+        for (k, chunk) in order.chunks(options.batch_size.max(1)).enumerate() {
+            let t = progress + k as f64 / (options.epochs * steps).max(1) as f64;
+            let lr = options.learning_rate
+                * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()));
+            let refs: Vec<&Sample> = chunk.iter().map(|&i| &train[i]).collect();
+            let (x, y) = batch_tensors(
+                &refs,
+                &config,
+                Some((&options.augmentation, &mut rng)),
+                &device,
+            );
+            let loss = bce_with_logits(model.forward(x), y);
+            let value = f64::from(scalar(loss.clone()));
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(lr, model, grads);
+            loss_sum += value;
+            report(TrainEvent::Step(value));
+        }
+        let valid = model.valid();
+        let (scores, val_loss) = evaluate(&valid, &config, val, options.batch_size, &plain);
+        let (ap, s1, s10, any) = ranking_metrics(&scores, val);
+        let m = EpochMetrics {
+            epoch: epoch + 1,
+            train_loss: loss_sum / steps as f64,
+            val_loss,
+            val_average_precision: ap,
+            val_success_at_1: s1,
+            val_success_at_10: s10,
+            val_any_feasible: any,
+            seconds: t0.elapsed().as_secs_f64(),
+        };
+        report(TrainEvent::Epoch(&m));
+        metrics.push(m);
+        save_checkpoint(dir, &model, &optim, &config, options, train.len(), &metrics)?;
+    }
+    let info = ModelInfo {
+        format: "mpao-ranknet".into(),
+        config,
+        options: options.clone(),
+        metrics: metrics.clone(),
+    };
+    save_model(dir, &model.valid(), &info)?;
+    Ok(metrics)
+}
+
+fn save_checkpoint(
+    dir: &Path,
+    model: &RankNet,
+    optim: &ModuleOptimizer,
+    config: &RankNetConfig,
+    options: &TrainOptions,
+    train_samples: usize,
+    metrics: &[EpochMetrics],
+) -> Result<(), RankError> {
+    let epoch = metrics.len();
+    let (m, o) = epoch_files(dir, epoch);
+    let c = checkpoint_dir(dir);
+    std::fs::create_dir_all(&c).map_err(|e| record_err(&c, e))?;
+    let tmp = |p: &Path| p.with_extension("tmp");
+    model
+        .clone()
+        .into_record()
+        .save(tmp(&m))
+        .map_err(|e| record_err(&m, e))?;
+    std::fs::rename(tmp(&m), &m).map_err(|e| record_err(&m, e))?;
+    optim.save(tmp(&o)).map_err(|e| record_err(&o, e))?;
+    std::fs::rename(tmp(&o), &o).map_err(|e| record_err(&o, e))?;
+    let state = CheckpointState {
+        config: *config,
+        options: options.clone(),
+        train_samples,
+        epochs_done: epoch,
+        metrics: metrics.to_vec(),
+    };
+    let state_path = c.join("state.json");
+    let json = serde_json::to_vec_pretty(&state).map_err(|e| record_err(&state_path, e))?;
+    std::fs::write(tmp(&state_path), json).map_err(|e| record_err(&state_path, e))?;
+    std::fs::rename(tmp(&state_path), &state_path).map_err(|e| record_err(&state_path, e))?;
+    if epoch > 1 {
+        let (pm, po) = epoch_files(dir, epoch - 1);
+        let _ = std::fs::remove_file(pm);
+        let _ = std::fs::remove_file(po);
+    }
+    Ok(())
+}
