@@ -100,7 +100,9 @@ impl SceneCollider {
         let n = dims[0] * dims[1] * dims[2];
         let half_diagonal = CELL * 3f64.sqrt() / 2.0;
         let mut clearance = vec![BAND as f32; n];
-        let mut near: Vec<Vec<u32>> = vec![Vec::new(); n];
+        // (cell, box) pairs, bucketed by cell below: one flat vector instead of a Vec per cell
+        // (the per-cell allocations were half the build time of a depth image's collider).
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
         for (bi, (b, raw)) in prepared.iter().zip(boxes).enumerate() {
             // Cells within BAND of the box's axis-aligned bounds.
             let mut blo = Vector3::repeat(f64::INFINITY);
@@ -127,18 +129,25 @@ impl SceneCollider {
                             clearance[c] = bound;
                         }
                         if d <= half_diagonal + MAX_QUERY_RADIUS {
-                            near[c].push(bi as u32);
+                            pairs.push((c as u32, bi as u32));
                         }
                     }
                 }
             }
         }
-        let mut list_start = Vec::with_capacity(n + 1);
-        let mut lists = Vec::new();
-        list_start.push(0);
-        for l in near {
-            lists.extend_from_slice(&l);
-            list_start.push(lists.len() as u32);
+        let mut list_start = vec![0u32; n + 1];
+        for &(c, _) in &pairs {
+            list_start[c as usize + 1] += 1;
+        }
+        for c in 0..n {
+            list_start[c + 1] += list_start[c];
+        }
+        let mut fill = list_start.clone();
+        let mut lists = vec![0u32; pairs.len()];
+        // Boxes were visited in index order, so each cell's list stays in box order.
+        for &(c, b) in &pairs {
+            lists[fill[c as usize] as usize] = b;
+            fill[c as usize] += 1;
         }
         Self {
             boxes: prepared,

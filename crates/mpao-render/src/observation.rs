@@ -2,8 +2,10 @@
 //! one depth image — the points it sees, as 2 cm occupied voxels — for the same feasibility check
 //! as the full scene.
 //!
-//! Each occupied voxel becomes the bounding box of the points that fell into it, grown by 3 mm,
-//! so a seen plane stays a thin slab where it is instead of a 2 cm-thick layer of cubes.
+//! The points fill a 2 cm occupancy grid and every occupied voxel counts as a full cube — a
+//! conservative map, at most one voxel thicker than what was seen, as occupancy maps are. Runs of
+//! occupied voxels are merged into boxes (exactly: the boxes are the union of the cubes), so a
+//! depth image gives a few hundred boxes instead of ~10 000 and its collider builds in ~10 ms.
 //!
 //! Unseen space is treated as free (the paper checks plans "against the geometry visible in the
 //! depth image"). The articulated object's own pixels are left out: its part comes from the
@@ -19,8 +21,8 @@ use crate::rgbd::RgbdImage;
 pub const VOXEL: f64 = 0.02;
 /// Points farther than this from the camera are ignored (m).
 pub const MAX_RANGE: f64 = 5.0;
-/// Growth of each voxel's point bounds (m).
-pub const MARGIN: f64 = 0.003;
+/// Growth of the occupied cubes (m): none, the cubes already contain their points.
+pub const MARGIN: f64 = 0.0;
 
 /// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids`.
 pub fn observed_voxels(
@@ -45,7 +47,8 @@ pub fn observed_voxels(
             voxels.add(p);
         }
     }
-    voxels.into_boxes(MARGIN).collect()
+    // A gap of a whole voxel snaps every voxel to its cube; cubes in a run share faces exactly.
+    voxels.into_merged_boxes(MARGIN, VOXEL, 1e-9)
 }
 
 /// The scene as the robot knows it from one view: observed voxels as static geometry, and the
