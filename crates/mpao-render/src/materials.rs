@@ -28,6 +28,10 @@ pub enum Material {
     Front(Category),
     /// A handle bar.
     Handle,
+    /// The robot arm (pictures of plans).
+    Robot,
+    /// The robot's base column.
+    RobotBase,
 }
 
 impl Material {
@@ -211,6 +215,8 @@ fn albedo(palette: &Palette, material: Material, p: &Vector3<f64>, n: &Vector3<f
                 .min(CLUTTER.len() - 1)]
         }
         Material::Handle => [0.25, 0.25, 0.27],
+        Material::Robot => [0.93, 0.55, 0.15],
+        Material::RobotBase => [0.2, 0.25, 0.35],
     }
 }
 

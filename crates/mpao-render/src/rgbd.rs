@@ -166,6 +166,52 @@ impl RenderScene {
     }
 }
 
+impl RenderScene {
+    /// Adds a box (e.g. a robot's base column) drawn with `material` and instance id `id`.
+    pub fn push_box(&mut self, b: &OrientedBox, id: u16, material: Material) {
+        box_tris(b, id, material, &mut self.triangles);
+    }
+
+    /// Adds a sphere (an octahedron subdivided twice: 128 triangles) drawn with `material`.
+    pub fn push_sphere(&mut self, center: Vector3<f64>, radius: f64, id: u16, material: Material) {
+        let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+        let mut faces: Vec<[Vector3<f64>; 3]> = Vec::new();
+        for sx in [-1.0, 1.0] {
+            for sy in [-1.0, 1.0] {
+                for sz in [-1.0, 1.0] {
+                    let (a, b, c) = (axes[0] * sx, axes[1] * sy, axes[2] * sz);
+                    // Wind outward.
+                    if sx * sy * sz > 0.0 {
+                        faces.push([a, b, c]);
+                    } else {
+                        faces.push([a, c, b]);
+                    }
+                }
+            }
+        }
+        for _ in 0..2 {
+            faces = faces
+                .iter()
+                .flat_map(|[a, b, c]| {
+                    let (ab, bc, ca) = (
+                        (a + b).normalize(),
+                        (b + c).normalize(),
+                        (c + a).normalize(),
+                    );
+                    [[*a, ab, ca], [ab, *b, bc], [ca, bc, *c], [ab, bc, ca]]
+                })
+                .collect();
+        }
+        for f in faces {
+            self.triangles.push(Triangle {
+                vertices: f.map(|v| center + v * radius),
+                id,
+                material,
+            });
+        }
+    }
+}
+
 /// A rendered view.
 #[derive(Clone, Debug)]
 pub struct RgbdImage {

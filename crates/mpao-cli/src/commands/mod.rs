@@ -7,6 +7,7 @@ pub mod demo;
 pub mod eval;
 pub mod label;
 pub mod plan;
+pub mod plan_picture;
 pub mod progress;
 pub mod render;
 pub mod robot;

@@ -95,50 +95,57 @@ pub struct PlanOutput {
     pub seconds: QueryTimes,
 }
 
-/// Runs `mpao plan`.
-pub fn run(args: PlanArgs) -> Result<()> {
-    if args.max_tries == 0 {
-        bail!("--max-tries must be at least 1");
-    }
-    let world = load_world(&args.world)
-        .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let theta = load_or_select_theta(&world, &args.world)?;
-    let (scene, object) = world.object(&args.object).with_context(|| {
-        format!(
-            "--object {:?}: no such object in {}",
-            args.object,
-            args.world.display()
-        )
-    })?;
+/// One query's result with what the pictures need.
+pub struct QueryRun {
+    /// What `mpao plan` prints.
+    pub output: PlanOutput,
+    /// The view the query saw.
+    pub view: mpao_render::views::View,
+    /// The network's logits (candidate order).
+    pub scores: Vec<f32>,
+    /// The returned plan's candidate.
+    pub candidate: Option<mpao_check::Candidate>,
+}
+
+/// Runs one MPAO query on `object_id` from view `view_index` and judges it in the full scene.
+pub fn query_object(
+    world: &mpao_world::World,
+    theta: &mpao_search::theta::ThetaSet,
+    ranker: &Ranker,
+    object_id: &str,
+    view_index: usize,
+    seed: u64,
+    max_tries: usize,
+) -> Result<QueryRun> {
+    let (scene, object) = world
+        .object(object_id)
+        .with_context(|| format!("--object {object_id:?}: no such object in the world"))?;
     let index = scene
         .objects
         .iter()
         .position(|o| o.id == object.id)
         .expect("object is in its scene");
-    let ranker = Ranker::load(&args.model)?;
     let views = sample_views(
         scene,
         &RenderScene::new(scene),
         index,
-        args.view + 1,
-        view_seed(args.seed, scene.split),
+        view_index + 1,
+        view_seed(seed, scene.split),
         ViewSettings::default(),
     );
-    let Some(view) = views.get(args.view) else {
+    let Some(view) = views.into_iter().nth(view_index) else {
         bail!(
-            "--view {}: object {} has only {} valid views",
-            args.view,
-            object.id,
-            views.len()
+            "--view {view_index}: object {} has fewer valid views",
+            object.id
         );
     };
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let start = Instant::now();
-    let (scores, rank_s) = ranker.scores(&input_of_view(view, ranker.config()));
+    let (scores, rank_s) = ranker.scores(&input_of_view(&view, ranker.config()));
     let order = ranking(&scores);
     let t = Instant::now();
-    let observation = Observation::from_view(scene, index, view);
+    let observation = Observation::from_view(scene, index, &view);
     let observe_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let (plan, tries) = first_passing_plan(
@@ -146,9 +153,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
         &model,
         &observation,
         index,
-        &theta,
+        theta,
         &order,
-        args.max_tries,
+        max_tries,
     );
     let decode_s = t.elapsed().as_secs_f64();
     let total = start.elapsed().as_secs_f64();
@@ -163,7 +170,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     );
     let mut out = PlanOutput {
         object: object.id.clone(),
-        view: args.view,
+        view: view_index,
         found: plan.is_some(),
         tries,
         candidate_index: None,
@@ -181,6 +188,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             total,
         },
     };
+    let mut candidate = None;
     if let Some(p) = &plan {
         let c = theta.candidate(object, p.candidate);
         let verdict = judge.check_trajectory(&c, &p.outcome.trajectory);
@@ -192,35 +200,85 @@ pub fn run(args: PlanArgs) -> Result<()> {
             .chunks(chain.dof())
             .map(<[f64]>::to_vec)
             .collect();
-        out.arm = Some(c.arm);
+        out.arm = Some(c.arm.clone());
         out.full_check_feasible = Some(verdict.failure.is_none());
         out.full_check_failure = verdict
             .failure
             .map(|f| serde_json::to_value(f).unwrap_or_default());
         out.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
         out.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+        candidate = Some(c);
     }
-    if let Some(dir) = &args.out {
-        write_view(view, dir, "view")?;
-        let probabilities: Vec<f64> = scores
-            .iter()
-            .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
-            .collect();
-        mpao_render::plot::heat_map(
-            &dir.join("ranking_heatmap.png"),
-            &format!(
-                "MPAO ranking over the base grid: {} (best over arms and heights)",
-                object.id
-            ),
-            "grid column (0.1 m steps across the object)",
-            "grid row (0.1 m steps outward)",
-            ROWS,
-            COLS,
-            &grid_maximum(&probabilities),
+    Ok(QueryRun {
+        output: out,
+        view,
+        scores,
+        candidate,
+    })
+}
+
+/// Writes the view (`view_*`), the ranking heat map and, when a plan was returned, the robot at
+/// four states of it (`plan_states.png`) into `dir`.
+pub fn write_pictures(
+    run: &QueryRun,
+    world: &mpao_world::World,
+    dir: &std::path::Path,
+) -> Result<()> {
+    write_view(&run.view, dir, "view")?;
+    let probabilities: Vec<f64> = run
+        .scores
+        .iter()
+        .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
+        .collect();
+    mpao_render::plot::heat_map(
+        &dir.join("ranking_heatmap.png"),
+        &format!(
+            "MPAO ranking over the base grid: {} (best over arms and heights, ÷ max)",
+            run.output.object
+        ),
+        "grid column (0.1 m steps across the object)",
+        "grid row (0.1 m steps outward)",
+        ROWS,
+        COLS,
+        &relative(&grid_maximum(&probabilities)),
+    )?;
+    if let Some(c) = &run.candidate {
+        super::plan_picture::draw_plan_states(
+            world,
+            &run.output.object,
+            c,
+            &run.output.trajectory,
+            &dir.join("plan_states.png"),
         )?;
     }
+    Ok(())
+}
+
+/// Runs `mpao plan`.
+pub fn run(args: PlanArgs) -> Result<()> {
+    if args.max_tries == 0 {
+        bail!("--max-tries must be at least 1");
+    }
+    let world = load_world(&args.world)
+        .with_context(|| format!("loading the world in {}", args.world.display()))?;
+    let theta = load_or_select_theta(&world, &args.world)?;
+    let ranker = Ranker::load(&args.model)?;
+    let run = query_object(
+        &world,
+        &theta,
+        &ranker,
+        &args.object,
+        args.view,
+        args.seed,
+        args.max_tries,
+    )?;
+    if let Some(dir) = &args.out {
+        write_pictures(&run, &world, dir)?;
+    }
+    let out = &run.output;
+    let t = &out.seconds;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!("{}", serde_json::to_string_pretty(out)?);
     } else if let (Some(i), Some(b)) = (out.candidate_index, out.base) {
         println!(
             "{}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries; full check: {}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
@@ -230,17 +288,17 @@ pub fn run(args: PlanArgs) -> Result<()> {
             b[2],
             out.tries,
             if out.full_check_feasible == Some(true) { "feasible" } else { "infeasible" },
-            1000.0 * total,
-            1000.0 * rank_s,
-            1000.0 * observe_s,
-            1000.0 * decode_s
+            1000.0 * t.total,
+            1000.0 * t.rank,
+            1000.0 * t.observe,
+            1000.0 * t.decode
         );
     } else {
         println!(
             "{}: no plan passed the check within {} tries ({:.1} ms)",
             out.object,
             out.tries,
-            1000.0 * total
+            1000.0 * t.total
         );
     }
     Ok(())
@@ -255,5 +313,14 @@ pub fn grid_maximum(values: &[f64]) -> Vec<f64> {
                 .map(|ch| values[ch * cells + cell])
                 .fold(f64::NEG_INFINITY, f64::max)
         })
+        .collect()
+}
+
+/// `values` divided by their maximum (for colour maps).
+fn relative(values: &[f64]) -> Vec<f64> {
+    let max = values.iter().copied().fold(0.0f64, f64::max);
+    values
+        .iter()
+        .map(|v| if max > 0.0 { v / max } else { 0.0 })
         .collect()
 }

@@ -1,0 +1,112 @@
+//! A returned plan as a picture (paper Fig. 7c–e): the robot (its collision spheres and base
+//! column) at four states of the plan, the object opened to match, side by side.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use image::{ImageBuffer, Rgb};
+use mpao_check::posed_spheres::PosedSpheres;
+use mpao_check::task::scene_task_path;
+use mpao_check::{BaseBox, Candidate, SphereModel};
+use mpao_render::camera::Camera;
+use mpao_render::materials::Material;
+use mpao_render::rgbd::{render, RenderScene};
+use mpao_robot::{panda, KinematicsData};
+use mpao_world::World;
+use nalgebra::{Rotation3, Vector3};
+
+/// Instance id of the robot in pictures.
+const ROBOT_ID: u16 = 60000;
+
+/// Draws the robot at the first, two middle and last states of `trajectory` (one 7-joint
+/// configuration per waypoint) for `object_id`, from a camera behind and beside the base.
+pub fn draw_plan_states(
+    world: &World,
+    object_id: &str,
+    candidate: &Candidate,
+    trajectory: &[Vec<f64>],
+    path: &Path,
+) -> Result<()> {
+    let (scene, object) = world
+        .object(object_id)
+        .with_context(|| format!("no object {object_id}"))?;
+    let index = scene
+        .objects
+        .iter()
+        .position(|o| o.id == object.id)
+        .expect("object is in its scene");
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let task = scene_task_path(object);
+    let scene_from_base = candidate.scene_from_base();
+    let base_box = candidate.base_box(&BaseBox::default());
+    // Camera: in free space inside the room, 1.9 m high, as far back and as much to the side
+    // of the outward direction as the room allows, looking between the handle and the base.
+    let h = object.handle.position;
+    let free = |p: &Vector3<f64>| {
+        scene
+            .static_elements
+            .iter()
+            .all(|e| e.shape.signed_distance(p) > 0.15)
+            && scene.rooms.iter().any(|r| {
+                p.x > r.min[0] + 0.1
+                    && p.x < r.max[0] - 0.1
+                    && p.y > r.min[1] + 0.1
+                    && p.y < r.max[1] - 0.1
+            })
+    };
+    let mut eye = Vector3::new(h.x, h.y, 1.9) + object.outward() * 1.2;
+    'search: for d in [2.6, 2.2, 1.8, 1.5, 1.2] {
+        for yaw in [40f64, -40.0, 25.0, -25.0, 0.0] {
+            let dir =
+                Rotation3::from_axis_angle(&Vector3::z_axis(), yaw.to_radians()) * object.outward();
+            let e = Vector3::new(h.x, h.y, 1.9) + dir * d;
+            if free(&e) {
+                eye = e;
+                break 'search;
+            }
+        }
+    }
+    let target = (h + Vector3::new(candidate.x, candidate.y, 0.7)) / 2.0;
+    let (w, hgt) = (480u32, 360u32);
+    let camera = Camera::look_at(eye, target, w, hgt, 80.0);
+    let n = trajectory.len();
+    let picks: Vec<usize> = if n == 0 {
+        Vec::new()
+    } else {
+        let mut p = vec![0, n / 3, 2 * n / 3, n - 1];
+        p.dedup();
+        p
+    };
+    let mut canvas =
+        ImageBuffer::from_pixel(w * picks.len().max(1) as u32, hgt, Rgb([255u8, 255, 255]));
+    let mut data = KinematicsData::new(&chain);
+    let mut posed = PosedSpheres::new(&model);
+    for (slot, &k) in picks.iter().enumerate() {
+        let q = &trajectory[k];
+        chain.forward_kinematics(&mut data, q);
+        let tip = scene_from_base * data.tip();
+        let articulation = task.deviation(&tip).parameter;
+        let mut values = vec![0.0; scene.objects.len()];
+        values[index] = articulation;
+        let mut rs = RenderScene::with_articulation(scene, &values);
+        posed.update(&model, &chain, &data, &scene_from_base);
+        for link in 0..model.links.len() {
+            let (centers, radii) = posed.link(&model, link);
+            for (c, r) in centers.iter().zip(radii) {
+                rs.push_sphere(*c, *r, ROBOT_ID, Material::Robot);
+            }
+        }
+        rs.push_box(&base_box, ROBOT_ID + 1, Material::RobotBase);
+        let img = render(&rs, &camera);
+        for y in 0..hgt {
+            for x in 0..w {
+                canvas.put_pixel(slot as u32 * w + x, y, Rgb(img.rgb[(y * w + x) as usize]));
+            }
+        }
+    }
+    canvas
+        .save(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
