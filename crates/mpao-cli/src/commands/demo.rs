@@ -34,6 +34,12 @@ pub struct DemoArgs {
     /// Only the built-in problems (no world, no search).
     #[arg(long)]
     builtin_only: bool,
+    /// Epochs of the short training of the ranking network.
+    #[arg(long, default_value_t = 8)]
+    epochs: usize,
+    /// Training views per object.
+    #[arg(long, default_value_t = 6)]
+    train_views: usize,
 }
 
 #[derive(Serialize)]
@@ -74,16 +80,18 @@ pub fn run(args: DemoArgs) -> Result<()> {
             random_theta0_median_micros: micros.get(micros.len() / 2).copied().unwrap_or(f64::NAN),
         });
     }
-    let world_part = if args.builtin_only {
-        None
+    let (world_part, learned) = if args.builtin_only {
+        (None, None)
     } else {
-        Some(world_search(&args)?)
+        let w = world_search(&args)?;
+        let l = learn(&args, &w)?;
+        (Some(w), Some(l))
     };
     if args.json {
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({ "problems": results, "world": world_part })
+                &serde_json::json!({ "problems": results, "world": world_part, "mpao": learned })
             )?
         );
         return Ok(());
@@ -115,10 +123,13 @@ pub fn run(args: DemoArgs) -> Result<()> {
     if let Some(w) = &world_part {
         println!("\nArtObjSim `small` world (seed {}) in {}: {} scenes, {} objects; full-information search on its test split ({} objects) in {:.1} s:\n", args.world_seed, w.world_dir, w.scenes, w.objects, w.test_objects, w.search_seconds);
         print!("{}", w.table_markdown);
-        println!(
-            "\nreport (Table II, Fig. 5, the test scene): {}",
-            w.report_dir
-        );
+    }
+    if let Some(l) = &learned {
+        println!("\nMPAO on the same test split: labels for all {} objects, {} epochs of training ({:.0} s), then every method's queries (first plan passing the partial-observation check, judged in the full scene):\n", l.labelled_objects, args.epochs, l.train_seconds);
+        for line in l.summary.lines() {
+            println!("  {line}");
+        }
+        println!("\nreport (Table II, Fig. 5, Fig. 6, training curves, ranking heat map, a returned plan): {}/README.md", l.report_dir);
     }
     if results.iter().any(|r| !r.builtin_theta0.success) {
         anyhow::bail!("a built-in problem did not decode into a passing plan");
@@ -206,5 +217,131 @@ fn world_search(args: &DemoArgs) -> Result<WorldPart> {
         search_seconds,
         table_markdown: super::search::table_two_markdown(&rows),
         table_ii: rows,
+    })
+}
+
+#[derive(Serialize)]
+struct LearnedPart {
+    labelled_objects: usize,
+    model_dir: String,
+    report_dir: String,
+    train_seconds: f64,
+    eval_seconds: f64,
+    curves: Vec<mpao_eval::report::Curve>,
+    pictured_object: Option<String>,
+    #[serde(skip)]
+    summary: String,
+}
+
+/// The learning half of the demo: label the world, train f briefly, evaluate every method on the
+/// test split, draw one returned plan, and write the report.
+fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
+    use std::path::PathBuf;
+    let world_dir = PathBuf::from(&w.world_dir);
+    let report_dir = PathBuf::from(&w.report_dir);
+    let labels_dir = args.out.join("labels");
+    let model_dir = args.out.join("model");
+    super::label::run(super::label::LabelArgs {
+        command: None,
+        run: super::label::LabelRunArgs {
+            world: Some(world_dir.clone()),
+            out: Some(labels_dir.clone()),
+            shard: None,
+            threads: None,
+            no_early_rejection: false,
+        },
+    })?;
+    let t = std::time::Instant::now();
+    super::train::run(super::train::TrainArgs {
+        data: labels_dir,
+        world: Some(world_dir.clone()),
+        out: model_dir.clone(),
+        arch: "resnet18-w16".into(),
+        epochs: args.epochs,
+        batch_size: 32,
+        learning_rate: 1e-3,
+        views: args.train_views,
+        seed: 0,
+        init_weights: None,
+        json: false,
+    })?;
+    let train_seconds = t.elapsed().as_secs_f64();
+    let eval_dir = report_dir.join("eval");
+    let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
+        world: world_dir.clone(),
+        split: "test".into(),
+        model: Some(model_dir.clone()),
+        methods: "mpao,no-nn,random,ik-init".into(),
+        max_tries: 100,
+        seed: 0,
+        out: eval_dir,
+        json: false,
+    })?;
+    // Picture one returned plan: the first test object MPAO solved.
+    let world = mpao_world::io::load_world(&world_dir)?;
+    let theta = super::search::load_or_select_theta(&world, &world_dir)?;
+    let ranker = mpao_rank::ranker::Ranker::load(&model_dir)?;
+    let pictured = report
+        .results
+        .iter()
+        .find(|r| r.method == mpao_eval::Method::Mpao && r.success)
+        .map(|r| r.object.clone());
+    let plan_dir = report_dir.join("plan");
+    if let Some(id) = &pictured {
+        let run = super::plan::query_object(&world, &theta, &ranker, id, 0, 0, 100)?;
+        super::plan::write_pictures(&run, &world, &plan_dir)?;
+    }
+    let table_md = std::fs::read_to_string(report_dir.join("table_ii.md")).unwrap_or_default();
+    let mut md = String::from("# mpao demo report\n\n");
+    md.push_str(&format!(
+        "Made by `mpao demo --out {} --world-seed {} --epochs {} --train-views {}` on the `small` ArtObjSim preset.\n\n",
+        args.out.display(), args.world_seed, args.epochs, args.train_views
+    ));
+    md.push_str(
+        "![test scene](test_scene.png)\n\n## Full-information search (Table II, Fig. 5)\n\n",
+    );
+    md.push_str(&table_md);
+    md.push_str("\n\n![Fig. 5](fig5.png)\n\n## Training of the ranking network\n\n");
+    md.push_str("![loss](../model/loss.png)\n\n![validation](../model/val_success.png)\n\n");
+    md.push_str(
+        &report
+            .markdown
+            .replacen(
+                "# Success vs number of tries (paper Fig. 6)",
+                "## Success vs number of tries (paper Fig. 6)",
+                1,
+            )
+            .replace("\n## ", "\n### "),
+    );
+    for t in mpao_world::ArticulationType::ALL {
+        md.push_str(&format!("![{0}](eval/fig6_{0}.png)\n", t.as_str()));
+    }
+    if let Some(id) = &pictured {
+        md.push_str(&format!("\n## One MPAO query: {id}\n\nThe view the network saw (red marker on the handle), its ranking over the base grid (paper Fig. 7b) and the returned plan at four states (Fig. 7c–e; the robot drawn as its collision spheres):\n\n![view](plan/view_rgb.png) ![heat map](plan/ranking_heatmap.png)\n\n![plan](plan/plan_states.png)\n"));
+    }
+    mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
+    let summary: String = report
+        .curves
+        .iter()
+        .map(|c| {
+            format!(
+                "{:<18} {:<15} success within 1 / 10 / 100 tries: {:5.1} / {:5.1} / {:5.1} %\n",
+                c.method.label(),
+                c.articulation.as_str(),
+                mpao_eval::report::at(c, 1),
+                mpao_eval::report::at(c, 10),
+                mpao_eval::report::at(c, 100)
+            )
+        })
+        .collect();
+    Ok(LearnedPart {
+        labelled_objects: w.objects,
+        model_dir: model_dir.display().to_string(),
+        report_dir: report_dir.display().to_string(),
+        train_seconds,
+        eval_seconds: report.seconds,
+        curves: report.curves,
+        pictured_object: pictured,
+        summary,
     })
 }

@@ -20,28 +20,28 @@ use super::search::load_or_select_theta;
 pub struct EvalArgs {
     /// World directory.
     #[arg(long)]
-    world: PathBuf,
+    pub(crate) world: PathBuf,
     /// Split to evaluate.
     #[arg(long, default_value = "test")]
-    split: String,
+    pub(crate) split: String,
     /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)".
     #[arg(long)]
-    model: Option<PathBuf>,
+    pub(crate) model: Option<PathBuf>,
     /// Methods, comma-separated: mpao, no-nn, random, ik-init.
     #[arg(long, default_value = "mpao,no-nn,random,ik-init")]
-    methods: String,
+    pub(crate) methods: String,
     /// Tries per query.
     #[arg(long, default_value_t = 100)]
-    max_tries: usize,
+    pub(crate) max_tries: usize,
     /// Seed of views (must differ from training's only in split, which it does), orders and IK.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Where the report goes (fig6.md, fig6.csv, fig6_<type>.png, eval.json).
     #[arg(long, default_value = "mpao-eval")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Print the curves as JSON.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 fn parse_methods(s: &str) -> Result<Vec<Method>> {
@@ -56,8 +56,22 @@ fn parse_methods(s: &str) -> Result<Vec<Method>> {
         .collect()
 }
 
-/// Runs `mpao eval`.
-pub fn run(args: EvalArgs) -> Result<()> {
+/// What an evaluation produced.
+pub struct EvalReport {
+    /// Success-vs-tries curves.
+    pub curves: Vec<mpao_eval::report::Curve>,
+    /// The markdown report.
+    pub markdown: String,
+    /// Every query's outcome.
+    pub results: Vec<mpao_eval::QueryResult>,
+    /// Number of queries.
+    pub queries: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// Evaluates `args.methods` and writes the report under `args.out`.
+pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let methods = parse_methods(&args.methods)?;
     if args.max_tries == 0 {
         bail!("--max-tries must be at least 1");
@@ -79,22 +93,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         _ => None,
     };
     let prior: Option<Vec<f64>> = match (&args.model, methods.contains(&Method::NoNetwork)) {
-        (Some(dir), true) => {
-            let path = dir.join("prior.json");
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let prior: Vec<f64> = serde_json::from_str(&text).with_context(|| {
-                format!("{}: expected an array of 7040 numbers", path.display())
-            })?;
-            if prior.len() != mpao_search::theta::SIZE || prior.iter().any(|v| !v.is_finite()) {
-                bail!(
-                    "{}: expected 7040 finite numbers, got {}",
-                    path.display(),
-                    prior.len()
-                );
-            }
-            Some(prior)
-        }
+        (Some(dir), true) => Some(read_prior(&dir.join("prior.json"))?),
         _ => None,
     };
     let chain = panda::chain(panda::TCP_LINK)?;
@@ -152,14 +151,42 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }))?,
     )?;
     plots(&curves, &full, &args.out)?;
+    Ok(EvalReport {
+        curves,
+        markdown: md,
+        queries: results.len(),
+        results,
+        seconds,
+    })
+}
+
+/// Reads a model's `prior.json` (7040 training-split success counts).
+pub fn read_prior(path: &std::path::Path) -> Result<Vec<f64>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let prior: Vec<f64> = serde_json::from_str(&text)
+        .with_context(|| format!("{}: expected an array of 7040 numbers", path.display()))?;
+    if prior.len() != mpao_search::theta::SIZE || prior.iter().any(|v| !v.is_finite()) {
+        bail!(
+            "{}: expected 7040 finite numbers, got {}",
+            path.display(),
+            prior.len()
+        );
+    }
+    Ok(prior)
+}
+
+/// Runs `mpao eval`.
+pub fn run(args: EvalArgs) -> Result<()> {
+    let report = evaluate_and_report(&args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&curves)?);
+        println!("{}", serde_json::to_string_pretty(&report.curves)?);
     } else {
-        print!("{md}");
+        print!("{}", report.markdown);
         eprintln!(
             "{} queries in {:.1} s; report in {}",
-            results.len(),
-            seconds,
+            report.queries,
+            report.seconds,
             args.out.display()
         );
     }

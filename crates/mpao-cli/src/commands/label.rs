@@ -21,9 +21,9 @@ use super::search::load_or_select_theta;
 #[command(args_conflicts_with_subcommands = true)]
 pub struct LabelArgs {
     #[command(subcommand)]
-    command: Option<LabelCommand>,
+    pub(crate) command: Option<LabelCommand>,
     #[command(flatten)]
-    run: LabelRunArgs,
+    pub(crate) run: LabelRunArgs,
 }
 
 /// `mpao label` subcommands.
@@ -62,19 +62,19 @@ pub struct MergeArgs {
 pub struct LabelRunArgs {
     /// World directory.
     #[arg(long)]
-    world: Option<PathBuf>,
+    pub(crate) world: Option<PathBuf>,
     /// Dataset directory (created; a rerun resumes where a killed run stopped).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Label only shard I of N (objects whose index modulo N is I), e.g. `--shard 3/16`.
     #[arg(long, value_name = "I/N")]
-    shard: Option<String>,
+    pub(crate) shard: Option<String>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
-    threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
     /// Skip the early rejections (slower; the labels are identical).
     #[arg(long)]
-    no_early_rejection: bool,
+    pub(crate) no_early_rejection: bool,
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {

@@ -27,28 +27,28 @@ use super::search::load_or_select_theta;
 pub struct PlanArgs {
     /// World directory.
     #[arg(long)]
-    world: PathBuf,
+    pub(crate) world: PathBuf,
     /// Object id.
     #[arg(long)]
-    object: String,
+    pub(crate) object: String,
     /// View index (views are drawn deterministically from --seed and the object's split).
     #[arg(long, default_value_t = 0)]
-    view: usize,
+    pub(crate) view: usize,
     /// Trained model directory (from `mpao train`).
     #[arg(long)]
-    model: PathBuf,
+    pub(crate) model: PathBuf,
     /// Tries before giving up.
     #[arg(long, default_value_t = 100)]
-    max_tries: usize,
+    pub(crate) max_tries: usize,
     /// Seed of the views.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Also write the view (RGB with marker, depth, ids, camera) and the ranking heat map here.
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// Timings of one query (s).

@@ -20,38 +20,38 @@ use super::progress::bar;
 pub struct TrainArgs {
     /// Label dataset (from `mpao label`).
     #[arg(long)]
-    data: PathBuf,
+    pub(crate) data: PathBuf,
     /// World directory (default: the one the dataset's manifest records).
     #[arg(long)]
-    world: Option<PathBuf>,
+    pub(crate) world: Option<PathBuf>,
     /// Model directory (created; a rerun resumes from its last checkpoint).
     #[arg(long)]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Architecture: resnet18-w16 (CPU default), resnet34-w16, resnet18, resnet34 (the paper's).
     #[arg(long, default_value = "resnet18-w16")]
-    arch: String,
+    pub(crate) arch: String,
     /// Epochs.
     #[arg(long, default_value_t = 12)]
-    epochs: usize,
+    pub(crate) epochs: usize,
     /// Images per step.
     #[arg(long, default_value_t = 32)]
-    batch_size: usize,
+    pub(crate) batch_size: usize,
     /// Adam's initial learning rate (cosine decay to 5 %).
     #[arg(long, default_value_t = 1e-3)]
-    learning_rate: f64,
+    pub(crate) learning_rate: f64,
     /// Training views per object.
     #[arg(long, default_value_t = 2)]
-    views: usize,
+    pub(crate) views: usize,
     /// Seed of views, initialisation, shuffles and augmentations.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Pretrained weights (safetensors with this network's tensor names) to start from; tensors
     /// the file lacks keep their random initialisation.
     #[arg(long)]
-    init_weights: Option<PathBuf>,
+    pub(crate) init_weights: Option<PathBuf>,
     /// Print the metrics as JSON.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// Training-split success count of every candidate (the "No NN" ranking).
