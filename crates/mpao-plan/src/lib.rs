@@ -3,9 +3,11 @@
 //! metric as SeqIK+θ0.
 //!
 //! - [`rrt`]: RRT-Connect with shortcutting over any validity predicate;
-//! - [`constrained`]: RRT-Connect on the task manifold with Newton projection (OMPL's projected state space);
-//! - [`baseline`]: the per-object baselines and their Table II rows.
+//! - [`constrained`]: RRT-Connect on the task manifold, projected or tangent-bundle (OMPL's constrained state spaces);
+//! - [`baseline`]: the per-object baselines and their Table II rows;
+//! - [`crosscheck`]: free-space drawer and door problems for the OMPL cross-check.
 
 pub mod baseline;
 pub mod constrained;
+pub mod crosscheck;
 pub mod rrt;

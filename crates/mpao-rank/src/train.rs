@@ -302,9 +302,9 @@ pub fn train(
             val_any_feasible: any,
             seconds: t0.elapsed().as_secs_f64(),
         };
-        report(TrainEvent::Epoch(&m));
         metrics.push(m);
         save_checkpoint(dir, &model, &optim, &config, options, train.len(), &metrics)?;
+        report(TrainEvent::Epoch(&metrics[metrics.len() - 1]));
     }
     let info = ModelInfo {
         format: "mpao-ranknet".into(),

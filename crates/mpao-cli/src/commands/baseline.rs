@@ -1,4 +1,6 @@
-//! `mpao baseline rrt|constrained`: the planning baselines on a split, as Table II rows.
+//! `mpao baseline rrt|constrained`: the planning baselines on a split, as Table II rows;
+//! `mpao baseline crosscheck`: the free-space problems of the OMPL cross-check
+//! (`tools/ompl_crosscheck.py`), exported or planned with our constrained planner.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -7,7 +9,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::SphereModel;
 use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
-use mpao_plan::constrained::ConstrainedSettings;
+use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
+use mpao_plan::crosscheck::{builtin_problems, run_problem, CrosscheckProblems, FORMAT, VERSION};
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
 use mpao_search::search::{fixed_order, scene_collider};
@@ -23,8 +26,36 @@ use super::search::load_or_select_theta;
 pub enum BaselineCommand {
     /// RRT-Connect in joint space between IK solutions of the first and last waypoints.
     Rrt(RrtArgs),
-    /// RRT-Connect on the task manifold (projected state space), first to last waypoint.
+    /// RRT-Connect on the task manifold (projected or tangent bundle), first to last waypoint.
     Constrained(RrtArgs),
+    /// Free-space drawer/door problems for the OMPL cross-check: export them, or plan them.
+    Crosscheck(CrosscheckArgs),
+}
+
+/// Arguments of `mpao baseline crosscheck`.
+#[derive(Args, Debug)]
+pub struct CrosscheckArgs {
+    /// Write the built-in free-space problems (JSON) to this file.
+    #[arg(long, conflicts_with = "problems")]
+    export: Option<PathBuf>,
+    /// How many problems to export, alternating drawers and doors (at most 8).
+    #[arg(long, default_value_t = 6)]
+    count: usize,
+    /// Plan the problems of this file (as written by `--export`).
+    #[arg(long)]
+    problems: Option<PathBuf>,
+    /// Wall-clock budget per run (s).
+    #[arg(long, default_value_t = 5.0)]
+    budget: f64,
+    /// Runs per problem (seeds 0…runs−1).
+    #[arg(long, default_value_t = 1)]
+    runs: usize,
+    /// Edge walk: projected or tangent-bundle.
+    #[arg(long, default_value = "projected")]
+    variant: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `mpao baseline rrt`.
@@ -42,6 +73,9 @@ pub struct RrtArgs {
     /// Plan through all ten waypoints as intermediate goals (`rrt` only).
     #[arg(long)]
     through_waypoints: bool,
+    /// Edge walk of `constrained`: projected or tangent-bundle.
+    #[arg(long, default_value = "projected")]
+    variant: String,
     /// Only the first N objects of the split (for quick runs).
     #[arg(long)]
     objects: Option<usize>,
@@ -50,12 +84,22 @@ pub struct RrtArgs {
     json: bool,
 }
 
+fn parse_variant(name: &str) -> Result<ConstrainedVariant> {
+    ConstrainedVariant::parse(name)
+        .with_context(|| format!("--variant {name:?}: expected projected or tangent-bundle"))
+}
+
 /// Runs `mpao baseline …`.
 pub fn run(command: BaselineCommand) -> Result<()> {
     let (a, constrained) = match command {
         BaselineCommand::Rrt(a) => (a, false),
         BaselineCommand::Constrained(a) => (a, true),
+        BaselineCommand::Crosscheck(a) => return crosscheck(a),
     };
+    let variant = parse_variant(&a.variant)?;
+    if !constrained && variant != ConstrainedVariant::Projected {
+        bail!("--variant is for `mpao baseline constrained`");
+    }
     let method = match (constrained, a.through_waypoints) {
         (true, true) => bail!("--through-waypoints is for `mpao baseline rrt`"),
         (true, false) => Method::Constrained,
@@ -90,7 +134,10 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         budget: Duration::from_secs_f64(a.budget),
         method,
         rrt: RrtSettings::default(),
-        constrained: ConstrainedSettings::default(),
+        constrained: ConstrainedSettings {
+            variant,
+            ..ConstrainedSettings::default()
+        },
     };
     let order = fixed_order(0);
     let pb = bar(jobs.len() as u64, "baseline");
@@ -117,7 +164,7 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({"method": match method { Method::Rrt => "rrt_connect", Method::RrtThroughWaypoints => "rrt_connect_waypoints", Method::Constrained => "constrained_projected" }, "budget_s": a.budget, "rows": table, "objects": results})
+                &serde_json::json!({"method": match method { Method::Rrt => "rrt_connect", Method::RrtThroughWaypoints => "rrt_connect_waypoints", Method::Constrained => match variant { ConstrainedVariant::Projected => "constrained_projected", ConstrainedVariant::TangentBundle => "constrained_tangent_bundle" } }, "budget_s": a.budget, "rows": table, "objects": results})
             )?
         );
         return Ok(());
@@ -133,6 +180,113 @@ pub fn run(command: BaselineCommand) -> Result<()> {
             r.mean_translation_deviation_m,
             r.mean_rotation_deviation_rad,
             r.mean_seconds
+        );
+    }
+    Ok(())
+}
+
+/// `mpao baseline crosscheck`: export the free-space problems, or plan them with our planner.
+fn crosscheck(a: CrosscheckArgs) -> Result<()> {
+    let chain = panda::chain(panda::TCP_LINK)?;
+    if let Some(out) = &a.export {
+        if a.count == 0 {
+            bail!("--count 0: nothing to export");
+        }
+        let problems = builtin_problems(&chain, a.count)?;
+        if problems.len() < a.count {
+            bail!(
+                "--count {}: only {} built-in problems",
+                a.count,
+                problems.len()
+            );
+        }
+        let file = CrosscheckProblems {
+            format: FORMAT.to_string(),
+            version: VERSION,
+            tcp_frame: panda::TCP_LINK.to_string(),
+            joints: chain.joints().iter().map(|j| j.name.clone()).collect(),
+            lower: chain.lower_limits().collect(),
+            upper: chain.upper_limits().collect(),
+            constraint:
+                "F(q, s) = (p_path(s) − p_tcp(q), log(R_path(s) R_tcp(q)ᵀ)) = 0 in the base \
+                         frame; ambient state (q1…q7, s), s ∈ [0, goal_parameter]; free space: no \
+                         collision checks of any kind"
+                    .to_string(),
+            tolerances: mpao_decode::PlanTolerances::default(),
+            problems,
+        };
+        std::fs::write(out, serde_json::to_string_pretty(&file)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        eprintln!(
+            "wrote {} problems to {}",
+            file.problems.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let Some(path) = &a.problems else {
+        bail!("give --export FILE or --problems FILE");
+    };
+    let variant = parse_variant(&a.variant)?;
+    if !(a.budget.is_finite() && a.budget > 0.0) {
+        bail!(
+            "--budget {}: must be a positive number of seconds",
+            a.budget
+        );
+    }
+    if a.runs == 0 {
+        bail!("--runs 0: at least one run");
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let file: CrosscheckProblems = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a crosscheck problem file", path.display()))?;
+    let prepared = file
+        .prepare(&chain)
+        .with_context(|| format!("{}", path.display()))?;
+    let settings = ConstrainedSettings {
+        variant,
+        ..ConstrainedSettings::default()
+    };
+    let budget = Duration::from_secs_f64(a.budget);
+    // One problem at a time on one thread, as OMPL's runs in the script.
+    let mut results = Vec::new();
+    for problem in &prepared {
+        for run in 0..a.runs {
+            results.push(run_problem(&chain, problem, &settings, budget, run));
+        }
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "planner": format!("mpao constrained RRT-Connect ({})", variant.as_str()),
+                "variant": variant.as_str(),
+                "budget_s": a.budget,
+                "runs": a.runs,
+                "collision_checks": "none (free space: only the task constraint)",
+                "settings": {
+                    "step": settings.step,
+                    "delta": settings.delta,
+                    "tolerance": settings.tolerance,
+                    "lazy_tolerance": settings.lazy_tolerance,
+                },
+                "results": results,
+            }))?
+        );
+        return Ok(());
+    }
+    println!("| Problem | Run | Success | Transl. dev. (m) | Rot. dev. (rad) | Time (s) |\n|---|---|---|---|---|---|");
+    let dash = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.5}"));
+    for r in &results {
+        println!(
+            "| {} | {} | {} | {} | {} | {:.3} |",
+            r.problem,
+            r.run,
+            if r.success { "yes" } else { "no" },
+            dash(r.max_translation_deviation),
+            dash(r.max_rotation_deviation),
+            r.seconds
         );
     }
     Ok(())

@@ -1,0 +1,222 @@
+//! End-to-end: the MPAO chain through the real binary — label, train (and resume), plan, eval —
+//! on the `small` preset, plus the errors a user gets for bad model files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mpao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .output()
+        .expect("mpao runs")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "mpao failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn workdir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpao_e2e_mpao_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn label_train_plan_eval_on_the_small_world() {
+    let d = workdir();
+    let (world, labels, model, report) = (d.join("w"), d.join("l"), d.join("m"), d.join("r"));
+    ok(&mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        "small",
+        "--seed",
+        "0",
+        "--out",
+        s(&world),
+    ]));
+    ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
+    // The manifest records the world, so --world is optional for training.
+    let train = |epochs: &str| {
+        mpao(&[
+            "train",
+            "--data",
+            s(&labels),
+            "--out",
+            s(&model),
+            "--epochs",
+            epochs,
+            "--views",
+            "1",
+            "--json",
+        ])
+    };
+    let one: serde_json::Value = serde_json::from_str(&ok(&train("1"))).unwrap();
+    assert_eq!(one.as_array().unwrap().len(), 1);
+    // Asking for two epochs resumes from the checkpoint: epoch 1 is kept, epoch 2 is added.
+    let two: serde_json::Value = serde_json::from_str(&ok(&train("2"))).unwrap();
+    let two = two.as_array().unwrap();
+    assert_eq!(two.len(), 2);
+    assert_eq!(two[0], one[0]);
+    for f in [
+        "model.safetensors",
+        "model.json",
+        "prior.json",
+        "loss.png",
+        "metrics.csv",
+    ] {
+        assert!(model.join(f).exists(), "{f} missing");
+    }
+    let prior: Vec<f64> =
+        serde_json::from_str(&std::fs::read_to_string(model.join("prior.json")).unwrap()).unwrap();
+    assert_eq!(prior.len(), 7040);
+    assert!(
+        prior.iter().all(|&c| (0.0..=20.0).contains(&c)),
+        "counts over 20 training objects"
+    );
+
+    // One query, judged in the full scene.
+    let plan: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o007",
+        "--model",
+        s(&model),
+        "--json",
+        "--out",
+        s(&d.join("p")),
+    ])))
+    .unwrap();
+    assert_eq!(plan["object"], "s003_o007");
+    let tries = plan["tries"].as_u64().unwrap();
+    assert!((1..=100).contains(&tries));
+    if plan["found"].as_bool().unwrap() {
+        assert_eq!(plan["trajectory"].as_array().unwrap().len(), 10);
+        assert!(plan["full_check_feasible"].is_boolean());
+        assert!(d.join("p/plan_states.png").exists());
+    }
+    assert!(d.join("p/ranking_heatmap.png").exists());
+    assert!(plan["seconds"]["total"].as_f64().unwrap() > 0.0);
+
+    // Evaluation: every method, curves non-decreasing in tries and never above full search.
+    let curves: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--model",
+        s(&model),
+        "--max-tries",
+        "20",
+        "--out",
+        s(&report),
+        "--json",
+    ])))
+    .unwrap();
+    let curves = curves.as_array().unwrap();
+    assert_eq!(curves.len(), 4 * 4, "4 methods × 4 types");
+    let full: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
+    for c in curves {
+        let v: Vec<f64> = c["success_percent"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(v.len(), 20);
+        assert!(v.windows(2).all(|w| w[0] <= w[1]), "{c}");
+        let t = c["articulation"].as_str().unwrap();
+        let of: Vec<&serde_json::Value> = full["full_search"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| f["articulation"] == t)
+            .collect();
+        let ceiling =
+            100.0 * of.iter().filter(|f| f["feasible"] == true).count() as f64 / of.len() as f64;
+        assert!(
+            v[19] <= ceiling + 1e-9,
+            "{t}: {} above full search {ceiling}",
+            v[19]
+        );
+    }
+    for f in ["fig6.md", "fig6.csv", "fig6_prismatic.png"] {
+        assert!(report.join(f).exists(), "{f} missing");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_model_files_are_named_in_the_error() {
+    let d = workdir().with_extension("bad");
+    std::fs::create_dir_all(&d).unwrap();
+    let world = d.join("w");
+    ok(&mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        "small",
+        "--seed",
+        "0",
+        "--out",
+        s(&world),
+    ]));
+    // No model.json.
+    let out = mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o000",
+        "--model",
+        s(&d),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("model.json"), "{err}");
+    // A truncated model.json.
+    std::fs::write(
+        d.join("model.json"),
+        "{\"format\": \"mpao-ranknet\", \"config\": ",
+    )
+    .unwrap();
+    let out = mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o000",
+        "--model",
+        s(&d),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("model.json"));
+    // A prior with a NaN.
+    std::fs::write(d.join("prior.json"), "[1, 2, NaN]").unwrap();
+    let out = mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--model",
+        s(&d),
+        "--methods",
+        "no-nn",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("prior.json"));
+    // Unknown object, unknown method.
+    let out = mpao(&["eval", "--world", s(&world), "--methods", "mpao,teleport"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("teleport"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -1,0 +1,638 @@
+//! Free-space problems for the OMPL cross-check (`tools/ompl_crosscheck.py`): drawers and doors
+//! in front of a Panda with nothing but the task constraint — no scene, no base column, no
+//! self-collision checks — and our constrained planner run on them with mpao's metric.
+//!
+//! The problem file is plain JSON that the Python side can evaluate without mpao: the base pose,
+//! the joint limits, start and goal joint configurations (IK solutions of the first and last
+//! waypoints, decoded by SeqIK so that both lie on one branch of the manifold) and the task path
+//! as a line (start pose, direction, length) or an arc (start pose, hinge point, axis, angle).
+
+use std::fmt;
+use std::time::{Duration, Instant};
+
+use mpao_decode::builtin::{grasp_rotation, panda_door, panda_drawer, PANDA_REACH_FORWARD};
+use mpao_decode::{
+    seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanTolerances, SeqIkParams,
+    TaskPath,
+};
+use mpao_robot::pose::{pose_from_parts, rotation_rows, Pose};
+use mpao_robot::{KinematicsData, SerialChain};
+use nalgebra::{Rotation3, Translation3, Unit, Vector3};
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::constrained::{constrained_rrt_connect, ConstrainedSettings, TaskManifold};
+
+/// `format` field of a problem file.
+pub const FORMAT: &str = "mpao-crosscheck-problems";
+/// `version` field of a problem file.
+pub const VERSION: u32 = 1;
+
+/// A pose as written in the file: translation (m) and row-major rotation matrix.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PoseSpec {
+    /// Translation (m).
+    pub translation: [f64; 3],
+    /// Rotation matrix, row-major.
+    pub rotation: [[f64; 3]; 3],
+}
+
+impl PoseSpec {
+    /// The file form of `pose`.
+    pub fn from_pose(pose: &Pose) -> Self {
+        let t = pose.translation.vector;
+        Self {
+            translation: [t.x, t.y, t.z],
+            rotation: rotation_rows(pose),
+        }
+    }
+
+    /// The pose, after checking that it is finite and its rotation orthonormal (1e-6).
+    pub fn to_pose(&self, field: &str) -> Result<Pose, CrosscheckError> {
+        let finite = self.translation.iter().all(|v| v.is_finite())
+            && self.rotation.iter().flatten().all(|v| v.is_finite());
+        if !finite {
+            return Err(CrosscheckError::field(field, "non-finite value"));
+        }
+        let pose = pose_from_parts(self.translation, self.rotation);
+        let m = pose.rotation.matrix();
+        let off = (m.transpose() * m - nalgebra::Matrix3::identity()).amax();
+        if off > 1e-6 || m.determinant() < 0.0 {
+            return Err(CrosscheckError::field(
+                field,
+                format!("rotation is not a rotation matrix (‖RᵀR − I‖∞ = {off:.2e})"),
+            ));
+        }
+        Ok(pose)
+    }
+}
+
+/// The task path as written in the file (in the world frame).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum PathSpec {
+    /// Prismatic part: `pose(s) = translate(direction · s) · start`, `s ∈ [0, length]`.
+    Line {
+        /// Grasp pose at `s = 0`.
+        start: PoseSpec,
+        /// Unit direction of travel.
+        direction: [f64; 3],
+        /// Travel at full range (m).
+        length: f64,
+    },
+    /// Hinged part: `pose(s) = rotate(axis, s) about axis_point · start`, `s ∈ [0, angle]`.
+    Arc {
+        /// Grasp pose at `s = 0`; its distance from the axis is the radius.
+        start: PoseSpec,
+        /// A point on the hinge axis.
+        axis_point: [f64; 3],
+        /// Unit axis direction; positive `s` turns right-handed about it.
+        axis_direction: [f64; 3],
+        /// Opening angle at full range (rad).
+        angle: f64,
+    },
+}
+
+fn unit(v: &[f64; 3], field: &str) -> Result<Unit<Vector3<f64>>, CrosscheckError> {
+    let v = Vector3::from(*v);
+    if !v.iter().all(|x| x.is_finite()) || (v.norm() - 1.0).abs() > 1e-6 {
+        return Err(CrosscheckError::field(field, "not a unit vector"));
+    }
+    Ok(Unit::new_normalize(v))
+}
+
+impl PathSpec {
+    /// The file form of `path`.
+    pub fn from_task_path(path: &TaskPath) -> Self {
+        match path {
+            TaskPath::Line {
+                start,
+                direction,
+                length,
+            } => Self::Line {
+                start: PoseSpec::from_pose(start),
+                direction: [direction.x, direction.y, direction.z],
+                length: *length,
+            },
+            TaskPath::Arc {
+                start,
+                axis_point,
+                axis_direction,
+                angle,
+            } => Self::Arc {
+                start: PoseSpec::from_pose(start),
+                axis_point: [axis_point.x, axis_point.y, axis_point.z],
+                axis_direction: [axis_direction.x, axis_direction.y, axis_direction.z],
+                angle: *angle,
+            },
+        }
+    }
+
+    /// The task path, validated (`field` names it in errors).
+    pub fn to_task_path(&self, field: &str) -> Result<TaskPath, CrosscheckError> {
+        match self {
+            Self::Line {
+                start,
+                direction,
+                length,
+            } => {
+                if !(length.is_finite() && *length > 0.0) {
+                    return Err(CrosscheckError::field(
+                        &format!("{field}.length"),
+                        "must be positive",
+                    ));
+                }
+                Ok(TaskPath::Line {
+                    start: start.to_pose(&format!("{field}.start"))?,
+                    direction: unit(direction, &format!("{field}.direction"))?,
+                    length: *length,
+                })
+            }
+            Self::Arc {
+                start,
+                axis_point,
+                axis_direction,
+                angle,
+            } => {
+                if !(angle.is_finite() && *angle > 0.0) {
+                    return Err(CrosscheckError::field(
+                        &format!("{field}.angle"),
+                        "must be positive",
+                    ));
+                }
+                if !axis_point.iter().all(|v| v.is_finite()) {
+                    return Err(CrosscheckError::field(
+                        &format!("{field}.axis_point"),
+                        "non-finite value",
+                    ));
+                }
+                Ok(TaskPath::Arc {
+                    start: start.to_pose(&format!("{field}.start"))?,
+                    axis_point: Vector3::from(*axis_point),
+                    axis_direction: unit(axis_direction, &format!("{field}.axis_direction"))?,
+                    angle: *angle,
+                })
+            }
+        }
+    }
+}
+
+/// One free-space problem.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrosscheckProblem {
+    /// Problem name (`drawer_0`, `door_2`, …).
+    pub name: String,
+    /// `drawer` or `door`.
+    pub kind: String,
+    /// What varies from the built-in problem, in words.
+    pub description: String,
+    /// `world_from_base` of the Panda.
+    pub base_pose: PoseSpec,
+    /// Start joints (IK solution of the first waypoint), path parameter 0.
+    pub start: Vec<f64>,
+    /// Goal joints (IK solution of the last waypoint), path parameter `goal_parameter`.
+    pub goal: Vec<f64>,
+    /// Path parameter at the goal (the full range: length in m or angle in rad).
+    pub goal_parameter: f64,
+    /// The task path, world frame.
+    pub path: PathSpec,
+}
+
+/// A problem file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrosscheckProblems {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// The end-effector frame of the constraint (mpao's and example-robot-data's `panda_hand_tcp`).
+    pub tcp_frame: String,
+    /// Joint names, in the order of `start` and `goal`.
+    pub joints: Vec<String>,
+    /// Lower joint limits (rad).
+    pub lower: Vec<f64>,
+    /// Upper joint limits (rad).
+    pub upper: Vec<f64>,
+    /// The constraint, in words, for readers of the file.
+    pub constraint: String,
+    /// The metric's thresholds.
+    pub tolerances: PlanTolerances,
+    /// The problems.
+    pub problems: Vec<CrosscheckProblem>,
+}
+
+/// What is wrong with a problem file or a problem.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CrosscheckError {
+    /// A field has a bad value (the field's dotted path and why).
+    Field {
+        /// Dotted path of the field, e.g. `problems[2].path.direction`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Too few built-in variations could be decoded into start and goal configurations.
+    NoIkSolution(String),
+}
+
+impl CrosscheckError {
+    fn field(field: &str, message: impl Into<String>) -> Self {
+        Self::Field {
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for CrosscheckError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Field { field, message } => write!(f, "{field}: {message}"),
+            Self::NoIkSolution(what) => write!(f, "{what}: no SeqIK decode of the task path"),
+        }
+    }
+}
+
+impl std::error::Error for CrosscheckError {}
+
+/// A problem checked and put in the chain's base frame.
+#[derive(Clone, Debug)]
+pub struct PreparedProblem {
+    /// Problem name.
+    pub name: String,
+    /// The task path in the base frame.
+    pub path: TaskPath,
+    /// Ambient start (q, 0).
+    pub start: Vec<f64>,
+    /// Ambient goal (q, end).
+    pub goal: Vec<f64>,
+}
+
+impl CrosscheckProblems {
+    /// Checks the header and every problem against `chain`; errors name the field.
+    pub fn prepare(&self, chain: &SerialChain) -> Result<Vec<PreparedProblem>, CrosscheckError> {
+        if self.format != FORMAT {
+            return Err(CrosscheckError::field(
+                "format",
+                format!("expected {FORMAT:?}, got {:?}", self.format),
+            ));
+        }
+        if self.version != VERSION {
+            return Err(CrosscheckError::field(
+                "version",
+                format!("expected {VERSION}, got {}", self.version),
+            ));
+        }
+        self.problems
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p.prepare(chain, &format!("problems[{i}]")))
+            .collect()
+    }
+}
+
+impl CrosscheckProblem {
+    /// Checks the problem against `chain` (`field` prefixes error paths).
+    pub fn prepare(
+        &self,
+        chain: &SerialChain,
+        field: &str,
+    ) -> Result<PreparedProblem, CrosscheckError> {
+        let world_from_base = self.base_pose.to_pose(&format!("{field}.base_pose"))?;
+        let path = self
+            .path
+            .to_task_path(&format!("{field}.path"))?
+            .transformed(&world_from_base.inverse());
+        if (self.goal_parameter - path.end()).abs() > 1e-9 {
+            return Err(CrosscheckError::field(
+                &format!("{field}.goal_parameter"),
+                format!(
+                    "{} is not the path's full range {}",
+                    self.goal_parameter,
+                    path.end()
+                ),
+            ));
+        }
+        let mut data = KinematicsData::new(chain);
+        let mut ambient = |q: &[f64], s: f64, name: &str| -> Result<Vec<f64>, CrosscheckError> {
+            let f = format!("{field}.{name}");
+            if q.len() != chain.dof() {
+                return Err(CrosscheckError::field(
+                    &f,
+                    format!("{} joint values, expected {}", q.len(), chain.dof()),
+                ));
+            }
+            if q.iter().any(|v| !v.is_finite()) {
+                return Err(CrosscheckError::field(&f, "non-finite joint value"));
+            }
+            for (k, (v, (lo, hi))) in q
+                .iter()
+                .zip(chain.lower_limits().zip(chain.upper_limits()))
+                .enumerate()
+            {
+                if *v < lo - 1e-9 || *v > hi + 1e-9 {
+                    return Err(CrosscheckError::field(
+                        &f,
+                        format!("joint {k} = {v} outside its limits [{lo}, {hi}]"),
+                    ));
+                }
+            }
+            chain.forward_kinematics(&mut data, q);
+            let e = mpao_decode::ik::pose_error(data.tip(), &path.pose_at(s)).norm();
+            if e > 1e-3 {
+                return Err(CrosscheckError::field(
+                    &f,
+                    format!("FK is {e:.2e} from the path pose at s = {s} (> 1e-3)"),
+                ));
+            }
+            let mut x = q.to_vec();
+            x.push(s);
+            Ok(x)
+        };
+        let start = ambient(&self.start, 0.0, "start")?;
+        let goal = ambient(&self.goal, path.end(), "goal")?;
+        Ok(PreparedProblem {
+            name: self.name.clone(),
+            path,
+            start,
+            goal,
+        })
+    }
+}
+
+/// A drawer facing the robot (normal −x) with a vertical handle at `handle`, pulled `length`.
+fn drawer(handle: [f64; 3], length: f64) -> TaskPath {
+    let rotation = grasp_rotation(&-Vector3::x(), &Vector3::z());
+    TaskPath::Line {
+        start: Pose::from_parts(Translation3::from(Vector3::from(handle)), rotation),
+        direction: -Vector3::x_axis(),
+        length,
+    }
+}
+
+/// A door facing the robot, vertical hinge at (`hinge_x`, `hinge_y`), handle `radius` from it on
+/// the `side` (−1: the hinge is on the door's left as the robot sees it, handle toward −y; +1:
+/// mirrored) at height `z`, swung `angle` open toward the robot.
+fn door(hinge_x: f64, hinge_y: f64, radius: f64, side: f64, z: f64, angle: f64) -> TaskPath {
+    let rotation: Rotation3<f64> = grasp_rotation(&-Vector3::x(), &Vector3::z());
+    TaskPath::Arc {
+        start: Pose::from_parts(
+            Translation3::new(hinge_x, hinge_y + side * radius, z),
+            rotation,
+        ),
+        axis_point: Vector3::new(hinge_x, hinge_y, 0.0),
+        axis_direction: Unit::new_unchecked(Vector3::z() * side),
+        angle,
+    }
+}
+
+/// The built-in free-space problems: `n` of them, alternating drawers and doors (3 + 3 for 6),
+/// the built-in `panda_drawer` / `panda_door` first, then deterministic variations (pull
+/// distance, handle position, door radius, hinge side and position, opening angle).
+///
+/// Start and goal are the first and last configurations of a SeqIK decode of ten waypoints, from
+/// the built-in θ0 or, where that does not decode, from the first of a fixed sequence of random
+/// θ0 (ChaCha8, seed 0) that does; the deterministic IK makes the file the same on every run.
+pub fn builtin_problems(
+    chain: &SerialChain,
+    n: usize,
+) -> Result<Vec<CrosscheckProblem>, CrosscheckError> {
+    let drawers: Vec<(TaskPath, &str)> = vec![
+        (
+            panda_drawer().path,
+            "built-in panda_drawer: handle (0.75, 0, 0.6), pulled 0.3 m",
+        ),
+        (
+            drawer([0.7, 0.15, 0.45], 0.25),
+            "handle (0.7, 0.15, 0.45), pulled 0.25 m",
+        ),
+        (
+            drawer([0.8, -0.2, 0.75], 0.4),
+            "handle (0.8, −0.2, 0.75), pulled 0.4 m",
+        ),
+        (
+            drawer([0.65, 0.3, 0.3], 0.2),
+            "handle (0.65, 0.3, 0.3), pulled 0.2 m",
+        ),
+    ];
+    let doors: Vec<(TaskPath, &str)> = vec![
+        (
+            panda_door().path,
+            "built-in panda_door: hinge (0.55, 0), radius 0.4 m, handle toward −y, 90°",
+        ),
+        (
+            door(0.6, 0.0, 0.3, 1.0, 0.7, 75f64.to_radians()),
+            "hinge (0.6, 0), radius 0.3 m, handle toward +y, z 0.7, 75°",
+        ),
+        (
+            door(0.7, 0.05, 0.45, -1.0, 0.5, 80f64.to_radians()),
+            "hinge (0.7, 0.05), radius 0.45 m, handle toward −y, z 0.5, 80°",
+        ),
+        (
+            door(0.65, -0.1, 0.35, 1.0, 0.6, 60f64.to_radians()),
+            "hinge (0.65, −0.1), radius 0.35 m, handle toward +y, z 0.6, 60°",
+        ),
+    ];
+    let mut solver = IkSolver::new(chain, IkParams::default());
+    let lower: Vec<f64> = chain.lower_limits().collect();
+    let upper: Vec<f64> = chain.upper_limits().collect();
+    let mut out = Vec::new();
+    let (mut next_drawer, mut next_door) = (0, 0);
+    for i in 0..n {
+        let is_door = i % 2 == 1;
+        let (list, k) = if is_door {
+            (&doors, &mut next_door)
+        } else {
+            (&drawers, &mut next_drawer)
+        };
+        let theta0 = if is_door {
+            panda_door().theta0
+        } else {
+            PANDA_REACH_FORWARD.to_vec()
+        };
+        let kind = if is_door { "door" } else { "drawer" };
+        // The next variation that decodes (a fixed list, so the same ones every run).
+        let mut found = None;
+        while let Some((path, description)) = list.get(*k) {
+            *k += 1;
+            if let Some(traj) = decode(&mut solver, path, &theta0, &lower, &upper) {
+                found = Some((path, description, traj));
+                break;
+            }
+        }
+        let Some((path, description, traj)) = found else {
+            return Err(CrosscheckError::NoIkSolution(format!(
+                "{kind} variation {} of {}",
+                *k,
+                list.len()
+            )));
+        };
+        let index = *k - 1;
+        let name = format!("{kind}_{index}");
+        let dof = chain.dof();
+        out.push(CrosscheckProblem {
+            name,
+            kind: kind.to_string(),
+            description: description.to_string(),
+            base_pose: PoseSpec::from_pose(&Pose::identity()),
+            start: traj[..dof].to_vec(),
+            goal: traj[traj.len() - dof..].to_vec(),
+            goal_parameter: path.end(),
+            path: PathSpec::from_task_path(path),
+        });
+    }
+    Ok(out)
+}
+
+/// SeqIK over ten waypoints from `theta0`, then from up to 2000 fixed random θ0.
+fn decode(
+    solver: &mut IkSolver<'_>,
+    path: &TaskPath,
+    theta0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+) -> Option<Vec<f64>> {
+    use rand::Rng;
+    let waypoints = path.waypoints(10);
+    let mut traj = Vec::new();
+    let params = SeqIkParams::default();
+    if seqik(solver, &params, theta0, &waypoints, &mut traj).is_ok() {
+        return Some(traj);
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    for _ in 0..2000 {
+        let seed: Vec<f64> = lower
+            .iter()
+            .zip(upper)
+            .map(|(l, u)| rng.random_range(*l..=*u))
+            .collect();
+        if seqik(solver, &params, &seed, &waypoints, &mut traj).is_ok() {
+            return Some(traj);
+        }
+    }
+    None
+}
+
+/// Our planner's outcome on one problem.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CrosscheckOutcome {
+    /// Problem name.
+    pub problem: String,
+    /// Run index (seed offset).
+    pub run: usize,
+    /// Whether the planner returned a path within the budget.
+    pub planned: bool,
+    /// Whether the path passes the metric (deviation, goal).
+    pub success: bool,
+    /// Largest translational deviation of the densified path (m).
+    pub max_translation_deviation: Option<f64>,
+    /// Largest rotational deviation of the densified path (rad).
+    pub max_rotation_deviation: Option<f64>,
+    /// Goal position error (m).
+    pub goal_translation_error: Option<f64>,
+    /// Goal rotation error (rad).
+    pub goal_rotation_error: Option<f64>,
+    /// States of the returned path.
+    pub path_states: usize,
+    /// States after densifying to the metric's joint step.
+    pub densified_states: usize,
+    /// Planning wall time (s).
+    pub seconds: f64,
+}
+
+/// Plans `problem` in free space (every state valid: no collision checks at all) within `budget`
+/// and runs mpao's metric (densify to 0.01 rad, deviation ≤ 0.01 m / 0.01 rad, goal reached).
+pub fn run_problem(
+    chain: &SerialChain,
+    problem: &PreparedProblem,
+    settings: &ConstrainedSettings,
+    budget: Duration,
+    run: usize,
+) -> CrosscheckOutcome {
+    let seed = problem
+        .name
+        .bytes()
+        .fold(11u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b)))
+        .wrapping_add(run as u64 * 7919);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut manifold = TaskManifold::new(chain, &problem.path);
+    let begin = Instant::now();
+    let found = constrained_rrt_connect(
+        &mut manifold,
+        &problem.start,
+        &problem.goal,
+        &mut |_| true,
+        settings,
+        &mut rng,
+        begin + budget,
+    );
+    let seconds = begin.elapsed().as_secs_f64();
+    let mut outcome = CrosscheckOutcome {
+        problem: problem.name.clone(),
+        run,
+        planned: found.is_some(),
+        success: false,
+        max_translation_deviation: None,
+        max_rotation_deviation: None,
+        goal_translation_error: None,
+        goal_rotation_error: None,
+        path_states: 0,
+        densified_states: 0,
+        seconds,
+    };
+    if let Some(states) = found {
+        let dof = chain.dof();
+        let flat: Vec<f64> = states
+            .iter()
+            .flat_map(|x| x[..dof].iter().copied())
+            .collect();
+        let mut checker = PlanChecker::new(chain, PlanTolerances::default());
+        let eval = checker.check(
+            &flat,
+            &problem.path,
+            &mut NoCollisions,
+            CheckMode::Exhaustive,
+        );
+        outcome.success = eval.is_success();
+        outcome.max_translation_deviation = Some(eval.max_translation_deviation);
+        outcome.max_rotation_deviation = Some(eval.max_rotation_deviation);
+        outcome.goal_translation_error = Some(eval.goal_translation_error);
+        outcome.goal_rotation_error = Some(eval.goal_rotation_error);
+        outcome.path_states = states.len();
+        outcome.densified_states = eval.states;
+    }
+    outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_problems_round_trip_and_prepare() {
+        let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
+        let problems = builtin_problems(&chain, 6).unwrap();
+        assert_eq!(problems.len(), 6);
+        assert_eq!(problems.iter().filter(|p| p.kind == "door").count(), 3);
+        let file = CrosscheckProblems {
+            format: FORMAT.into(),
+            version: VERSION,
+            tcp_frame: mpao_robot::panda::TCP_LINK.into(),
+            joints: vec![],
+            lower: vec![],
+            upper: vec![],
+            constraint: String::new(),
+            tolerances: PlanTolerances::default(),
+            problems,
+        };
+        let prepared = file.prepare(&chain).unwrap();
+        assert_eq!(prepared.len(), 6);
+        // A bad field is named.
+        let mut bad = file.clone();
+        if let PathSpec::Line { direction, .. } = &mut bad.problems[0].path {
+            *direction = [0.0, 0.0, 2.0];
+        }
+        let err = bad.prepare(&chain).unwrap_err().to_string();
+        assert!(err.starts_with("problems[0].path.direction"), "{err}");
+    }
+}
