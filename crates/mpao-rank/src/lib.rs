@@ -1,17 +1,23 @@
 //! MPAO's learned ranking (paper §IV-B): a CNN f that scores the 7040 candidate θ0 of Θ from one
 //! RGB image with the target marker, trained with binary cross-entropy against the labels.
 //!
+//! - [`backbone`]: the ResNet trunk;
 //! - [`model`]: the network (ResNet backbone → 2 FC → 40 × 11 × 16 map → 3 convolutions);
 //! - [`input`]: the input image (marker, resolution, normalisation) and augmentations;
 //! - [`data`]: training samples from the world's views and the label dataset;
 //! - [`train`]: the training loop, validation metrics, checkpoints and resume;
 //! - [`store`]: model files (safetensors weights + JSON);
 //! - [`metrics`]: average precision and success@k of a ranking;
+//! - [`imitation`], [`imitation_train`]: the imitation-learning baseline (K plans, Hungarian
+//!   matching, an error head to sort them);
 //! - [`ranker`]: a trained model scoring one image at query time;
 //! - [`query`]: the MPAO loop — rank, decode in order, return the first plan the partial
 //!   observation accepts.
 
+pub mod backbone;
 pub mod data;
+pub mod imitation;
+pub mod imitation_train;
 pub mod input;
 pub mod metrics;
 pub mod model;

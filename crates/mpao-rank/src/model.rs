@@ -5,13 +5,14 @@
 
 use burn::module::{Module, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
-use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
 use burn::nn::Initializer;
-use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d};
+use burn::nn::{Linear, LinearConfig, PaddingConfig2d};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use mpao_search::theta::{ARMS, COLS, HEIGHTS, ROWS, SIZE};
 use serde::{Deserialize, Serialize};
+
+use crate::backbone::Backbone;
 
 /// Channels of the candidate map: arm configurations × heights.
 pub const MAP_CHANNELS: usize = ARMS * HEIGHTS.len();
@@ -72,47 +73,15 @@ impl RankNetConfig {
 
     /// Builds the network with freshly initialised weights on `device`.
     pub fn init(&self, device: &Device) -> RankNet {
-        let conv = |i: usize, o: usize, k: usize, s: usize| {
-            Conv2dConfig::new([i, o], [k, k])
-                .with_stride([s, s])
-                .with_padding(PaddingConfig2d::Explicit(k / 2, k / 2, k / 2, k / 2))
-                .with_bias(false)
-                .init(device)
-        };
-        let mut stages = Vec::new();
-        let mut channels = self.width;
-        for (s, &n) in self.blocks.iter().enumerate() {
-            let out = self.width << s;
-            for b in 0..n {
-                let stride = if b == 0 && s > 0 { 2 } else { 1 };
-                let downsample = (stride != 1 || channels != out).then(|| Downsample {
-                    conv: conv(channels, out, 1, stride),
-                    bn: BatchNormConfig::new(out).init(device),
-                });
-                stages.push(BasicBlock {
-                    conv1: conv(channels, out, 3, stride),
-                    bn1: BatchNormConfig::new(out).init(device),
-                    conv2: conv(out, out, 3, 1),
-                    bn2: BatchNormConfig::new(out).init(device),
-                    downsample,
-                });
-                channels = out;
-            }
-        }
+        let backbone = Backbone::new(&self.blocks, self.width, device);
         let head_conv = |i: usize, o: usize| {
             Conv2dConfig::new([i, o], [3, 3])
                 .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
                 .init(device)
         };
         RankNet {
-            stem: conv(3, self.width, 7, 2),
-            stem_bn: BatchNormConfig::new(self.width).init(device),
-            pool: MaxPool2dConfig::new([3, 3])
-                .with_strides([2, 2])
-                .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
-                .init(),
-            blocks: stages,
-            fc1: LinearConfig::new(channels, self.hidden).init(device),
+            fc1: LinearConfig::new(backbone.channels(), self.hidden).init(device),
+            backbone,
             // Small weights: at the start the logits are the bias, which
             // [`RankNet::set_prior_logits`] sets to the training-split prior.
             fc2: LinearConfig::new(self.hidden, SIZE)
@@ -132,44 +101,12 @@ impl RankNetConfig {
     }
 }
 
-/// A 1 × 1 projection of a residual branch.
-#[derive(Module, Debug)]
-pub struct Downsample {
-    conv: Conv2d,
-    bn: BatchNorm,
-}
-
-/// ResNet's basic block: two 3 × 3 convolutions with batch norm and a residual connection.
-#[derive(Module, Debug)]
-pub struct BasicBlock {
-    conv1: Conv2d,
-    bn1: BatchNorm,
-    conv2: Conv2d,
-    bn2: BatchNorm,
-    downsample: Option<Downsample>,
-}
-
-impl BasicBlock {
-    fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        let y = relu(self.bn1.forward(self.conv1.forward(x.clone())));
-        let y = self.bn2.forward(self.conv2.forward(y));
-        let skip = match &self.downsample {
-            Some(d) => d.bn.forward(d.conv.forward(x)),
-            None => x,
-        };
-        relu(y + skip)
-    }
-}
-
 /// The ranking network f: RGB image → one logit per candidate θ0. The three convolutions over
 /// the candidate map are residual (they refine the fully connected layers' map), which lets the
 /// network start from the training-split prior and learn what the image adds.
 #[derive(Module, Debug)]
 pub struct RankNet {
-    stem: Conv2d,
-    stem_bn: BatchNorm,
-    pool: MaxPool2d,
-    blocks: Vec<BasicBlock>,
+    backbone: Backbone,
     fc1: Linear,
     /// The second fully connected layer (7040 outputs).
     pub fc2: Linear,
@@ -182,14 +119,7 @@ impl RankNet {
     /// Logits `[batch, 7040]` (candidate index order) of normalised images `[batch, 3, H, W]`.
     pub fn forward(&self, images: Tensor<4>) -> Tensor<2> {
         let [batch, _, _, _] = images.dims();
-        let mut x = self
-            .pool
-            .forward(relu(self.stem_bn.forward(self.stem.forward(images))));
-        for block in &self.blocks {
-            x = block.forward(x);
-        }
-        let [_, c, h, w] = x.dims();
-        let pooled = x.reshape([batch, c, h * w]).mean_dim(2).reshape([batch, c]);
+        let pooled = self.backbone.forward(images);
         let values = self.fc2.forward(relu(self.fc1.forward(pooled)));
         let map = values.reshape([batch, MAP_CHANNELS, ROWS, COLS]);
         let refined = relu(self.map1.forward(map.clone()));

@@ -53,7 +53,11 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
     if !path.exists() {
         return Err(err(path, "file not found"));
     }
-    let mut store = SafetensorsStore::from_file(path).allow_partial(partial);
+    // Files written before the backbone became its own module name its tensors `stem.…`,
+    // `blocks.…`: map them to `backbone.…`.
+    let mut store = SafetensorsStore::from_file(path)
+        .allow_partial(partial)
+        .with_key_remapping(r"^(stem|stem_bn|pool|blocks)\.", "backbone.$1.");
     let result = model.load_from(&mut store).map_err(|e| err(path, e))?;
     if !partial && !result.missing.is_empty() {
         let names: Vec<&str> = result.missing.iter().map(|(p, _)| p.as_str()).collect();

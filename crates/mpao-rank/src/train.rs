@@ -98,15 +98,65 @@ pub enum TrainEvent<'a> {
     Step(f64),
     /// An epoch finished.
     Epoch(&'a EpochMetrics),
+    /// A line to show (epochs of trainers with other metrics).
+    Message(String),
 }
 
 #[derive(Serialize, Deserialize)]
-struct CheckpointState {
+struct CheckpointState<T> {
     config: RankNetConfig,
     options: TrainOptions,
     train_samples: usize,
     epochs_done: usize,
-    metrics: Vec<EpochMetrics>,
+    metrics: Vec<T>,
+}
+
+/// Where a checkpointed run stands: the model and optimizer to continue with, epochs done and
+/// their metrics.
+pub(crate) type Resumed<N, T> = (N, ModuleOptimizer, usize, Vec<T>);
+
+/// Loads the last checkpoint of `dir` into `model` and `optim` if there is one (a fresh start
+/// otherwise); refuses a checkpoint of another architecture or dataset size.
+pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    config: &RankNetConfig,
+    train_samples: usize,
+    model: N,
+    optim: ModuleOptimizer,
+) -> Result<Resumed<N, T>, RankError> {
+    let state_path = checkpoint_dir(dir).join("state.json");
+    if !state_path.exists() {
+        return Ok((model, optim, 0, Vec::new()));
+    }
+    let text = std::fs::read_to_string(&state_path).map_err(|e| record_err(&state_path, e))?;
+    let state: CheckpointState<T> =
+        serde_json::from_str(&text).map_err(|e| record_err(&state_path, e))?;
+    if state.config != *config || state.train_samples != train_samples {
+        return Err(record_err(
+            &state_path,
+            "checkpoint is of another architecture or dataset; use a new --out",
+        ));
+    }
+    let (m, o) = epoch_files(dir, state.epochs_done);
+    let record = ModuleRecord::load(&m).map_err(|e| record_err(&m, e))?;
+    let model = model
+        .try_load_record(record)
+        .map_err(|e| record_err(&m, e))?;
+    let optim = optim.load(&o).map_err(|e| record_err(&o, e))?;
+    Ok((model, optim, state.epochs_done, state.metrics))
+}
+
+/// Initialises every parameter now, in module order. burn initialises parameters lazily, on first
+/// use, from the device's random stream; when that first use happens on worker threads the order
+/// (and so the weights) would differ from run to run.
+pub(crate) fn materialize<N: Module>(module: N) -> N {
+    let record = module.clone().into_record();
+    module.load_record(record)
+}
+
+/// Adam's step size at training progress `t` ∈ [0, 1]: cosine decay from `base` to 5 % of it.
+pub(crate) fn cosine_lr(base: f64, t: f64) -> f64 {
+    base * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
 }
 
 fn checkpoint_dir(dir: &Path) -> PathBuf {
@@ -121,7 +171,7 @@ fn epoch_files(dir: &Path, epoch: usize) -> (PathBuf, PathBuf) {
     )
 }
 
-fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
+pub(crate) fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
     RankError::Model {
         path: path.to_path_buf(),
         reason: e.to_string(),
@@ -180,7 +230,7 @@ pub fn evaluate(
     (scores, loss_sum / samples.len().max(1) as f64)
 }
 
-fn scalar(t: Tensor<1>) -> f32 {
+pub(crate) fn scalar(t: Tensor<1>) -> f32 {
     t.into_data()
         .try_to_vec::<f32>()
         .ok()
@@ -226,36 +276,16 @@ pub fn train(
     }
     let device = Device::flex().autodiff();
     device.seed(options.seed);
-    let mut model = config.init(&device);
+    let mut model = materialize(config.init(&device));
     if let Some(logits) = init.prior_logits {
         model.set_prior_logits(logits, &device);
     }
     if let Some(path) = init.weights {
         model = crate::store::load_weights(model, path, true)?;
     }
-    let mut optim: ModuleOptimizer = AdamConfig::new().init();
-    let state_path = checkpoint_dir(dir).join("state.json");
-    let mut metrics = Vec::new();
-    let mut start = 0;
-    if state_path.exists() {
-        let text = std::fs::read_to_string(&state_path).map_err(|e| record_err(&state_path, e))?;
-        let state: CheckpointState =
-            serde_json::from_str(&text).map_err(|e| record_err(&state_path, e))?;
-        if state.config != config || state.train_samples != train.len() {
-            return Err(record_err(
-                &state_path,
-                "checkpoint is of another architecture or dataset; use a new --out",
-            ));
-        }
-        let (m, o) = epoch_files(dir, state.epochs_done);
-        let record = ModuleRecord::load(&m).map_err(|e| record_err(&m, e))?;
-        model = model
-            .try_load_record(record)
-            .map_err(|e| record_err(&m, e))?;
-        optim = optim.load(&o).map_err(|e| record_err(&o, e))?;
-        start = state.epochs_done;
-        metrics = state.metrics;
-    }
+    let optim: ModuleOptimizer = AdamConfig::new().init();
+    let (mut model, mut optim, start, mut metrics) =
+        resume::<RankNet, EpochMetrics>(dir, &config, train.len(), model, optim)?;
     let steps = train.len().div_ceil(options.batch_size.max(1));
     report(TrainEvent::Start {
         epoch: start + 1,
@@ -273,8 +303,7 @@ pub fn train(
         let mut loss_sum = 0.0;
         for (k, chunk) in order.chunks(options.batch_size.max(1)).enumerate() {
             let t = progress + k as f64 / (options.epochs * steps).max(1) as f64;
-            let lr = options.learning_rate
-                * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()));
+            let lr = cosine_lr(options.learning_rate, t);
             let refs: Vec<&Sample> = chunk.iter().map(|&i| &train[i]).collect();
             let (x, y) = batch_tensors(
                 &refs,
@@ -316,14 +345,16 @@ pub fn train(
     Ok(metrics)
 }
 
-fn save_checkpoint(
+/// Writes the checkpoint after epoch `metrics.len()` (files first, `state.json` last, each
+/// atomically) and removes the previous epoch's files.
+pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
     dir: &Path,
-    model: &RankNet,
+    model: &N,
     optim: &ModuleOptimizer,
     config: &RankNetConfig,
     options: &TrainOptions,
     train_samples: usize,
-    metrics: &[EpochMetrics],
+    metrics: &[T],
 ) -> Result<(), RankError> {
     let epoch = metrics.len();
     let (m, o) = epoch_files(dir, epoch);

@@ -10,6 +10,10 @@ use mpao_rank::train::{evaluate, train, TrainEvent, TrainInit, TrainOptions};
 use mpao_search::theta::SIZE;
 use mpao_world::ArticulationType;
 
+/// burn's CPU device has one random stream per process: tests that seed and initialise networks
+/// take turns, as separate processes would.
+static DEVICE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn tiny() -> RankNetConfig {
     RankNetConfig {
         blocks: [1, 1, 1, 1],
@@ -45,6 +49,7 @@ fn samples(n: usize) -> Vec<Sample> {
 
 #[test]
 fn an_untrained_network_ranks_by_its_prior_in_candidate_order() {
+    let _turn = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
     let device = Device::flex();
     device.seed(1);
     let config = tiny();
@@ -63,6 +68,7 @@ fn an_untrained_network_ranks_by_its_prior_in_candidate_order() {
 
 #[test]
 fn loss_matches_the_closed_form() {
+    let _turn = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
     let device = Device::flex();
     let x = [-30.0f32, -2.0, 0.0, 0.5, 40.0];
     let y = [0.0f32, 1.0, 1.0, 0.0, 1.0];
@@ -86,6 +92,7 @@ fn loss_matches_the_closed_form() {
 
 #[test]
 fn training_resumes_exactly_and_weights_round_trip() {
+    let _turn = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("mpao_rank_resume_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let (train_set, val) = (samples(6), samples(2));

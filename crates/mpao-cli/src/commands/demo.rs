@@ -256,6 +256,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         data: labels_dir,
         world: Some(world_dir.clone()),
         out: model_dir.clone(),
+        kind: "ranking".into(),
         arch: "resnet18-w16".into(),
         epochs: args.epochs,
         batch_size: 32,

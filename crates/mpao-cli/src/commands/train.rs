@@ -27,6 +27,10 @@ pub struct TrainArgs {
     /// Model directory (created; a rerun resumes from its last checkpoint).
     #[arg(long)]
     pub(crate) out: PathBuf,
+    /// What to train: `ranking` (MPAO's network f) or `imitation` (the imitation-learning
+    /// baseline: K = 100 plans per image, Hungarian-matched to the ground-truth plans).
+    #[arg(long, default_value = "ranking")]
+    pub(crate) kind: String,
     /// Architecture: resnet18-w16 (CPU default), resnet34-w16, resnet18, resnet34 (the paper's).
     #[arg(long, default_value = "resnet18-w16")]
     pub(crate) arch: String,
@@ -101,6 +105,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
             .map(|s| s.objects.len())
             .sum::<usize>() as u64
     };
+    if args.kind == "imitation" {
+        return train_imitation_cli(&args, config, &world, &world_dir);
+    } else if args.kind != "ranking" {
+        bail!("--kind {:?}: expected ranking or imitation", args.kind);
+    }
     let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
     let tick = || pb.inc(1);
     let train_samples = build_samples(
@@ -154,6 +163,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 b.inc(1);
             }
         }
+        TrainEvent::Message(line) => match &pb {
+            Some(b) => b.suspend(|| eprintln!("{line}")),
+            None => eprintln!("{line}"),
+        },
         TrainEvent::Epoch(m) => {
             let line = format!(
                 "epoch {:>3}: train loss {:.4}, val loss {:.4}, val AP {:.3}, val success@1 {:.1} %, @10 {:.1} % (ceiling {:.1} %), {:.0} s",
@@ -239,5 +252,105 @@ fn write_curves(dir: &Path, metrics: &[EpochMetrics]) -> Result<()> {
             ),
         ],
     )?;
+    Ok(())
+}
+
+/// `mpao train --kind imitation`.
+fn train_imitation_cli(
+    args: &TrainArgs,
+    config: RankNetConfig,
+    world: &World,
+    world_dir: &Path,
+) -> Result<()> {
+    use mpao_rank::imitation_train::{build_imitation_samples, train_imitation};
+    let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK)?;
+    let model = mpao_check::SphereModel::panda(&chain)?;
+    let theta = super::search::load_or_select_theta(world, world_dir)?;
+    let n: usize = world.scenes.iter().map(|s| s.objects.len()).sum();
+    let pb = bar(n as u64, "views and ground-truth plans");
+    let tick = || pb.inc(1);
+    let robot = (&chain, &model, &theta);
+    let train_set = build_imitation_samples(
+        world,
+        &args.data,
+        Split::Train,
+        args.views,
+        args.seed,
+        &config,
+        robot,
+        &tick,
+    )?;
+    let val = build_imitation_samples(
+        world,
+        &args.data,
+        Split::Val,
+        1,
+        args.seed,
+        &config,
+        robot,
+        &tick,
+    )?;
+    pb.finish_and_clear();
+    eprintln!(
+        "{} training images ({} with a ground-truth plan), {} validation images",
+        train_set.len(),
+        train_set.iter().filter(|s| !s.truths.is_empty()).count(),
+        val.len()
+    );
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let options = TrainOptions {
+        epochs: args.epochs,
+        batch_size: args.batch_size,
+        learning_rate: args.learning_rate,
+        seed: args.seed,
+        ..TrainOptions::default()
+    };
+    let mut pb: Option<indicatif::ProgressBar> = None;
+    let metrics = train_imitation(
+        &args.out,
+        config,
+        &options,
+        &train_set,
+        &val,
+        &mut |e| match e {
+            TrainEvent::Start {
+                epoch,
+                epochs,
+                steps,
+            } => {
+                pb = Some(bar(
+                    ((epochs + 1 - epoch) * steps) as u64,
+                    "training (imitation)",
+                ));
+            }
+            TrainEvent::Step(_) => {
+                if let Some(b) = &pb {
+                    b.inc(1);
+                }
+            }
+            TrainEvent::Message(line) => match &pb {
+                Some(b) => b.suspend(|| eprintln!("{line}")),
+                None => eprintln!("{line}"),
+            },
+            TrainEvent::Epoch(_) => {}
+        },
+    )?;
+    let points: Vec<(f64, f64)> = metrics
+        .iter()
+        .map(|m| (m.epoch as f64, m.train_loss))
+        .collect();
+    mpao_render::plot::line_chart_fitted(
+        &args.out.join("loss.png"),
+        "Training of the imitation baseline",
+        "epoch",
+        "loss (matched L2 + error head)",
+        &[("train".into(), points)],
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&metrics)?);
+    } else {
+        eprintln!("imitation model written to {}", args.out.display());
+    }
     Ok(())
 }
