@@ -10,7 +10,10 @@ use mpao_decode::PlanTolerances;
 use mpao_rank::data::{input_of_view, map_objects, view_seed};
 use mpao_rank::metrics::ranking;
 use mpao_rank::query::{first_passing_plan, Observation};
+use mpao_rank::imitation::{waypoint_features, WAYPOINTS};
+use mpao_rank::imitation_train::Imitator;
 use mpao_rank::ranker::Ranker;
+use mpao_check::task::scene_task_path;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
 use mpao_search::label::ObjectLabeler;
@@ -36,6 +39,10 @@ pub enum Method {
     RandomOrder,
     /// IK for base and arm at the first waypoint, then SeqIK with the base fixed.
     IkInitialization,
+    /// Imitation learning: 100 regressed plans, sorted by their predicted error.
+    ImitationLearning,
+    /// The same plans judged at the loose 0.10 m / 0.10 rad criterion the paper also reports.
+    ImitationLearningLoose,
 }
 
 impl Method {
@@ -46,6 +53,8 @@ impl Method {
             Self::NoNetwork => "MPAO (No NN)",
             Self::RandomOrder => "Random Order",
             Self::IkInitialization => "IK initialization",
+            Self::ImitationLearning => "Imitation Learning",
+            Self::ImitationLearningLoose => "Imitation Learning (0.10 m / 0.10 rad)",
         }
     }
 }
@@ -107,6 +116,19 @@ pub struct EvalInputs<'a> {
     pub ranker: Option<&'a Ranker>,
     /// Training-split success counts per candidate (for [`Method::NoNetwork`]).
     pub prior: Option<&'a [f64]>,
+    /// The imitation network (for the imitation methods).
+    pub imitator: Option<&'a Imitator>,
+}
+
+/// The loose criterion the paper also reports imitation learning at.
+pub fn loose_tolerances() -> PlanTolerances {
+    PlanTolerances {
+        path_translation: 0.10,
+        path_rotation: 0.10,
+        goal_translation: 0.10,
+        goal_rotation: 0.10,
+        ..PlanTolerances::default()
+    }
 }
 
 fn object_seed(seed: u64, id: &str) -> u64 {
@@ -145,17 +167,32 @@ pub fn evaluate_split(
             Some((ranking(&scores), seconds))
         })
         .collect();
+    let proposals: Vec<Option<Proposals>> = objects_of(world, split)
+        .iter()
+        .zip(&views)
+        .map(|(&(si, oi), v)| {
+            let (imitator, v) = (inputs.imitator?, v.as_ref()?);
+            let object = &world.scenes[si].objects[oi];
+            let start = Instant::now();
+            let waypoints = scene_task_path(object).waypoints(WAYPOINTS);
+            let mut plans = imitator.propose(
+                object,
+                &input_of_view(v, imitator.config()),
+                waypoint_features(&waypoints, &v.camera),
+            );
+            for (_, trajectory) in &mut plans {
+                for q in trajectory.chunks_mut(inputs.chain.dof()) {
+                    inputs.chain.clamp_to_limits(q);
+                }
+            }
+            Some((plans, start.elapsed().as_secs_f64()))
+        })
+        .collect();
     let prior_order = inputs.prior.map(|p| {
         let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
         ranking(&scores)
     });
-    let objects: Vec<(usize, usize)> = world
-        .scenes
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.split == split)
-        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
-        .collect();
+    let objects = objects_of(world, split);
     let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
         .par_iter()
         .enumerate()
@@ -176,14 +213,6 @@ pub fn evaluate_split(
             .is_some();
             let mut results = Vec::new();
             if let Some(view) = &views[k] {
-                let mut judge = FeasibilityChecker::new(
-                    inputs.chain,
-                    inputs.model,
-                    &collider,
-                    scene,
-                    object,
-                    PlanTolerances::default(),
-                );
                 let t0 = Instant::now();
                 let observation = Observation::from_view(scene, oi, view);
                 let observe_seconds = t0.elapsed().as_secs_f64();
@@ -232,9 +261,34 @@ pub fn evaluate_split(
                         Method::IkInitialization => {
                             ik_initialization(inputs, &observation, oi, settings, &object.id)
                         }
+                        Method::ImitationLearning | Method::ImitationLearningLoose => {
+                            let Some((plans, seconds)) = &proposals[k] else {
+                                continue;
+                            };
+                            rank_seconds = *seconds;
+                            let tolerances = if method == Method::ImitationLearning {
+                                PlanTolerances::default()
+                            } else {
+                                loose_tolerances()
+                            };
+                            first_passing_trajectory(inputs, &observation, oi, plans, settings.max_tries, tolerances)
+                        }
+                    };
+                    let judge_tolerances = if method == Method::ImitationLearningLoose {
+                        loose_tolerances()
+                    } else {
+                        PlanTolerances::default()
                     };
                     let (tries, success, t_dev, r_dev) = match returned {
                         Some((tries, candidate, trajectory)) => {
+                            let mut judge = FeasibilityChecker::new(
+                                inputs.chain,
+                                inputs.model,
+                                &collider,
+                                scene,
+                                object,
+                                judge_tolerances,
+                            );
                             let verdict = judge.check_trajectory(&candidate, &trajectory);
                             let e = verdict.evaluation;
                             (
@@ -309,4 +363,44 @@ fn ik_initialization(
         }
     }
     None
+}
+
+/// Regressed plans of one view (sorted) and the seconds the network took.
+type Proposals = (Vec<(Candidate, Vec<f64>)>, f64);
+
+/// Every (scene index, object index) of `split`, in world order.
+fn objects_of(world: &World, split: Split) -> Vec<(usize, usize)> {
+    world
+        .scenes
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.split == split)
+        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
+        .collect()
+}
+
+/// The first of `plans` (at most `max_tries`) that passes the observation's check at `tolerances`.
+fn first_passing_trajectory(
+    inputs: &EvalInputs<'_>,
+    observation: &Observation,
+    index: usize,
+    plans: &[(Candidate, Vec<f64>)],
+    max_tries: usize,
+    tolerances: PlanTolerances,
+) -> Option<(usize, Candidate, Vec<f64>)> {
+    let object = &observation.scene.objects[index];
+    let mut checker = FeasibilityChecker::new(
+        inputs.chain,
+        inputs.model,
+        &observation.collider,
+        &observation.scene,
+        object,
+        tolerances,
+    );
+    plans
+        .iter()
+        .take(max_tries)
+        .enumerate()
+        .find(|(_, (c, t))| checker.check_trajectory(c, t).is_feasible())
+        .map(|(k, (c, t))| (k + 1, c.clone(), t.clone()))
 }

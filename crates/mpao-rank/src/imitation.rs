@@ -119,6 +119,14 @@ impl ImitationNet {
         }
     }
 
+    /// Starts every proposal at `mean` (a coded plan, e.g. the training plans' mean) by setting the
+    /// plan layer's bias; the weights' small random part tells the proposals apart.
+    pub fn set_mean_plan(&mut self, mean: &[f32], device: &Device) {
+        let bias: Vec<f32> = (0..PROPOSALS).flat_map(|_| mean.iter().copied()).collect();
+        let t = Tensor::<1>::from_data(TensorData::new(bias, [PROPOSALS * PLAN_DIM]), device);
+        self.plans.bias = Some(burn::module::Param::from_tensor(t));
+    }
+
     /// Coded plans `[batch, K, PLAN_DIM]` and predicted errors `[batch, K]` for normalised images
     /// `[batch, 3, H, W]` and waypoint features `[batch, WAYPOINT_FEATURES]`.
     pub fn forward(&self, images: Tensor<4>, waypoints: Tensor<2>) -> (Tensor<3>, Tensor<2>) {

@@ -28,7 +28,7 @@ use crate::imitation::{
 };
 use crate::model::RankNetConfig;
 use crate::train::{
-    batch_tensors, cosine_lr, materialize, record_err, resume, save_checkpoint, scalar, TrainEvent,
+    batch_images, cosine_lr, materialize, record_err, resume, save_checkpoint, scalar, TrainEvent,
     TrainOptions,
 };
 use crate::RankError;
@@ -149,7 +149,7 @@ fn forward_batch(
     device: &Device,
 ) -> (Tensor<3>, Tensor<2>) {
     let images: Vec<&Sample> = samples.iter().map(|s| &s.sample).collect();
-    let (x, _) = batch_tensors(&images, config, augment, device);
+    let x = batch_images(&images, config, augment, device);
     net.forward(x, waypoint_tensor(samples, device))
 }
 
@@ -184,7 +184,16 @@ pub fn train_imitation(
     }
     let device = Device::flex().autodiff();
     device.seed(options.seed);
-    let net = materialize(ImitationNet::new(&config, &device));
+    let mut net = materialize(ImitationNet::new(&config, &device));
+    let truths = train.iter().flat_map(|s| s.truths.iter());
+    let count = train.iter().map(|s| s.truths.len()).sum::<usize>().max(1) as f32;
+    let mut mean = vec![0f32; PLAN_DIM];
+    for t in truths {
+        for (m, v) in mean.iter_mut().zip(t) {
+            *m += v / count;
+        }
+    }
+    net.set_mean_plan(&mean, &device);
     let optim: ModuleOptimizer = AdamConfig::new().init();
     let (mut net, mut optim, start, mut metrics) =
         resume::<ImitationNet, ImitationEpoch>(dir, &config, train.len(), net, optim)?;

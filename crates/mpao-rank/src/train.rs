@@ -178,17 +178,16 @@ pub(crate) fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
     }
 }
 
-/// A batch as tensors: normalised images `[b, 3, H, W]` and labels `[b, 7040]`.
-pub fn batch_tensors(
+/// A batch of normalised (and, with `augment`, augmented) images `[b, 3, H, W]`.
+pub fn batch_images(
     samples: &[&Sample],
     config: &RankNetConfig,
     augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
     device: &Device,
-) -> (Tensor<4>, Tensor<2>) {
+) -> Tensor<4> {
     let (w, h) = (config.input_width, config.input_height);
     let plane = 3 * w * h;
     let mut pixels = vec![0f32; samples.len() * plane];
-    let mut labels = Vec::with_capacity(samples.len() * mpao_search::theta::SIZE);
     let mut augment = augment;
     for (k, s) in samples.iter().enumerate() {
         let out = &mut pixels[k * plane..(k + 1) * plane];
@@ -196,13 +195,25 @@ pub fn batch_tensors(
             Some((aug, rng)) => aug.apply(&s.image, *rng).write_normalised(out),
             None => s.image.write_normalised(out),
         }
-        labels.extend(s.labels.iter().map(|&l| f32::from(l)));
     }
-    let n = samples.len();
+    Tensor::from_data(TensorData::new(pixels, [samples.len(), 3, h, w]), device)
+}
+
+/// A batch as tensors: normalised images `[b, 3, H, W]` and labels `[b, 7040]`.
+pub fn batch_tensors(
+    samples: &[&Sample],
+    config: &RankNetConfig,
+    augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
+    device: &Device,
+) -> (Tensor<4>, Tensor<2>) {
+    let labels: Vec<f32> = samples
+        .iter()
+        .flat_map(|s| s.labels.iter().map(|&l| f32::from(l)))
+        .collect();
     (
-        Tensor::from_data(TensorData::new(pixels, [n, 3, h, w]), device),
+        batch_images(samples, config, augment, device),
         Tensor::from_data(
-            TensorData::new(labels, [n, mpao_search::theta::SIZE]),
+            TensorData::new(labels, [samples.len(), mpao_search::theta::SIZE]),
             device,
         ),
     )

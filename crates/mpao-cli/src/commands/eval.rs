@@ -27,9 +27,13 @@ pub struct EvalArgs {
     /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)".
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
-    /// Methods, comma-separated: mpao, no-nn, random, ik-init.
-    #[arg(long, default_value = "mpao,no-nn,random,ik-init")]
-    pub(crate) methods: String,
+    /// Methods, comma-separated: mpao, no-nn, random, ik-init, il, il-loose (default: the first
+    /// four, plus il and il-loose with --imitation).
+    #[arg(long)]
+    pub(crate) methods: Option<String>,
+    /// Trained imitation-learning model (from `mpao train --kind imitation`).
+    #[arg(long)]
+    pub(crate) imitation: Option<PathBuf>,
     /// Tries per query.
     #[arg(long, default_value_t = 100)]
     pub(crate) max_tries: usize,
@@ -51,7 +55,11 @@ fn parse_methods(s: &str) -> Result<Vec<Method>> {
             "no-nn" => Ok(Method::NoNetwork),
             "random" => Ok(Method::RandomOrder),
             "ik-init" => Ok(Method::IkInitialization),
-            other => bail!("--methods: unknown method {other:?} (mpao, no-nn, random, ik-init)"),
+            "il" => Ok(Method::ImitationLearning),
+            "il-loose" => Ok(Method::ImitationLearningLoose),
+            other => bail!(
+                "--methods: unknown method {other:?} (mpao, no-nn, random, ik-init, il, il-loose)"
+            ),
         })
         .collect()
 }
@@ -72,7 +80,19 @@ pub struct EvalReport {
 
 /// Evaluates `args.methods` and writes the report under `args.out`.
 pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
-    let methods = parse_methods(&args.methods)?;
+    let method_list = args.methods.clone().unwrap_or_else(|| {
+        if args.imitation.is_some() {
+            "mpao,no-nn,random,ik-init,il,il-loose".into()
+        } else {
+            "mpao,no-nn,random,ik-init".into()
+        }
+    });
+    let methods = parse_methods(&method_list)?;
+    let imitator = match (&args.imitation, methods.iter().any(|m| matches!(m, Method::ImitationLearning | Method::ImitationLearningLoose))) {
+        (Some(dir), true) => Some(mpao_rank::imitation_train::Imitator::load(dir)?),
+        (None, true) => bail!("methods il and il-loose need --imitation MODEL (from mpao train --kind imitation)"),
+        _ => None,
+    };
     if args.max_tries == 0 {
         bail!("--max-tries must be at least 1");
     }
@@ -112,6 +132,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         theta: &theta,
         ranker: ranker.as_ref(),
         prior: prior.as_deref(),
+        imitator: imitator.as_ref(),
     };
     let settings = EvalSettings {
         max_tries: args.max_tries,
@@ -125,14 +146,18 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let command = format!(
-        "mpao eval --world {} --split {} {}--methods {} --max-tries {} --seed {}",
+        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}",
         args.world.display(),
         args.split,
         args.model
             .as_ref()
             .map(|m| format!("--model {} ", m.display()))
             .unwrap_or_default(),
-        args.methods,
+        args.imitation
+            .as_ref()
+            .map(|m| format!("--imitation {} ", m.display()))
+            .unwrap_or_default(),
+        method_list,
         args.max_tries,
         args.seed
     );
