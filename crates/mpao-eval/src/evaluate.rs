@@ -5,15 +5,15 @@
 
 use std::time::Instant;
 
+use mpao_check::task::scene_task_path;
 use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_rank::data::{input_of_view, map_objects, view_seed};
-use mpao_rank::metrics::ranking;
-use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::imitation::{waypoint_features, WAYPOINTS};
 use mpao_rank::imitation_train::Imitator;
+use mpao_rank::metrics::ranking;
+use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
-use mpao_check::task::scene_task_path;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
 use mpao_search::label::ObjectLabeler;
@@ -271,7 +271,14 @@ pub fn evaluate_split(
                             } else {
                                 loose_tolerances()
                             };
-                            first_passing_trajectory(inputs, &observation, oi, plans, settings.max_tries, tolerances)
+                            first_passing_trajectory(
+                                inputs,
+                                &observation,
+                                oi,
+                                plans,
+                                settings.max_tries,
+                                tolerances,
+                            )
                         }
                     };
                     let judge_tolerances = if method == Method::ImitationLearningLoose {

@@ -153,3 +153,19 @@ pub fn bce_with_logits(logits: Tensor<2>, targets: Tensor<2>) -> Tensor<1> {
     let stable = relu(logits.clone()) - logits.clone() * targets + logits.abs().neg().exp().log1p();
     stable.mean()
 }
+
+/// Listwise cross-entropy: per image, −Σ q·log softmax(logits) with q uniform over its feasible
+/// candidates, averaged over images with at least one. It rewards putting probability on *some*
+/// feasible candidate, one unit per object however many it has — what success within k tries
+/// needs — where BCE's gradient is dominated by objects with many feasible candidates (drawers).
+pub fn listwise_cross_entropy(logits: Tensor<2>, targets: Tensor<2>) -> Tensor<1> {
+    let [batch, _] = logits.dims();
+    let counts = targets.clone().sum_dim(1); // [batch, 1]
+    let has = counts.clone().clamp_max(1.0);
+    let q = targets / counts.clamp_min(1.0);
+    let per_image = (q * burn::tensor::activation::log_softmax(logits, 1))
+        .sum_dim(1)
+        .neg()
+        .reshape([batch]);
+    per_image.sum() / has.sum().clamp_min(1.0)
+}

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::Sample;
 use crate::input::Augmentation;
 use crate::metrics::{average_precision, first_hit, ranking};
-use crate::model::{bce_with_logits, RankNet, RankNetConfig};
+use crate::model::{bce_with_logits, listwise_cross_entropy, RankNet, RankNetConfig};
 use crate::store::{save_model, ModelInfo};
 use crate::RankError;
 
@@ -36,6 +36,9 @@ pub struct TrainOptions {
     pub learning_rate: f64,
     /// Seed of initialisation, shuffles and augmentations.
     pub seed: u64,
+    /// Weight of the listwise cross-entropy added to BCE (0: the paper's BCE alone).
+    #[serde(default)]
+    pub listwise_weight: f64,
     /// Augmentation of training images.
     #[serde(skip, default)]
     pub augmentation: Augmentation,
@@ -48,6 +51,7 @@ impl Default for TrainOptions {
             batch_size: 32,
             learning_rate: 1e-3,
             seed: 0,
+            listwise_weight: 0.0,
             augmentation: Augmentation::default(),
         }
     }
@@ -322,7 +326,13 @@ pub fn train(
                 Some((&options.augmentation, &mut rng)),
                 &device,
             );
-            let loss = bce_with_logits(model.forward(x), y);
+            let logits = model.forward(x);
+            let loss = if options.listwise_weight > 0.0 {
+                bce_with_logits(logits.clone(), y.clone())
+                    + listwise_cross_entropy(logits, y) * options.listwise_weight
+            } else {
+                bce_with_logits(logits, y)
+            };
             let value = f64::from(scalar(loss.clone()));
             let grads = GradientsParams::from_grads(loss.backward(), &model);
             model = optim.step(lr, model, grads);

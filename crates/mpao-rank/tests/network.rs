@@ -4,7 +4,7 @@
 use burn::tensor::{Device, Tensor, TensorData};
 use mpao_rank::data::Sample;
 use mpao_rank::input::{Augmentation, InputImage};
-use mpao_rank::model::{bce_with_logits, prior_logits, RankNetConfig};
+use mpao_rank::model::{bce_with_logits, listwise_cross_entropy, prior_logits, RankNetConfig};
 use mpao_rank::store::{load_weights, save_model, ModelInfo};
 use mpao_rank::train::{evaluate, train, TrainEvent, TrainInit, TrainOptions};
 use mpao_search::theta::SIZE;
@@ -102,6 +102,7 @@ fn training_resumes_exactly_and_weights_round_trip() {
         batch_size: 3,
         learning_rate: 1e-3,
         seed: 5,
+        listwise_weight: 0.05,
         augmentation: Augmentation::default(),
     };
     let init = TrainInit::default();
@@ -187,4 +188,21 @@ fn training_resumes_exactly_and_weights_round_trip() {
         load_weights(other.init(&device), &dir.join("c/model.safetensors"), false).unwrap_err();
     assert!(err.to_string().contains("model.safetensors"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn listwise_loss_matches_the_closed_form() {
+    let _turn = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let device = Device::flex();
+    // Row 0: positives 1 and 2 → −(log p1 + log p2)/2; row 1: none → not counted.
+    let x = [0.5f32, 1.0, -1.0, 2.0, 0.0, 0.0];
+    let y = [0.0f32, 1.0, 1.0, 0.0, 0.0, 0.0];
+    let z: f64 = x[..3].iter().map(|&v| f64::from(v).exp()).sum();
+    let expect = -((1.0f64.exp() / z).ln() + ((-1.0f64).exp() / z).ln()) / 2.0;
+    let loss = listwise_cross_entropy(
+        Tensor::<2>::from_data(TensorData::new(x.to_vec(), [2, 3]), &device),
+        Tensor::<2>::from_data(TensorData::new(y.to_vec(), [2, 3]), &device),
+    );
+    let got = f64::from(loss.into_data().try_to_vec::<f32>().unwrap()[0]);
+    assert!((got - expect).abs() < 1e-5, "{got} vs {expect}");
 }

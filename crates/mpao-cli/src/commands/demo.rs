@@ -262,6 +262,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         batch_size: 32,
         learning_rate: 1e-3,
         views: args.train_views,
+        listwise_weight: 0.0,
         seed: 0,
         init_weights: None,
         json: false,

@@ -88,9 +88,19 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         }
     });
     let methods = parse_methods(&method_list)?;
-    let imitator = match (&args.imitation, methods.iter().any(|m| matches!(m, Method::ImitationLearning | Method::ImitationLearningLoose))) {
+    let imitator = match (
+        &args.imitation,
+        methods.iter().any(|m| {
+            matches!(
+                m,
+                Method::ImitationLearning | Method::ImitationLearningLoose
+            )
+        }),
+    ) {
         (Some(dir), true) => Some(mpao_rank::imitation_train::Imitator::load(dir)?),
-        (None, true) => bail!("methods il and il-loose need --imitation MODEL (from mpao train --kind imitation)"),
+        (None, true) => bail!(
+            "methods il and il-loose need --imitation MODEL (from mpao train --kind imitation)"
+        ),
         _ => None,
     };
     if args.max_tries == 0 {

@@ -43,6 +43,9 @@ pub struct TrainArgs {
     /// Adam's initial learning rate (cosine decay to 5 %).
     #[arg(long, default_value_t = 1e-3)]
     pub(crate) learning_rate: f64,
+    /// Weight of the listwise cross-entropy added to BCE (0: BCE alone, as the paper).
+    #[arg(long, default_value_t = 0.0)]
+    pub(crate) listwise_weight: f64,
     /// Training views per object.
     #[arg(long, default_value_t = 2)]
     pub(crate) views: usize,
@@ -81,6 +84,12 @@ pub fn run(args: TrainArgs) -> Result<()> {
     })?;
     if args.epochs == 0 || args.batch_size == 0 || args.views == 0 {
         bail!("--epochs, --batch-size and --views must be at least 1");
+    }
+    if !(args.listwise_weight.is_finite() && args.listwise_weight >= 0.0) {
+        bail!(
+            "--listwise-weight {}: must be a number ≥ 0",
+            args.listwise_weight
+        );
     }
     if !(args.learning_rate.is_finite() && args.learning_rate > 0.0) {
         bail!(
@@ -145,6 +154,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         batch_size: args.batch_size,
         learning_rate: args.learning_rate,
         seed: args.seed,
+        listwise_weight: args.listwise_weight,
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
