@@ -220,3 +220,54 @@ fn bad_model_files_are_named_in_the_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("teleport"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn crosscheck_problems_export_and_both_planner_variants_solve_them() {
+    let d = workdir().with_extension("cc");
+    std::fs::create_dir_all(&d).unwrap();
+    let problems = d.join("problems.json");
+    ok(&mpao(&[
+        "baseline",
+        "crosscheck",
+        "--export",
+        s(&problems),
+        "--count",
+        "2",
+    ]));
+    for variant in ["projected", "tangent-bundle"] {
+        let out: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+            "baseline",
+            "crosscheck",
+            "--problems",
+            s(&problems),
+            "--budget",
+            "2",
+            "--runs",
+            "1",
+            "--variant",
+            variant,
+            "--json",
+        ])))
+        .unwrap();
+        let results = out["results"].as_array().unwrap();
+        assert_eq!(results.len(), 2);
+        for r in results {
+            assert_eq!(r["success"], true, "{variant}: {r}");
+            assert!(r["max_translation_deviation"].as_f64().unwrap() <= 0.01);
+            assert!(r["max_rotation_deviation"].as_f64().unwrap() <= 0.01);
+        }
+    }
+    // A malformed problem file names the file.
+    std::fs::write(&problems, "[{\"name\": 3}]").unwrap();
+    let out = mpao(&[
+        "baseline",
+        "crosscheck",
+        "--problems",
+        s(&problems),
+        "--budget",
+        "1",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("problems.json"));
+    let _ = std::fs::remove_dir_all(&d);
+}

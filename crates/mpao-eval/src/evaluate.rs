@@ -320,6 +320,22 @@ pub fn evaluate_split(
                     });
                 }
             }
+            if views[k].is_none() {
+                // No valid view of this object: every method's query fails.
+                for &method in &settings.methods {
+                    results.push(QueryResult {
+                        object: object.id.clone(),
+                        articulation: object.articulation,
+                        method,
+                        tries: None,
+                        success: false,
+                        translation_deviation: None,
+                        rotation_deviation: None,
+                        seconds: 0.0,
+                        rank_seconds: 0.0,
+                    });
+                }
+            }
             progress();
             (
                 results,

@@ -97,7 +97,8 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
         s,
         "A query returns the first plan that passes the check against the view's partial observation; \
          it succeeds within k tries when that plan came at try ≤ k and is feasible in the full simulator \
-         (0.01 m / 0.01 rad, no collision). Full search = some candidate of all 7040 is feasible.\n"
+         (0.01 m / 0.01 rad, no collision). Full search = some candidate of all 7040 is feasible. \
+         An object without a valid view counts as a failed query for every method.\n"
     );
     for &t in &ArticulationType::ALL {
         let of: Vec<&Curve> = curves.iter().filter(|c| c.articulation == t).collect();
