@@ -218,7 +218,7 @@ pub fn hungarian(cost: &[f64], rows: usize, cols: usize) -> Vec<usize> {
 }
 
 /// Training targets of one image: for each proposal, the plan it must move to (its matched
-/// ground truth) and whether it was matched; and the error each proposal's head must predict.
+/// ground truth) and whether it was matched; and the (log) error each proposal's head must predict.
 pub fn match_targets(predicted: &[f32], truth: &[Vec<f32>]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let k = PROPOSALS;
     let mut target = predicted.to_vec();
@@ -232,7 +232,7 @@ pub fn match_targets(predicted: &[f32], truth: &[Vec<f32>]) -> (Vec<f32>, Vec<f3
                 .fold(f64::INFINITY, f64::min)
         })
         .collect();
-    let mut error_target: Vec<f32> = errors.iter().map(|&e| e as f32).collect();
+    let mut error_targets: Vec<f32> = errors.iter().map(|&e| error_target(e)).collect();
     let m = truth.len().min(k);
     if m > 0 {
         let cost: Vec<f64> = truth[..m]
@@ -243,10 +243,17 @@ pub fn match_targets(predicted: &[f32], truth: &[Vec<f32>]) -> (Vec<f32>, Vec<f3
         for (i, j) in hungarian(&cost, m, k).into_iter().enumerate() {
             target[j * PLAN_DIM..(j + 1) * PLAN_DIM].copy_from_slice(&truth[i]);
             mask[j] = 1.0;
-            error_target[j] = cost[i * k + j] as f32;
+            error_targets[j] = error_target(cost[i * k + j]);
         }
     }
-    (target, mask, error_target)
+    (target, mask, error_targets)
+}
+
+/// The error head's target for a proposal with mean squared error `e`: ln(e + 10⁻³). On the log
+/// scale the head's loss grows slowly with how wrong a proposal is (predicting the raw error fed
+/// a quartic loss back into the shared trunk and training diverged on the `paper` preset).
+pub fn error_target(e: f64) -> f32 {
+    (e + 1e-3).ln() as f32
 }
 
 /// The batch loss: mean squared error of matched proposals plus the error head's squared error.
@@ -327,6 +334,6 @@ mod tests {
         assert_eq!(mask.iter().filter(|&&m| m > 0.0).count(), 1);
         assert_eq!(mask[7], 1.0);
         assert_eq!(&target[7 * PLAN_DIM..8 * PLAN_DIM], &t0[..]);
-        assert!((f64::from(err[7]) - 0.01 / PLAN_DIM as f64).abs() < 1e-7);
+        assert!((err[7] - error_target(0.01 / PLAN_DIM as f64)).abs() < 1e-6);
     }
 }

@@ -194,7 +194,10 @@ pub fn train_imitation(
         }
     }
     net.set_mean_plan(&mean, &device);
-    let optim: ModuleOptimizer = AdamConfig::new().init();
+    // Clipped gradients: regression targets in radians give the first steps large gradients.
+    let optim: ModuleOptimizer = AdamConfig::new()
+        .with_grad_clipping(Some(burn::grad_clipping::GradientClippingConfig::Norm(1.0)))
+        .init();
     let (mut net, mut optim, start, mut metrics) =
         resume::<ImitationNet, ImitationEpoch>(dir, &config, train.len(), net, optim)?;
     let steps = train.len().div_ceil(options.batch_size.max(1));
