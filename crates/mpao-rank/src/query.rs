@@ -2,7 +2,7 @@
 //! each plan against the partial observation of the view, and return the first that passes.
 
 use mpao_check::{CandidateOutcome, SceneCollider, SphereModel};
-use mpao_render::observation::observed_scene;
+use mpao_render::observation::{observed_scene, Region};
 use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::View;
 use mpao_robot::SerialChain;
@@ -10,6 +10,14 @@ use mpao_search::label::ObjectLabeler;
 use mpao_search::search::scene_collider;
 use mpao_search::theta::ThetaSet;
 use mpao_world::Scene;
+
+/// Observed points farther than this from the closed handle (horizontally) are left out (m): a
+/// plan grasps the handle, so its shoulder stays within the arm's 1.1 m reach of the handle's
+/// path, and every point of the arm or base column within another ~1.2 m of the shoulder; a
+/// door's handle travels up to ~0.9 m from where it starts. 3.2 m covers all of it.
+pub const REACH_RADIUS: f64 = 3.2;
+/// Observed points above this are left out (m): the highest base (1.5 m) plus the arm's reach.
+pub const REACH_TOP: f64 = 2.8;
 
 /// The scene as one view shows it (observed voxels + the articulated objects), ready to check.
 pub struct Observation {
@@ -28,6 +36,11 @@ impl Observation {
             &view.image,
             &view.camera,
             &[OBJECT_ID_BASE + index as u16],
+            Some(Region {
+                center: scene.objects[index].handle.position,
+                radius: REACH_RADIUS,
+                top: REACH_TOP,
+            }),
         );
         let collider = scene_collider(&observed);
         Self {

@@ -24,11 +24,26 @@ pub const MAX_RANGE: f64 = 5.0;
 /// Growth of the occupied cubes (m): none, the cubes already contain their points.
 pub const MARGIN: f64 = 0.0;
 
-/// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids`.
+/// Where observed points matter: within `radius` (horizontally) of `center` and below `top`.
+/// Points farther away cannot touch a robot whose base stands within reach of the object, and
+/// leaving them out keeps the observation's collider small.
+#[derive(Clone, Copy, Debug)]
+pub struct Region {
+    /// Centre (scene frame; only x and y are used).
+    pub center: nalgebra::Vector3<f64>,
+    /// Horizontal radius (m).
+    pub radius: f64,
+    /// Height above which points are ignored (m).
+    pub top: f64,
+}
+
+/// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids` and,
+/// with a `region`, points outside it.
 pub fn observed_voxels(
     image: &RgbdImage,
     camera: &Camera,
     exclude_ids: &[u16],
+    region: Option<Region>,
 ) -> Vec<OrientedBox> {
     let mut voxels = mpao_world::voxels::VoxelBounds::new(VOXEL);
     let forward = camera.forward();
@@ -44,6 +59,12 @@ pub fn observed_voxels(
             if p.z < VOXEL {
                 continue;
             }
+            if let Some(r) = &region {
+                let (dx, dy) = (p.x - r.center.x, p.y - r.center.y);
+                if p.z > r.top || dx * dx + dy * dy > r.radius * r.radius {
+                    continue;
+                }
+            }
             voxels.add(p);
         }
     }
@@ -51,15 +72,16 @@ pub fn observed_voxels(
     voxels.into_merged_boxes(MARGIN, VOXEL, 1e-9)
 }
 
-/// The scene as the robot knows it from one view: observed voxels as static geometry, and the
-/// same articulated objects (their parts come from the articulation model).
+/// The scene as the robot knows it from one view: observed voxels (within `region`, if given) as
+/// static geometry, and the same articulated objects (their parts come from the articulation model).
 pub fn observed_scene(
     scene: &Scene,
     image: &RgbdImage,
     camera: &Camera,
     exclude_ids: &[u16],
+    region: Option<Region>,
 ) -> Scene {
-    let static_elements = observed_voxels(image, camera, exclude_ids)
+    let static_elements = observed_voxels(image, camera, exclude_ids, region)
         .into_iter()
         .enumerate()
         .map(|(k, shape)| StaticElement {

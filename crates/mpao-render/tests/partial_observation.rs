@@ -169,7 +169,7 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
     assert!(seen
         .project(&c)
         .is_some_and(|(u, v, _)| (0.0..320.0).contains(&u) && (0.0..240.0).contains(&v)));
-    let observed = observed_scene(&blocked, &render(&render_scene, &seen), &seen, &drawer_ids);
+    let observed = observed_scene(&blocked, &render(&render_scene, &seen), &seen, &drawer_ids, None);
     let failure = checker_outcome(&chain, &model, &observed, &candidate, &trajectory);
     assert!(
         matches!(
@@ -207,6 +207,7 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
         &render(&render_scene, &hidden),
         &hidden,
         &drawer_ids,
+        None,
     );
     assert!(
         !observed.static_elements.is_empty(),

@@ -1,7 +1,8 @@
 //! Points gathered into voxels, each voxel keeping the bounds of its points: how scans and depth
 //! images become box geometry (a seen plane stays a thin slab, not a layer of cubes).
 
-use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use nalgebra::Vector3;
 
@@ -10,11 +11,36 @@ use crate::scene::OrientedBox;
 /// Integer voxel coordinates.
 type VoxelKey = (i64, i64, i64);
 
+/// A multiply-rotate hasher for voxel keys. Hand-written because accumulating a depth image's
+/// 77 000 points dominated building the partial observation with an ordered map (and SipHash is
+/// several times slower for three integers); outputs are sorted, so iteration order never leaks.
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+type Cells = HashMap<VoxelKey, (Vector3<f64>, Vector3<f64>), BuildHasherDefault<KeyHasher>>;
+
 /// Accumulates points into voxels of edge `voxel`.
 #[derive(Clone, Debug)]
 pub struct VoxelBounds {
     voxel: f64,
-    cells: BTreeMap<VoxelKey, (Vector3<f64>, Vector3<f64>)>,
+    cells: Cells,
 }
 
 impl VoxelBounds {
@@ -22,7 +48,7 @@ impl VoxelBounds {
     pub fn new(voxel: f64) -> Self {
         Self {
             voxel,
-            cells: BTreeMap::new(),
+            cells: Cells::default(),
         }
     }
 
@@ -38,6 +64,13 @@ impl VoxelBounds {
         let cell = self.cells.entry(key).or_insert((p, p));
         cell.0 = cell.0.inf(&p);
         cell.1 = cell.1.sup(&p);
+    }
+
+    /// The voxels in key order.
+    fn sorted(self) -> Vec<(VoxelKey, (Vector3<f64>, Vector3<f64>))> {
+        let mut cells: Vec<_> = self.cells.into_iter().collect();
+        cells.sort_unstable_by_key(|(k, _)| *k);
+        cells
     }
 
     /// Number of occupied voxels.
@@ -60,16 +93,17 @@ impl VoxelBounds {
     /// instead of thousands, which is what makes a collider of a depth image quick to build.
     pub fn into_merged_boxes(self, margin: f64, gap: f64, tolerance: f64) -> Vec<OrientedBox> {
         // (voxel key, lo, hi); keys give the run structure, bounds the geometry.
+        let voxel = self.voxel;
         let mut boxes: Vec<(VoxelKey, Vector3<f64>, Vector3<f64>)> = self
-            .cells
+            .sorted()
             .into_iter()
             .map(|(k, (mut lo, mut hi))| {
                 // Along an axis the points span (nearly) the whole voxel, take the voxel's faces:
                 // neighbours then share faces exactly, whatever the pixel sampling.
                 for (a, key) in [k.0, k.1, k.2].into_iter().enumerate() {
-                    if hi[a] - lo[a] >= self.voxel - gap {
-                        lo[a] = key as f64 * self.voxel;
-                        hi[a] = lo[a] + self.voxel;
+                    if hi[a] - lo[a] >= voxel - gap {
+                        lo[a] = key as f64 * voxel;
+                        hi[a] = lo[a] + voxel;
                     }
                 }
                 (k, lo, hi)
@@ -125,9 +159,9 @@ impl VoxelBounds {
     /// One box per occupied voxel: its points' bounds grown by `margin`, in voxel order.
     pub fn into_boxes(self, margin: f64) -> impl Iterator<Item = OrientedBox> {
         let m = Vector3::repeat(margin);
-        self.cells
-            .into_values()
-            .map(move |(lo, hi)| OrientedBox::from_min_max(lo - m, hi + m))
+        self.sorted()
+            .into_iter()
+            .map(move |(_, (lo, hi))| OrientedBox::from_min_max(lo - m, hi + m))
     }
 }
 
