@@ -8,6 +8,7 @@
 
 use mpao_world::OrientedBox;
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 
 /// Largest sphere radius the per-cell box lists are built for (larger spheres test every box).
 pub const MAX_QUERY_RADIUS: f64 = 0.15;
@@ -99,53 +100,69 @@ impl SceneCollider {
         let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
         let n = dims[0] * dims[1] * dims[2];
         let half_diagonal = CELL * 3f64.sqrt() / 2.0;
+        // Each box's cell ranges (within BAND of its axis-aligned bounds), then the grid layer by
+        // layer of z in parallel: layers are contiguous in the cell order, so each worker owns
+        // its slice of the clearance field and its own (cell, box) pairs, visited in box order.
+        let ranges: Vec<[std::ops::Range<usize>; 3]> = boxes
+            .iter()
+            .map(|raw| {
+                let mut blo = Vector3::repeat(f64::INFINITY);
+                let mut bhi = Vector3::repeat(f64::NEG_INFINITY);
+                for c in raw.corners() {
+                    blo = blo.inf(&c);
+                    bhi = bhi.sup(&c);
+                }
+                [0, 1, 2].map(|k| {
+                    let a = (((blo[k] - BAND - origin[k]) / CELL).floor().max(0.0)) as usize;
+                    let z = (((bhi[k] + BAND - origin[k]) / CELL).ceil() as usize).min(dims[k]);
+                    a..z
+                })
+            })
+            .collect();
+        let layer = dims[0] * dims[1];
         let mut clearance = vec![BAND as f32; n];
-        // (cell, box) pairs, bucketed by cell below: one flat vector instead of a Vec per cell
+        // (cell, box) pairs, bucketed by cell below: flat vectors instead of a Vec per cell
         // (the per-cell allocations were half the build time of a depth image's collider).
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        for (bi, (b, raw)) in prepared.iter().zip(boxes).enumerate() {
-            // Cells within BAND of the box's axis-aligned bounds.
-            let mut blo = Vector3::repeat(f64::INFINITY);
-            let mut bhi = Vector3::repeat(f64::NEG_INFINITY);
-            for c in raw.corners() {
-                blo = blo.inf(&c);
-                bhi = bhi.sup(&c);
-            }
-            let cell_range = |k: usize| {
-                let a = (((blo[k] - BAND - origin[k]) / CELL).floor().max(0.0)) as usize;
-                let z = (((bhi[k] + BAND - origin[k]) / CELL).ceil() as usize).min(dims[k]);
-                a..z
-            };
-            for ix in cell_range(0) {
-                for iy in cell_range(1) {
-                    for iz in cell_range(2) {
-                        let center = origin
-                            + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.5)
-                                * CELL;
-                        let d = b.signed_distance(&center);
-                        let c = (iz * dims[1] + iy) * dims[0] + ix;
-                        let bound = round_down(d);
-                        if bound < clearance[c] {
-                            clearance[c] = bound;
-                        }
-                        if d <= half_diagonal + MAX_QUERY_RADIUS {
-                            pairs.push((c as u32, bi as u32));
+        let layer_pairs: Vec<Vec<(u32, u32)>> = clearance
+            .par_chunks_mut(layer)
+            .enumerate()
+            .map(|(iz, slab)| {
+                let mut pairs = Vec::new();
+                for (bi, (b, r)) in prepared.iter().zip(&ranges).enumerate() {
+                    if !r[2].contains(&iz) {
+                        continue;
+                    }
+                    for ix in r[0].clone() {
+                        for iy in r[1].clone() {
+                            let center = origin
+                                + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.5)
+                                    * CELL;
+                            let d = b.signed_distance(&center);
+                            let local = iy * dims[0] + ix;
+                            let bound = round_down(d);
+                            if bound < slab[local] {
+                                slab[local] = bound;
+                            }
+                            if d <= half_diagonal + MAX_QUERY_RADIUS {
+                                pairs.push(((iz * layer + local) as u32, bi as u32));
+                            }
                         }
                     }
                 }
-            }
-        }
+                pairs
+            })
+            .collect();
         let mut list_start = vec![0u32; n + 1];
-        for &(c, _) in &pairs {
+        for &(c, _) in layer_pairs.iter().flatten() {
             list_start[c as usize + 1] += 1;
         }
         for c in 0..n {
             list_start[c + 1] += list_start[c];
         }
         let mut fill = list_start.clone();
-        let mut lists = vec![0u32; pairs.len()];
-        // Boxes were visited in index order, so each cell's list stays in box order.
-        for &(c, b) in &pairs {
+        let mut lists = vec![0u32; list_start[n] as usize];
+        // Within a layer boxes were visited in index order, so each cell's list stays in box order.
+        for &(c, b) in layer_pairs.iter().flatten() {
             lists[fill[c as usize] as usize] = b;
             fill[c as usize] += 1;
         }

@@ -169,7 +169,13 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
     assert!(seen
         .project(&c)
         .is_some_and(|(u, v, _)| (0.0..320.0).contains(&u) && (0.0..240.0).contains(&v)));
-    let observed = observed_scene(&blocked, &render(&render_scene, &seen), &seen, &drawer_ids, None);
+    let observed = observed_scene(
+        &blocked,
+        &render(&render_scene, &seen),
+        &seen,
+        &drawer_ids,
+        None,
+    );
     let failure = checker_outcome(&chain, &model, &observed, &candidate, &trajectory);
     assert!(
         matches!(
