@@ -10,12 +10,16 @@ use mpao_world::OrientedBox;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
+const _: () = assert!(BAND > MAX_QUERY_RADIUS + 0.0433);
+
 /// Largest sphere radius the per-cell box lists are built for (larger spheres test every box).
 pub const MAX_QUERY_RADIUS: f64 = 0.15;
 /// Grid cell edge (m).
 pub const CELL: f64 = 0.05;
-/// Clearances are only resolved up to this distance (m); farther cells store this bound.
-const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
+/// Clearances are only resolved up to this distance (m); farther cells store this bound. It only
+/// has to exceed the largest query radius plus a cell's half diagonal (0.193 m): a sphere in a
+/// cell at clearance BAND is then clear of everything.
+const BAND: f64 = MAX_QUERY_RADIUS + 0.05;
 
 /// A box prepared for fast exact sphere tests (static boxes here, the base column in the
 /// feasibility check).
