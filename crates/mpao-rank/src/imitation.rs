@@ -217,9 +217,12 @@ pub fn hungarian(cost: &[f64], rows: usize, cols: usize) -> Vec<usize> {
     assignment
 }
 
+/// Per image: target plans, match mask and error targets (see [`match_targets`]).
+pub type Targets = (Vec<f32>, Vec<f32>, Vec<f32>);
+
 /// Training targets of one image: for each proposal, the plan it must move to (its matched
 /// ground truth) and whether it was matched; and the (log) error each proposal's head must predict.
-pub fn match_targets(predicted: &[f32], truth: &[Vec<f32>]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+pub fn match_targets(predicted: &[f32], truth: &[Vec<f32>]) -> Targets {
     let k = PROPOSALS;
     let mut target = predicted.to_vec();
     let mut mask = vec![0f32; k];
@@ -260,11 +263,11 @@ pub fn error_target(e: f64) -> f32 {
 pub fn imitation_loss(
     plans: Tensor<3>,
     errors: Tensor<2>,
-    targets: &[(Vec<f32>, Vec<f32>, Vec<f32>)],
+    targets: &[Targets],
     device: &Device,
 ) -> Tensor<1> {
     let b = targets.len();
-    let flat = |f: &dyn Fn(&(Vec<f32>, Vec<f32>, Vec<f32>)) -> &Vec<f32>| -> Vec<f32> {
+    let flat = |f: &dyn Fn(&Targets) -> &Vec<f32>| -> Vec<f32> {
         targets.iter().flat_map(|t| f(t).iter().copied()).collect()
     };
     let target = Tensor::<3>::from_data(

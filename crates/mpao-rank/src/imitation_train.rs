@@ -209,8 +209,9 @@ pub fn train_imitation(
     let plain = Device::flex();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
-        let mut rng =
-            rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ (epoch as u64 + 1) * 0x2545_F491);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+            options.seed ^ ((epoch as u64 + 1) * 0x2545_F491),
+        );
         let mut order: Vec<usize> = (0..train.len()).collect();
         order.shuffle(&mut rng);
         let mut loss_sum = 0.0;

@@ -203,7 +203,10 @@ mod tests {
         for _ in 0..200 {
             let out = aug.apply(&img, &mut rng);
             let [u, v] = out.marker;
-            assert!(u >= 3.0 && u <= 36.0 && v >= 3.0 && v <= 26.0, "{u} {v}");
+            assert!(
+                (3.0..=36.0).contains(&u) && (3.0..=26.0).contains(&v),
+                "{u} {v}"
+            );
             let i = 3 * (v as usize * 40 + u as usize);
             assert_eq!(&out.rgb[i..i + 3], &[255, 0, 0]);
         }

@@ -310,8 +310,9 @@ pub fn train(
     let plain = Device::flex();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
-        let mut rng =
-            rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ (epoch as u64 + 1) * 0x5851_F42D);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+            options.seed ^ ((epoch as u64 + 1) * 0x5851_F42D),
+        );
         let mut order: Vec<usize> = (0..train.len()).collect();
         order.shuffle(&mut rng);
         let progress = (epoch * steps) as f64 / (options.epochs * steps).max(1) as f64;

@@ -34,7 +34,10 @@ impl Hasher for KeyHasher {
     }
 }
 
-type Cells = HashMap<VoxelKey, (Vector3<f64>, Vector3<f64>), BuildHasherDefault<KeyHasher>>;
+/// A voxel's point bounds (min, max).
+type Bounds = (Vector3<f64>, Vector3<f64>);
+
+type Cells = HashMap<VoxelKey, Bounds, BuildHasherDefault<KeyHasher>>;
 
 /// Accumulates points into voxels of edge `voxel`.
 #[derive(Clone, Debug)]
@@ -67,7 +70,7 @@ impl VoxelBounds {
     }
 
     /// The voxels in key order.
-    fn sorted(self) -> Vec<(VoxelKey, (Vector3<f64>, Vector3<f64>))> {
+    fn sorted(self) -> Vec<(VoxelKey, Bounds)> {
         let mut cells: Vec<_> = self.cells.into_iter().collect();
         cells.sort_unstable_by_key(|(k, _)| *k);
         cells
