@@ -366,14 +366,8 @@ fn ik_initialization(
     id: &str,
 ) -> Option<(usize, Candidate, Vec<f64>)> {
     let object = &observation.scene.objects[index];
-    let mut checker = FeasibilityChecker::new(
-        inputs.chain,
-        inputs.model,
-        &observation.collider,
-        &observation.scene,
-        object,
-        PlanTolerances::default(),
-    );
+    let mut checker =
+        observation.checker(inputs.chain, inputs.model, index, PlanTolerances::default());
     let ik = MobileIk::new(object, &checker.scene_waypoints()[0]).ok()?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, id));
     for tries in 1..=settings.max_tries {
@@ -411,15 +405,7 @@ fn first_passing_trajectory(
     max_tries: usize,
     tolerances: PlanTolerances,
 ) -> Option<(usize, Candidate, Vec<f64>)> {
-    let object = &observation.scene.objects[index];
-    let mut checker = FeasibilityChecker::new(
-        inputs.chain,
-        inputs.model,
-        &observation.collider,
-        &observation.scene,
-        object,
-        tolerances,
-    );
+    let mut checker = observation.checker(inputs.chain, inputs.model, index, tolerances);
     plans
         .iter()
         .take(max_tries)

@@ -17,8 +17,6 @@ use mpao_robot::SerialChain;
 use mpao_search::search::scene_collider;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{Split, World};
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::data::{input_of_view, map_objects, read_labels, view_seed, Sample};
@@ -28,8 +26,8 @@ use crate::imitation::{
 };
 use crate::model::RankNetConfig;
 use crate::train::{
-    batch_images, cosine_lr, materialize, record_err, resume, save_checkpoint, scalar, TrainEvent,
-    TrainOptions,
+    batch_images, cosine_lr, epoch_order, materialize, record_err, resume, save_checkpoint, scalar,
+    TrainEvent, TrainOptions,
 };
 use crate::RankError;
 
@@ -209,11 +207,7 @@ pub fn train_imitation(
     let plain = Device::flex();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-            options.seed ^ ((epoch as u64 + 1) * 0x2545_F491),
-        );
-        let mut order: Vec<usize> = (0..train.len()).collect();
-        order.shuffle(&mut rng);
+        let (mut rng, order) = epoch_order(options.seed, 0x2545_F491, epoch, train.len());
         let mut loss_sum = 0.0;
         for (k, chunk) in order.chunks(options.batch_size.max(1)).enumerate() {
             let t = (epoch * steps + k) as f64 / (options.epochs * steps).max(1) as f64;

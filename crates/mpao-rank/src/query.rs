@@ -50,6 +50,26 @@ impl Observation {
     }
 }
 
+impl Observation {
+    /// A feasibility checker of object `index` against this observation at `tolerances`.
+    pub fn checker<'a>(
+        &'a self,
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        index: usize,
+        tolerances: mpao_decode::PlanTolerances,
+    ) -> mpao_check::FeasibilityChecker<'a> {
+        mpao_check::FeasibilityChecker::new(
+            chain,
+            model,
+            &self.collider,
+            &self.scene,
+            &self.scene.objects[index],
+            tolerances,
+        )
+    }
+}
+
 /// The plan a query returns.
 #[derive(Clone, Debug)]
 pub struct QueryPlan {

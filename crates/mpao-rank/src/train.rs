@@ -158,6 +158,20 @@ pub(crate) fn materialize<N: Module>(module: N) -> N {
     module.load_record(record)
 }
 
+/// The random stream and sample order of `epoch` (seeded by `seed` and a trainer's `salt`, so a
+/// resumed run draws exactly what the uninterrupted one would).
+pub(crate) fn epoch_order(
+    seed: u64,
+    salt: u64,
+    epoch: usize,
+    samples: usize,
+) -> (rand_chacha::ChaCha8Rng, Vec<usize>) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ ((epoch as u64 + 1) * salt));
+    let mut order: Vec<usize> = (0..samples).collect();
+    order.shuffle(&mut rng);
+    (rng, order)
+}
+
 /// Adam's step size at training progress `t` ∈ [0, 1]: cosine decay from `base` to 5 % of it.
 pub(crate) fn cosine_lr(base: f64, t: f64) -> f64 {
     base * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
@@ -310,11 +324,7 @@ pub fn train(
     let plain = Device::flex();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-            options.seed ^ ((epoch as u64 + 1) * 0x5851_F42D),
-        );
-        let mut order: Vec<usize> = (0..train.len()).collect();
-        order.shuffle(&mut rng);
+        let (mut rng, order) = epoch_order(options.seed, 0x5851_F42D, epoch, train.len());
         let progress = (epoch * steps) as f64 / (options.epochs * steps).max(1) as f64;
         let mut loss_sum = 0.0;
         for (k, chunk) in order.chunks(options.batch_size.max(1)).enumerate() {
