@@ -19,13 +19,15 @@ pub struct PlotError {
     pub reason: String,
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(60, 170, 80),
     RGBColor(60, 110, 210),
     RGBColor(235, 140, 40),
     RGBColor(200, 60, 190),
-    RGBColor(90, 90, 90),
+    RGBColor(120, 120, 120),
     RGBColor(200, 40, 40),
+    RGBColor(20, 20, 20),
+    RGBColor(40, 180, 190),
 ];
 
 fn register_font() {
