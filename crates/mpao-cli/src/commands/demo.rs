@@ -262,6 +262,9 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         batch_size: 32,
         learning_rate: 1e-3,
         views: args.train_views,
+        // BCE alone: on the small preset's 20 training objects the listwise term pulls the
+        // ranking away from the prior faster than the images can justify (drawers within 10
+        // tries: 1/3 with it, 3/3 without).
         listwise_weight: 0.0,
         seed: 0,
         init_weights: None,
@@ -303,7 +306,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     md.push_str(
         "![test scene](test_scene.png)\n\n## Full-information search (Table II, Fig. 5)\n\n",
     );
-    md.push_str(&table_md);
+    md.push_str(&table_md.replacen("# Table II", "### Table II", 1));
     md.push_str("\n\n![Fig. 5](fig5.png)\n\n## Training of the ranking network\n\n");
     md.push_str("![loss](../model/loss.png)\n\n![validation](../model/val_success.png)\n\n");
     md.push_str(

@@ -43,8 +43,9 @@ pub struct TrainArgs {
     /// Adam's initial learning rate (cosine decay to 5 %).
     #[arg(long, default_value_t = 1e-3)]
     pub(crate) learning_rate: f64,
-    /// Weight of the listwise cross-entropy added to BCE (0: BCE alone, as the paper).
-    #[arg(long, default_value_t = 0.0)]
+    /// Weight of the listwise cross-entropy added to BCE (0: BCE alone, as the paper; the default
+    /// 0.05 ranks doors and ovens far better, see docs/learning.md).
+    #[arg(long, default_value_t = 0.05)]
     pub(crate) listwise_weight: f64,
     /// Training views per object.
     #[arg(long, default_value_t = 2)]
