@@ -193,13 +193,19 @@ pub fn evaluate_split(
         ranking(&scores)
     });
     let objects = objects_of(world, split);
+    // One collider per scene of the split, shared by its objects.
+    let colliders: Vec<Option<mpao_check::SceneCollider>> = world
+        .scenes
+        .par_iter()
+        .map(|s| (s.split == split).then(|| scene_collider(s)))
+        .collect();
     let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
         .par_iter()
         .enumerate()
         .map(|(k, &(si, oi))| {
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
-            let collider = scene_collider(scene);
+            let collider = colliders[si].as_ref().expect("built for the split's scenes");
             let full = ObjectLabeler::new(
                 inputs.chain,
                 inputs.model,

@@ -17,6 +17,7 @@ use mpao_robot::SerialChain;
 use mpao_search::search::scene_collider;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{Split, World};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::data::{input_of_view, map_objects, read_labels, view_seed, Sample};
@@ -72,16 +73,22 @@ pub fn build_imitation_samples(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<ImitationSample>, RankError> {
     let (chain, model, theta) = robot;
+    // One collider per scene of the split, shared by its objects.
+    let colliders: std::collections::HashMap<&str, mpao_check::SceneCollider> = world
+        .scenes
+        .par_iter()
+        .filter(|s| s.split == split)
+        .map(|s| (s.id.as_str(), scene_collider(s)))
+        .collect();
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
         let result = read_labels(labels_dir, &object.id).map(|labels| {
             let feasible: Vec<usize> = (0..labels.len()).filter(|&k| labels[k] != 0).collect();
             let step = feasible.len().div_ceil(PROPOSALS).max(1);
-            let collider = scene_collider(scene);
             let mut checker = FeasibilityChecker::new(
                 chain,
                 model,
-                &collider,
+                &colliders[scene.id.as_str()],
                 scene,
                 object,
                 PlanTolerances::default(),
