@@ -167,7 +167,8 @@ pub fn evaluate_split(
             Some((ranking(&scores), seconds))
         })
         .collect();
-    let proposals: Vec<Option<Proposals>> = objects_of(world, split)
+    let objects = objects_of(world, split);
+    let proposals: Vec<Option<Proposals>> = objects
         .iter()
         .zip(&views)
         .map(|(&(si, oi), v)| {
@@ -192,7 +193,6 @@ pub fn evaluate_split(
         let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
         ranking(&scores)
     });
-    let objects = objects_of(world, split);
     // One collider per scene of the split, shared by its objects.
     let colliders: Vec<Option<mpao_check::SceneCollider>> = world
         .scenes
