@@ -187,7 +187,7 @@ pub fn train_imitation(
             "imitation training (with a feasible plan)".into(),
         ));
     }
-    let device = Device::flex().autodiff();
+    let device = crate::train::training_device();
     device.seed(options.seed);
     let mut net = materialize(ImitationNet::new(&config, &device));
     let truths = train.iter().flat_map(|s| s.truths.iter());
@@ -211,7 +211,7 @@ pub fn train_imitation(
         epochs: options.epochs,
         steps,
     });
-    let plain = Device::flex();
+    let plain = device.clone().inner();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
         let (mut rng, order) = epoch_order(options.seed, 0x2545_F491, epoch, train.len());

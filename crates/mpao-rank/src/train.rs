@@ -172,6 +172,16 @@ pub(crate) fn epoch_order(
     (rng, order)
 }
 
+/// The device training runs on: burn's CUDA backend (GPU 0) when built with the `cuda` feature,
+/// else its pure-Rust CPU backend; with gradients.
+pub fn training_device() -> Device {
+    #[cfg(feature = "cuda")]
+    let device = Device::cuda(0);
+    #[cfg(not(feature = "cuda"))]
+    let device = Device::flex();
+    device.autodiff()
+}
+
 /// Adam's step size at training progress `t` ∈ [0, 1]: cosine decay from `base` to 5 % of it.
 pub(crate) fn cosine_lr(base: f64, t: f64) -> f64 {
     base * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
@@ -303,7 +313,7 @@ pub fn train(
     if train.is_empty() {
         return Err(RankError::NoSamples("train".into()));
     }
-    let device = Device::flex().autodiff();
+    let device = training_device();
     device.seed(options.seed);
     let mut model = materialize(config.init(&device));
     if let Some(logits) = init.prior_logits {
@@ -321,7 +331,7 @@ pub fn train(
         epochs: options.epochs,
         steps,
     });
-    let plain = Device::flex();
+    let plain = device.clone().inner();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
         let (mut rng, order) = epoch_order(options.seed, 0x5851_F42D, epoch, train.len());
