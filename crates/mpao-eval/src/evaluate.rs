@@ -205,7 +205,9 @@ pub fn evaluate_split(
         .map(|(k, &(si, oi))| {
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
-            let collider = colliders[si].as_ref().expect("built for the split's scenes");
+            let collider = colliders[si]
+                .as_ref()
+                .expect("built for the split's scenes");
             let full = ObjectLabeler::new(
                 inputs.chain,
                 inputs.model,

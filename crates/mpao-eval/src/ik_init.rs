@@ -105,7 +105,6 @@ impl MobileIk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
 
     #[test]
     fn mobile_chain_reaches_what_the_candidate_reaches() {
@@ -133,7 +132,56 @@ mod tests {
         let expect = c.scene_from_base() * arm.tip();
         let got = data.tip();
         assert!((got.translation.vector - expect.translation.vector).norm() < 1e-12);
-        assert!(got.rotation.angle_to(&expect.rotation) < 1e-12);
-        let _ = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        assert!((got.rotation.matrix() - expect.rotation.matrix()).norm() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod propose_tests {
+    use super::*;
+    use mpao_world::{ArticulationType, Category, Face, Handle, PartShape};
+    use rand::SeedableRng;
+
+    #[test]
+    fn proposals_reach_the_first_waypoint_from_their_base() {
+        let face = Face {
+            center: Vector3::new(1.4, 0.2, 0.7),
+            width: 0.5,
+            height: 0.2,
+            normal: -Vector3::x(),
+            up: Vector3::z(),
+        };
+        let object = ArticulatedObject {
+            id: "t_o000".into(),
+            category: Category::Drawer,
+            articulation: ArticulationType::Prismatic,
+            hinge_side: None,
+            handle: Handle {
+                position: face.center + face.normal * 0.035,
+                direction: face.right(),
+            },
+            face,
+            axis: None,
+            range: 0.35,
+            part: PartShape::Box { depth: 0.45 },
+        };
+        let first = object.scene_from_grasp();
+        let ik = MobileIk::new(&object, &first).unwrap();
+        let arm = panda::chain(panda::TCP_LINK).unwrap();
+        let mut data = mpao_robot::KinematicsData::new(&arm);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let found: Vec<Candidate> = (0..20).filter_map(|_| ik.propose(&mut rng)).collect();
+        assert!(
+            found.len() >= 5,
+            "only {} of 20 IK solves converged",
+            found.len()
+        );
+        for c in &found {
+            assert!(HEIGHTS.contains(&c.height));
+            assert!(arm.within_limits(&c.arm));
+            arm.forward_kinematics(&mut data, &c.arm);
+            let tip = c.scene_from_base() * data.tip();
+            assert!((tip.translation.vector - first.translation.vector).norm() < 1e-4);
+        }
     }
 }
