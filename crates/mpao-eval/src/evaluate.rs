@@ -211,7 +211,7 @@ pub fn evaluate_split(
             let full = ObjectLabeler::new(
                 inputs.chain,
                 inputs.model,
-                &collider,
+                collider,
                 scene,
                 object,
                 inputs.theta,
@@ -299,7 +299,7 @@ pub fn evaluate_split(
                             let mut judge = FeasibilityChecker::new(
                                 inputs.chain,
                                 inputs.model,
-                                &collider,
+                                collider,
                                 scene,
                                 object,
                                 judge_tolerances,
