@@ -10,16 +10,20 @@ use mpao_world::OrientedBox;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-const _: () = assert!(BAND > MAX_QUERY_RADIUS + 0.0433);
+const _: () = assert!(MIN_BAND > MAX_QUERY_RADIUS + 0.0433);
 
 /// Largest sphere radius the per-cell box lists are built for (larger spheres test every box).
 pub const MAX_QUERY_RADIUS: f64 = 0.15;
 /// Grid cell edge (m).
 pub const CELL: f64 = 0.05;
-/// Clearances are only resolved up to this distance (m); farther cells store this bound. It only
-/// has to exceed the largest query radius plus a cell's half diagonal (0.193 m): a sphere in a
-/// cell at clearance BAND is then clear of everything.
-const BAND: f64 = MAX_QUERY_RADIUS + 0.05;
+/// Default distance up to which clearances are resolved (m); farther cells store the band. A band
+/// must exceed the largest listed query radius plus a cell's half diagonal (0.193 m, [`MIN_BAND`]);
+/// the extra lets whole-link bound spheres (up to ~0.2 m) be cleared by the grid: with a 0.2 m
+/// band they fell through to the every-box test and a feasibility check took 15–20 % longer.
+pub const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
+/// The smallest band a collider may use (m): quicker to build, for colliders queried only a few
+/// times (a depth image's, per query).
+pub const MIN_BAND: f64 = MAX_QUERY_RADIUS + 0.05;
 
 /// A box prepared for fast exact sphere tests (static boxes here, the base column in the
 /// feasibility check).
@@ -81,11 +85,24 @@ pub struct SceneCollider {
     /// Per cell: `list_start[c]..list_start[c + 1]` index `lists`.
     list_start: Vec<u32>,
     lists: Vec<u32>,
+    /// Clearances are resolved up to this distance (m).
+    band: f64,
 }
 
 impl SceneCollider {
-    /// Builds the grid over the boxes' bounds (plus a margin).
+    /// Builds the grid over the boxes' bounds (plus a margin of [`BAND`]).
     pub fn new(boxes: &[OrientedBox]) -> Self {
+        Self::with_band(boxes, BAND)
+    }
+
+    /// Builds the grid resolving clearances up to `band` (at least [`MIN_BAND`]; smaller values
+    /// are raised to it): a smaller band builds faster, a larger one answers big spheres faster.
+    pub fn with_band(boxes: &[OrientedBox], band: f64) -> Self {
+        let band = if band.is_finite() {
+            band.max(MIN_BAND)
+        } else {
+            BAND
+        };
         let prepared: Vec<PreparedBox> = boxes.iter().map(PreparedBox::new).collect();
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -99,12 +116,12 @@ impl SceneCollider {
             lo = Vector3::zeros();
             hi = Vector3::zeros();
         }
-        let origin = lo - Vector3::repeat(BAND);
-        let extent = hi - lo + Vector3::repeat(2.0 * BAND);
+        let origin = lo - Vector3::repeat(band);
+        let extent = hi - lo + Vector3::repeat(2.0 * band);
         let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
         let n = dims[0] * dims[1] * dims[2];
         let half_diagonal = CELL * 3f64.sqrt() / 2.0;
-        // Each box's cell ranges (within BAND of its axis-aligned bounds), then the grid layer by
+        // Each box's cell ranges (within the band of its axis-aligned bounds), then the grid layer by
         // layer of z in parallel: layers are contiguous in the cell order, so each worker owns
         // its slice of the clearance field and its own (cell, box) pairs, visited in box order.
         let ranges: Vec<[std::ops::Range<usize>; 3]> = boxes
@@ -117,14 +134,14 @@ impl SceneCollider {
                     bhi = bhi.sup(&c);
                 }
                 [0, 1, 2].map(|k| {
-                    let a = (((blo[k] - BAND - origin[k]) / CELL).floor().max(0.0)) as usize;
-                    let z = (((bhi[k] + BAND - origin[k]) / CELL).ceil() as usize).min(dims[k]);
+                    let a = (((blo[k] - band - origin[k]) / CELL).floor().max(0.0)) as usize;
+                    let z = (((bhi[k] + band - origin[k]) / CELL).ceil() as usize).min(dims[k]);
                     a..z
                 })
             })
             .collect();
         let layer = dims[0] * dims[1];
-        let mut clearance = vec![BAND as f32; n];
+        let mut clearance = vec![band as f32; n];
         // (cell, box) pairs, bucketed by cell below: flat vectors instead of a Vec per cell
         // (the per-cell allocations were half the build time of a depth image's collider).
         let layer_pairs: Vec<Vec<(u32, u32)>> = clearance
@@ -177,6 +194,7 @@ impl SceneCollider {
             clearance,
             list_start,
             lists,
+            band,
         }
     }
 
@@ -222,8 +240,8 @@ impl SceneCollider {
     #[inline]
     pub fn sphere_collides(&self, center: &Vector3<f64>, radius: f64) -> bool {
         let Some((cell, offset_sq)) = self.cell_of(center) else {
-            // Outside the grid: farther than BAND from every box.
-            return radius > BAND && self.sphere_collides_brute(center, radius);
+            // Outside the grid: farther than the band from every box.
+            return radius > self.band && self.sphere_collides_brute(center, radius);
         };
         if self.clear_by_grid(cell, offset_sq, radius) {
             return false;
@@ -250,7 +268,7 @@ impl SceneCollider {
     pub fn bound_is_free(&self, center: &Vector3<f64>, radius: f64) -> bool {
         match self.cell_of(center) {
             Some((cell, offset_sq)) => self.clear_by_grid(cell, offset_sq, radius),
-            None => radius <= BAND,
+            None => radius <= self.band,
         }
     }
 }
