@@ -422,21 +422,31 @@ mod tests {
     use mpao_decode::{IkParams, IkSolver};
     use rand::SeedableRng;
 
+    /// The built-in drawer's task path and ambient start (first waypoint, s = 0) and goal
+    /// (last waypoint, s = end), IK-solved from its θ0.
+    fn drawer_endpoints(
+        chain: &SerialChain,
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> (TaskPath, Vec<f64>, Vec<f64>) {
+        let problem = panda_drawer();
+        let path = problem.path.clone();
+        let mut solver = IkSolver::new(chain, IkParams::default());
+        let wps = path.waypoints(10);
+        solver.solve(&wps[0], &problem.theta0, rng);
+        let mut start = solver.solution().to_vec();
+        start.push(0.0);
+        solver.solve(&wps[9], &problem.theta0, rng);
+        let mut goal = solver.solution().to_vec();
+        goal.push(path.end());
+        (path, start, goal)
+    }
+
     #[test]
     fn free_space_drawer_path_stays_on_the_manifold() {
         let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
-        let problem = panda_drawer();
-        let path = problem.path.clone();
-        let mut manifold = TaskManifold::new(&chain, &path);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-        let mut solver = IkSolver::new(&chain, IkParams::default());
-        let wps = path.waypoints(10);
-        solver.solve(&wps[0], &problem.theta0, &mut rng);
-        let mut start = solver.solution().to_vec();
-        start.push(0.0);
-        solver.solve(&wps[9], &problem.theta0, &mut rng);
-        let mut goal = solver.solution().to_vec();
-        goal.push(path.end());
+        let (path, start, goal) = drawer_endpoints(&chain, &mut rng);
+        let mut manifold = TaskManifold::new(&chain, &path);
         let settings = ConstrainedSettings::default();
         let deadline = Instant::now() + std::time::Duration::from_secs(10);
         let result = constrained_rrt_connect(
@@ -467,17 +477,8 @@ mod tests {
     #[test]
     fn both_variants_stay_on_the_manifold_when_densified() {
         let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
-        let problem = panda_drawer();
-        let path = problem.path.clone();
-        let mut solver = IkSolver::new(&chain, IkParams::default());
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let wps = path.waypoints(10);
-        solver.solve(&wps[0], &problem.theta0, &mut rng);
-        let mut start = solver.solution().to_vec();
-        start.push(0.0);
-        solver.solve(&wps[9], &problem.theta0, &mut rng);
-        let mut goal = solver.solution().to_vec();
-        goal.push(path.end());
+        let (path, start, goal) = drawer_endpoints(&chain, &mut rng);
         for variant in [
             ConstrainedVariant::Projected,
             ConstrainedVariant::TangentBundle,

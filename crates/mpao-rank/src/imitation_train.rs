@@ -27,8 +27,8 @@ use crate::imitation::{
 };
 use crate::model::RankNetConfig;
 use crate::train::{
-    batch_images, cosine_lr, epoch_order, materialize, record_err, resume, save_checkpoint, scalar,
-    TrainEvent, TrainOptions,
+    announce, batch_images, cosine_lr, epoch_order, materialize, record_err, resume,
+    save_checkpoint, scalar, TrainEvent, TrainOptions,
 };
 use crate::RankError;
 
@@ -205,12 +205,7 @@ pub fn train_imitation(
         .init();
     let (mut net, mut optim, start, mut metrics) =
         resume::<ImitationNet, ImitationEpoch>(dir, &config, train.len(), net, optim)?;
-    let steps = train.len().div_ceil(options.batch_size.max(1));
-    report(TrainEvent::Start {
-        epoch: start + 1,
-        epochs: options.epochs,
-        steps,
-    });
+    let steps = announce(report, start, options, train.len());
     let plain = device.clone().inner();
     for epoch in start..options.epochs {
         let t0 = Instant::now();

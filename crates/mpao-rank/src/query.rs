@@ -7,6 +7,7 @@ use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::View;
 use mpao_robot::SerialChain;
 use mpao_search::label::ObjectLabeler;
+use mpao_search::search::scene_collider_with_band;
 use mpao_search::theta::ThetaSet;
 use mpao_world::Scene;
 
@@ -42,8 +43,7 @@ impl Observation {
             }),
         );
         // Queried for a few candidates only: the smallest band builds fastest.
-        let boxes: Vec<_> = observed.static_elements.iter().map(|e| e.shape).collect();
-        let collider = SceneCollider::with_band(&boxes, mpao_check::scene_collider::MIN_BAND);
+        let collider = scene_collider_with_band(&observed, mpao_check::scene_collider::MIN_BAND);
         Self {
             scene: observed,
             collider,

@@ -6,11 +6,10 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 
-use crate::data::Sample;
 use crate::input::InputImage;
 use crate::model::{RankNet, RankNetConfig};
 use crate::store::{load_model, ModelInfo};
-use crate::train::batch_tensors;
+use crate::train::image_tensor;
 use crate::RankError;
 
 /// A loaded ranking network.
@@ -45,13 +44,7 @@ impl Ranker {
     /// The 7040 logits of one image (candidate index order) and the seconds the forward pass took.
     pub fn scores(&self, image: &InputImage) -> (Vec<f32>, f64) {
         let start = Instant::now();
-        let sample = Sample {
-            object: String::new(),
-            articulation: mpao_world::ArticulationType::Prismatic,
-            image: image.clone(),
-            labels: vec![0; mpao_search::theta::SIZE],
-        };
-        let (x, _) = batch_tensors(&[&sample], &self.info.config, None, &self.device);
+        let x = image_tensor(&[image], &self.info.config, None, &self.device);
         let scores = self
             .model
             .forward(x)

@@ -19,7 +19,7 @@ use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::data::Sample;
-use crate::input::Augmentation;
+use crate::input::{Augmentation, InputImage};
 use crate::metrics::{average_precision, first_hit, ranking};
 use crate::model::{bce_with_logits, listwise_cross_entropy, RankNet, RankNetConfig};
 use crate::store::{save_model, ModelInfo};
@@ -158,6 +158,22 @@ pub(crate) fn materialize<N: Module>(module: N) -> N {
     module.load_record(record)
 }
 
+/// Steps per epoch for `samples` samples, after telling `report` where the run (re)starts.
+pub(crate) fn announce(
+    report: &mut dyn FnMut(TrainEvent<'_>),
+    start: usize,
+    options: &TrainOptions,
+    samples: usize,
+) -> usize {
+    let steps = samples.div_ceil(options.batch_size.max(1));
+    report(TrainEvent::Start {
+        epoch: start + 1,
+        epochs: options.epochs,
+        steps,
+    });
+    steps
+}
+
 /// The random stream and sample order of `epoch` (seeded by `seed` and a trainer's `salt`, so a
 /// resumed run draws exactly what the uninterrupted one would).
 pub(crate) fn epoch_order(
@@ -206,25 +222,36 @@ pub(crate) fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
     }
 }
 
-/// A batch of normalised (and, with `augment`, augmented) images `[b, 3, H, W]`.
-pub fn batch_images(
-    samples: &[&Sample],
+/// Normalised (and, with `augment`, augmented) images as one tensor `[b, 3, H, W]`.
+pub fn image_tensor(
+    images: &[&InputImage],
     config: &RankNetConfig,
     augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
     device: &Device,
 ) -> Tensor<4> {
     let (w, h) = (config.input_width, config.input_height);
     let plane = 3 * w * h;
-    let mut pixels = vec![0f32; samples.len() * plane];
+    let mut pixels = vec![0f32; images.len() * plane];
     let mut augment = augment;
-    for (k, s) in samples.iter().enumerate() {
+    for (k, image) in images.iter().enumerate() {
         let out = &mut pixels[k * plane..(k + 1) * plane];
         match augment.as_mut() {
-            Some((aug, rng)) => aug.apply(&s.image, *rng).write_normalised(out),
-            None => s.image.write_normalised(out),
+            Some((aug, rng)) => aug.apply(image, *rng).write_normalised(out),
+            None => image.write_normalised(out),
         }
     }
-    Tensor::from_data(TensorData::new(pixels, [samples.len(), 3, h, w]), device)
+    Tensor::from_data(TensorData::new(pixels, [images.len(), 3, h, w]), device)
+}
+
+/// A batch of samples' images `[b, 3, H, W]` (see [`image_tensor`]).
+pub fn batch_images(
+    samples: &[&Sample],
+    config: &RankNetConfig,
+    augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
+    device: &Device,
+) -> Tensor<4> {
+    let images: Vec<&InputImage> = samples.iter().map(|s| &s.image).collect();
+    image_tensor(&images, config, augment, device)
 }
 
 /// A batch as tensors: normalised images `[b, 3, H, W]` and labels `[b, 7040]`.
@@ -325,20 +352,14 @@ pub fn train(
     let optim: ModuleOptimizer = AdamConfig::new().init();
     let (mut model, mut optim, start, mut metrics) =
         resume::<RankNet, EpochMetrics>(dir, &config, train.len(), model, optim)?;
-    let steps = train.len().div_ceil(options.batch_size.max(1));
-    report(TrainEvent::Start {
-        epoch: start + 1,
-        epochs: options.epochs,
-        steps,
-    });
+    let steps = announce(report, start, options, train.len());
     let plain = device.clone().inner();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
         let (mut rng, order) = epoch_order(options.seed, 0x5851_F42D, epoch, train.len());
-        let progress = (epoch * steps) as f64 / (options.epochs * steps).max(1) as f64;
         let mut loss_sum = 0.0;
         for (k, chunk) in order.chunks(options.batch_size.max(1)).enumerate() {
-            let t = progress + k as f64 / (options.epochs * steps).max(1) as f64;
+            let t = (epoch * steps + k) as f64 / (options.epochs * steps).max(1) as f64;
             let lr = cosine_lr(options.learning_rate, t);
             let refs: Vec<&Sample> = chunk.iter().map(|&i| &train[i]).collect();
             let (x, y) = batch_tensors(

@@ -23,12 +23,18 @@ pub fn fixed_order(seed: u64) -> Vec<usize> {
 
 /// The static boxes of a scene as a collider.
 pub fn scene_collider(scene: &Scene) -> SceneCollider {
-    SceneCollider::new(
+    scene_collider_with_band(scene, mpao_check::scene_collider::BAND)
+}
+
+/// The static boxes of a scene as a collider resolving clearances up to `band` (m).
+pub fn scene_collider_with_band(scene: &Scene, band: f64) -> SceneCollider {
+    SceneCollider::with_band(
         &scene
             .static_elements
             .iter()
             .map(|e| e.shape)
             .collect::<Vec<_>>(),
+        band,
     )
 }
 
