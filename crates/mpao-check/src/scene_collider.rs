@@ -7,7 +7,7 @@
 //! bound is tested exactly against the few boxes listed for its cell. Verdicts are exact.
 
 use mpao_world::OrientedBox;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 const _: () = assert!(MIN_BAND > MAX_QUERY_RADIUS + 0.0433);
@@ -26,12 +26,14 @@ pub const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
 pub const MIN_BAND: f64 = MAX_QUERY_RADIUS + 0.05;
 
 /// A box prepared for fast exact sphere tests (static boxes here, the base column in the
-/// feasibility check).
+/// feasibility check). Boxes turn about z only, so the scene-to-box rotation is kept as its
+/// cosine and sine: 4 products per point instead of a 3 × 3 matrix's 9 (this test is the inner
+/// loop of every scene query near geometry).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PreparedBox {
     center: Vector3<f64>,
-    /// Rows are the box axes: `local = axes * (p − center)`.
-    axes: Matrix3<f64>,
+    /// Cosine and sine of the box's yaw.
+    cos_sin: (f64, f64),
     half: Vector3<f64>,
 }
 
@@ -39,15 +41,23 @@ impl PreparedBox {
     pub(crate) fn new(b: &OrientedBox) -> Self {
         Self {
             center: b.center,
-            axes: b.rotation().inverse().into_inner(),
+            cos_sin: (b.yaw.cos(), b.yaw.sin()),
             half: b.half_extents,
         }
+    }
+
+    /// `p` in the box's frame (centre at the origin, axes along its edges).
+    #[inline(always)]
+    fn local(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let d = p - self.center;
+        let (c, s) = self.cos_sin;
+        Vector3::new(c * d.x + s * d.y, c * d.y - s * d.x, d.z)
     }
 
     /// Squared distance from `p` to the box (0 inside).
     #[inline(always)]
     pub(crate) fn distance_sq(&self, p: &Vector3<f64>) -> f64 {
-        let local = self.axes * (p - self.center);
+        let local = self.local(p);
         let mut d = 0.0;
         for k in 0..3 {
             let excess = local[k].abs() - self.half[k];
@@ -66,7 +76,7 @@ impl PreparedBox {
 
     /// Signed distance (negative inside).
     fn signed_distance(&self, p: &Vector3<f64>) -> f64 {
-        let local = self.axes * (p - self.center);
+        let local = self.local(p);
         let q = local.abs() - self.half;
         Vector3::new(q.x.max(0.0), q.y.max(0.0), q.z.max(0.0)).norm() + q.max().min(0.0)
     }
@@ -141,7 +151,8 @@ impl SceneCollider {
             })
             .collect();
         let layer = dims[0] * dims[1];
-        let mut clearance = vec![band as f32; n];
+        let mut clearance = vec![round_down(band); n];
+        let cell_center = |i: usize, k: usize| origin[k] + (i as f64 + 0.5) * CELL;
         // (cell, box) pairs, bucketed by cell below: flat vectors instead of a Vec per cell
         // (the per-cell allocations were half the build time of a depth image's collider).
         let layer_pairs: Vec<Vec<(u32, u32)>> = clearance
@@ -149,24 +160,51 @@ impl SceneCollider {
             .enumerate()
             .map(|(iz, slab)| {
                 let mut pairs = Vec::new();
-                for (bi, (b, r)) in prepared.iter().zip(&ranges).enumerate() {
+                let mut visit = |local: usize, d: f64, bi: usize| {
+                    let bound = round_down(d);
+                    if bound < slab[local] {
+                        slab[local] = bound;
+                    }
+                    if d <= half_diagonal + MAX_QUERY_RADIUS {
+                        pairs.push(((iz * layer + local) as u32, bi as u32));
+                    }
+                };
+                for (bi, (raw, r)) in boxes.iter().zip(&ranges).enumerate() {
                     if !r[2].contains(&iz) {
                         continue;
                     }
+                    if raw.yaw == 0.0 {
+                        // Axis-aligned (every voxel of a depth image): the distance separates
+                        // per axis, and rows of cells beyond the band are skipped whole. Hand-
+                        // written because this loop was most of building a depth image's collider.
+                        let (c, h) = (raw.center, raw.half_extents);
+                        let ez = (cell_center(iz, 2) - c.z).abs() - h.z;
+                        let oz = ez.max(0.0);
+                        for ix in r[0].clone() {
+                            let ex = (cell_center(ix, 0) - c.x).abs() - h.x;
+                            let ox = ex.max(0.0);
+                            let partial = ox * ox + oz * oz;
+                            if partial >= band * band {
+                                continue;
+                            }
+                            for iy in r[1].clone() {
+                                let ey = (cell_center(iy, 1) - c.y).abs() - h.y;
+                                let oy = ey.max(0.0);
+                                let d = (partial + oy * oy).sqrt() + ex.max(ey).max(ez).min(0.0);
+                                visit(iy * dims[0] + ix, d, bi);
+                            }
+                        }
+                        continue;
+                    }
+                    let b = &prepared[bi];
                     for ix in r[0].clone() {
                         for iy in r[1].clone() {
-                            let center = origin
-                                + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.5)
-                                    * CELL;
-                            let d = b.signed_distance(&center);
-                            let local = iy * dims[0] + ix;
-                            let bound = round_down(d);
-                            if bound < slab[local] {
-                                slab[local] = bound;
-                            }
-                            if d <= half_diagonal + MAX_QUERY_RADIUS {
-                                pairs.push(((iz * layer + local) as u32, bi as u32));
-                            }
+                            let center = Vector3::new(
+                                cell_center(ix, 0),
+                                cell_center(iy, 1),
+                                cell_center(iz, 2),
+                            );
+                            visit(iy * dims[0] + ix, b.signed_distance(&center), bi);
                         }
                     }
                 }

@@ -1,11 +1,15 @@
 //! The partial observation (paper Fig. 3): the collision geometry a robot knows at test time from
-//! one depth image — the points it sees, as 2 cm occupied voxels — for the same feasibility check
+//! one depth image — the points it sees, gathered in 2 cm voxels — for the same feasibility check
 //! as the full scene.
 //!
-//! The points fill a 2 cm occupancy grid and every occupied voxel counts as a full cube — a
-//! conservative map, at most one voxel thicker than what was seen, as occupancy maps are. Runs of
-//! occupied voxels are merged into boxes (exactly: the boxes are the union of the cubes), so a
-//! depth image gives a few hundred boxes instead of ~10 000 and its collider builds in ~10 ms.
+//! Each voxel keeps the bounds of its points; along an axis the points span nearly the whole
+//! voxel (all but [`SNAP_GAP`]), the bounds become the voxel's faces, so neighbours share faces
+//! and a seen surface has no holes. A surface seen face-on therefore stays a thin slab where it
+//! was seen instead of a 2 cm layer of cubes: with whole cubes, the gripper at a handle under a
+//! counter lip or the base beside a cabinet collided with up to 2 cm of geometry that is not
+//! there, and some objects lost every feasible candidate. Runs of slabs whose bounds agree within
+//! [`MERGE_TOLERANCE`] merge into one box (conservative: each merged box contains the ones it
+//! replaces), so a depth image gives about a thousand boxes and its collider builds in ~10 ms.
 //!
 //! Unseen space is treated as free (the paper checks plans "against the geometry visible in the
 //! depth image"). The articulated object's own pixels are left out: its part comes from the
@@ -21,8 +25,12 @@ use crate::rgbd::RgbdImage;
 pub const VOXEL: f64 = 0.02;
 /// Points farther than this from the camera are ignored (m).
 pub const MAX_RANGE: f64 = 5.0;
-/// Growth of the occupied cubes (m): none, the cubes already contain their points.
+/// Growth of the occupied voxels' boxes (m): none, the boxes already contain their points.
 pub const MARGIN: f64 = 0.0;
+/// Along an axis a voxel's points span all but this much of (m), its box takes the voxel's faces.
+pub const SNAP_GAP: f64 = VOXEL * 0.5;
+/// Neighbouring voxel boxes whose bounds agree within this much merge into one (m).
+pub const MERGE_TOLERANCE: f64 = VOXEL * 0.5;
 
 /// Where observed points matter: within `radius` (horizontally) of `center` and below `top`.
 /// Points farther away cannot touch a robot whose base stands within reach of the object, and
@@ -68,8 +76,7 @@ pub fn observed_voxels(
             voxels.add(p);
         }
     }
-    // A gap of a whole voxel snaps every voxel to its cube; cubes in a run share faces exactly.
-    voxels.into_merged_boxes(MARGIN, VOXEL, 1e-9)
+    voxels.into_merged_boxes(MARGIN, SNAP_GAP, MERGE_TOLERANCE)
 }
 
 /// The scene as the robot knows it from one view: observed voxels (within `region`, if given) as

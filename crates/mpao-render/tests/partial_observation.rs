@@ -225,3 +225,66 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
         "the partial check only knows what the camera saw"
     );
 }
+
+/// A wall seen face-on becomes thin slabs where it is — nothing reaches more than 1 mm towards
+/// the camera (whole 2 cm voxels reached up to 2 cm out) — and the slabs cover every point of the
+/// wall the camera sees, without holes.
+#[test]
+fn a_seen_wall_is_thin_where_it_is_and_has_no_holes() {
+    let front = 1.431;
+    let scene = Scene {
+        id: "wall".into(),
+        split: Split::Test,
+        rooms: vec![],
+        static_elements: vec![StaticElement::aligned_box(
+            "wall",
+            ElementKind::Wall,
+            [front, -3.0, 0.0],
+            [front + 0.1, 3.0, 2.0],
+        )],
+        objects: vec![],
+    };
+    let camera = Camera::look_at(
+        Vector3::new(0.0, 0.1, 0.9),
+        Vector3::new(front, 0.0, 0.8),
+        320,
+        240,
+        70.0,
+    );
+    let observed = observed_scene(
+        &scene,
+        &render(&RenderScene::new(&scene), &camera),
+        &camera,
+        &[],
+        None,
+    );
+    let boxes: Vec<_> = observed.static_elements.iter().map(|e| e.shape).collect();
+    assert!(boxes.len() < 200, "{} boxes", boxes.len());
+    for b in &boxes {
+        let near = b.center.x - b.half_extents.x;
+        assert!(
+            near >= front - 1e-3,
+            "a box reaches {near} (wall at {front})"
+        );
+    }
+    let collider = SceneCollider::new(&boxes);
+    let mut covered = 0;
+    for iy in -40..=40 {
+        for iz in 10..=150 {
+            let p = Vector3::new(front, f64::from(iy) * 0.01, f64::from(iz) * 0.01);
+            if camera
+                .project(&p)
+                .is_none_or(|(u, v, _)| !(2.0..318.0).contains(&u) || !(2.0..238.0).contains(&v))
+            {
+                continue;
+            }
+            // A 5 mm sphere 2 mm in front of the seen wall touches its slabs everywhere.
+            assert!(
+                collider.sphere_collides(&(p - Vector3::x() * 0.002), 0.005),
+                "hole at {p:?}"
+            );
+            covered += 1;
+        }
+    }
+    assert!(covered > 5000, "{covered} wall points in view");
+}
