@@ -10,20 +10,21 @@ use mpao_world::OrientedBox;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-const _: () = assert!(MIN_BAND > MAX_QUERY_RADIUS + 0.0433);
-
-/// Largest sphere radius the per-cell box lists are built for (larger spheres test every box).
+/// Largest sphere radius the per-cell box lists of a default collider are built for (larger
+/// spheres test every box).
 pub const MAX_QUERY_RADIUS: f64 = 0.15;
 /// Grid cell edge (m).
 pub const CELL: f64 = 0.05;
-/// Default distance up to which clearances are resolved (m); farther cells store the band. A band
-/// must exceed the largest listed query radius plus a cell's half diagonal (0.193 m, [`MIN_BAND`]);
-/// the extra lets whole-link bound spheres (up to ~0.2 m) be cleared by the grid: with a 0.2 m
-/// band they fell through to the every-box test and a feasibility check took 15–20 % longer.
+/// Half the diagonal of a grid cell (m).
+const HALF_DIAGONAL: f64 = CELL * 0.866_025_403_784_438_6;
+/// Default distance up to which clearances are resolved (m); farther cells store the band. Each
+/// cell lists the boxes within `r + HALF_DIAGONAL` of its centre, which answers spheres up to
+/// `r = min(band − HALF_DIAGONAL, MAX_QUERY_RADIUS)`; the default's extra 0.1 m lets
+/// whole-link bound spheres (up to ~0.2 m) be cleared by the grid: with a 0.2 m band they fell
+/// through to the every-box test and a feasibility check took 15–20 % longer.
 pub const BAND: f64 = MAX_QUERY_RADIUS + 0.1;
-/// The smallest band a collider may use (m): quicker to build, for colliders queried only a few
-/// times (a depth image's, per query).
-pub const MIN_BAND: f64 = MAX_QUERY_RADIUS + 0.05;
+/// The smallest band a collider may use (m): spheres up to 1 cm use the lists.
+pub const MIN_BAND: f64 = HALF_DIAGONAL + 0.01;
 
 /// A box prepared for fast exact sphere tests (static boxes here, the base column in the
 /// feasibility check). Boxes turn about z only, so the scene-to-box rotation is kept as its
@@ -97,6 +98,8 @@ pub struct SceneCollider {
     lists: Vec<u32>,
     /// Clearances are resolved up to this distance (m).
     band: f64,
+    /// Spheres up to this radius are answered from the cell lists; larger ones test every box.
+    list_radius: f64,
 }
 
 impl SceneCollider {
@@ -106,7 +109,10 @@ impl SceneCollider {
     }
 
     /// Builds the grid resolving clearances up to `band` (at least [`MIN_BAND`]; smaller values
-    /// are raised to it): a smaller band builds faster, a larger one answers big spheres faster.
+    /// are raised to it). Spheres up to `band − 0.043 m` (a cell's half diagonal; at most
+    /// [`MAX_QUERY_RADIUS`]) are answered from the per-cell lists, larger ones by testing every box: a smaller band builds faster
+    /// (a depth image's boxes, checked for a few candidates), a larger one answers big spheres
+    /// faster (a scene's, checked millions of times).
     pub fn with_band(boxes: &[OrientedBox], band: f64) -> Self {
         let band = if band.is_finite() {
             band.max(MIN_BAND)
@@ -130,7 +136,8 @@ impl SceneCollider {
         let extent = hi - lo + Vector3::repeat(2.0 * band);
         let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
         let n = dims[0] * dims[1] * dims[2];
-        let half_diagonal = CELL * 3f64.sqrt() / 2.0;
+        let list_radius = (band - HALF_DIAGONAL).min(MAX_QUERY_RADIUS);
+        let list_reach = list_radius + HALF_DIAGONAL;
         // Each box's cell ranges (within the band of its axis-aligned bounds), then the grid layer by
         // layer of z in parallel: layers are contiguous in the cell order, so each worker owns
         // its slice of the clearance field and its own (cell, box) pairs, visited in box order.
@@ -165,7 +172,7 @@ impl SceneCollider {
                     if bound < slab[local] {
                         slab[local] = bound;
                     }
-                    if d <= half_diagonal + MAX_QUERY_RADIUS {
+                    if d <= list_reach {
                         pairs.push(((iz * layer + local) as u32, bi as u32));
                     }
                 };
@@ -233,6 +240,7 @@ impl SceneCollider {
             list_start,
             lists,
             band,
+            list_radius,
         }
     }
 
@@ -284,7 +292,7 @@ impl SceneCollider {
         if self.clear_by_grid(cell, offset_sq, radius) {
             return false;
         }
-        if radius > MAX_QUERY_RADIUS {
+        if radius > self.list_radius {
             return self.sphere_collides_brute(center, radius);
         }
         let r_sq = radius * radius;
@@ -351,21 +359,27 @@ mod tests {
                 yaw: 0.0,
             },
         ];
-        let collider = SceneCollider::new(&boxes);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let mut hits = 0;
-        for _ in 0..200_000 {
-            let p = Vector3::new(
-                rng.random_range(-2.5..2.5),
-                rng.random_range(-1.0..3.0),
-                rng.random_range(-0.3..2.8),
-            );
-            let r = rng.random_range(0.005..0.2);
-            let exact = collider.sphere_collides_brute(&p, r);
-            assert_eq!(collider.sphere_collides(&p, r), exact, "{p:?} r={r}");
-            hits += usize::from(exact);
+        // The default band, and a narrow one whose lists answer spheres up to 8.7 cm only (the
+        // larger ones below take the every-box path).
+        for collider in [
+            SceneCollider::new(&boxes),
+            SceneCollider::with_band(&boxes, 0.13),
+        ] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+            let mut hits = 0;
+            for _ in 0..200_000 {
+                let p = Vector3::new(
+                    rng.random_range(-2.5..2.5),
+                    rng.random_range(-1.0..3.0),
+                    rng.random_range(-0.3..2.8),
+                );
+                let r = rng.random_range(0.005..0.2);
+                let exact = collider.sphere_collides_brute(&p, r);
+                assert_eq!(collider.sphere_collides(&p, r), exact, "{p:?} r={r}");
+                hits += usize::from(exact);
+            }
+            assert!(hits > 10_000 && hits < 150_000, "{hits}");
         }
-        assert!(hits > 10_000 && hits < 150_000, "{hits}");
     }
 
     #[test]

@@ -19,6 +19,12 @@ pub const REACH_RADIUS: f64 = 3.2;
 /// Observed points above this are left out (m): the highest base (1.5 m) plus the arm's reach.
 pub const REACH_TOP: f64 = 2.8;
 
+/// Clearance band of an observation's collider (m). Queried for a few candidates only, it is
+/// built narrow: its cell lists answer spheres up to 8.7 cm (the Panda's largest is 7.1 cm;
+/// larger spheres test every box, still exactly), and it builds in about a third of the time
+/// of the 0.2 m band that answers 15 cm spheres.
+pub const OBSERVATION_BAND: f64 = 0.13;
+
 /// The scene as one view shows it (observed voxels + the articulated objects), ready to check.
 pub struct Observation {
     /// The observed scene.
@@ -42,8 +48,7 @@ impl Observation {
                 top: REACH_TOP,
             }),
         );
-        // Queried for a few candidates only: the smallest band builds fastest.
-        let collider = scene_collider_with_band(&observed, mpao_check::scene_collider::MIN_BAND);
+        let collider = scene_collider_with_band(&observed, OBSERVATION_BAND);
         Self {
             scene: observed,
             collider,
