@@ -256,6 +256,39 @@ pub struct CollisionValidator<'a> {
     part_may_hit_base: bool,
     /// The base column with its heading's sine and cosine, computed once per candidate.
     base_prepared: PreparedBox,
+    /// Per link: the base-from-joint placement at which its spheres were last measured against
+    /// the scene, and their clearance there (m); reset per candidate.
+    scene_reference: Vec<Option<ClearanceReference>>,
+    /// The same for the moving part, in its face frame (the part is fixed there, and a hand
+    /// pulling a drawer barely moves in it).
+    part_reference: Vec<Option<ClearanceReference>>,
+    /// Per link: the largest distance of a sphere centre from the link's joint origin (m).
+    link_reach: Vec<f64>,
+}
+
+/// Where a link's spheres were last found clear of the scene (or the part), and by how much.
+#[derive(Clone, Copy, Debug)]
+struct ClearanceReference {
+    rotation: nalgebra::Matrix3<f64>,
+    translation: nalgebra::Vector3<f64>,
+    clearance: f64,
+}
+
+impl ClearanceReference {
+    /// Whether the link, now at (`rotation`, `translation`), is still clear: no point within
+    /// `reach` of its joint origin moved farther than the clearance. A point `c` moves by
+    /// |Δt + ΔR c| ≤ |Δt| + ‖ΔR‖_F |c|, whatever the configurations in between.
+    #[inline]
+    fn still_clear(
+        &self,
+        rotation: &nalgebra::Matrix3<f64>,
+        translation: &nalgebra::Vector3<f64>,
+        reach: f64,
+    ) -> bool {
+        let moved =
+            (translation - self.translation).norm() + reach * (rotation - self.rotation).norm();
+        moved < self.clearance
+    }
 }
 
 impl<'a> CollisionValidator<'a> {
@@ -266,6 +299,16 @@ impl<'a> CollisionValidator<'a> {
         object: &ArticulatedObject,
     ) -> Self {
         let base_adjacent = model.links.iter().map(|l| l.frame <= 1).collect();
+        let link_reach = model
+            .links
+            .iter()
+            .map(|l| {
+                l.centers_in_joint
+                    .iter()
+                    .map(|c| c.norm())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
         Self {
             model,
             scene,
@@ -284,6 +327,9 @@ impl<'a> CollisionValidator<'a> {
                 half_extents: Default::default(),
                 yaw: 0.0,
             }),
+            scene_reference: vec![None; model.links.len()],
+            part_reference: vec![None; model.links.len()],
+            link_reach,
         }
     }
 
@@ -294,6 +340,8 @@ impl<'a> CollisionValidator<'a> {
         let (c, r) = self.part.swept_bound();
         self.part_may_hit_base = PreparedBox::new(&base_box).sphere_collides(&c, r);
         self.base_prepared = PreparedBox::new(&base_box);
+        self.scene_reference.fill(None);
+        self.part_reference.fill(None);
     }
 
     /// The spheres as placed by the last checked state.
@@ -321,13 +369,23 @@ impl StateValidator for CollisionValidator<'_> {
         for i in 0..model.links.len() {
             let (bc, br) = self.posed.bounds[i];
             if !self.scene.bound_is_free(&bc, br) {
-                let (centers, radii) = self.posed.link(model, i);
-                if centers
-                    .iter()
-                    .zip(radii)
-                    .any(|(c, r)| self.scene.sphere_collides(c, *r))
-                {
-                    return Err(StateViolation::SceneCollision);
+                // Near geometry: skip the link while it stays within the clearance measured at
+                // an earlier state (densified states are ~1 cm apart; the gripper near a
+                // cabinet is several cm clear most of the way), else measure it again.
+                let (rotation, translation) = self.posed.placement(i);
+                let clear = self.scene_reference[i]
+                    .is_some_and(|r| r.still_clear(&rotation, &translation, self.link_reach[i]));
+                if !clear {
+                    let (centers, radii) = self.posed.link(model, i);
+                    let scene = self.scene;
+                    let clearance =
+                        link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
+                            .ok_or(StateViolation::SceneCollision)?;
+                    self.scene_reference[i] = Some(ClearanceReference {
+                        rotation,
+                        translation,
+                        clearance,
+                    });
                 }
             }
             if !self.base_adjacent[i] && base.sphere_collides(&bc, br) {
@@ -357,14 +415,32 @@ impl StateValidator for CollisionValidator<'_> {
             if !self.part.sphere_collides(&bc, br) {
                 continue;
             }
-            let (centers, radii) = self.posed.link(model, i);
-            if centers
-                .iter()
-                .zip(radii)
-                .any(|(c, r)| self.part.sphere_collides(c, *r))
+            // The link in the part's face frame: skipped while it stays within the clearance
+            // measured at an earlier state, as for the scene.
+            let (rotation, translation) = {
+                let (r, t) = self.posed.placement(i);
+                let (fr, ft) = self.part.face_from_scene();
+                let base = &self.scene_from_base;
+                let face_from_base = fr * base.rotation.matrix();
+                (
+                    face_from_base * r,
+                    face_from_base * t + fr * base.translation.vector + ft,
+                )
+            };
+            if self.part_reference[i]
+                .is_some_and(|r| r.still_clear(&rotation, &translation, self.link_reach[i]))
             {
-                return Err(StateViolation::MovingPartCollision);
+                continue;
             }
+            let (centers, radii) = self.posed.link(model, i);
+            let part = &self.part;
+            let clearance = link_clearance(centers, radii, |c, r| part.sphere_clearance(c, r))
+                .ok_or(StateViolation::MovingPartCollision)?;
+            self.part_reference[i] = Some(ClearanceReference {
+                rotation,
+                translation,
+                clearance,
+            });
         }
         if self.part_may_hit_base {
             if !part_placed {
@@ -377,6 +453,21 @@ impl StateValidator for CollisionValidator<'_> {
         }
         Ok(())
     }
+}
+
+/// The smallest of `clearance` over a link's spheres, or `None` when one of them overlaps.
+#[inline]
+fn link_clearance(
+    centers: &[nalgebra::Vector3<f64>],
+    radii: &[f64],
+    clearance: impl Fn(&nalgebra::Vector3<f64>, f64) -> Option<f64>,
+) -> Option<f64> {
+    centers
+        .iter()
+        .zip(radii)
+        .try_fold(f64::INFINITY, |m, (c, r)| {
+            clearance(c, *r).map(|g| m.min(g))
+        })
 }
 
 /// Whether the part's bounding box overlaps the base column: the exact separating-axis test for

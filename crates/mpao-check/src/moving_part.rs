@@ -145,13 +145,28 @@ impl PartCollider {
         (self.center, self.half)
     }
 
-    /// Whether a sphere overlaps the part at its current placement.
+    /// The face frame at the current articulation: rotation and translation mapping scene
+    /// points into it (the part's geometry is fixed in this frame).
     #[inline]
-    pub fn sphere_collides(&self, center: &Vector3<f64>, radius: f64) -> bool {
-        let reach = self.bound.1 + radius;
-        if (center - self.bound.0).norm_squared() >= reach * reach {
-            return false;
+    pub fn face_from_scene(&self) -> (&Matrix3<f64>, &Vector3<f64>) {
+        (&self.face_from_scene_rot, &self.face_from_scene_t)
+    }
+
+    /// `None` when the sphere overlaps the part at its current placement (exactly when
+    /// [`PartCollider::sphere_collides`] says so); otherwise a lower bound on the gap (m).
+    #[inline]
+    pub fn sphere_clearance(&self, center: &Vector3<f64>, radius: f64) -> Option<f64> {
+        let to_bound = (center - self.bound.0).norm();
+        if to_bound >= self.bound.1 + radius {
+            return Some(to_bound - self.bound.1 - radius);
         }
+        let d_sq = self.distance_sq(center);
+        (d_sq >= radius * radius).then(|| d_sq.sqrt() - radius)
+    }
+
+    /// Squared distance from a scene point to the part at its current placement.
+    #[inline]
+    fn distance_sq(&self, center: &Vector3<f64>) -> f64 {
         let p = self.face_from_scene_rot * center + self.face_from_scene_t - self.center;
         let dz = (p.z.abs() - self.half.z).max(0.0);
         let dxy_sq = if self.edges.is_empty() {
@@ -161,7 +176,17 @@ impl PartCollider {
         } else {
             polygon_distance_sq(&self.edges, p.x + self.center.x, p.y + self.center.y)
         };
-        dxy_sq + dz * dz < radius * radius
+        dxy_sq + dz * dz
+    }
+
+    /// Whether a sphere overlaps the part at its current placement.
+    #[inline]
+    pub fn sphere_collides(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        let reach = self.bound.1 + radius;
+        if (center - self.bound.0).norm_squared() >= reach * reach {
+            return false;
+        }
+        self.distance_sq(center) < radius * radius
     }
 }
 

@@ -91,6 +91,12 @@ impl PosedSpheres {
         }
     }
 
+    /// Link `i`'s base-from-joint rotation and translation at the current state.
+    #[inline]
+    pub(crate) fn placement(&self, i: usize) -> (Matrix3<f64>, Vector3<f64>) {
+        self.placements[i]
+    }
+
     /// Link `i`'s sphere centres and radii, placing them first if needed.
     #[inline]
     pub fn link(&mut self, model: &SphereModel, i: usize) -> (&[Vector3<f64>], &[f64]) {

@@ -302,6 +302,49 @@ impl SceneCollider {
             .any(|&bi| self.boxes[bi as usize].distance_sq(center) < r_sq)
     }
 
+    /// `None` when the sphere overlaps a box (exactly when [`SceneCollider::sphere_collides`]
+    /// says so); otherwise a lower bound on the gap between the sphere and every box (m). A
+    /// sphere that later moves less than that gap is still free: the feasibility check uses this
+    /// to skip links between nearby robot states.
+    #[inline]
+    pub fn sphere_clearance(&self, center: &Vector3<f64>, radius: f64) -> Option<f64> {
+        let Some((cell, offset_sq)) = self.cell_of(center) else {
+            return if radius > self.band {
+                self.clearance_brute(center, radius)
+            } else {
+                Some(self.band - radius)
+            };
+        };
+        let slack = f64::from(self.clearance[cell]) - radius;
+        if slack >= 0.0 && offset_sq <= slack * slack {
+            return Some(slack - offset_sq.sqrt());
+        }
+        if radius > self.list_radius {
+            return self.clearance_brute(center, radius);
+        }
+        let range = self.list_start[cell] as usize..self.list_start[cell + 1] as usize;
+        let mut nearest_sq = f64::INFINITY;
+        for &bi in &self.lists[range] {
+            nearest_sq = nearest_sq.min(self.boxes[bi as usize].distance_sq(center));
+        }
+        if nearest_sq < radius * radius {
+            return None;
+        }
+        // Boxes left off the cell's list are farther than the list's reach from its centre.
+        let unlisted = self.list_radius + HALF_DIAGONAL - offset_sq.sqrt();
+        Some(nearest_sq.sqrt().min(unlisted) - radius)
+    }
+
+    /// [`SceneCollider::sphere_clearance`] by testing every box.
+    fn clearance_brute(&self, center: &Vector3<f64>, radius: f64) -> Option<f64> {
+        let nearest_sq = self
+            .boxes
+            .iter()
+            .map(|b| b.distance_sq(center))
+            .fold(f64::INFINITY, f64::min);
+        (nearest_sq >= radius * radius).then(|| nearest_sq.sqrt() - radius)
+    }
+
     /// Exact test against every box (reference for the grid, and for big spheres).
     pub fn sphere_collides_brute(&self, center: &Vector3<f64>, radius: f64) -> bool {
         let r_sq = radius * radius;
@@ -340,25 +383,24 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// An axis-aligned block, a turned one, a wall and a 2 cm voxel.
+    fn sample_boxes() -> [OrientedBox; 4] {
+        let b = |c: [f64; 3], h: [f64; 3], yaw| OrientedBox {
+            center: Vector3::from(c),
+            half_extents: Vector3::from(h),
+            yaw,
+        };
+        [
+            b([0.0, 0.0, 0.45], [1.0, 0.3, 0.45], 0.0),
+            b([1.5, 1.0, 1.0], [0.2, 0.4, 1.0], 0.7),
+            b([0.0, 2.0, 1.3], [2.0, 0.05, 1.3], 0.0),
+            b([-0.4, 0.9, 1.0], [0.01, 0.01, 0.01], 0.0),
+        ]
+    }
+
     #[test]
     fn grid_verdicts_equal_brute_force_everywhere() {
-        let boxes = [
-            OrientedBox {
-                center: Vector3::new(0.0, 0.0, 0.45),
-                half_extents: Vector3::new(1.0, 0.3, 0.45),
-                yaw: 0.0,
-            },
-            OrientedBox {
-                center: Vector3::new(1.5, 1.0, 1.0),
-                half_extents: Vector3::new(0.2, 0.4, 1.0),
-                yaw: 0.7,
-            },
-            OrientedBox {
-                center: Vector3::new(0.0, 2.0, 1.3),
-                half_extents: Vector3::new(2.0, 0.05, 1.3),
-                yaw: 0.0,
-            },
-        ];
+        let boxes = sample_boxes();
         // The default band, and a narrow one whose lists answer spheres up to 8.7 cm only (the
         // larger ones below take the every-box path).
         for collider in [
@@ -379,6 +421,39 @@ mod tests {
                 hits += usize::from(exact);
             }
             assert!(hits > 10_000 && hits < 150_000, "{hits}");
+        }
+    }
+
+    #[test]
+    fn clearance_agrees_with_the_verdict_and_bounds_the_true_gap() {
+        let boxes = sample_boxes();
+        for collider in [
+            SceneCollider::new(&boxes),
+            SceneCollider::with_band(&boxes, 0.13),
+        ] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+            let mut free = 0;
+            for _ in 0..100_000 {
+                let p = Vector3::new(
+                    rng.random_range(-2.0..2.5),
+                    rng.random_range(-1.0..2.5),
+                    rng.random_range(-0.3..2.5),
+                );
+                let r = rng.random_range(0.005..0.2);
+                let clearance = collider.sphere_clearance(&p, r);
+                assert_eq!(clearance.is_none(), collider.sphere_collides(&p, r));
+                if let Some(gap) = clearance {
+                    let true_gap = collider
+                        .boxes
+                        .iter()
+                        .map(|b| b.distance_sq(&p).sqrt())
+                        .fold(f64::INFINITY, f64::min)
+                        - r;
+                    assert!(gap >= 0.0 && gap <= true_gap + 1e-9, "{gap} > {true_gap}");
+                    free += 1;
+                }
+            }
+            assert!(free > 20_000 && free < 95_000, "{free}");
         }
     }
 

@@ -373,3 +373,67 @@ fn some_candidates_are_feasible_for_objects_of_a_generated_scene() {
     );
     let _ = Rotation3::<f64>::identity();
 }
+
+/// The check skips links whose clearance from the scene or the part, measured at an earlier
+/// state, exceeds how far they moved since: its verdicts — the failing state and kind included —
+/// equal checking every densified state from scratch (a fresh reference per state).
+#[test]
+fn skipping_links_by_their_clearance_gives_the_verdicts_of_checking_every_state() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let world = generate_world(Preset::Small, 4);
+    let scene = &world.scenes[0];
+    let collider = SceneCollider::new(&static_boxes(scene));
+    let tolerances = PlanTolerances::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let (mut late_collisions, mut feasible, mut part_collisions) = (0, 0, 0);
+    let mut scratch = vec![0.0; chain.dof()];
+    for object in scene.objects.iter().take(12) {
+        let mut checker =
+            FeasibilityChecker::new(&chain, &model, &collider, scene, object, tolerances);
+        let mut reference =
+            FeasibilityChecker::new(&chain, &model, &collider, scene, object, tolerances);
+        for _ in 0..300 {
+            let candidate = random_candidate(&chain, object, &mut rng);
+            let out = checker.check(&candidate);
+            if out.evaluation.is_none() {
+                continue;
+            }
+            // The first densified state in collision, each checked with no earlier state.
+            let mut first_collision = None;
+            mpao_decode::densify::for_each_densified_state(
+                &out.trajectory,
+                chain.dof(),
+                tolerances.max_joint_step,
+                &mut scratch,
+                |i, q| {
+                    assert!(reference.prepare_configuration_checks(&candidate));
+                    if !reference.configuration_is_free(q) {
+                        first_collision = Some(i);
+                        return false;
+                    }
+                    true
+                },
+            );
+            match out.failure {
+                Some(CandidateFailure::Plan(PlanFailure::InvalidState { state, violation })) => {
+                    assert_eq!(first_collision, Some(state), "{}", object.id);
+                    late_collisions += usize::from(state > 5);
+                    part_collisions +=
+                        usize::from(violation == StateViolation::MovingPartCollision);
+                }
+                Some(CandidateFailure::Plan(PlanFailure::PathDeviation { state, .. })) => {
+                    assert!(first_collision.is_none_or(|s| s >= state), "{}", object.id);
+                }
+                _ => {
+                    assert_eq!(first_collision, None, "{}", object.id);
+                    feasible += usize::from(out.is_feasible());
+                }
+            }
+        }
+    }
+    assert!(
+        late_collisions > 20 && part_collisions > 0 && feasible > 0,
+        "{late_collisions} collisions after state 5, {part_collisions} with the part, {feasible} feasible"
+    );
+}
