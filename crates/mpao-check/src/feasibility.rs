@@ -9,11 +9,12 @@ use mpao_decode::{
 use mpao_robot::pose::Pose;
 use mpao_robot::{KinematicsData, SerialChain};
 use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene};
+use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
 use crate::moving_part::PartCollider;
-use crate::posed_spheres::PosedSpheres;
+use crate::posed_spheres::{moved_at_most, PosedSpheres};
 use crate::scene_collider::{PreparedBox, SceneCollider};
 use crate::sphere_model::SphereModel;
 use crate::task::scene_task_path;
@@ -262,32 +263,22 @@ pub struct CollisionValidator<'a> {
     /// The same for the moving part, in its face frame (the part is fixed there, and a hand
     /// pulling a drawer barely moves in it).
     part_reference: Vec<Option<ClearanceReference>>,
-    /// Per link: the largest distance of a sphere centre from the link's joint origin (m).
-    link_reach: Vec<f64>,
 }
 
 /// Where a link's spheres were last found clear of the scene (or the part), and by how much.
 #[derive(Clone, Copy, Debug)]
 struct ClearanceReference {
-    rotation: nalgebra::Matrix3<f64>,
-    translation: nalgebra::Vector3<f64>,
+    rotation: Matrix3<f64>,
+    translation: Vector3<f64>,
     clearance: f64,
 }
 
 impl ClearanceReference {
-    /// Whether the link, now at (`rotation`, `translation`), is still clear: no point within
-    /// `reach` of its joint origin moved farther than the clearance. A point `c` moves by
-    /// |Δt + ΔR c| ≤ |Δt| + ‖ΔR‖_F |c|, whatever the configurations in between.
+    /// Whether the link, now at `placement`, is still clear: no sphere centre (within `reach`
+    /// of its joint origin) moved as far as the clearance.
     #[inline]
-    fn still_clear(
-        &self,
-        rotation: &nalgebra::Matrix3<f64>,
-        translation: &nalgebra::Vector3<f64>,
-        reach: f64,
-    ) -> bool {
-        let moved =
-            (translation - self.translation).norm() + reach * (rotation - self.rotation).norm();
-        moved < self.clearance
+    fn still_clear(&self, placement: &(Matrix3<f64>, Vector3<f64>), reach: f64) -> bool {
+        moved_at_most(&(self.rotation, self.translation), placement, reach) < self.clearance
     }
 }
 
@@ -299,16 +290,6 @@ impl<'a> CollisionValidator<'a> {
         object: &ArticulatedObject,
     ) -> Self {
         let base_adjacent = model.links.iter().map(|l| l.frame <= 1).collect();
-        let link_reach = model
-            .links
-            .iter()
-            .map(|l| {
-                l.centers_in_joint
-                    .iter()
-                    .map(|c| c.norm())
-                    .fold(0.0, f64::max)
-            })
-            .collect();
         Self {
             model,
             scene,
@@ -329,7 +310,6 @@ impl<'a> CollisionValidator<'a> {
             }),
             scene_reference: vec![None; model.links.len()],
             part_reference: vec![None; model.links.len()],
-            link_reach,
         }
     }
 
@@ -373,8 +353,9 @@ impl StateValidator for CollisionValidator<'_> {
                 // an earlier state (densified states are ~1 cm apart; the gripper near a
                 // cabinet is several cm clear most of the way), else measure it again.
                 let (rotation, translation) = self.posed.placement(i);
+                let reach = self.posed.reach(i);
                 let clear = self.scene_reference[i]
-                    .is_some_and(|r| r.still_clear(&rotation, &translation, self.link_reach[i]));
+                    .is_some_and(|r| r.still_clear(&(rotation, translation), reach));
                 if !clear {
                     let (centers, radii) = self.posed.link(model, i);
                     let scene = self.scene;
@@ -427,8 +408,9 @@ impl StateValidator for CollisionValidator<'_> {
                     face_from_base * t + fr * base.translation.vector + ft,
                 )
             };
+            let reach = self.posed.reach(i);
             if self.part_reference[i]
-                .is_some_and(|r| r.still_clear(&rotation, &translation, self.link_reach[i]))
+                .is_some_and(|r| r.still_clear(&(rotation, translation), reach))
             {
                 continue;
             }
@@ -458,9 +440,9 @@ impl StateValidator for CollisionValidator<'_> {
 /// The smallest of `clearance` over a link's spheres, or `None` when one of them overlaps.
 #[inline]
 fn link_clearance(
-    centers: &[nalgebra::Vector3<f64>],
+    centers: &[Vector3<f64>],
     radii: &[f64],
-    clearance: impl Fn(&nalgebra::Vector3<f64>, f64) -> Option<f64>,
+    clearance: impl Fn(&Vector3<f64>, f64) -> Option<f64>,
 ) -> Option<f64> {
     centers
         .iter()

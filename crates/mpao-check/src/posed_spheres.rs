@@ -24,6 +24,19 @@ pub struct PosedSpheres {
     /// World-from-base rotation and translation of the current state.
     world_from_base: (Matrix3<f64>, Vector3<f64>),
     placed: Vec<bool>,
+    /// Per link: the largest distance of a sphere centre from its joint origin (m).
+    reach: Vec<f64>,
+}
+
+/// An upper bound on how far any point within `reach` of a link's joint origin moved between
+/// two placements: |Δt + ΔR c| ≤ |Δt| + ‖ΔR‖_F |c|.
+#[inline]
+pub(crate) fn moved_at_most(
+    from: &(Matrix3<f64>, Vector3<f64>),
+    to: &(Matrix3<f64>, Vector3<f64>),
+    reach: f64,
+) -> f64 {
+    (to.1 - from.1).norm() + reach * (to.0 - from.0).norm()
 }
 
 impl PosedSpheres {
@@ -44,6 +57,16 @@ impl PosedSpheres {
             placements: vec![(Matrix3::identity(), Vector3::zeros()); n],
             world_from_base: (Matrix3::identity(), Vector3::zeros()),
             placed: vec![false; n],
+            reach: model
+                .links
+                .iter()
+                .map(|l| {
+                    l.centers_in_joint
+                        .iter()
+                        .map(|c| c.norm())
+                        .fold(0.0, f64::max)
+                })
+                .collect(),
         }
     }
 
@@ -122,6 +145,12 @@ impl PosedSpheres {
         let (rb, tb) = self.world_from_base;
         let (a, b, radius) = model.links[i].capsule_in_joint;
         (rb * (r * a + t) + tb, rb * (r * b + t) + tb, radius)
+    }
+
+    /// Link `i`'s largest distance of a sphere centre from its joint origin (m).
+    #[inline]
+    pub(crate) fn reach(&self, i: usize) -> f64 {
+        self.reach[i]
     }
 
     /// The first pair of links (of `model.self_pairs`) whose spheres overlap, if any.
