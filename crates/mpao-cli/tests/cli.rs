@@ -123,7 +123,7 @@ mod robot_fk_ik {
 
     #[test]
     fn a_user_urdf_and_a_missing_one() {
-        let dir = std::env::temp_dir().join(format!("mpao-cli-{}", std::process::id()));
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-cli");
         std::fs::create_dir_all(&dir).unwrap();
         let urdf = dir.join("arm.urdf");
         std::fs::write(&urdf, r#"<robot name="r"><link name="base"/><link name="tip"/>
@@ -212,7 +212,8 @@ mod seqik_cli {
 
 #[test]
 fn demo_decodes_both_builtin_problems_and_searches_the_small_world() {
-    let out_dir = std::env::temp_dir().join(format!("mpao-demo-{}", std::process::id()));
+    let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-demo");
+    let _ = std::fs::remove_dir_all(&out_dir);
     let out = mpao(
         &[
             "demo",

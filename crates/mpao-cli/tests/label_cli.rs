@@ -10,7 +10,8 @@ fn mpao() -> Command {
 }
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpao-label-cli-{}-{name}", std::process::id()));
+    let d =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-label-cli-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

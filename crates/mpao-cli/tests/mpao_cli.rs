@@ -25,7 +25,7 @@ fn s(p: &Path) -> &str {
 }
 
 fn workdir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpao_e2e_mpao_{}", std::process::id()));
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_e2e_mpao");
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -160,6 +160,7 @@ fn label_train_plan_eval_on_the_small_world() {
 #[test]
 fn bad_model_files_are_named_in_the_error() {
     let d = workdir().with_extension("bad");
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     let world = d.join("w");
     ok(&mpao(&[
@@ -224,6 +225,7 @@ fn bad_model_files_are_named_in_the_error() {
 #[test]
 fn crosscheck_problems_export_and_both_planner_variants_solve_them() {
     let d = workdir().with_extension("cc");
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     let problems = d.join("problems.json");
     ok(&mpao(&[

@@ -14,7 +14,8 @@ fn mpao(args: &[&str]) -> Output {
 }
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpao-cli-world-{}-{name}", std::process::id()));
+    let d =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-cli-world-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

@@ -93,7 +93,7 @@ fn loss_matches_the_closed_form() {
 #[test]
 fn training_resumes_exactly_and_weights_round_trip() {
     let _turn = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = std::env::temp_dir().join(format!("mpao_rank_resume_{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_rank_resume");
     let _ = std::fs::remove_dir_all(&dir);
     let (train_set, val) = (samples(6), samples(2));
     let config = tiny();

@@ -52,7 +52,7 @@ fn tip_on_another_branch_is_no_chain() {
 
 #[test]
 fn truncated_xml_names_the_file() {
-    let dir = std::env::temp_dir().join(format!("mpao-urdf-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-urdf");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("broken.urdf");
     std::fs::write(&path, &TWO_LINK[..200]).unwrap();

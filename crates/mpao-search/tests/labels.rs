@@ -105,7 +105,7 @@ fn object_labels_round_trip_through_safetensors() {
     let collider = scene_collider(scene);
     let object = &scene.objects[0];
     let labels = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta).label_all();
-    let dir = std::env::temp_dir().join(format!("mpao-labels-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-labels");
     write_object(&dir, &object.id, &labels).unwrap();
     let back = read_object(&mpao_search::dataset::object_path(&dir, &object.id)).unwrap();
     for (a, b) in labels.iter().zip(&back) {

@@ -6,7 +6,7 @@ use mpao_world::stats::world_stats;
 use std::path::{Path, PathBuf};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mpao-world-{}-{name}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-world-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
