@@ -21,8 +21,8 @@ pub const REACH_TOP: f64 = 2.8;
 
 /// Clearance band of an observation's collider (m). Queried for a few candidates only, it is
 /// built narrow: its cell lists answer spheres up to 8.7 cm (the Panda's largest is 7.1 cm;
-/// larger spheres test every box, still exactly), and it builds in about a third of the time
-/// of the 0.2 m band that answers 15 cm spheres.
+/// larger spheres test every box, still exactly). With the 0.2 m band that answers 15 cm
+/// spheres, one test view's observation took 18–24 ms; with this one, 11–15 ms.
 pub const OBSERVATION_BAND: f64 = 0.13;
 
 /// The scene as one view shows it (observed voxels + the articulated objects), ready to check.
