@@ -268,8 +268,8 @@ pub struct CollisionValidator<'a> {
 /// Where a link's spheres were last found clear of the scene (or the part), and by how much.
 #[derive(Clone, Copy, Debug)]
 struct ClearanceReference {
-    rotation: Matrix3<f64>,
-    translation: Vector3<f64>,
+    /// The link's rotation and translation then (base frame, or the part's face frame).
+    placement: (Matrix3<f64>, Vector3<f64>),
     clearance: f64,
 }
 
@@ -278,7 +278,7 @@ impl ClearanceReference {
     /// of its joint origin) moved as far as the clearance.
     #[inline]
     fn still_clear(&self, placement: &(Matrix3<f64>, Vector3<f64>), reach: f64) -> bool {
-        moved_at_most(&(self.rotation, self.translation), placement, reach) < self.clearance
+        moved_at_most(&self.placement, placement, reach) < self.clearance
     }
 }
 
@@ -352,10 +352,10 @@ impl StateValidator for CollisionValidator<'_> {
                 // Near geometry: skip the link while it stays within the clearance measured at
                 // an earlier state (densified states are ~1 cm apart; the gripper near a
                 // cabinet is several cm clear most of the way), else measure it again.
-                let (rotation, translation) = self.posed.placement(i);
+                let placement = self.posed.placement(i);
                 let reach = self.posed.reach(i);
-                let clear = self.scene_reference[i]
-                    .is_some_and(|r| r.still_clear(&(rotation, translation), reach));
+                let clear =
+                    self.scene_reference[i].is_some_and(|r| r.still_clear(&placement, reach));
                 if !clear {
                     let (centers, radii) = self.posed.link(model, i);
                     let scene = self.scene;
@@ -363,8 +363,7 @@ impl StateValidator for CollisionValidator<'_> {
                         link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
                             .ok_or(StateViolation::SceneCollision)?;
                     self.scene_reference[i] = Some(ClearanceReference {
-                        rotation,
-                        translation,
+                        placement,
                         clearance,
                     });
                 }
@@ -381,6 +380,9 @@ impl StateValidator for CollisionValidator<'_> {
             }
         }
         let mut part_placed = false;
+        // Face-from-base rotation and translation at this state's articulation (once the part
+        // is placed): links go into the part's face frame for their clearance references.
+        let mut face_from_base = (Matrix3::identity(), Vector3::zeros());
         for (i, link) in model.links.iter().enumerate() {
             if link.touches_part {
                 continue;
@@ -392,26 +394,25 @@ impl StateValidator for CollisionValidator<'_> {
             if !part_placed {
                 self.part.set_articulation(articulation);
                 part_placed = true;
+                let (fr, ft) = self.part.face_from_scene();
+                let base = &self.scene_from_base;
+                face_from_base = (
+                    fr * base.rotation.matrix(),
+                    fr * base.translation.vector + ft,
+                );
             }
             if !self.part.sphere_collides(&bc, br) {
                 continue;
             }
             // The link in the part's face frame: skipped while it stays within the clearance
             // measured at an earlier state, as for the scene.
-            let (rotation, translation) = {
-                let (r, t) = self.posed.placement(i);
-                let (fr, ft) = self.part.face_from_scene();
-                let base = &self.scene_from_base;
-                let face_from_base = fr * base.rotation.matrix();
-                (
-                    face_from_base * r,
-                    face_from_base * t + fr * base.translation.vector + ft,
-                )
-            };
+            let (r, t) = self.posed.placement(i);
+            let placement = (
+                face_from_base.0 * r,
+                face_from_base.0 * t + face_from_base.1,
+            );
             let reach = self.posed.reach(i);
-            if self.part_reference[i]
-                .is_some_and(|r| r.still_clear(&(rotation, translation), reach))
-            {
+            if self.part_reference[i].is_some_and(|r| r.still_clear(&placement, reach)) {
                 continue;
             }
             let (centers, radii) = self.posed.link(model, i);
@@ -419,8 +420,7 @@ impl StateValidator for CollisionValidator<'_> {
             let clearance = link_clearance(centers, radii, |c, r| part.sphere_clearance(c, r))
                 .ok_or(StateViolation::MovingPartCollision)?;
             self.part_reference[i] = Some(ClearanceReference {
-                rotation,
-                translation,
+                placement,
                 clearance,
             });
         }

@@ -110,9 +110,9 @@ impl SceneCollider {
 
     /// Builds the grid resolving clearances up to `band` (at least [`MIN_BAND`]; smaller values
     /// are raised to it). Spheres up to `band − 0.043 m` (a cell's half diagonal; at most
-    /// [`MAX_QUERY_RADIUS`]) are answered from the per-cell lists, larger ones by testing every box: a smaller band builds faster
-    /// (a depth image's boxes, checked for a few candidates), a larger one answers big spheres
-    /// faster (a scene's, checked millions of times).
+    /// [`MAX_QUERY_RADIUS`]) are answered from the per-cell lists, larger ones by testing every
+    /// box: a smaller band builds faster (a depth image's boxes, checked for a few candidates),
+    /// a larger one answers big spheres faster (a scene's, checked millions of times).
     pub fn with_band(boxes: &[OrientedBox], band: f64) -> Self {
         let band = if band.is_finite() {
             band.max(MIN_BAND)
@@ -138,8 +138,8 @@ impl SceneCollider {
         let n = dims[0] * dims[1] * dims[2];
         let list_radius = (band - HALF_DIAGONAL).min(MAX_QUERY_RADIUS);
         let list_reach = list_radius + HALF_DIAGONAL;
-        // Each box's cell ranges (within the band of its axis-aligned bounds), then the grid layer by
-        // layer of z in parallel: layers are contiguous in the cell order, so each worker owns
+        // Each box's cell ranges (within the band of its axis-aligned bounds), then the grid layer
+        // by layer of z in parallel: layers are contiguous in the cell order, so each worker owns
         // its slice of the clearance field and its own (cell, box) pairs, visited in box order.
         let ranges: Vec<[std::ops::Range<usize>; 3]> = boxes
             .iter()
@@ -262,6 +262,12 @@ impl SceneCollider {
         slack >= 0.0 && offset_sq <= slack * slack
     }
 
+    /// The boxes listed for `cell` (those within the list reach of its centre).
+    #[inline(always)]
+    fn listed(&self, cell: usize) -> &[u32] {
+        &self.lists[self.list_start[cell] as usize..self.list_start[cell + 1] as usize]
+    }
+
     /// The cell containing `p` and `p`'s squared offset from the cell centre.
     #[inline(always)]
     fn cell_of(&self, p: &Vector3<f64>) -> Option<(usize, f64)> {
@@ -296,8 +302,7 @@ impl SceneCollider {
             return self.sphere_collides_brute(center, radius);
         }
         let r_sq = radius * radius;
-        let range = self.list_start[cell] as usize..self.list_start[cell + 1] as usize;
-        self.lists[range]
+        self.listed(cell)
             .iter()
             .any(|&bi| self.boxes[bi as usize].distance_sq(center) < r_sq)
     }
@@ -315,18 +320,17 @@ impl SceneCollider {
                 Some(self.band - radius)
             };
         };
-        let slack = f64::from(self.clearance[cell]) - radius;
-        if slack >= 0.0 && offset_sq <= slack * slack {
-            return Some(slack - offset_sq.sqrt());
+        if self.clear_by_grid(cell, offset_sq, radius) {
+            return Some(f64::from(self.clearance[cell]) - radius - offset_sq.sqrt());
         }
         if radius > self.list_radius {
             return self.clearance_brute(center, radius);
         }
-        let range = self.list_start[cell] as usize..self.list_start[cell + 1] as usize;
-        let mut nearest_sq = f64::INFINITY;
-        for &bi in &self.lists[range] {
-            nearest_sq = nearest_sq.min(self.boxes[bi as usize].distance_sq(center));
-        }
+        let nearest_sq = self
+            .listed(cell)
+            .iter()
+            .map(|&bi| self.boxes[bi as usize].distance_sq(center))
+            .fold(f64::INFINITY, f64::min);
         if nearest_sq < radius * radius {
             return None;
         }

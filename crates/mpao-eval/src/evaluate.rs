@@ -17,7 +17,7 @@ use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
 use mpao_search::label::ObjectLabeler;
-use mpao_search::search::scene_collider;
+use mpao_search::search::split_colliders;
 use mpao_search::theta::{ThetaSet, SIZE};
 use mpao_world::{ArticulationType, Split, World};
 use rand::seq::SliceRandom;
@@ -193,21 +193,14 @@ pub fn evaluate_split(
         let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
         ranking(&scores)
     });
-    // One collider per scene of the split, shared by its objects.
-    let colliders: Vec<Option<mpao_check::SceneCollider>> = world
-        .scenes
-        .par_iter()
-        .map(|s| (s.split == split).then(|| scene_collider(s)))
-        .collect();
+    let colliders = split_colliders(world, split);
     let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
         .par_iter()
         .enumerate()
         .map(|(k, &(si, oi))| {
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
-            let collider = colliders[si]
-                .as_ref()
-                .expect("built for the split's scenes");
+            let collider = &colliders[scene.id.as_str()];
             let full = ObjectLabeler::new(
                 inputs.chain,
                 inputs.model,

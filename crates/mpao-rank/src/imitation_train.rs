@@ -14,10 +14,9 @@ use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::SerialChain;
-use mpao_search::search::scene_collider;
+use mpao_search::search::split_colliders;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{Split, World};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::data::{input_of_view, map_objects, read_labels, view_seed, Sample};
@@ -73,13 +72,7 @@ pub fn build_imitation_samples(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<ImitationSample>, RankError> {
     let (chain, model, theta) = robot;
-    // One collider per scene of the split, shared by its objects.
-    let colliders: std::collections::HashMap<&str, mpao_check::SceneCollider> = world
-        .scenes
-        .par_iter()
-        .filter(|s| s.split == split)
-        .map(|s| (s.id.as_str(), scene_collider(s)))
-        .collect();
+    let colliders = split_colliders(world, split);
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
         let result = read_labels(labels_dir, &object.id).map(|labels| {

@@ -26,6 +26,19 @@ pub fn scene_collider(scene: &Scene) -> SceneCollider {
     scene_collider_with_band(scene, mpao_check::scene_collider::BAND)
 }
 
+/// One collider per scene of `split`, by scene id, built in parallel (a scene's objects share it).
+pub fn split_colliders(
+    world: &World,
+    split: Split,
+) -> std::collections::HashMap<&str, SceneCollider> {
+    world
+        .scenes
+        .par_iter()
+        .filter(|s| s.split == split)
+        .map(|s| (s.id.as_str(), scene_collider(s)))
+        .collect()
+}
+
 /// The static boxes of a scene as a collider resolving clearances up to `band` (m).
 pub fn scene_collider_with_band(scene: &Scene, band: f64) -> SceneCollider {
     SceneCollider::with_band(
