@@ -105,7 +105,7 @@ fn main() {
             }
         }
         if let Some(r) = &ranker {
-            let order = ranking(&r.scores(&input_of_view(view, r.config())).0);
+            let order = ranking(&r.query_scores(&input_of_view(view, r.config()), object).0);
             row.oracle_rank = order.iter().position(|&c| full[c].feasible());
             row.passing = order
                 .iter()

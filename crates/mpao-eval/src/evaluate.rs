@@ -31,8 +31,10 @@ use crate::ik_init::MobileIk;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// The learned ranking (MPAO).
+    /// The learned ranking (MPAO): f's logits shifted by the task prior when the model has one.
     Mpao,
+    /// f's logits alone, as the paper ranks (no task prior).
+    MpaoImageOnly,
     /// Θ ranked by training-split success, the same for every object ("MPAO (No NN)").
     NoNetwork,
     /// Θ in a random order per object.
@@ -50,6 +52,7 @@ impl Method {
     pub fn label(self) -> &'static str {
         match self {
             Self::Mpao => "MPAO",
+            Self::MpaoImageOnly => "MPAO (image only)",
             Self::NoNetwork => "MPAO (No NN)",
             Self::RandomOrder => "Random Order",
             Self::IkInitialization => "IK initialization",
@@ -137,6 +140,10 @@ fn object_seed(seed: u64, id: &str) -> u64 {
     })
 }
 
+/// One object's orders from the network: MPAO's (with the task prior), f's own, and the forward
+/// pass's seconds.
+type Rankings = (Vec<usize>, Vec<usize>, f64);
+
 /// Runs every method on one view of every object of `split`; results in world order, then method
 /// order, identical for any thread count. `progress` is called once per object.
 pub fn evaluate_split(
@@ -159,15 +166,22 @@ pub fn evaluate_split(
         .into_iter()
         .next()
     });
-    let rankings: Vec<Option<(Vec<usize>, f64)>> = views
+    let objects = objects_of(world, split);
+    let rankings: Vec<Option<Rankings>> = views
         .iter()
-        .map(|v| {
+        .zip(&objects)
+        .map(|(v, &(si, oi))| {
             let (ranker, v) = (inputs.ranker?, v.as_ref()?);
+            let object = &world.scenes[si].objects[oi];
             let (scores, seconds) = ranker.scores(&input_of_view(v, ranker.config()));
-            Some((ranking(&scores), seconds))
+            let image_only = ranking(&scores);
+            let mut conditioned = scores;
+            if let Some(prior) = ranker.task_prior() {
+                prior.condition(&mut conditioned, object);
+            }
+            Some((ranking(&conditioned), image_only, seconds))
         })
         .collect();
-    let objects = objects_of(world, split);
     let proposals: Vec<Option<Proposals>> = objects
         .iter()
         .zip(&views)
@@ -221,12 +235,19 @@ pub fn evaluate_split(
                     let t = Instant::now();
                     let mut rank_seconds = 0.0;
                     let returned: Option<(usize, Candidate, Vec<f64>)> = match method {
-                        Method::Mpao | Method::NoNetwork | Method::RandomOrder => {
+                        Method::Mpao
+                        | Method::MpaoImageOnly
+                        | Method::NoNetwork
+                        | Method::RandomOrder => {
                             let order: Vec<usize> = match method {
-                                Method::Mpao => match &rankings[k] {
-                                    Some((o, s)) => {
+                                Method::Mpao | Method::MpaoImageOnly => match &rankings[k] {
+                                    Some((conditioned, image_only, s)) => {
                                         rank_seconds = *s;
-                                        o.clone()
+                                        if method == Method::Mpao {
+                                            conditioned.clone()
+                                        } else {
+                                            image_only.clone()
+                                        }
                                     }
                                     None => continue,
                                 },

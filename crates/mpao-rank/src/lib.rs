@@ -11,6 +11,7 @@
 //! - [`imitation`], [`imitation_train`]: the imitation-learning baseline (K plans, Hungarian
 //!   matching, an error head to sort them);
 //! - [`ranker`]: a trained model scoring one image at query time;
+//! - [`task_prior`]: training success rates per task, which shift f's logits at query time;
 //! - [`query`]: the MPAO loop — rank, decode in order, return the first plan the partial
 //!   observation accepts.
 
@@ -24,6 +25,7 @@ pub mod model;
 pub mod query;
 pub mod ranker;
 pub mod store;
+pub mod task_prior;
 pub mod train;
 
 use std::path::PathBuf;

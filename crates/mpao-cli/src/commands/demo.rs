@@ -269,6 +269,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         seed: 0,
         init_weights: None,
         json: false,
+        priors_only: false,
     })?;
     let train_seconds = t.elapsed().as_secs_f64();
     let eval_dir = report_dir.join("eval");

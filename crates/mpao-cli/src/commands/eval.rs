@@ -27,8 +27,9 @@ pub struct EvalArgs {
     /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)".
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
-    /// Methods, comma-separated: mpao, no-nn, random, ik-init, il, il-loose (default: the first
-    /// four, plus il and il-loose with --imitation).
+    /// Methods, comma-separated: mpao, mpao-image (f's logits without the task prior), no-nn,
+    /// random, ik-init, il, il-loose (default: mpao, no-nn, random, ik-init, plus il and il-loose
+    /// with --imitation).
     #[arg(long)]
     pub(crate) methods: Option<String>,
     /// Trained imitation-learning model (from `mpao train --kind imitation`).
@@ -52,13 +53,14 @@ fn parse_methods(s: &str) -> Result<Vec<Method>> {
     s.split(',')
         .map(|m| match m.trim() {
             "mpao" => Ok(Method::Mpao),
+            "mpao-image" => Ok(Method::MpaoImageOnly),
             "no-nn" => Ok(Method::NoNetwork),
             "random" => Ok(Method::RandomOrder),
             "ik-init" => Ok(Method::IkInitialization),
             "il" => Ok(Method::ImitationLearning),
             "il-loose" => Ok(Method::ImitationLearningLoose),
             other => bail!(
-                "--methods: unknown method {other:?} (mpao, no-nn, random, ik-init, il, il-loose)"
+                "--methods: unknown method {other:?} (mpao, mpao-image, no-nn, random, ik-init, il, il-loose)"
             ),
         })
         .collect()
@@ -114,11 +116,14 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let theta = load_or_select_theta(&world, &args.world)?;
     let needs_model = methods
         .iter()
-        .any(|m| matches!(m, Method::Mpao | Method::NoNetwork));
-    let ranker = match (&args.model, methods.contains(&Method::Mpao)) {
+        .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly | Method::NoNetwork));
+    let needs_ranker = methods
+        .iter()
+        .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly));
+    let ranker = match (&args.model, needs_ranker) {
         (Some(dir), true) => Some(Ranker::load(dir)?),
         (None, _) if needs_model => {
-            bail!("methods mpao and no-nn need --model MODEL (from mpao train)")
+            bail!("methods mpao, mpao-image and no-nn need --model MODEL (from mpao train)")
         }
         _ => None,
     };

@@ -142,7 +142,7 @@ pub fn query_object(
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let start = Instant::now();
-    let (scores, rank_s) = ranker.scores(&input_of_view(&view, ranker.config()));
+    let (scores, rank_s) = ranker.query_scores(&input_of_view(&view, ranker.config()), object);
     let order = ranking(&scores);
     let t = Instant::now();
     let observation = Observation::from_view(scene, index, &view);

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_rank::data::{build_samples, read_labels, world_of_labels};
+use mpao_rank::data::{build_samples, world_of_labels};
 use mpao_rank::model::{prior_logits, RankNetConfig};
+use mpao_rank::task_prior::TaskPrior;
 use mpao_rank::train::{train, EpochMetrics, TrainEvent, TrainInit, TrainOptions};
-use mpao_search::theta::SIZE;
 use mpao_world::io::load_world;
 use mpao_world::{Split, World};
 
@@ -60,19 +60,26 @@ pub struct TrainArgs {
     /// Print the metrics as JSON.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Only write the training-split priors (`prior.json`, `task_prior.json`) into `--out` and
+    /// stop: for models trained before the task prior existed, or pretrained elsewhere.
+    #[arg(long)]
+    pub(crate) priors_only: bool,
 }
 
-/// Training-split success count of every candidate (the "No NN" ranking).
-pub fn training_prior(world: &World, data: &Path) -> Result<Vec<f64>> {
-    let mut counts = vec![0f64; SIZE];
-    for scene in world.scenes.iter().filter(|s| s.split == Split::Train) {
-        for object in &scene.objects {
-            for (c, l) in counts.iter_mut().zip(read_labels(data, &object.id)?) {
-                *c += f64::from(l);
-            }
-        }
-    }
-    Ok(counts)
+/// Writes the training-split priors of `data` into `out`: `prior.json` (each candidate's successes,
+/// the "No NN" ranking) and `task_prior.json` (the same per task, which the query conditions on).
+fn write_priors(world: &World, data: &Path, out: &Path) -> Result<TaskPrior> {
+    let prior = TaskPrior::from_labels(world, data)?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    mpao_search::dataset::write_atomic(
+        &out.join("prior.json"),
+        serde_json::to_string(&prior.successes)?.as_bytes(),
+    )?;
+    mpao_search::dataset::write_atomic(
+        &out.join(mpao_rank::task_prior::FILE),
+        serde_json::to_string(&prior)?.as_bytes(),
+    )?;
+    Ok(prior)
 }
 
 /// Runs `mpao train`.
@@ -115,6 +122,15 @@ pub fn run(args: TrainArgs) -> Result<()> {
             .map(|s| s.objects.len())
             .sum::<usize>() as u64
     };
+    if args.priors_only {
+        write_priors(&world, &args.data, &args.out)?;
+        eprintln!(
+            "priors written to {} (prior.json, {})",
+            args.out.display(),
+            mpao_rank::task_prior::FILE
+        );
+        return Ok(());
+    }
     if args.kind == "imitation" {
         return train_imitation_cli(&args, config, &world, &world_dir);
     } else if args.kind != "ranking" {
@@ -142,14 +158,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
         config.input_height,
         args.arch
     );
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let prior = training_prior(&world, &args.data)?;
+    let prior = write_priors(&world, &args.data, &args.out)?.successes;
     let train_objects = count(Split::Train) as usize;
-    mpao_search::dataset::write_atomic(
-        &args.out.join("prior.json"),
-        serde_json::to_string(&prior)?.as_bytes(),
-    )?;
     let options = TrainOptions {
         epochs: args.epochs,
         batch_size: args.batch_size,
@@ -207,7 +217,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&metrics)?);
     } else {
         eprintln!(
-            "model written to {} (model.safetensors, model.json, metrics.csv, loss.png, prior.json)",
+            "model written to {} (model.safetensors, model.json, metrics.csv, loss.png, prior.json, task_prior.json)",
             args.out.display()
         );
     }

@@ -1,0 +1,203 @@
+//! The task prior: training-split success rates of every candidate per task (articulation type and
+//! hinge side), which the query adds to f's logits.
+//!
+//! The task is known at query time — it is what the waypoints describe — but f sees only the
+//! image, where a door's hinge side is a few pixels of edge. f's last bias starts at the log-odds
+//! of the success rate over all training objects (`model::prior_logits`); the query shifts each
+//! logit by [`TASK_PRIOR_WEIGHT`] × (log-odds of the rate among training objects of the same task
+//! − that global log-odds). Chosen on the validation split (`docs/learning.md`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mpao_search::theta::SIZE;
+use mpao_world::{ArticulatedObject, Split, World};
+use serde::{Deserialize, Serialize};
+
+use crate::data::read_labels;
+use crate::RankError;
+
+/// Weight of the task prior's shift of the logits (validation split of the `paper` preset: 0.5
+/// solved the most objects within 10 tries, 0 and 1 fewer; see `docs/learning.md`).
+pub const TASK_PRIOR_WEIGHT: f32 = 0.5;
+
+/// The file a trained model keeps its task prior in.
+pub const FILE: &str = "task_prior.json";
+
+/// Per-candidate training-split success counts, overall and per task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskPrior {
+    /// Training objects.
+    pub objects: f64,
+    /// Per candidate: training objects it solves.
+    pub successes: Vec<f64>,
+    /// Per task (see [`task_key`]): its training objects and per-candidate successes.
+    pub tasks: BTreeMap<String, (f64, Vec<f64>)>,
+}
+
+/// The task of an object: its articulation type, and for vertical hinges the hinge side
+/// (`"prismatic"`, `"vertical_hinge/left"`, …).
+pub fn task_key(object: &ArticulatedObject) -> String {
+    match object.hinge_side {
+        Some(side) => format!(
+            "{}/{}",
+            object.articulation.as_str(),
+            match side {
+                mpao_world::HingeSide::Left => "left",
+                mpao_world::HingeSide::Right => "right",
+            }
+        ),
+        None => object.articulation.as_str().to_string(),
+    }
+}
+
+/// Log-odds of `successes` out of `objects` with half a success and half a failure added, as
+/// `model::prior_logits` smooths them.
+fn log_odds(successes: f64, objects: f64) -> f64 {
+    let p = (successes + 0.5) / (objects + 1.0);
+    (p / (1.0 - p)).ln()
+}
+
+impl TaskPrior {
+    /// Counts the training split of `world` in the label dataset `labels`.
+    pub fn from_labels(world: &World, labels: &Path) -> Result<Self, RankError> {
+        let mut prior = Self {
+            objects: 0.0,
+            successes: vec![0.0; SIZE],
+            tasks: BTreeMap::new(),
+        };
+        for scene in world.scenes.iter().filter(|s| s.split == Split::Train) {
+            for object in &scene.objects {
+                let solved = read_labels(labels, &object.id)?;
+                let (n, counts) = prior
+                    .tasks
+                    .entry(task_key(object))
+                    .or_insert_with(|| (0.0, vec![0.0; SIZE]));
+                *n += 1.0;
+                prior.objects += 1.0;
+                for ((c, g), &l) in counts.iter_mut().zip(&mut prior.successes).zip(&solved) {
+                    *c += f64::from(l);
+                    *g += f64::from(l);
+                }
+            }
+        }
+        Ok(prior)
+    }
+
+    /// Reads and checks `path` (counts finite, non-negative, at most the object counts; 7040 per
+    /// list).
+    pub fn read(path: &Path) -> Result<Self, RankError> {
+        let bad = |reason: String| RankError::Model {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+        let prior: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let check = |name: &str, n: f64, counts: &[f64]| -> Result<(), RankError> {
+            if !(n.is_finite() && n >= 0.0) {
+                return Err(bad(format!("{name}: object count {n} is not a number ≥ 0")));
+            }
+            if counts.len() != SIZE {
+                return Err(bad(format!(
+                    "{name}: {} success counts, expected {SIZE}",
+                    counts.len()
+                )));
+            }
+            match counts
+                .iter()
+                .position(|c| !(c.is_finite() && (0.0..=n).contains(c)))
+            {
+                Some(i) => Err(bad(format!(
+                    "{name}: success count {} of candidate {i} is not within 0…{n}",
+                    counts[i]
+                ))),
+                None => Ok(()),
+            }
+        };
+        check("successes", prior.objects, &prior.successes)?;
+        for (task, (n, counts)) in &prior.tasks {
+            check(&format!("tasks.{task}"), *n, counts)?;
+        }
+        Ok(prior)
+    }
+
+    /// Shifts f's `logits` for `object` by the task prior at [`TASK_PRIOR_WEIGHT`] (unchanged
+    /// for a task no training object had).
+    pub fn condition(&self, logits: &mut [f32], object: &ArticulatedObject) {
+        self.condition_with(logits, object, TASK_PRIOR_WEIGHT);
+    }
+
+    /// [`TaskPrior::condition`] at another `weight` (to choose it).
+    pub fn condition_with(&self, logits: &mut [f32], object: &ArticulatedObject, weight: f32) {
+        let Some((n, counts)) = self.tasks.get(&task_key(object)) else {
+            return;
+        };
+        for ((l, &c), &g) in logits.iter_mut().zip(counts).zip(&self.successes) {
+            *l += weight * (log_odds(c, *n) - log_odds(g, self.objects)) as f32;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn prior(tasks: &[(&str, f64, f64)]) -> TaskPrior {
+        // Every candidate has the same counts; the global counts are the tasks' sums.
+        let mut p = TaskPrior {
+            objects: 0.0,
+            successes: vec![0.0; SIZE],
+            tasks: BTreeMap::new(),
+        };
+        for &(name, n, c) in tasks {
+            p.objects += n;
+            p.successes.iter_mut().for_each(|g| *g += c);
+            p.tasks.insert(name.into(), (n, vec![c; SIZE]));
+        }
+        p
+    }
+
+    fn door(side: mpao_world::HingeSide) -> ArticulatedObject {
+        let mut o = mpao_world::generate::generate_world(mpao_world::generate::Preset::Small, 0)
+            .scenes
+            .iter()
+            .flat_map(|s| s.objects.clone())
+            .find(|o| o.hinge_side.is_some())
+            .expect("the small preset has a door");
+        o.hinge_side = Some(side);
+        o
+    }
+
+    #[test]
+    fn the_shift_is_the_weighted_log_odds_ratio() {
+        use mpao_world::HingeSide::{Left, Right};
+        // Left doors: 9 of 10 solved; right doors: 1 of 10. Global: 10 of 20.
+        let p = prior(&[
+            ("vertical_hinge/left", 10.0, 9.0),
+            ("vertical_hinge/right", 10.0, 1.0),
+        ]);
+        let mut logits = vec![0.25f32; SIZE];
+        p.condition(&mut logits, &door(Left));
+        let expected = 0.5 * ((9.5f64 / 1.5).ln() - 0.0);
+        assert!(
+            (f64::from(logits[7]) - 0.25 - expected).abs() < 1e-5,
+            "{}",
+            logits[7]
+        );
+        let mut logits = vec![0.25f32; SIZE];
+        p.condition(&mut logits, &door(Right));
+        assert!(
+            (f64::from(logits[7]) - 0.25 + expected).abs() < 1e-5,
+            "{}",
+            logits[7]
+        );
+    }
+
+    #[test]
+    fn a_task_without_training_objects_keeps_the_logits() {
+        let p = prior(&[("prismatic", 4.0, 2.0)]);
+        let mut logits = vec![0.5f32; SIZE];
+        p.condition(&mut logits, &door(mpao_world::HingeSide::Left));
+        assert!(logits.iter().all(|&l| l == 0.5));
+    }
+}
