@@ -258,11 +258,22 @@ pub struct CollisionValidator<'a> {
     /// The base column with its heading's sine and cosine, computed once per candidate.
     base_prepared: PreparedBox,
     /// Per link: the base-from-joint placement at which its spheres were last measured against
-    /// the scene, and their clearance there (m); reset per candidate.
-    scene_reference: Vec<Option<ClearanceReference>>,
+    /// everything fixed in the base frame (scene, base column, the part's swept bound), and that
+    /// clearance (m); reset per candidate.
+    static_reference: Vec<Option<StaticReference>>,
+    /// Per link, this state: inside the part's swept bound (checked against the part).
+    near_part: Vec<bool>,
     /// The same for the moving part, in its face frame (the part is fixed there, and a hand
     /// pulling a drawer barely moves in it).
     part_reference: Vec<Option<ClearanceReference>>,
+}
+
+/// A link's clearance from the static world, and whether it was inside the part's swept bound
+/// then (the part, moving, is checked on its own at every state).
+#[derive(Clone, Copy, Debug)]
+struct StaticReference {
+    reference: ClearanceReference,
+    near_part: bool,
 }
 
 /// Where a link's spheres were last found clear of the scene (or the part), and by how much.
@@ -308,7 +319,8 @@ impl<'a> CollisionValidator<'a> {
                 half_extents: Default::default(),
                 yaw: 0.0,
             }),
-            scene_reference: vec![None; model.links.len()],
+            static_reference: vec![None; model.links.len()],
+            near_part: vec![false; model.links.len()],
             part_reference: vec![None; model.links.len()],
         }
     }
@@ -320,7 +332,8 @@ impl<'a> CollisionValidator<'a> {
         let (c, r) = self.part.swept_bound();
         self.part_may_hit_base = PreparedBox::new(&base_box).sphere_collides(&c, r);
         self.base_prepared = PreparedBox::new(&base_box);
-        self.scene_reference.fill(None);
+        self.static_reference.fill(None);
+        self.posed.forget_clearances();
         self.part_reference.fill(None);
     }
 
@@ -347,50 +360,67 @@ impl StateValidator for CollisionValidator<'_> {
         }
         let base = &self.base_prepared;
         for i in 0..model.links.len() {
-            let (bc, br) = self.posed.bounds[i];
-            if !self.scene.bound_is_free(&bc, br) {
-                // Near geometry: skip the link while it stays within the clearance measured at
-                // an earlier state (densified states are ~1 cm apart; the gripper near a
-                // cabinet is several cm clear most of the way), else measure it again.
-                let placement = self.posed.placement(i);
-                let reach = self.posed.reach(i);
-                let clear =
-                    self.scene_reference[i].is_some_and(|r| r.still_clear(&placement, reach));
-                if !clear {
+            // Skip the link while it has moved less than its clearance from everything fixed in
+            // the base frame, measured at an earlier state (densified states are ~1 cm apart;
+            // most links stay clear for many of them), else measure it again.
+            let placement = self.posed.placement(i);
+            let reach = self.posed.reach(i);
+            if let Some(r) = self.static_reference[i] {
+                if r.reference.still_clear(&placement, reach) {
+                    self.near_part[i] = r.near_part;
+                    continue;
+                }
+            }
+            let (bc, br) = self.posed.bound(i);
+            let scene = self.scene;
+            let mut clearance = match scene.grid_clearance(&bc, br) {
+                Some(gap) => gap,
+                None => {
                     let (centers, radii) = self.posed.link(model, i);
-                    let scene = self.scene;
-                    let clearance =
-                        link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
-                            .ok_or(StateViolation::SceneCollision)?;
-                    self.scene_reference[i] = Some(ClearanceReference {
-                        placement,
-                        clearance,
-                    });
+                    link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
+                        .ok_or(StateViolation::SceneCollision)?
                 }
+            };
+            if !self.base_adjacent[i] {
+                let bound_gap = base.distance_sq(&bc).sqrt() - br;
+                let gap = if bound_gap >= 0.0 {
+                    bound_gap
+                } else {
+                    let (centers, radii) = self.posed.link(model, i);
+                    link_clearance(centers, radii, |c, r| {
+                        let g = base.distance_sq(c).sqrt() - r;
+                        (g >= 0.0).then_some(g)
+                    })
+                    .ok_or(StateViolation::SelfCollision)?
+                };
+                clearance = clearance.min(gap);
             }
-            if !self.base_adjacent[i] && base.sphere_collides(&bc, br) {
-                let (centers, radii) = self.posed.link(model, i);
-                if centers
-                    .iter()
-                    .zip(radii)
-                    .any(|(c, r)| base.sphere_collides(c, *r))
-                {
-                    return Err(StateViolation::SelfCollision);
+            let inside_swept = !model.links[i].touches_part && {
+                let (sc, sr) = self.part.swept_bound();
+                let gap = (bc - sc).norm() - sr - br;
+                if gap > 0.0 {
+                    clearance = clearance.min(gap);
                 }
-            }
+                gap <= 0.0
+            };
+            self.near_part[i] = inside_swept;
+            self.static_reference[i] = Some(StaticReference {
+                reference: ClearanceReference {
+                    placement,
+                    clearance,
+                },
+                near_part: inside_swept,
+            });
         }
         let mut part_placed = false;
         // Face-from-base rotation and translation at this state's articulation (once the part
         // is placed): links go into the part's face frame for their clearance references.
         let mut face_from_base = (Matrix3::identity(), Vector3::zeros());
-        for (i, link) in model.links.iter().enumerate() {
-            if link.touches_part {
+        for i in 0..model.links.len() {
+            if !self.near_part[i] {
                 continue;
             }
-            let (bc, br) = self.posed.bounds[i];
-            if !self.part.swept_bound_touches(&bc, br) {
-                continue;
-            }
+            let (bc, br) = self.posed.bound(i);
             if !part_placed {
                 self.part.set_articulation(articulation);
                 part_placed = true;

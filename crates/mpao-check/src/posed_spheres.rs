@@ -11,31 +11,35 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::sphere_model::SphereModel;
 
+/// A rigid placement as a rotation matrix and a translation.
+pub(crate) type Placement = (Matrix3<f64>, Vector3<f64>);
+
 /// World positions of the spheres for one state (a reusable workspace).
 #[derive(Clone, Debug)]
 pub struct PosedSpheres {
     centers: Vec<Vector3<f64>>,
     radii: Vec<f64>,
     link_start: Vec<usize>,
-    /// Each link's bounding sphere in the world.
-    pub bounds: Vec<(Vector3<f64>, f64)>,
+    /// Each link's bounding sphere, centre in the chain's base frame.
+    bounds_in_base: Vec<(Vector3<f64>, f64)>,
     /// Per link: base-from-joint rotation and translation of the current state.
     placements: Vec<(Matrix3<f64>, Vector3<f64>)>,
     /// World-from-base rotation and translation of the current state.
     world_from_base: (Matrix3<f64>, Vector3<f64>),
     placed: Vec<bool>,
-    /// Per link: the largest distance of a sphere centre from its joint origin (m).
+    /// Per link: the largest distance of a sphere centre, or of its bounding sphere's centre,
+    /// from its joint origin (m).
     reach: Vec<f64>,
+    /// Per self-collision pair (a, b) whose capsules were last found apart: b's placement in a's
+    /// joint frame then, and the gap between the capsules (m). The pair is skipped while b has
+    /// moved less than that in a's frame; reset by [`PosedSpheres::forget_clearances`].
+    pair_reference: Vec<Option<(Placement, f64)>>,
 }
 
 /// An upper bound on how far any point within `reach` of a link's joint origin moved between
 /// two placements: |Δt + ΔR c| ≤ |Δt| + ‖ΔR‖_F |c|.
 #[inline]
-pub(crate) fn moved_at_most(
-    from: &(Matrix3<f64>, Vector3<f64>),
-    to: &(Matrix3<f64>, Vector3<f64>),
-    reach: f64,
-) -> f64 {
+pub(crate) fn moved_at_most(from: &Placement, to: &Placement, reach: f64) -> f64 {
     (to.1 - from.1).norm() + reach * (to.0 - from.0).norm()
 }
 
@@ -53,7 +57,7 @@ impl PosedSpheres {
             centers: vec![Vector3::zeros(); radii.len()],
             radii,
             link_start,
-            bounds: model.links.iter().map(|l| l.bound).collect(),
+            bounds_in_base: model.links.iter().map(|l| l.bound).collect(),
             placements: vec![(Matrix3::identity(), Vector3::zeros()); n],
             world_from_base: (Matrix3::identity(), Vector3::zeros()),
             placed: vec![false; n],
@@ -64,10 +68,24 @@ impl PosedSpheres {
                     l.centers_in_joint
                         .iter()
                         .map(|c| c.norm())
-                        .fold(0.0, f64::max)
+                        .fold(l.bound_in_joint.norm(), f64::max)
                 })
                 .collect(),
+            pair_reference: vec![None; model.self_pairs.len()],
         }
+    }
+
+    /// Drops the self-collision pairs' clearance references (a new base placement or robot).
+    pub fn forget_clearances(&mut self) {
+        self.pair_reference.fill(None);
+    }
+
+    /// Link `i`'s bounding sphere in the world at the current state.
+    #[inline]
+    pub fn bound(&self, i: usize) -> (Vector3<f64>, f64) {
+        let (c, r) = self.bounds_in_base[i];
+        let (rb, tb) = &self.world_from_base;
+        (rb * c + tb, r)
     }
 
     /// Places each link's bounding sphere for the state whose FK is in `kinematics`, the chain's
@@ -79,8 +97,9 @@ impl PosedSpheres {
         kinematics: &KinematicsData,
         world_from_base: &Pose,
     ) {
-        // Points go base-from-joint, then world-from-base: two matrix–vector products per point
-        // are cheaper than composing a world-from-joint matrix per link (benched).
+        // Bounds stay in the base frame (self-collision needs no more; the world checks place
+        // them on demand); points go base-from-joint, then world-from-base: two matrix–vector
+        // products per point are cheaper than composing a world-from-joint matrix (benched).
         let (rb, tb) = (
             *world_from_base.rotation.matrix(),
             world_from_base.translation.vector,
@@ -94,7 +113,7 @@ impl PosedSpheres {
                 }
                 None => (Matrix3::identity(), Vector3::zeros()),
             };
-            self.bounds[i].0 = rb * (r * link.bound_in_joint + t) + tb;
+            self.bounds_in_base[i].0 = r * link.bound_in_joint + t;
             self.placements[i] = (r, t);
             self.placed[i] = false;
         }
@@ -138,16 +157,15 @@ impl PosedSpheres {
         (&self.centers[range.clone()], &self.radii[range])
     }
 
-    /// Link `i`'s capsule (segment ends, radius) in the world for the current state.
+    /// Link `i`'s capsule (segment ends, radius) in the base frame for the current state.
     #[inline]
     fn capsule(&self, model: &SphereModel, i: usize) -> (Vector3<f64>, Vector3<f64>, f64) {
-        let (r, t) = self.placements[i];
-        let (rb, tb) = self.world_from_base;
+        let (r, t) = &self.placements[i];
         let (a, b, radius) = model.links[i].capsule_in_joint;
-        (rb * (r * a + t) + tb, rb * (r * b + t) + tb, radius)
+        (r * a + t, r * b + t, radius)
     }
 
-    /// Link `i`'s largest distance of a sphere centre from its joint origin (m).
+    /// Link `i`'s largest distance of a sphere centre (or its bound's) from its joint origin (m).
     #[inline]
     pub(crate) fn reach(&self, i: usize) -> f64 {
         self.reach[i]
@@ -156,18 +174,33 @@ impl PosedSpheres {
     /// The first pair of links (of `model.self_pairs`) whose spheres overlap, if any.
     #[inline]
     pub fn self_collision(&mut self, model: &SphereModel) -> Option<(usize, usize)> {
-        for &(a, b) in &model.self_pairs {
-            let ((ca, ra), (cb, rb)) = (self.bounds[a], self.bounds[b]);
+        for (k, &(a, b)) in model.self_pairs.iter().enumerate() {
+            let ((ca, ra), (cb_base, rb)) = (self.bounds_in_base[a], self.bounds_in_base[b]);
             let reach = ra + rb;
-            if (ca - cb).norm_squared() >= reach * reach {
+            if (ca - cb_base).norm_squared() >= reach * reach {
                 continue;
+            }
+            // b in a's frame: the pair's capsules keep the gap found at an earlier state while b
+            // has moved less than it there (neighbouring links barely move relative to each
+            // other between densified states).
+            let (r_a, t_a) = &self.placements[a];
+            let (r_b, t_b) = &self.placements[b];
+            let relative = (r_a.transpose() * r_b, r_a.transpose() * (t_b - t_a));
+            if let Some((placement, gap)) = &self.pair_reference[k] {
+                if moved_at_most(placement, &relative, self.reach[b]) < *gap {
+                    continue;
+                }
             }
             // Long links: their capsules are much tighter than their bounding spheres.
             let (pa, qa, ra_c) = self.capsule(model, a);
             let (pb, qb, rb_c) = self.capsule(model, b);
-            if segments_distance(&pa, &qa, &pb, &qb) >= ra_c + rb_c {
+            let gap = segments_distance(&pa, &qa, &pb, &qb) - ra_c - rb_c;
+            if gap >= 0.0 {
+                self.pair_reference[k] = Some((relative, gap));
                 continue;
             }
+            self.pair_reference[k] = None;
+            let cb = self.bound(b).0;
             self.link(model, a);
             self.link(model, b);
             let (sa, sb) = (

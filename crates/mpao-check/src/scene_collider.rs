@@ -359,9 +359,18 @@ impl SceneCollider {
     /// is free can skip its fine spheres: the bound sphere itself is free.
     #[inline]
     pub fn bound_is_free(&self, center: &Vector3<f64>, radius: f64) -> bool {
+        self.grid_clearance(center, radius).is_some()
+    }
+
+    /// A lower bound on the gap between the sphere and every box when the grid alone proves it
+    /// free (`clearance − |δ| − radius` of its cell), else `None` (the grid cannot tell).
+    #[inline]
+    pub fn grid_clearance(&self, center: &Vector3<f64>, radius: f64) -> Option<f64> {
         match self.cell_of(center) {
-            Some((cell, offset_sq)) => self.clear_by_grid(cell, offset_sq, radius),
-            None => radius <= self.band,
+            Some((cell, offset_sq)) => self
+                .clear_by_grid(cell, offset_sq, radius)
+                .then(|| f64::from(self.clearance[cell]) - radius - offset_sq.sqrt()),
+            None => (radius <= self.band).then_some(self.band - radius),
         }
     }
 }

@@ -153,7 +153,7 @@ fn a_plan_through_a_wall_fails_as_a_scene_collision() {
         .iter()
         .position(|l| l.name == "panda_link4")
         .unwrap();
-    let c = posed.bounds[link4].0;
+    let c = posed.bound(link4).0;
     let wall = StaticElement::aligned_box(
         "wall",
         ElementKind::Wall,

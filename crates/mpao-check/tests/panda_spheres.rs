@@ -173,3 +173,59 @@ fn self_collision_verdicts_agree_with_coal_on_the_meshes() {
         "free verdicts where meshes penetrate > 1 cm: {missed_deep:?}"
     );
 }
+
+#[test]
+fn skipping_pairs_by_their_clearance_gives_the_verdicts_of_fresh_checks() {
+    use rand::{Rng, SeedableRng};
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let mut data = KinematicsData::new(&chain);
+    let (mut kept, mut fresh) = (PosedSpheres::new(&model), PosedSpheres::new(&model));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut colliding, mut states) = (0, 0);
+    // Straight joint-space walks of ≤ 0.01 rad steps, as densified plans move, from random
+    // configurations into random self-colliding ones. (The test fails when the skip is 6 cm too
+    // optimistic; 3 cm hides in the capsules' slack over the spheres.)
+    for _ in 0..150 {
+        let draw = |rng: &mut rand_chacha::ChaCha8Rng| -> Vec<f64> {
+            chain
+                .joints()
+                .iter()
+                .map(|j| rng.random_range(j.lower..=j.upper))
+                .collect()
+        };
+        let from = draw(&mut rng);
+        let to = loop {
+            let q = draw(&mut rng);
+            chain.forward_kinematics(&mut data, &q);
+            fresh.forget_clearances();
+            fresh.place_bounds(&model, &data, &Pose::identity());
+            if fresh.self_collision(&model).is_some() {
+                break q;
+            }
+        };
+        let steps = from
+            .iter()
+            .zip(&to)
+            .map(|(a, b)| ((b - a).abs() / 0.01).ceil() as usize)
+            .max()
+            .unwrap();
+        kept.forget_clearances();
+        for s in 0..=steps {
+            let t = s as f64 / steps as f64;
+            let q: Vec<f64> = from.iter().zip(&to).map(|(a, b)| a + (b - a) * t).collect();
+            chain.forward_kinematics(&mut data, &q);
+            kept.place_bounds(&model, &data, &Pose::identity());
+            fresh.forget_clearances();
+            fresh.place_bounds(&model, &data, &Pose::identity());
+            let verdict = fresh.self_collision(&model);
+            assert_eq!(kept.self_collision(&model), verdict, "walk state {s}");
+            colliding += usize::from(verdict.is_some());
+            states += 1;
+        }
+    }
+    assert!(
+        colliding > states / 20 && colliding < states / 2,
+        "{colliding} of {states} states collide"
+    );
+}

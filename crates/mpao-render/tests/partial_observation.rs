@@ -146,7 +146,7 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
         .iter()
         .position(|l| l.name == "panda_link4")
         .unwrap();
-    let c = posed.bounds[link4].0;
+    let c = posed.bound(link4).0;
     let blocked = drawer_scene(vec![StaticElement::aligned_box(
         "block",
         ElementKind::Clutter,
