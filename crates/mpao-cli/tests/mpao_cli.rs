@@ -129,13 +129,15 @@ fn label_train_plan_eval_on_the_small_world() {
         s(&model),
         "--max-tries",
         "20",
+        "--methods",
+        "mpao,mpao-image,no-nn,random,ik-init",
         "--out",
         s(&report),
         "--json",
     ])))
     .unwrap();
     let curves = curves.as_array().unwrap();
-    assert_eq!(curves.len(), 4 * 4, "4 methods × 4 types");
+    assert_eq!(curves.len(), 5 * 4, "5 methods × 4 types");
     let full: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
     for c in curves {
