@@ -337,6 +337,47 @@ impl<'a> CollisionValidator<'a> {
         self.part_reference.fill(None);
     }
 
+    /// Link `i`'s clearance at the current state from the scene, the base column (unless the
+    /// link is mounted on it) and the part's swept bound (unless it is inside it: then `true`,
+    /// and the part is checked on its own); the violation if it touches the scene or the base.
+    fn static_clearance(&mut self, i: usize) -> Result<(f64, bool), StateViolation> {
+        let model = self.model;
+        let base = &self.base_prepared;
+        let (bc, br) = self.posed.bound(i);
+        let scene = self.scene;
+        let mut clearance = match scene.grid_clearance(&bc, br) {
+            Some(gap) => gap,
+            None => {
+                let (centers, radii) = self.posed.link(model, i);
+                link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
+                    .ok_or(StateViolation::SceneCollision)?
+            }
+        };
+        if !self.base_adjacent[i] {
+            let bound_gap = base.distance_sq(&bc).sqrt() - br;
+            let gap = if bound_gap >= 0.0 {
+                bound_gap
+            } else {
+                let (centers, radii) = self.posed.link(model, i);
+                link_clearance(centers, radii, |c, r| {
+                    let g = base.distance_sq(c).sqrt() - r;
+                    (g >= 0.0).then_some(g)
+                })
+                .ok_or(StateViolation::SelfCollision)?
+            };
+            clearance = clearance.min(gap);
+        }
+        let inside_swept = !model.links[i].touches_part && {
+            let (sc, sr) = self.part.swept_bound();
+            let gap = (bc - sc).norm() - sr - br;
+            if gap > 0.0 {
+                clearance = clearance.min(gap);
+            }
+            gap <= 0.0
+        };
+        Ok((clearance, inside_swept))
+    }
+
     /// The spheres as placed by the last checked state.
     pub fn posed(&mut self) -> &mut PosedSpheres {
         &mut self.posed
@@ -358,7 +399,6 @@ impl StateValidator for CollisionValidator<'_> {
         if self.posed.self_collision(model).is_some() {
             return Err(StateViolation::SelfCollision);
         }
-        let base = &self.base_prepared;
         for i in 0..model.links.len() {
             // Skip the link while it has moved less than its clearance from everything fixed in
             // the base frame, measured at an earlier state (densified states are ~1 cm apart;
@@ -371,38 +411,7 @@ impl StateValidator for CollisionValidator<'_> {
                     continue;
                 }
             }
-            let (bc, br) = self.posed.bound(i);
-            let scene = self.scene;
-            let mut clearance = match scene.grid_clearance(&bc, br) {
-                Some(gap) => gap,
-                None => {
-                    let (centers, radii) = self.posed.link(model, i);
-                    link_clearance(centers, radii, |c, r| scene.sphere_clearance(c, r))
-                        .ok_or(StateViolation::SceneCollision)?
-                }
-            };
-            if !self.base_adjacent[i] {
-                let bound_gap = base.distance_sq(&bc).sqrt() - br;
-                let gap = if bound_gap >= 0.0 {
-                    bound_gap
-                } else {
-                    let (centers, radii) = self.posed.link(model, i);
-                    link_clearance(centers, radii, |c, r| {
-                        let g = base.distance_sq(c).sqrt() - r;
-                        (g >= 0.0).then_some(g)
-                    })
-                    .ok_or(StateViolation::SelfCollision)?
-                };
-                clearance = clearance.min(gap);
-            }
-            let inside_swept = !model.links[i].touches_part && {
-                let (sc, sr) = self.part.swept_bound();
-                let gap = (bc - sc).norm() - sr - br;
-                if gap > 0.0 {
-                    clearance = clearance.min(gap);
-                }
-                gap <= 0.0
-            };
+            let (clearance, inside_swept) = self.static_clearance(i)?;
             self.near_part[i] = inside_swept;
             self.static_reference[i] = Some(StaticReference {
                 reference: ClearanceReference {
@@ -454,6 +463,7 @@ impl StateValidator for CollisionValidator<'_> {
                 clearance,
             });
         }
+        let base = &self.base_prepared;
         if self.part_may_hit_base {
             if !part_placed {
                 self.part.set_articulation(articulation);

@@ -100,13 +100,6 @@ impl PartCollider {
         self.swept
     }
 
-    /// Whether a sphere can touch the part at any articulation value (cheap pre-test).
-    #[inline]
-    pub fn swept_bound_touches(&self, center: &Vector3<f64>, radius: f64) -> bool {
-        let reach = self.swept.1 + radius;
-        (center - self.swept.0).norm_squared() < reach * reach
-    }
-
     /// Places the part at articulation value `value` (m or rad).
     #[inline]
     pub fn set_articulation(&mut self, value: f64) {

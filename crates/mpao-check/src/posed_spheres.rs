@@ -1,9 +1,11 @@
 //! The sphere model placed at one robot state, and self-collision between its links.
 //!
-//! Placing is lazy: [`PosedSpheres::place_bounds`] puts only each link's bounding sphere in the
-//! world; a link's own spheres are placed on first use ([`PosedSpheres::link`]), so links far from
-//! everything cost one transform per state. (Placing all ~74 spheres eagerly was most of the
-//! feasibility check's time, measured in `benches/feasibility.rs`.)
+//! Placing is lazy: [`PosedSpheres::place_bounds`] places only each link's bounding sphere, in
+//! the chain's base frame ([`PosedSpheres::bound`] gives it in the world); a link's own spheres
+//! are placed on first use ([`PosedSpheres::link`]), so links far from everything cost one
+//! transform per state. (Placing all ~74 spheres eagerly was most of the feasibility check's
+//! time, measured in `benches/feasibility.rs`.) Self-collision pairs whose capsules were apart
+//! keep that gap as a clearance and are skipped while they move less relative to each other.
 
 use mpao_robot::pose::Pose;
 use mpao_robot::{KinematicsData, SerialChain};

@@ -355,13 +355,6 @@ impl SceneCollider {
         self.boxes.iter().any(|b| b.distance_sq(center) < r_sq)
     }
 
-    /// Whether a sphere that passes [`SceneCollider::sphere_collides`] only because its bound
-    /// is free can skip its fine spheres: the bound sphere itself is free.
-    #[inline]
-    pub fn bound_is_free(&self, center: &Vector3<f64>, radius: f64) -> bool {
-        self.grid_clearance(center, radius).is_some()
-    }
-
     /// A lower bound on the gap between the sphere and every box when the grid alone proves it
     /// free (`clearance − |δ| − radius` of its cell), else `None` (the grid cannot tell).
     #[inline]
