@@ -176,9 +176,7 @@ pub fn evaluate_split(
             let (scores, seconds) = ranker.scores(&input_of_view(v, ranker.config()));
             let image_only = ranking(&scores);
             let mut conditioned = scores;
-            if let Some(prior) = ranker.task_prior() {
-                prior.condition(&mut conditioned, object);
-            }
+            ranker.condition(&mut conditioned, object);
             Some((ranking(&conditioned), image_only, seconds))
         })
         .collect();

@@ -79,9 +79,14 @@ impl Ranker {
     ) -> (Vec<f32>, f64) {
         let start = Instant::now();
         let (mut scores, _) = self.scores(image);
-        if let Some(prior) = &self.task_prior {
-            prior.condition(&mut scores, object);
-        }
+        self.condition(&mut scores, object);
         (scores, start.elapsed().as_secs_f64())
+    }
+
+    /// Shifts f's logits `scores` for `object` by the model's task prior (none: unchanged).
+    pub fn condition(&self, scores: &mut [f32], object: &mpao_world::ArticulatedObject) {
+        if let Some(prior) = &self.task_prior {
+            prior.condition(scores, object);
+        }
     }
 }
