@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
 use crate::moving_part::PartCollider;
-use crate::posed_spheres::{moved_at_most, PosedSpheres};
+use crate::posed_spheres::{moved_at_most, Placement, PosedSpheres};
 use crate::scene_collider::{PreparedBox, SceneCollider};
 use crate::sphere_model::SphereModel;
 use crate::task::scene_task_path;
@@ -280,7 +280,7 @@ struct StaticReference {
 #[derive(Clone, Copy, Debug)]
 struct ClearanceReference {
     /// The link's rotation and translation then (base frame, or the part's face frame).
-    placement: (Matrix3<f64>, Vector3<f64>),
+    placement: Placement,
     clearance: f64,
 }
 
@@ -288,7 +288,7 @@ impl ClearanceReference {
     /// Whether the link, now at `placement`, is still clear: no sphere centre (within `reach`
     /// of its joint origin) moved as far as the clearance.
     #[inline]
-    fn still_clear(&self, placement: &(Matrix3<f64>, Vector3<f64>), reach: f64) -> bool {
+    fn still_clear(&self, placement: &Placement, reach: f64) -> bool {
         moved_at_most(&self.placement, placement, reach) < self.clearance
     }
 }

@@ -25,9 +25,9 @@ pub struct PosedSpheres {
     /// Each link's bounding sphere, centre in the chain's base frame.
     bounds_in_base: Vec<(Vector3<f64>, f64)>,
     /// Per link: base-from-joint rotation and translation of the current state.
-    placements: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    placements: Vec<Placement>,
     /// World-from-base rotation and translation of the current state.
-    world_from_base: (Matrix3<f64>, Vector3<f64>),
+    world_from_base: Placement,
     placed: Vec<bool>,
     /// Per link: the largest distance of a sphere centre, or of its bounding sphere's centre,
     /// from its joint origin (m).
@@ -137,7 +137,7 @@ impl PosedSpheres {
 
     /// Link `i`'s base-from-joint rotation and translation at the current state.
     #[inline]
-    pub(crate) fn placement(&self, i: usize) -> (Matrix3<f64>, Vector3<f64>) {
+    pub(crate) fn placement(&self, i: usize) -> Placement {
         self.placements[i]
     }
 

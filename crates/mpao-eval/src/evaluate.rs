@@ -140,8 +140,8 @@ fn object_seed(seed: u64, id: &str) -> u64 {
     })
 }
 
-/// One object's orders from the network: MPAO's (with the task prior), f's own, and the forward
-/// pass's seconds.
+/// One object's orders from the network: MPAO's (with the task prior), f's own (empty unless
+/// [`Method::MpaoImageOnly`] runs), and the forward pass's seconds.
 type Rankings = (Vec<usize>, Vec<usize>, f64);
 
 /// Runs every method on one view of every object of `split`; results in world order, then method
@@ -167,6 +167,7 @@ pub fn evaluate_split(
         .next()
     });
     let objects = objects_of(world, split);
+    let image_only_runs = settings.methods.contains(&Method::MpaoImageOnly);
     let rankings: Vec<Option<Rankings>> = views
         .iter()
         .zip(&objects)
@@ -174,7 +175,11 @@ pub fn evaluate_split(
             let (ranker, v) = (inputs.ranker?, v.as_ref()?);
             let object = &world.scenes[si].objects[oi];
             let (scores, seconds) = ranker.scores(&input_of_view(v, ranker.config()));
-            let image_only = ranking(&scores);
+            let image_only = if image_only_runs {
+                ranking(&scores)
+            } else {
+                Vec::new()
+            };
             let mut conditioned = scores;
             ranker.condition(&mut conditioned, object);
             Some((ranking(&conditioned), image_only, seconds))

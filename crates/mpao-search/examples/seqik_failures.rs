@@ -10,6 +10,7 @@ use mpao_check::feasibility::CandidateFailure;
 use mpao_check::{FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_robot::panda;
+use mpao_search::label::{reach_bound, waypoint_out_of_reach};
 use mpao_search::search::scene_collider;
 use mpao_search::theta::{ThetaSet, SIZE};
 use mpao_world::io::load_world;
@@ -26,7 +27,7 @@ fn main() {
     .expect("theta");
     let chain = panda::chain(panda::TCP_LINK).unwrap();
     let model = SphereModel::panda(&chain).unwrap();
-    let reach = mpao_search::label::reach_bound(&chain);
+    let reach = reach_bound(&chain);
     for kind in ArticulationType::ALL {
         let mut tally: BTreeMap<String, usize> = BTreeMap::new();
         let mut done = 0;
@@ -47,15 +48,7 @@ fn main() {
                 );
                 for i in 0..SIZE {
                     let candidate = theta.candidate(object, i);
-                    let anchor = candidate
-                        .scene_from_base()
-                        .transform_point(&reach.0.into())
-                        .coords;
-                    if checker
-                        .scene_waypoints()
-                        .iter()
-                        .any(|w| (w.translation.vector - anchor).norm() > reach.1)
-                    {
+                    if waypoint_out_of_reach(&reach, checker.scene_waypoints(), &candidate) {
                         continue;
                     }
                     let out = checker.check(&candidate);

@@ -150,6 +150,23 @@ pub fn reach_bound(chain: &SerialChain) -> (Vector3<f64>, f64) {
     (anchor.translation.vector, reach + tip)
 }
 
+/// Whether some of `waypoints` (scene frame) lies outside the reach sphere `reach` (from
+/// [`reach_bound`]) of `candidate`'s base: such a candidate cannot succeed.
+pub fn waypoint_out_of_reach(
+    reach: &(Vector3<f64>, f64),
+    waypoints: &[mpao_robot::pose::Pose],
+    candidate: &Candidate,
+) -> bool {
+    let anchor = candidate
+        .scene_from_base()
+        .transform_point(&reach.0.into())
+        .coords;
+    let r_sq = reach.1 * reach.1;
+    waypoints
+        .iter()
+        .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
+}
+
 /// Labels every candidate of Θ for one object.
 pub struct ObjectLabeler<'a> {
     chain: &'a SerialChain,
@@ -198,15 +215,7 @@ impl<'a> ObjectLabeler<'a> {
 
     /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base.
     fn out_of_reach(&self, checker: &FeasibilityChecker<'a>, candidate: &Candidate) -> bool {
-        let anchor = candidate
-            .scene_from_base()
-            .transform_point(&self.reach.0.into())
-            .coords;
-        let r_sq = self.reach.1 * self.reach.1;
-        checker
-            .scene_waypoints()
-            .iter()
-            .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
+        waypoint_out_of_reach(&self.reach, checker.scene_waypoints(), candidate)
     }
 
     /// Labels one candidate with a checker made by [`ObjectLabeler::checker`].
