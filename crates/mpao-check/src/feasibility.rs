@@ -38,7 +38,8 @@ pub struct CandidateOutcome {
     pub failure: Option<CandidateFailure>,
     /// The metric's measurements (absent if SeqIK or the base placement failed).
     pub evaluation: Option<PlanEvaluation>,
-    /// The decoded joint trajectory (row-major, one state per reached waypoint).
+    /// The decoded joint trajectory (row-major, one state per reached IK target: the waypoints
+    /// and the SeqIK substeps between them).
     pub trajectory: Vec<f64>,
 }
 
@@ -120,6 +121,17 @@ impl<'a> FeasibilityChecker<'a> {
         &self.scene_waypoints
     }
 
+    /// SeqIK's IK solves per interval between waypoints: every `substeps()`-th state of a decoded
+    /// trajectory sits at a waypoint.
+    pub fn substeps(&self) -> usize {
+        self.seqik_params.substeps.max(1)
+    }
+
+    /// Sets SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK; 0 counts as 1).
+    pub fn set_substeps(&mut self, substeps: usize) {
+        self.seqik_params.substeps = substeps.max(1);
+    }
+
     /// Runs the full check on one candidate (call [`Candidate::validate`] on user input first).
     pub fn check(&mut self, candidate: &Candidate) -> CandidateOutcome {
         let base_box = candidate.base_box(&self.base);
@@ -158,8 +170,8 @@ impl<'a> FeasibilityChecker<'a> {
         outcome
     }
 
-    /// Checks a given joint trajectory (row-major, one state per waypoint) from `candidate`'s
-    /// base placement: everything but SeqIK.
+    /// Checks a given joint trajectory (row-major, any number of states from the first waypoint
+    /// to the last) from `candidate`'s base placement: everything but SeqIK.
     pub fn check_trajectory(
         &mut self,
         candidate: &Candidate,

@@ -143,9 +143,10 @@ fn a_plan_through_a_wall_fails_as_a_scene_collision() {
     let scene = cabinet_scene(drawer(), vec![]);
     let (candidate, trajectory) =
         first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
-    // Put a 12 cm block where link 4 is at the middle waypoint.
+    // Put a 12 cm block where link 4 is at the middle state.
     let mut data = KinematicsData::new(&chain);
-    chain.forward_kinematics(&mut data, &trajectory[5 * 7..6 * 7]);
+    let mid = trajectory.len() / 7 / 2;
+    chain.forward_kinematics(&mut data, &trajectory[mid * 7..mid * 7 + 7]);
     let mut posed = PosedSpheres::new(&model);
     posed.update(&model, &chain, &data, &candidate.scene_from_base());
     let link4 = model
@@ -210,10 +211,16 @@ fn interpolation_leaving_the_path_by_two_centimetres_fails_with_that_deviation()
     let lifted = Translation3::new(0.0, 0.0, 0.02) * object.waypoints(10)[5];
     let mut solver = IkSolver::new(&chain, IkParams::default());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-    let report = solver.solve(&(base_from_scene * lifted), &trajectory[35..42], &mut rng);
+    // The state at waypoint 5: SeqIK keeps (states − 1) / 9 states per waypoint interval.
+    let at5 = 5 * (trajectory.len() / 7 - 1) / 9 * 7;
+    let report = solver.solve(
+        &(base_from_scene * lifted),
+        &trajectory[at5..at5 + 7],
+        &mut rng,
+    );
     assert!(report.converged());
     let mut bent = trajectory.clone();
-    bent[35..42].copy_from_slice(solver.solution());
+    bent[at5..at5 + 7].copy_from_slice(solver.solution());
     let collider = SceneCollider::new(&static_boxes(&scene));
     let mut checker = FeasibilityChecker::new(
         &chain,

@@ -172,10 +172,21 @@ mod seqik_cli {
         );
         let rec = &json_lines(&out)[0];
         assert_eq!(rec["success"], true, "{rec}");
-        assert_eq!(rec["trajectory"].as_array().unwrap().len(), 10);
+        // The default decodes 3 IK targets per interval: 9 · 3 + 1 states.
+        assert_eq!(rec["substeps"], 3);
+        assert_eq!(rec["trajectory"].as_array().unwrap().len(), 28);
         assert!(rec["densified_states"].as_u64().unwrap() > 10);
         assert!(rec["max_translation_deviation_m"].as_f64().unwrap() < 0.01);
         assert!(rec["failure"].is_null());
+    }
+
+    #[test]
+    fn one_substep_is_the_papers_seqik_with_one_state_per_waypoint() {
+        let plain = DRAWER.replacen("\"theta0\"", "\"substeps\":1,\"theta0\"", 1);
+        let rec = &json_lines(&mpao(&["seqik"], &plain))[0];
+        assert_eq!(rec["success"], true, "{rec}");
+        assert_eq!(rec["substeps"], 1);
+        assert_eq!(rec["trajectory"].as_array().unwrap().len(), 10);
     }
 
     #[test]
@@ -201,6 +212,10 @@ mod seqik_cli {
                 "theta0",
             ),
             (DRAWER[..40].to_string(), "not valid JSON"),
+            (
+                DRAWER.replacen("\"theta0\"", "\"substeps\":0,\"theta0\"", 1),
+                "substeps",
+            ),
         ] {
             let out = mpao(&["seqik"], &doc);
             assert_eq!(out.status.code(), Some(2));

@@ -113,7 +113,11 @@ fn label_train_plan_eval_on_the_small_world() {
     let tries = plan["tries"].as_u64().unwrap();
     assert!((1..=100).contains(&tries));
     if plan["found"].as_bool().unwrap() {
-        assert_eq!(plan["trajectory"].as_array().unwrap().len(), 10);
+        let substeps = plan["substeps"].as_u64().unwrap() as usize;
+        assert_eq!(
+            plan["trajectory"].as_array().unwrap().len(),
+            9 * substeps + 1
+        );
         assert!(plan["full_check_feasible"].is_boolean());
         assert!(d.join("p/plan_states.png").exists());
     }

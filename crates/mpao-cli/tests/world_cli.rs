@@ -168,7 +168,12 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     let rec: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(rec["feasible"], true, "{rec}");
     assert!(rec["max_translation_deviation_m"].as_f64().unwrap() <= 0.01);
-    assert_eq!(rec["trajectory"].as_array().unwrap().len(), 10);
+    let substeps = rec["substeps"].as_u64().unwrap() as usize;
+    assert!(substeps >= 1);
+    assert_eq!(
+        rec["trajectory"].as_array().unwrap().len(),
+        9 * substeps + 1
+    );
     // The same arm with the base inside the cabinet: rejected at placement.
     let inside = format!(
         "{},{},0.5",

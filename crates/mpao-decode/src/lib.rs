@@ -19,5 +19,5 @@ pub use plan_check::{
     CheckMode, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     StateValidator, StateViolation,
 };
-pub use seqik::{seqik, SeqIkFailure, SeqIkParams};
+pub use seqik::{seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS};
 pub use task_path::{PathDeviation, TaskPath};

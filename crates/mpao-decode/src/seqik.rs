@@ -1,6 +1,6 @@
 //! SeqIK (paper §IV-A): IK for each end-effector waypoint, warm-started from the previous solution.
 
-use mpao_robot::pose::Pose;
+use mpao_robot::pose::{screw_interpolate, Pose};
 use rand::SeedableRng;
 
 use crate::ik::{IkFailure, IkParams, IkReport, IkSolver};
@@ -12,6 +12,20 @@ pub struct SeqIkParams {
     pub ik: IkParams,
     /// Iteration cap for the first waypoint, solved from θ0 (usually further away).
     pub first_max_iterations: usize,
+    /// IK solves per interval between consecutive waypoints: the `substeps − 1` extra targets lie
+    /// on the screw motion from one waypoint to the next (exactly on a hinge's arc or a slide's
+    /// line) and their solutions are kept as plan states. 1 is the paper's SeqIK.
+    #[serde(default = "default_substeps")]
+    pub substeps: usize,
+}
+
+/// Substeps of [`SeqIkParams::default`]. Between waypoints 10° of a door apart, the straight
+/// joint-space line of the paper's SeqIK leaves the task path by about its 0.01 rad tolerance; a
+/// third of the step leaves it about a ninth as far (`docs/search.md` has the label counts).
+pub const DEFAULT_SUBSTEPS: usize = 3;
+
+fn default_substeps() -> usize {
+    1
 }
 
 impl Default for SeqIkParams {
@@ -19,6 +33,7 @@ impl Default for SeqIkParams {
         Self {
             ik: IkParams::default(),
             first_max_iterations: 200,
+            substeps: DEFAULT_SUBSTEPS,
         }
     }
 }
@@ -26,7 +41,8 @@ impl Default for SeqIkParams {
 /// Why SeqIK stopped early.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SeqIkFailure {
-    /// Index (0-based) of the first waypoint whose IK did not converge.
+    /// Index (0-based) of the first waypoint not reached: the waypoint whose IK did not converge,
+    /// or the one the failing substep was heading to.
     pub waypoint: usize,
     /// Why that IK failed.
     pub reason: IkFailure,
@@ -36,10 +52,11 @@ pub struct SeqIkFailure {
     pub rotation_error: f64,
 }
 
-/// Decodes θ0 into a joint trajectory, one configuration per waypoint.
+/// Decodes θ0 into a joint trajectory: one configuration per waypoint and per substep between
+/// waypoints, `(T − 1) · substeps + 1` states for `T` waypoints.
 ///
-/// `trajectory` is cleared and refilled (row-major, `waypoints.len() × dof`) so a caller can reuse
-/// it across decodes. SeqIK is deterministic: no restarts, no randomness. The solver's own
+/// `trajectory` is cleared and refilled (row-major, states × dof) so a caller can reuse it across
+/// decodes; [`waypoint_states`] picks out the states at the waypoints. SeqIK is deterministic: no restarts, no randomness. The solver's own
 /// parameters are left as they were.
 pub fn seqik(
     solver: &mut IkSolver<'_>,
@@ -60,26 +77,47 @@ pub fn seqik(
         max_iterations: params.first_max_iterations,
         ..warm
     };
+    let substeps = params.substeps.max(1);
     let mut result = Ok(());
-    for (t, waypoint) in base_from_waypoints.iter().enumerate() {
-        let report: IkReport = if t == 0 {
-            solver.set_params(first);
-            solver.solve(waypoint, theta0, &mut rng)
-        } else {
-            solver.set_params(warm);
-            solver.solve_from_last(waypoint, &mut rng)
-        };
-        if let Some(reason) = report.failure {
-            result = Err(SeqIkFailure {
-                waypoint: t,
-                reason,
-                position_error: report.position_error,
-                rotation_error: report.rotation_error,
-            });
-            break;
+    'waypoints: for (t, waypoint) in base_from_waypoints.iter().enumerate() {
+        let steps = if t == 0 { 1 } else { substeps };
+        for step in 1..=steps {
+            let report: IkReport = if t == 0 {
+                solver.set_params(first);
+                solver.solve(waypoint, theta0, &mut rng)
+            } else {
+                solver.set_params(warm);
+                if step == steps {
+                    solver.solve_from_last(waypoint, &mut rng)
+                } else {
+                    let alpha = step as f64 / steps as f64;
+                    let target = screw_interpolate(&base_from_waypoints[t - 1], waypoint, alpha);
+                    solver.solve_from_last(&target, &mut rng)
+                }
+            };
+            if let Some(reason) = report.failure {
+                result = Err(SeqIkFailure {
+                    waypoint: t,
+                    reason,
+                    position_error: report.position_error,
+                    rotation_error: report.rotation_error,
+                });
+                break 'waypoints;
+            }
+            trajectory.extend_from_slice(solver.solution());
         }
-        trajectory.extend_from_slice(solver.solution());
     }
     solver.set_params(saved);
     result
+}
+
+/// The states of a [`seqik`] trajectory that sit at the waypoints (every `substeps`-th state from
+/// the first), row-major like the trajectory.
+pub fn waypoint_states(trajectory: &[f64], dof: usize, substeps: usize) -> Vec<f64> {
+    trajectory
+        .chunks(dof)
+        .step_by(substeps.max(1))
+        .flatten()
+        .copied()
+        .collect()
 }

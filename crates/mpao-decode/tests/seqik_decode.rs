@@ -2,18 +2,22 @@
 
 use mpao_decode::builtin::{panda_door, panda_drawer, DecodeProblem};
 use mpao_decode::{
-    seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanFailure, PlanTolerances,
-    SeqIkParams, StateValidator, StateViolation, TaskPath,
+    seqik, waypoint_states, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanFailure,
+    PlanTolerances, SeqIkParams, StateValidator, StateViolation, TaskPath, DEFAULT_SUBSTEPS,
 };
-use mpao_robot::{panda, SerialChain};
+use mpao_robot::{panda, KinematicsData, SerialChain};
 
 fn decode(chain: &SerialChain, problem: &DecodeProblem) -> Vec<f64> {
+    decode_with(chain, problem, SeqIkParams::default())
+}
+
+fn decode_with(chain: &SerialChain, problem: &DecodeProblem, params: SeqIkParams) -> Vec<f64> {
     let mut solver = IkSolver::new(chain, IkParams::default());
     let mut trajectory = Vec::new();
     let waypoints = problem.path.waypoints(problem.waypoints);
     seqik(
         &mut solver,
-        &SeqIkParams::default(),
+        &params,
         &problem.theta0,
         &waypoints,
         &mut trajectory,
@@ -42,12 +46,50 @@ fn drawer_and_door_decode_into_plans_that_pass_the_metric() {
     for problem in [panda_drawer(), panda_door()] {
         let path = problem.path.clone();
         let trajectory = decode(&chain, &problem);
-        assert_eq!(trajectory.len(), 10 * 7);
+        assert_eq!(trajectory.len(), (9 * DEFAULT_SUBSTEPS + 1) * 7);
         let eval = evaluate(&chain, &trajectory, &path, &mut NoCollisions);
         assert!(eval.is_success(), "{eval:?}");
         assert!(eval.states > 10);
         assert!(eval.max_translation_deviation < 0.01 && eval.goal_translation_error < 1e-5);
+        // Every decoded state, substeps included, sits on the task path at its own parameter
+        // (the substep targets are on the path, and IK converges to 1e-5 m / 1e-5 rad).
+        let mut data = KinematicsData::new(&chain);
+        let states = trajectory.len() / 7;
+        for (i, q) in trajectory.chunks(7).enumerate() {
+            chain.forward_kinematics(&mut data, q);
+            let want = path.pose_at(path.end() * i as f64 / (states - 1) as f64);
+            let got = data.tip();
+            assert!(
+                (got.translation.vector - want.translation.vector).norm() < 2e-5,
+                "state {i}"
+            );
+        }
+        // The states at the waypoints are the waypoints.
+        let at_waypoints = waypoint_states(&trajectory, 7, DEFAULT_SUBSTEPS);
+        assert_eq!(at_waypoints.len(), 10 * 7);
+        assert_eq!(&at_waypoints[63..], &trajectory[trajectory.len() - 7..]);
     }
+}
+
+#[test]
+fn substeps_bring_a_door_plan_closer_to_its_arc() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let problem = panda_door();
+    let deviation = |substeps: usize| {
+        let params = SeqIkParams {
+            substeps,
+            ..SeqIkParams::default()
+        };
+        let trajectory = decode_with(&chain, &problem, params);
+        assert_eq!(trajectory.len(), (9 * substeps + 1) * 7);
+        let eval = evaluate(&chain, &trajectory, &problem.path, &mut NoCollisions);
+        eval.max_translation_deviation
+            .max(eval.max_rotation_deviation)
+    };
+    let (plain, sub3) = (deviation(1), deviation(3));
+    // Joint-space chords deviate quadratically in their length: a third of the step, about a
+    // ninth of the deviation (allow for the IK's own 1e-5 and the nonlinearity).
+    assert!(sub3 < plain / 4.0, "substeps 1: {plain}, 3: {sub3}");
 }
 
 #[test]
@@ -59,7 +101,7 @@ fn interpolation_that_leaves_the_path_fails_with_the_state_index() {
     // Keep only the first and last waypoints: the straight joint-space line between them bows off
     // the drawer's line.
     let mut sparse = trajectory[..7].to_vec();
-    sparse.extend_from_slice(&trajectory[63..]);
+    sparse.extend_from_slice(&trajectory[trajectory.len() - 7..]);
     let eval = evaluate(&chain, &sparse, &path, &mut NoCollisions);
     match eval.failure {
         Some(PlanFailure::PathDeviation {
@@ -148,6 +190,12 @@ fn seqik_reports_the_first_unreachable_waypoint() {
     )
     .unwrap_err();
     assert!(err.waypoint > 0 && err.waypoint < 10, "{err:?}");
-    assert_eq!(trajectory.len(), err.waypoint * 7);
+    // Every waypoint before it was reached, with its substeps; the failing interval stopped early.
+    let states = trajectory.len() / 7;
+    let reached = 1 + (err.waypoint - 1) * DEFAULT_SUBSTEPS;
+    assert!(
+        states >= reached && states < reached + DEFAULT_SUBSTEPS,
+        "{states} states"
+    );
     assert!(err.position_error > 1e-5);
 }

@@ -11,7 +11,7 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::store::{ModuleSnapshot, SafetensorsStore};
 use burn::tensor::{Device, Tensor, TensorData};
 use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
-use mpao_decode::PlanTolerances;
+use mpao_decode::{waypoint_states, PlanTolerances};
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::SerialChain;
 use mpao_search::search::split_colliders;
@@ -92,8 +92,12 @@ pub fn build_imitation_samples(
                 .filter_map(|&k| {
                     let c = theta.candidate(object, k);
                     let out = checker.check(&c);
-                    out.is_feasible()
-                        .then(|| encode_plan(object, &c, &out.trajectory))
+                    // The network predicts one configuration per waypoint (paper §V-B).
+                    out.is_feasible().then(|| {
+                        let states =
+                            waypoint_states(&out.trajectory, chain.dof(), checker.substeps());
+                        encode_plan(object, &c, &states)
+                    })
                 })
                 .collect();
             let waypoints = checker.scene_waypoints().to_vec();

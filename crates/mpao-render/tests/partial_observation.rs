@@ -136,9 +136,10 @@ fn seen_obstacles_fail_the_partial_check_and_hidden_ones_pass_it() {
             out.is_feasible().then_some((c, out.trajectory))
         })
         .expect("a feasible drawer plan");
-    // A 12 cm block where the forearm (link 4) is at the middle waypoint.
+    // A 12 cm block where the forearm (link 4) is at the middle state.
     let mut data = KinematicsData::new(&chain);
-    chain.forward_kinematics(&mut data, &trajectory[35..42]);
+    let mid = trajectory.len() / 7 / 2;
+    chain.forward_kinematics(&mut data, &trajectory[mid * 7..mid * 7 + 7]);
     let mut posed = PosedSpheres::new(&model);
     posed.update(&model, &chain, &data, &candidate.scene_from_base());
     let link4 = model

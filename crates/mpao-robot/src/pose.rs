@@ -84,6 +84,30 @@ pub fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
     }
 }
 
+/// The pose a fraction `alpha` of the way from `a` to `b` along the screw motion that takes `a` to
+/// `b` (in the frame both are expressed in): `(b a⁻¹)^alpha · a`.
+///
+/// A screw motion is a rotation about a fixed line combined with a slide along it, so poses on a
+/// hinge's arc or on a slide's line interpolate onto that arc or line exactly (Chasles' theorem).
+/// `alpha = 0` gives `a`, `alpha = 1` gives `b`; the rotation taken is the shorter one (≤ π).
+pub fn screw_interpolate(a: &Pose, b: &Pose, alpha: f64) -> Pose {
+    let motion = b * a.inverse();
+    let rotation_vector = log_so3(motion.rotation.matrix());
+    let angle = rotation_vector.norm();
+    let t = motion.translation.vector;
+    if angle < 1e-12 {
+        return Translation3::from(t * alpha) * a;
+    }
+    let axis = rotation_vector / angle;
+    let slide = t.dot(&axis);
+    let across = t - axis * slide;
+    // The point of the screw axis nearest the origin: p − R p = across, solved in closed form.
+    let point = (across + axis.cross(&across) / (angle * 0.5).tan()) * 0.5;
+    let partial = Rotation3::new(rotation_vector * alpha);
+    let translation = point - partial * point + axis * (slide * alpha);
+    Pose::from_parts(translation.into(), partial) * a
+}
+
 /// Checks that every entry of a pose is finite.
 pub fn is_finite(pose: &Pose) -> bool {
     pose.translation.vector.iter().all(|v| v.is_finite())
@@ -118,6 +142,42 @@ mod tests {
                 (rotation_angle_between(&Matrix3::identity(), r.matrix()) - angle).abs() < 1e-9
             );
         }
+    }
+
+    #[test]
+    fn screw_interpolation_follows_a_hinge_arc_and_a_slide_exactly() {
+        let start = pose_from_xyz_rpy([0.4, 0.2, 0.9], [0.3, -0.2, 1.1]);
+        let axis = Unit::new_normalize(Vector3::new(0.1, -0.2, 1.0));
+        let pivot = Vector3::new(-0.3, 0.5, 0.0);
+        // Rotation by s about the line through `pivot` along `axis`, plus a slide of h·s along it.
+        let on_screw = |s: f64, h: f64| {
+            let r = Rotation3::from_axis_angle(&axis, s);
+            let t = pivot - r * pivot + axis.into_inner() * (h * s);
+            Pose::from_parts(t.into(), r) * start
+        };
+        for &(s0, s1, pitch) in &[
+            (0.0, 0.17, 0.0),
+            (0.5, 1.6, 0.0),
+            (0.2, -2.5, 0.3),
+            (1.0, 1.0, 0.0),
+        ] {
+            let (a, b) = (on_screw(s0, pitch), on_screw(s1, pitch));
+            for &alpha in &[0.0, 1.0 / 3.0, 0.5, 1.0] {
+                let got = screw_interpolate(&a, &b, alpha);
+                let want = on_screw(s0 + alpha * (s1 - s0), pitch);
+                assert!(
+                    (got.translation.vector - want.translation.vector).norm() < 1e-12
+                        && (got.rotation.matrix() - want.rotation.matrix()).norm() < 1e-12,
+                    "s {s0}→{s1}, pitch {pitch}, alpha {alpha}"
+                );
+            }
+        }
+        // A slide: positions on the segment, orientation fixed.
+        let b = Translation3::new(0.1, -0.3, 0.05) * start;
+        let mid = screw_interpolate(&start, &b, 0.25);
+        let want = start.translation.vector + Vector3::new(0.025, -0.075, 0.0125);
+        assert!((mid.translation.vector - want).norm() < 1e-15);
+        assert!((mid.rotation.matrix() - start.rotation.matrix()).norm() < 1e-15);
     }
 
     #[test]

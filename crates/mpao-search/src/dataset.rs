@@ -67,6 +67,10 @@ pub struct Manifest {
     pub grid: serde_json::Value,
     /// Reason names, by byte value.
     pub reasons: Vec<String>,
+    /// SeqIK's IK solves per interval between waypoints (`SeqIkParams::substeps`; 1 in label
+    /// sets made before it existed).
+    #[serde(default = "plain_seqik")]
+    pub seqik_substeps: usize,
     /// Every object of the world, in order.
     pub objects: Vec<String>,
     /// The world directory the labels were made from, as given (not part of the identity check).
@@ -88,10 +92,15 @@ impl Manifest {
                 "heights_m": HEIGHTS, "index": "((arm * 4 + height) * 11 + row) * 16 + col",
             }),
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
+            seqik_substeps: mpao_decode::SeqIkParams::default().substeps,
             objects,
             world_dir: None,
         }
     }
+}
+
+fn plain_seqik() -> usize {
+    1
 }
 
 /// FNV-1a 64 over the world's files (`world.json`, then every file under `scenes/` in sorted

@@ -178,6 +178,8 @@ pub struct ObjectLabeler<'a> {
     reach: (Vector3<f64>, f64),
     /// Whether to apply the early rejections (they never change a label).
     pub early_rejection: bool,
+    /// SeqIK's IK solves per interval between waypoints (`SeqIkParams::substeps`).
+    pub substeps: usize,
 }
 
 impl<'a> ObjectLabeler<'a> {
@@ -199,18 +201,21 @@ impl<'a> ObjectLabeler<'a> {
             theta,
             reach: reach_bound(chain),
             early_rejection: true,
+            substeps: mpao_decode::DEFAULT_SUBSTEPS,
         }
     }
 
     fn checker(&self) -> FeasibilityChecker<'a> {
-        FeasibilityChecker::new(
+        let mut checker = FeasibilityChecker::new(
             self.chain,
             self.model,
             self.collider,
             self.scene,
             self.object,
             PlanTolerances::default(),
-        )
+        );
+        checker.set_substeps(self.substeps);
+        checker
     }
 
     /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base.

@@ -51,6 +51,7 @@ struct CheckOutput {
     goal_translation_error_m: Option<f64>,
     goal_rotation_error_rad: Option<f64>,
     trajectory: Vec<Vec<f64>>,
+    substeps: usize,
     micros: f64,
 }
 
@@ -138,6 +139,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
             .chunks(chain.dof())
             .map(<[f64]>::to_vec)
             .collect(),
+        substeps: checker.substeps(),
         micros,
     };
     if args.json {

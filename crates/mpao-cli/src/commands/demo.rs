@@ -143,6 +143,7 @@ fn to_seqik(problem: &DecodeProblem, theta0: Vec<f64>) -> SeqikProblem {
         path: problem.path.clone(),
         waypoints: problem.path.waypoints(problem.waypoints),
         tolerances: PlanTolerances::default(),
+        substeps: mpao_decode::DEFAULT_SUBSTEPS,
     }
 }
 
@@ -249,6 +250,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             shard: None,
             threads: None,
             no_early_rejection: false,
+            seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
         },
     })?;
     let t = std::time::Instant::now();

@@ -75,6 +75,10 @@ pub struct LabelRunArgs {
     /// Skip the early rejections (slower; the labels are identical).
     #[arg(long)]
     pub(crate) no_early_rejection: bool,
+    /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK, one state per
+    /// waypoint); recorded in the manifest.
+    #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    pub(crate) seqik_substeps: usize,
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {
@@ -135,6 +139,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
         theta.clone(),
         objects.clone(),
     );
+    manifest.seqik_substeps = a.seqik_substeps;
     let manifest_path = out.join("manifest.json");
     if manifest_path.exists() {
         let text = std::fs::read_to_string(&manifest_path)
@@ -143,7 +148,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
             .with_context(|| format!("{}: not a label manifest", manifest_path.display()))?;
         existing.world_dir = None;
         if existing != manifest {
-            bail!("{}: was made for another world, Θ or mpao version (world hash {} vs {}); use a new --out", manifest_path.display(), existing.world_hash, manifest.world_hash);
+            bail!("{}: was made for another world, Θ, SeqIK or mpao version (world hash {} vs {}); use a new --out", manifest_path.display(), existing.world_hash, manifest.world_hash);
         }
     } else {
         manifest.world_dir = Some(world_dir.display().to_string());
@@ -193,6 +198,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
         let t0 = Instant::now();
         let mut labeler = ObjectLabeler::new(&chain, &model, collider, scene, object, &theta);
         labeler.early_rejection = !a.no_early_rejection;
+        labeler.substeps = a.seqik_substeps;
         let labels = pool.install(|| labeler.label_all());
         times.push(t0.elapsed().as_secs_f64());
         dataset::write_object(&out, &object.id, &labels)?;

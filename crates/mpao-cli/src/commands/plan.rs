@@ -81,8 +81,12 @@ pub struct PlanOutput {
     pub base: Option<[f64; 4]>,
     /// Its initial arm configuration θ0.
     pub arm: Option<Vec<f64>>,
-    /// The plan: one 7-joint configuration per waypoint.
+    /// The plan: one 7-joint configuration per SeqIK target (the waypoints and the substeps
+    /// between them).
     pub trajectory: Vec<Vec<f64>>,
+    /// SeqIK's IK solves per interval between waypoints: every `substeps`-th state of
+    /// `trajectory` sits at a waypoint.
+    pub substeps: usize,
     /// Whether the returned plan is feasible in the full simulator.
     pub full_check_feasible: Option<bool>,
     /// The full check's first failure, if any.
@@ -177,6 +181,7 @@ pub fn query_object(
         base: None,
         arm: None,
         trajectory: Vec::new(),
+        substeps: judge.substeps(),
         full_check_feasible: None,
         full_check_failure: None,
         max_translation_deviation: None,

@@ -8,6 +8,7 @@
 //!       | {"kind": "arc", "start": {…}, "axis_point": […], "axis_direction": […], "angle": 1.57},
 //!  "waypoints": [{"translation": …, "rotation": …}, …],   // optional: default samples the path
 //!  "num_waypoints": 10,                                    // used when waypoints are absent
+//!  "substeps": 3,                                          // optional: IK solves per interval (1: the paper's SeqIK)
 //!  "tolerances": {"max_joint_step": 0.01, "path_translation": 0.01, …}}   // optional
 //! ```
 
@@ -44,6 +45,8 @@ pub struct SeqikProblem {
     pub waypoints: Vec<Pose>,
     /// Metric thresholds.
     pub tolerances: PlanTolerances,
+    /// IK solves per interval between waypoints ([`SeqIkParams::substeps`]).
+    pub substeps: usize,
 }
 
 /// The JSON written by `mpao seqik` (also used by `mpao demo --json`).
@@ -51,10 +54,14 @@ pub struct SeqikProblem {
 pub struct SeqikOutput {
     /// Whether SeqIK decoded every waypoint and the plan passed the metric.
     pub success: bool,
-    /// One configuration per decoded waypoint.
+    /// One configuration per decoded IK target: the waypoints and `substeps − 1` states between
+    /// consecutive ones, `(waypoints − 1) · substeps + 1` when every waypoint was reached.
     pub trajectory: Vec<Vec<f64>>,
     /// Number of waypoints in the problem.
     pub waypoints: usize,
+    /// IK solves per interval between waypoints; the states at the waypoints are every
+    /// `substeps`-th of `trajectory` from the first.
+    pub substeps: usize,
     /// Densified states the metric examined.
     pub densified_states: usize,
     /// Largest distance of a densified state from the path (m).
@@ -91,9 +98,13 @@ pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOut
     let start = std::time::Instant::now();
     let mut solver = IkSolver::new(chain, IkParams::default());
     let mut trajectory = Vec::new();
+    let params = SeqIkParams {
+        substeps: problem.substeps,
+        ..SeqIkParams::default()
+    };
     let decoded = seqik(
         &mut solver,
-        &SeqIkParams::default(),
+        &params,
         &problem.theta0,
         &problem.waypoints,
         &mut trajectory,
@@ -110,7 +121,7 @@ pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOut
     let micros = start.elapsed().as_secs_f64() * 1e6;
     output_of(
         chain.dof(),
-        problem.waypoints.len(),
+        (problem.waypoints.len(), problem.substeps),
         trajectory,
         decoded.err(),
         eval,
@@ -120,7 +131,7 @@ pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOut
 
 fn output_of(
     dof: usize,
-    waypoints: usize,
+    (waypoints, substeps): (usize, usize),
     trajectory: Vec<f64>,
     seqik_failure: Option<SeqIkFailure>,
     eval: Option<PlanEvaluation>,
@@ -142,6 +153,7 @@ fn output_of(
         success: failure.is_none(),
         trajectory: trajectory.chunks(dof).map(<[f64]>::to_vec).collect(),
         waypoints,
+        substeps,
         densified_states: eval.map_or(0, |e| e.states),
         max_translation_deviation_m: eval.map_or(f64::NAN, |e| e.max_translation_deviation),
         max_rotation_deviation_rad: eval.map_or(f64::NAN, |e| e.max_rotation_deviation),
@@ -268,10 +280,21 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             }
         }
     }
+    let substeps = match doc.get("substeps") {
+        Some(_) => {
+            let n = doc.number("substeps")?;
+            if n < 1.0 || n.fract() != 0.0 || n > 100.0 {
+                return Err(doc.error("substeps", format!("{n} must be an integer in 1..=100")));
+            }
+            n as usize
+        }
+        None => SeqIkParams::default().substeps,
+    };
     Ok(SeqikProblem {
         theta0,
         path,
         waypoints,
         tolerances,
+        substeps,
     })
 }
