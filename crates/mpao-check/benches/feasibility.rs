@@ -140,7 +140,7 @@ fn median_over_decoded_plans(c: &mut Criterion) {
         for _ in 0..3000 {
             let cand = random_candidate(&chain, object, &mut rng);
             let out = checker.check(&cand);
-            if out.trajectory.len() == 70 && out.evaluation.is_some() {
+            if out.evaluation.is_some() {
                 let start = std::time::Instant::now();
                 for _ in 0..20 {
                     black_box(checker.check_trajectory(&cand, &out.trajectory));

@@ -1,10 +1,12 @@
 //! IK and SeqIK speed: cold IK over random reachable Panda poses from random seeds, warm IK from
-//! a seed 0.05 rad away, and SeqIK of the built-in 10-waypoint drawer pull and door swing.
+//! a seed 0.05 rad away, and SeqIK of the built-in 10-waypoint drawer pull and door swing (the
+//! paper's one solve per waypoint, and the default 3 per interval).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mpao_decode::builtin::{panda_door, panda_drawer};
 use mpao_decode::{
     seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanTolerances, SeqIkParams,
+    DEFAULT_SUBSTEPS,
 };
 use mpao_robot::pose::Pose;
 use mpao_robot::{panda, KinematicsData, SerialChain};
@@ -94,19 +96,30 @@ fn bench_seqik(c: &mut Criterion) {
     let mut trajectory = Vec::new();
     for problem in [panda_drawer(), panda_door()] {
         let waypoints = problem.path.waypoints(problem.waypoints);
-        c.bench_function(&format!("seqik_{}_10_waypoints", problem.name), |b| {
-            b.iter(|| {
-                seqik(
-                    &mut solver,
-                    &SeqIkParams::default(),
-                    &problem.theta0,
-                    &waypoints,
-                    &mut trajectory,
-                )
-                .unwrap();
-                black_box(trajectory.len())
-            })
-        });
+        // The paper's SeqIK (one IK solve per waypoint), then the default with its substeps; the
+        // plan checked below is the default's.
+        for (label, substeps) in [("", 1), ("_substeps3", DEFAULT_SUBSTEPS)] {
+            let params = SeqIkParams {
+                substeps,
+                ..SeqIkParams::default()
+            };
+            c.bench_function(
+                &format!("seqik_{}_10_waypoints{label}", problem.name),
+                |b| {
+                    b.iter(|| {
+                        seqik(
+                            &mut solver,
+                            &params,
+                            &problem.theta0,
+                            &waypoints,
+                            &mut trajectory,
+                        )
+                        .unwrap();
+                        black_box(trajectory.len())
+                    })
+                },
+            );
+        }
         c.bench_function(&format!("plan_check_world_free_{}", problem.name), |b| {
             b.iter(|| {
                 black_box(checker.check(

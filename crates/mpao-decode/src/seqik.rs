@@ -1,4 +1,5 @@
-//! SeqIK (paper §IV-A): IK for each end-effector waypoint, warm-started from the previous solution.
+//! SeqIK (paper §IV-A): IK for each end-effector waypoint, warm-started from the previous solution,
+//! with optional IK substeps on the task path between waypoints.
 
 use mpao_robot::pose::{screw_interpolate, Pose};
 use rand::SeedableRng;
@@ -15,7 +16,7 @@ pub struct SeqIkParams {
     /// IK solves per interval between consecutive waypoints: the `substeps − 1` extra targets lie
     /// on the screw motion from one waypoint to the next (exactly on a hinge's arc or a slide's
     /// line) and their solutions are kept as plan states. 1 is the paper's SeqIK.
-    #[serde(default = "default_substeps")]
+    #[serde(default = "plain_seqik")]
     pub substeps: usize,
 }
 
@@ -24,7 +25,8 @@ pub struct SeqIkParams {
 /// third of the step leaves it about a ninth as far (`docs/search.md` has the label counts).
 pub const DEFAULT_SUBSTEPS: usize = 3;
 
-fn default_substeps() -> usize {
+/// Substeps of serialized settings that predate the field: those decodes were the paper's SeqIK.
+fn plain_seqik() -> usize {
     1
 }
 
