@@ -179,4 +179,25 @@ fn shards_merge_into_the_unsharded_dataset() {
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
+    // Labels of another decoder do not mix with these: the manifest records SeqIK's substeps.
+    let manifest = std::fs::read_to_string(sharded.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"seqik_substeps\": 3"), "{manifest}");
+    let other = mpao()
+        .args([
+            "label",
+            "--world",
+            world.to_str().unwrap(),
+            "--out",
+            sharded.to_str().unwrap(),
+            "--seqik-substeps",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(!other.status.success());
+    assert!(
+        String::from_utf8_lossy(&other.stderr).contains("SeqIK"),
+        "{}",
+        String::from_utf8_lossy(&other.stderr)
+    );
 }
