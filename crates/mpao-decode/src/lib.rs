@@ -2,7 +2,8 @@
 //! (SeqIK, paper §IV-A), and the world-free half of the paper's plan metric.
 //!
 //! - [`ik`]: damped least-squares IK with joint limits and restarts;
-//! - [`seqik`]: IK per waypoint, warm-started from the previous solution;
+//! - [`seqik`]: IK per waypoint (and per substep on the path between waypoints), warm-started
+//!   from the previous solution;
 //! - [`densify`]: interpolation to ≤ 0.01 rad joint steps;
 //! - [`task_path`]: the continuous end-effector path (line or arc) a part imposes;
 //! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions.

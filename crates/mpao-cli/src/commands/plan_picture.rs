@@ -18,8 +18,8 @@ use nalgebra::{Rotation3, Vector3};
 /// Instance id of the robot in pictures.
 const ROBOT_ID: u16 = 60000;
 
-/// Draws the robot at the first, two middle and last states of `trajectory` (one 7-joint
-/// configuration per waypoint) for `object_id`, from a camera behind and beside the base.
+/// Draws the robot at the first, two middle and last states of `trajectory` (7-joint
+/// configurations, row-major) for `object_id`, from a camera behind and beside the base.
 pub fn draw_plan_states(
     world: &World,
     object_id: &str,
