@@ -20,5 +20,7 @@ pub use plan_check::{
     CheckMode, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     StateValidator, StateViolation,
 };
-pub use seqik::{seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS};
+pub use seqik::{
+    paper_substeps, seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS,
+};
 pub use task_path::{PathDeviation, TaskPath};

@@ -16,7 +16,7 @@ pub struct SeqIkParams {
     /// IK solves per interval between consecutive waypoints: the `substeps − 1` extra targets lie
     /// on the screw motion from one waypoint to the next (exactly on a hinge's arc or a slide's
     /// line) and their solutions are kept as plan states. 1 is the paper's SeqIK.
-    #[serde(default = "plain_seqik")]
+    #[serde(default = "paper_substeps")]
     pub substeps: usize,
 }
 
@@ -25,8 +25,9 @@ pub struct SeqIkParams {
 /// third of the step leaves it about a ninth as far (`docs/search.md` has the label counts).
 pub const DEFAULT_SUBSTEPS: usize = 3;
 
-/// Substeps of serialized settings that predate the field: those decodes were the paper's SeqIK.
-fn plain_seqik() -> usize {
+/// Substeps of the paper's SeqIK (one IK solve per waypoint); also what serialized settings and
+/// label sets that predate [`SeqIkParams::substeps`] were decoded with.
+pub fn paper_substeps() -> usize {
     1
 }
 
@@ -58,8 +59,8 @@ pub struct SeqIkFailure {
 /// waypoints, `(T − 1) · substeps + 1` states for `T` waypoints.
 ///
 /// `trajectory` is cleared and refilled (row-major, states × dof) so a caller can reuse it across
-/// decodes; [`waypoint_states`] picks out the states at the waypoints. SeqIK is deterministic: no restarts, no randomness. The solver's own
-/// parameters are left as they were.
+/// decodes; [`waypoint_states`] picks out the states at the waypoints. SeqIK is deterministic: no
+/// restarts, no randomness. The solver's own parameters are left as they were.
 pub fn seqik(
     solver: &mut IkSolver<'_>,
     params: &SeqIkParams,

@@ -69,7 +69,7 @@ pub struct Manifest {
     pub reasons: Vec<String>,
     /// SeqIK's IK solves per interval between waypoints (`SeqIkParams::substeps`; 1 in label
     /// sets made before it existed).
-    #[serde(default = "plain_seqik")]
+    #[serde(default = "mpao_decode::paper_substeps")]
     pub seqik_substeps: usize,
     /// Every object of the world, in order.
     pub objects: Vec<String>,
@@ -97,10 +97,6 @@ impl Manifest {
             world_dir: None,
         }
     }
-}
-
-fn plain_seqik() -> usize {
-    1
 }
 
 /// FNV-1a 64 over the world's files (`world.json`, then every file under `scenes/` in sorted
@@ -294,4 +290,30 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
     let bytes = serialize(Some(manifest.objects.len()), tensors(&all), &path)?;
     write_atomic(&path, &bytes)?;
     Ok(manifest.objects.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn manifests_round_trip_and_older_ones_read_as_the_papers_seqik() {
+        let theta = ThetaSet {
+            arms: vec![vec![0.0; 7]],
+            provenance: "test".into(),
+        };
+        let manifest = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()]);
+        assert_eq!(
+            manifest.seqik_substeps,
+            mpao_decode::SeqIkParams::default().substeps
+        );
+        let text = serde_json::to_string(&manifest).unwrap();
+        assert_eq!(serde_json::from_str::<Manifest>(&text).unwrap(), manifest);
+        // A manifest written before the field existed: its labels came from one IK per waypoint.
+        let mut older: serde_json::Value = serde_json::from_str(&text).unwrap();
+        older.as_object_mut().unwrap().remove("seqik_substeps");
+        let older: Manifest = serde_json::from_value(older).unwrap();
+        assert_eq!(older.seqik_substeps, 1);
+        assert_ne!(older, manifest);
+    }
 }
