@@ -1,7 +1,7 @@
 //! SeqIK (paper §IV-A): IK for each end-effector waypoint, warm-started from the previous solution,
 //! with optional IK substeps on the task path between waypoints.
 
-use mpao_robot::pose::{screw_interpolate, Pose};
+use mpao_robot::pose::{Pose, ScrewMotion};
 use rand::SeedableRng;
 
 use crate::ik::{IkFailure, IkParams, IkReport, IkSolver};
@@ -84,18 +84,21 @@ pub fn seqik(
     let mut result = Ok(());
     'waypoints: for (t, waypoint) in base_from_waypoints.iter().enumerate() {
         let steps = if t == 0 { 1 } else { substeps };
+        // The screw from the previous waypoint, set up once for this interval's substeps.
+        let screw =
+            (steps > 1).then(|| ScrewMotion::between(&base_from_waypoints[t - 1], waypoint));
         for step in 1..=steps {
             let report: IkReport = if t == 0 {
                 solver.set_params(first);
                 solver.solve(waypoint, theta0, &mut rng)
             } else {
                 solver.set_params(warm);
-                if step == steps {
-                    solver.solve_from_last(waypoint, &mut rng)
-                } else {
-                    let alpha = step as f64 / steps as f64;
-                    let target = screw_interpolate(&base_from_waypoints[t - 1], waypoint, alpha);
-                    solver.solve_from_last(&target, &mut rng)
+                match &screw {
+                    Some(screw) if step < steps => {
+                        let target = screw.at(step as f64 / steps as f64);
+                        solver.solve_from_last(&target, &mut rng)
+                    }
+                    _ => solver.solve_from_last(waypoint, &mut rng),
                 }
             };
             if let Some(reason) = report.failure {

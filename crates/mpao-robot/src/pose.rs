@@ -91,21 +91,66 @@ pub fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 /// hinge's arc or on a slide's line interpolate onto that arc or line exactly (Chasles' theorem).
 /// `alpha = 0` gives `a`, `alpha = 1` gives `b`; the rotation taken is the shorter one (≤ π).
 pub fn screw_interpolate(a: &Pose, b: &Pose, alpha: f64) -> Pose {
-    let motion = b * a.inverse();
-    let rotation_vector = log_so3(motion.rotation.matrix());
-    let angle = rotation_vector.norm();
-    let t = motion.translation.vector;
-    if angle < 1e-12 {
-        return Translation3::from(t * alpha) * a;
+    ScrewMotion::between(a, b).at(alpha)
+}
+
+/// The screw motion from one pose to another, set up once for several [`ScrewMotion::at`] calls.
+#[derive(Clone, Copy, Debug)]
+pub struct ScrewMotion {
+    start: Pose,
+    /// Rotation axis times angle (zero for a pure translation).
+    rotation_vector: Vector3<f64>,
+    /// Unit screw axis, or the whole translation when there is no rotation.
+    axis: Vector3<f64>,
+    /// The screw axis' point nearest the origin (unused without rotation).
+    point: Vector3<f64>,
+    /// Slide along the axis over the whole motion (m).
+    slide: f64,
+    /// Whether the motion is a pure translation.
+    translation_only: bool,
+}
+
+impl ScrewMotion {
+    /// The screw motion that takes `a` to `b` (see [`screw_interpolate`]).
+    pub fn between(a: &Pose, b: &Pose) -> Self {
+        let motion = b * a.inverse();
+        let rotation_vector = log_so3(motion.rotation.matrix());
+        let angle = rotation_vector.norm();
+        let t = motion.translation.vector;
+        if angle < 1e-12 {
+            return Self {
+                start: *a,
+                rotation_vector,
+                axis: t,
+                point: Vector3::zeros(),
+                slide: 0.0,
+                translation_only: true,
+            };
+        }
+        let axis = rotation_vector / angle;
+        let slide = t.dot(&axis);
+        let across = t - axis * slide;
+        // The point of the screw axis nearest the origin: p − R p = across, solved in closed form.
+        let point = (across + axis.cross(&across) / (angle * 0.5).tan()) * 0.5;
+        Self {
+            start: *a,
+            rotation_vector,
+            axis,
+            point,
+            slide,
+            translation_only: false,
+        }
     }
-    let axis = rotation_vector / angle;
-    let slide = t.dot(&axis);
-    let across = t - axis * slide;
-    // The point of the screw axis nearest the origin: p − R p = across, solved in closed form.
-    let point = (across + axis.cross(&across) / (angle * 0.5).tan()) * 0.5;
-    let partial = Rotation3::new(rotation_vector * alpha);
-    let translation = point - partial * point + axis * (slide * alpha);
-    Pose::from_parts(translation.into(), partial) * a
+
+    /// The pose a fraction `alpha` of the way along the motion.
+    pub fn at(&self, alpha: f64) -> Pose {
+        if self.translation_only {
+            return Translation3::from(self.axis * alpha) * self.start;
+        }
+        let partial = Rotation3::new(self.rotation_vector * alpha);
+        let translation = self.point - partial * self.point + self.axis * (self.slide * alpha);
+        Pose::from_parts(translation.into(), partial) * self.start
+    }
 }
 
 /// Checks that every entry of a pose is finite.
