@@ -68,8 +68,9 @@ fn world(name: &str) -> PathBuf {
     dir
 }
 
-fn label(world: &Path, out: &Path, extra: &[&str]) {
-    let status = mpao()
+/// Runs `mpao label --world WORLD --out OUT EXTRA…` and returns what it printed and its status.
+fn label_output(world: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    mpao()
         .args([
             "label",
             "--world",
@@ -78,9 +79,17 @@ fn label(world: &Path, out: &Path, extra: &[&str]) {
             out.to_str().unwrap(),
         ])
         .args(extra)
-        .status()
-        .unwrap();
-    assert!(status.success());
+        .output()
+        .unwrap()
+}
+
+fn label(world: &Path, out: &Path, extra: &[&str]) {
+    let out = label_output(world, out, extra);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -166,34 +175,12 @@ fn shards_merge_into_the_unsharded_dataset() {
         std::fs::read(whole.join("labels.safetensors")).unwrap(),
         std::fs::read(sharded.join("labels.safetensors")).unwrap()
     );
-    let bad = mpao()
-        .args([
-            "label",
-            "--world",
-            world.to_str().unwrap(),
-            "--out",
-            sharded.to_str().unwrap(),
-            "--shard",
-            "3/3",
-        ])
-        .output()
-        .unwrap();
+    let bad = label_output(&world, &sharded, &["--shard", "3/3"]);
     assert_eq!(bad.status.code(), Some(2));
     // Labels of another decoder do not mix with these: the manifest records SeqIK's substeps.
     let manifest = std::fs::read_to_string(sharded.join("manifest.json")).unwrap();
     assert!(manifest.contains("\"seqik_substeps\": 3"), "{manifest}");
-    let other = mpao()
-        .args([
-            "label",
-            "--world",
-            world.to_str().unwrap(),
-            "--out",
-            sharded.to_str().unwrap(),
-            "--seqik-substeps",
-            "1",
-        ])
-        .output()
-        .unwrap();
+    let other = label_output(&world, &sharded, &["--seqik-substeps", "1"]);
     assert!(!other.status.success());
     assert!(
         String::from_utf8_lossy(&other.stderr).contains("SeqIK"),
