@@ -124,7 +124,7 @@ impl<'a> FeasibilityChecker<'a> {
     /// SeqIK's IK solves per interval between waypoints: every `substeps()`-th state of a decoded
     /// trajectory sits at a waypoint.
     pub fn substeps(&self) -> usize {
-        self.seqik_params.substeps.max(1)
+        self.seqik_params.substeps
     }
 
     /// Sets SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK; 0 counts as 1).

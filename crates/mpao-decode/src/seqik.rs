@@ -81,38 +81,43 @@ pub fn seqik(
         ..warm
     };
     let substeps = params.substeps.max(1);
-    let mut result = Ok(());
-    'waypoints: for (t, waypoint) in base_from_waypoints.iter().enumerate() {
-        let steps = if t == 0 { 1 } else { substeps };
-        // The screw from the previous waypoint, set up once for this interval's substeps.
-        let screw =
-            (steps > 1).then(|| ScrewMotion::between(&base_from_waypoints[t - 1], waypoint));
-        for step in 1..=steps {
-            let report: IkReport = if t == 0 {
-                solver.set_params(first);
-                solver.solve(waypoint, theta0, &mut rng)
-            } else {
-                solver.set_params(warm);
-                match &screw {
-                    Some(screw) if step < steps => {
-                        let target = screw.at(step as f64 / steps as f64);
-                        solver.solve_from_last(&target, &mut rng)
-                    }
-                    _ => solver.solve_from_last(waypoint, &mut rng),
-                }
-            };
-            if let Some(reason) = report.failure {
-                result = Err(SeqIkFailure {
-                    waypoint: t,
-                    reason,
-                    position_error: report.position_error,
-                    rotation_error: report.rotation_error,
-                });
-                break 'waypoints;
-            }
-            trajectory.extend_from_slice(solver.solution());
+    // Keeps a converged solution as the next state, or says why waypoint `t` was not reached.
+    let keep = |report: IkReport, t: usize, solver: &IkSolver<'_>, trajectory: &mut Vec<f64>| {
+        if let Some(reason) = report.failure {
+            return Err(SeqIkFailure {
+                waypoint: t,
+                reason,
+                position_error: report.position_error,
+                rotation_error: report.rotation_error,
+            });
         }
-    }
+        trajectory.extend_from_slice(solver.solution());
+        Ok(())
+    };
+    let mut decode = || {
+        let Some(first_waypoint) = base_from_waypoints.first() else {
+            return Ok(());
+        };
+        solver.set_params(first);
+        let report = solver.solve(first_waypoint, theta0, &mut rng);
+        keep(report, 0, solver, trajectory)?;
+        solver.set_params(warm);
+        for (t, pair) in base_from_waypoints.windows(2).enumerate() {
+            // The screw from the previous waypoint, set up once for this interval's substeps.
+            let screw = (substeps > 1).then(|| ScrewMotion::between(&pair[0], &pair[1]));
+            for step in 1..=substeps {
+                let report = match &screw {
+                    Some(screw) if step < substeps => {
+                        solver.solve_from_last(&screw.at(step as f64 / substeps as f64), &mut rng)
+                    }
+                    _ => solver.solve_from_last(&pair[1], &mut rng),
+                };
+                keep(report, t + 1, solver, trajectory)?;
+            }
+        }
+        Ok(())
+    };
+    let result = decode();
     solver.set_params(saved);
     result
 }

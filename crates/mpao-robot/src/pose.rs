@@ -96,18 +96,28 @@ pub fn screw_interpolate(a: &Pose, b: &Pose, alpha: f64) -> Pose {
 
 /// The screw motion from one pose to another, set up once for several [`ScrewMotion::at`] calls.
 #[derive(Clone, Copy, Debug)]
-pub struct ScrewMotion {
-    start: Pose,
-    /// Rotation axis times angle (zero for a pure translation).
-    rotation_vector: Vector3<f64>,
-    /// Unit screw axis, or the whole translation when there is no rotation.
-    axis: Vector3<f64>,
-    /// The screw axis' point nearest the origin (unused without rotation).
-    point: Vector3<f64>,
-    /// Slide along the axis over the whole motion (m).
-    slide: f64,
-    /// Whether the motion is a pure translation.
-    translation_only: bool,
+pub enum ScrewMotion {
+    /// No rotation: a slide by `translation` from `start`.
+    Translation {
+        /// The pose the motion starts from.
+        start: Pose,
+        /// The whole motion's translation.
+        translation: Vector3<f64>,
+    },
+    /// A rotation by |`rotation_vector`| about the line along `axis` through `point`, with a
+    /// slide of `slide` along it.
+    Screw {
+        /// The pose the motion starts from.
+        start: Pose,
+        /// Rotation axis times angle.
+        rotation_vector: Vector3<f64>,
+        /// Unit screw axis.
+        axis: Vector3<f64>,
+        /// The screw axis' point nearest the origin.
+        point: Vector3<f64>,
+        /// Slide along the axis over the whole motion (m).
+        slide: f64,
+    },
 }
 
 impl ScrewMotion {
@@ -118,13 +128,9 @@ impl ScrewMotion {
         let angle = rotation_vector.norm();
         let t = motion.translation.vector;
         if angle < 1e-12 {
-            return Self {
+            return Self::Translation {
                 start: *a,
-                rotation_vector,
-                axis: t,
-                point: Vector3::zeros(),
-                slide: 0.0,
-                translation_only: true,
+                translation: t,
             };
         }
         let axis = rotation_vector / angle;
@@ -132,24 +138,33 @@ impl ScrewMotion {
         let across = t - axis * slide;
         // The point of the screw axis nearest the origin: p − R p = across, solved in closed form.
         let point = (across + axis.cross(&across) / (angle * 0.5).tan()) * 0.5;
-        Self {
+        Self::Screw {
             start: *a,
             rotation_vector,
             axis,
             point,
             slide,
-            translation_only: false,
         }
     }
 
     /// The pose a fraction `alpha` of the way along the motion.
     pub fn at(&self, alpha: f64) -> Pose {
-        if self.translation_only {
-            return Translation3::from(self.axis * alpha) * self.start;
+        match self {
+            Self::Translation { start, translation } => {
+                Translation3::from(translation * alpha) * start
+            }
+            Self::Screw {
+                start,
+                rotation_vector,
+                axis,
+                point,
+                slide,
+            } => {
+                let partial = Rotation3::new(rotation_vector * alpha);
+                let translation = point - partial * point + axis * (slide * alpha);
+                Pose::from_parts(translation.into(), partial) * start
+            }
         }
-        let partial = Rotation3::new(self.rotation_vector * alpha);
-        let translation = self.point - partial * self.point + self.axis * (self.slide * alpha);
-        Pose::from_parts(translation.into(), partial) * self.start
     }
 }
 

@@ -79,8 +79,14 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// A manifest for `objects` labelled against a world with hash `world_hash`.
-    pub fn new(world_hash: String, theta: ThetaSet, objects: Vec<String>) -> Self {
+    /// A manifest for `objects` labelled against a world with hash `world_hash` by SeqIK with
+    /// `seqik_substeps`.
+    pub fn new(
+        world_hash: String,
+        theta: ThetaSet,
+        objects: Vec<String>,
+        seqik_substeps: usize,
+    ) -> Self {
         Self {
             format: "mpao-labels".into(),
             version: 1,
@@ -92,7 +98,7 @@ impl Manifest {
                 "heights_m": HEIGHTS, "index": "((arm * 4 + height) * 11 + row) * 16 + col",
             }),
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
-            seqik_substeps: mpao_decode::SeqIkParams::default().substeps,
+            seqik_substeps,
             objects,
             world_dir: None,
         }
@@ -302,11 +308,13 @@ mod tests {
             arms: vec![vec![0.0; 7]],
             provenance: "test".into(),
         };
-        let manifest = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()]);
-        assert_eq!(
-            manifest.seqik_substeps,
-            mpao_decode::SeqIkParams::default().substeps
+        let manifest = Manifest::new(
+            "fnv1a64:0".into(),
+            theta,
+            vec!["s000_o000".into()],
+            mpao_decode::DEFAULT_SUBSTEPS,
         );
+        assert_eq!(manifest.seqik_substeps, mpao_decode::DEFAULT_SUBSTEPS);
         let text = serde_json::to_string(&manifest).unwrap();
         assert_eq!(serde_json::from_str::<Manifest>(&text).unwrap(), manifest);
         // A manifest written before the field existed: its labels came from one IK per waypoint.

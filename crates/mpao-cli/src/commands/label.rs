@@ -138,8 +138,8 @@ pub fn run(args: LabelArgs) -> Result<()> {
         dataset::world_hash(&world_dir)?,
         theta.clone(),
         objects.clone(),
+        a.seqik_substeps,
     );
-    manifest.seqik_substeps = a.seqik_substeps;
     let manifest_path = out.join("manifest.json");
     if manifest_path.exists() {
         let text = std::fs::read_to_string(&manifest_path)

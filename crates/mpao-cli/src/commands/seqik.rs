@@ -121,7 +121,8 @@ pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOut
     let micros = start.elapsed().as_secs_f64() * 1e6;
     output_of(
         chain.dof(),
-        (problem.waypoints.len(), problem.substeps),
+        problem.waypoints.len(),
+        problem.substeps,
         trajectory,
         decoded.err(),
         eval,
@@ -131,7 +132,8 @@ pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOut
 
 fn output_of(
     dof: usize,
-    (waypoints, substeps): (usize, usize),
+    waypoints: usize,
+    substeps: usize,
     trajectory: Vec<f64>,
     seqik_failure: Option<SeqIkFailure>,
     eval: Option<PlanEvaluation>,
