@@ -107,6 +107,8 @@ pub struct IkSolver<'a> {
 /// Outcome of one attempt from one seed.
 struct Attempt {
     converged: bool,
+    /// The SE(3) error of the last accepted iterate (`self.q`).
+    error: Vector6<f64>,
     iterations: usize,
     cost: f64,
     stalled_at_limit: bool,
@@ -216,11 +218,11 @@ impl<'a> IkSolver<'a> {
                 best_cost = result.cost;
                 self.best.copy_from_slice(&self.q);
             }
-            let converged = result.converged;
-            last = Some(result);
-            if converged {
-                return self.report(target, None, iterations, attempt);
+            if result.converged {
+                // `best` is this attempt's last iterate, whose error the attempt measured.
+                return report_of(&result.error, None, iterations, attempt);
             }
+            last = Some(result);
         }
         let last = last.expect("at least one attempt runs");
         let reason = if last.stalled_at_limit {
@@ -241,14 +243,12 @@ impl<'a> IkSolver<'a> {
         restarts: usize,
     ) -> IkReport {
         self.chain.forward_kinematics(&mut self.data, &self.best);
-        let e = pose_error(self.data.tip(), target);
-        IkReport {
+        report_of(
+            &pose_error(self.data.tip(), target),
             failure,
-            position_error: e.fixed_rows::<3>(0).norm(),
-            rotation_error: e.fixed_rows::<3>(3).norm(),
             iterations,
             restarts,
-        }
+        )
     }
 
     /// One LM run from `self.q`; leaves the last accepted iterate in `self.q`.
@@ -266,6 +266,7 @@ impl<'a> IkSolver<'a> {
             if within_tolerance(&e, &p) {
                 return Attempt {
                     converged: true,
+                    error: e,
                     iterations: it,
                     cost,
                     stalled_at_limit,
@@ -316,13 +317,17 @@ impl<'a> IkSolver<'a> {
                 }
                 break;
             }
-            chain.fk_and_jacobian(&mut self.data, &self.trial);
+            // The trial's Jacobian is needed only if the step is kept and more steps follow.
+            chain.forward_kinematics(&mut self.data, &self.trial);
             let e_trial = pose_error(self.data.tip(), target);
             let cost_trial = 0.5 * e_trial.norm_squared();
             if cost_trial < cost {
                 std::mem::swap(&mut self.q, &mut self.trial);
                 e = e_trial;
                 cost = cost_trial;
+                if !within_tolerance(&e, &p) {
+                    chain.jacobian_after_fk(&mut self.data);
+                }
                 mu = (mu * 0.5).max(1e-3);
                 rejects = 0;
             } else {
@@ -335,6 +340,7 @@ impl<'a> IkSolver<'a> {
                     stalled_singular = !any_pinned && min_singular_sq(self.data.jacobian()) < 1e-8;
                     return Attempt {
                         converged: false,
+                        error: e,
                         iterations: it + 1,
                         cost,
                         stalled_at_limit,
@@ -347,11 +353,28 @@ impl<'a> IkSolver<'a> {
         let converged = within_tolerance(&e, &p);
         Attempt {
             converged,
+            error: e,
             iterations: p.max_iterations,
             cost,
             stalled_at_limit: !converged && stalled_at_limit,
             stalled_singular: !converged && stalled_singular,
         }
+    }
+}
+
+/// The report of a solve whose returned configuration has SE(3) error `e`.
+fn report_of(
+    e: &Vector6<f64>,
+    failure: Option<IkFailure>,
+    iterations: usize,
+    restarts: usize,
+) -> IkReport {
+    IkReport {
+        failure,
+        position_error: e.fixed_rows::<3>(0).norm(),
+        rotation_error: e.fixed_rows::<3>(3).norm(),
+        iterations,
+        restarts,
     }
 }
 

@@ -116,6 +116,14 @@ impl SerialChain {
     #[inline]
     pub fn fk_and_jacobian(&self, data: &mut KinematicsData, q: &[f64]) {
         self.forward_kinematics(data, q);
+        self.jacobian_after_fk(data);
+    }
+
+    /// The geometric Jacobian at the configuration of the last [`SerialChain::forward_kinematics`]
+    /// on `data`, from its joint frames (FK + this = [`SerialChain::fk_and_jacobian`]); lets IK
+    /// skip the Jacobian of a step it rejects or that already converged.
+    #[inline]
+    pub fn jacobian_after_fk(&self, data: &mut KinematicsData) {
         let tip_position = data.tip.translation.vector;
         let active = self.tip_after_joint.map_or(0, |i| i + 1);
         for (i, joint) in self.joints.iter().enumerate() {
