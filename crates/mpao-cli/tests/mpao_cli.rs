@@ -96,19 +96,23 @@ fn label_train_plan_eval_on_the_small_world() {
     }
 
     // One query, judged in the full scene.
-    let plan: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
-        "plan",
-        "--world",
-        s(&world),
-        "--object",
-        "s003_o007",
-        "--model",
-        s(&model),
-        "--json",
-        "--out",
-        s(&d.join("p")),
-    ])))
-    .unwrap();
+    let pictures = d.join("p");
+    let query = || -> serde_json::Value {
+        serde_json::from_str(&ok(&mpao(&[
+            "plan",
+            "--world",
+            s(&world),
+            "--object",
+            "s003_o007",
+            "--model",
+            s(&model),
+            "--json",
+            "--out",
+            s(&pictures),
+        ])))
+        .unwrap()
+    };
+    let plan = query();
     assert_eq!(plan["object"], "s003_o007");
     let tries = plan["tries"].as_u64().unwrap();
     assert!((1..=100).contains(&tries));
@@ -170,6 +174,21 @@ fn label_train_plan_eval_on_the_small_world() {
     }
     for f in ["fig6.md", "fig6.csv", "fig6_prismatic.png"] {
         assert!(report.join(f).exists(), "{f} missing");
+    }
+    // The model records the decoder of its labels, and queries decode with it.
+    let info_path = model.join("model.json");
+    let mut info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&info_path).unwrap()).unwrap();
+    let default = mpao_decode::DEFAULT_SUBSTEPS as u64;
+    assert_eq!(info["options"]["seqik_substeps"], default);
+    assert_eq!(full["seqik_substeps"], default);
+    // A model trained on labels of the paper's SeqIK (`mpao label --seqik-substeps 1`).
+    info["options"]["seqik_substeps"] = 1.into();
+    std::fs::write(&info_path, serde_json::to_string(&info).unwrap()).unwrap();
+    let paper = query();
+    assert_eq!(paper["substeps"], 1);
+    if paper["found"].as_bool().unwrap() {
+        assert_eq!(paper["trajectory"].as_array().unwrap().len(), 10);
     }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -73,10 +73,9 @@ fn bench_query(c: &mut Criterion) {
     });
     let observation = Observation::from_view(scene, 0, view);
     let order = fixed_order(0);
+    let labeler = observation.labeler(&chain, &model, 0, &theta);
     group.bench_function("decode_and_check_10_candidates", |b| {
-        b.iter(|| {
-            black_box(first_passing_plan(&chain, &model, &observation, 0, &theta, &order, 10).1)
-        })
+        b.iter(|| black_box(first_passing_plan(&labeler, &order, 10).1))
     });
     group.finish();
     eprintln!(

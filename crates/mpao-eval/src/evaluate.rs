@@ -94,6 +94,9 @@ pub struct EvalSettings {
     pub seed: u64,
     /// Methods to run.
     pub methods: Vec<Method>,
+    /// SeqIK's substeps for every method that decodes with SeqIK, and for the full search: the
+    /// decoder the model was trained for (`TrainOptions::seqik_substeps`).
+    pub substeps: usize,
 }
 
 /// The full-information search's verdict for one object (all of Θ in the fixed order).
@@ -218,17 +221,19 @@ pub fn evaluate_split(
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
             let collider = &colliders[scene.id.as_str()];
-            let full = ObjectLabeler::new(
+            let mut full_labeler = ObjectLabeler::new(
                 inputs.chain,
                 inputs.model,
                 collider,
                 scene,
                 object,
                 inputs.theta,
-            )
-            .first_feasible(&mpao_search::search::fixed_order(settings.seed))
-            .0
-            .is_some();
+            );
+            full_labeler.substeps = settings.substeps;
+            let full = full_labeler
+                .first_feasible(&mpao_search::search::fixed_order(settings.seed))
+                .0
+                .is_some();
             let mut results = Vec::new();
             if let Some(view) = &views[k] {
                 let t0 = Instant::now();
@@ -266,15 +271,11 @@ pub fn evaluate_split(
                                     o
                                 }
                             };
-                            let (plan, tries) = first_passing_plan(
-                                inputs.chain,
-                                inputs.model,
-                                &observation,
-                                oi,
-                                inputs.theta,
-                                &order,
-                                settings.max_tries,
-                            );
+                            let mut labeler =
+                                observation.labeler(inputs.chain, inputs.model, oi, inputs.theta);
+                            labeler.substeps = settings.substeps;
+                            let (plan, tries) =
+                                first_passing_plan(&labeler, &order, settings.max_tries);
                             plan.map(|p| {
                                 (
                                     tries,
@@ -393,6 +394,7 @@ fn ik_initialization(
     let object = &observation.scene.objects[index];
     let mut checker =
         observation.checker(inputs.chain, inputs.model, index, PlanTolerances::default());
+    checker.set_substeps(settings.substeps);
     let ik = MobileIk::new(object, &checker.scene_waypoints()[0]).ok()?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, id));
     for tries in 1..=settings.max_tries {

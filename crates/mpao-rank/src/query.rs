@@ -57,6 +57,25 @@ impl Observation {
 }
 
 impl Observation {
+    /// The labeller of object `index` over `theta` against this observation (decoding with the
+    /// default SeqIK; set its `substeps` for another).
+    pub fn labeler<'a>(
+        &'a self,
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        index: usize,
+        theta: &'a ThetaSet,
+    ) -> ObjectLabeler<'a> {
+        ObjectLabeler::new(
+            chain,
+            model,
+            &self.collider,
+            &self.scene,
+            &self.scene.objects[index],
+            theta,
+        )
+    }
+
     /// A feasibility checker of object `index` against this observation at `tolerances`.
     pub fn checker<'a>(
         &'a self,
@@ -85,26 +104,14 @@ pub struct QueryPlan {
     pub outcome: CandidateOutcome,
 }
 
-/// Decodes candidates of `order` (at most `max_tries`) for object `index` and returns the first
-/// plan that passes the check in `observation`, with the number of candidates tried.
+/// Decodes candidates of `order` (at most `max_tries`) with `labeler` (see
+/// [`Observation::labeler`]) and returns the first plan that passes its check, with the number of
+/// candidates tried.
 pub fn first_passing_plan(
-    chain: &SerialChain,
-    model: &SphereModel,
-    observation: &Observation,
-    index: usize,
-    theta: &ThetaSet,
+    labeler: &ObjectLabeler<'_>,
     order: &[usize],
     max_tries: usize,
 ) -> (Option<QueryPlan>, usize) {
-    let object = &observation.scene.objects[index];
-    let labeler = ObjectLabeler::new(
-        chain,
-        model,
-        &observation.collider,
-        &observation.scene,
-        object,
-        theta,
-    );
     let order = &order[..order.len().min(max_tries)];
     let (found, tries) = labeler.first_feasible(order);
     (

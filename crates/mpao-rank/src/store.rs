@@ -71,6 +71,17 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
 
 /// Loads a trained model directory (`model.json` + `model.safetensors`) onto `device`.
 pub fn load_model(dir: &Path, device: &Device) -> Result<(RankNet, ModelInfo), RankError> {
+    let info = read_info(dir)?;
+    let model = load_weights(
+        info.config.init(device),
+        &dir.join("model.safetensors"),
+        false,
+    )?;
+    Ok((model, info))
+}
+
+/// Reads and checks a model directory's `model.json` (without loading the weights).
+pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
     let json_path = dir.join("model.json");
     let text = std::fs::read_to_string(&json_path).map_err(|e| err(&json_path, e))?;
     let info: ModelInfo = serde_json::from_str(&text).map_err(|e| err(&json_path, e))?;
@@ -83,10 +94,61 @@ pub fn load_model(dir: &Path, device: &Device) -> Result<(RankNet, ModelInfo), R
             ),
         ));
     }
-    let model = load_weights(
-        info.config.init(device),
-        &dir.join("model.safetensors"),
-        false,
-    )?;
-    Ok((model, info))
+    if !(1..=100).contains(&info.options.seqik_substeps) {
+        return Err(err(
+            &json_path,
+            format!(
+                "field `options.seqik_substeps`: {} is not in 1..=100",
+                info.options.seqik_substeps
+            ),
+        ));
+    }
+    Ok(info)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `info` as JSON in a fresh directory, after `edit`.
+    fn info_dir(name: &str, edit: impl Fn(&mut serde_json::Value)) -> std::path::PathBuf {
+        let info = ModelInfo {
+            format: "mpao-ranknet".into(),
+            config: RankNetConfig::cpu_default(),
+            options: TrainOptions::default(),
+            metrics: Vec::new(),
+        };
+        let mut json = serde_json::to_value(&info).unwrap();
+        edit(&mut json);
+        let dir = std::env::temp_dir().join(format!("mpao_store_{name}_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("model.json"), json.to_string()).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_model_without_recorded_substeps_decodes_with_the_default() {
+        let dir = info_dir("no_substeps", |j| {
+            j["options"]
+                .as_object_mut()
+                .unwrap()
+                .remove("seqik_substeps");
+        });
+        let info = read_info(&dir).unwrap();
+        assert_eq!(info.options.seqik_substeps, mpao_decode::DEFAULT_SUBSTEPS);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn zero_substeps_are_refused_naming_the_field() {
+        let dir = info_dir("zero_substeps", |j| {
+            j["options"]["seqik_substeps"] = 0.into()
+        });
+        let e = read_info(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains("model.json") && e.contains("options.seqik_substeps"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

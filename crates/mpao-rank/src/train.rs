@@ -39,6 +39,11 @@ pub struct TrainOptions {
     /// Weight of the listwise cross-entropy added to BCE (0: the paper's BCE alone).
     #[serde(default)]
     pub listwise_weight: f64,
+    /// SeqIK's substeps in the labels trained on (their manifest's `seqik_substeps`): the
+    /// decoder the ranking is for, which queries with this model decode with. Models trained
+    /// before it was recorded were trained on labels of the default decoder.
+    #[serde(default = "default_substeps")]
+    pub seqik_substeps: usize,
     /// Augmentation of training images.
     #[serde(skip, default)]
     pub augmentation: Augmentation,
@@ -52,9 +57,14 @@ impl Default for TrainOptions {
             learning_rate: 1e-3,
             seed: 0,
             listwise_weight: 0.0,
+            seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
             augmentation: Augmentation::default(),
         }
     }
+}
+
+fn default_substeps() -> usize {
+    mpao_decode::DEFAULT_SUBSTEPS
 }
 
 /// How the network starts.

@@ -103,6 +103,7 @@ fn training_resumes_exactly_and_weights_round_trip() {
         learning_rate: 1e-3,
         seed: 5,
         listwise_weight: 0.05,
+        seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
         augmentation: Augmentation::default(),
     };
     let init = TrainInit::default();

@@ -9,6 +9,7 @@ use mpao_check::SphereModel;
 use mpao_eval::report::{csv, curves, markdown, plots};
 use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
 use mpao_rank::ranker::Ranker;
+use mpao_rank::store::read_info;
 use mpao_robot::panda;
 use mpao_world::io::load_world;
 
@@ -149,10 +150,16 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         prior: prior.as_deref(),
         imitator: imitator.as_ref(),
     };
+    // Every method decodes with the SeqIK the model's labels were made with.
+    let substeps = match &args.model {
+        Some(dir) => read_info(dir)?.options.seqik_substeps,
+        None => mpao_decode::DEFAULT_SUBSTEPS,
+    };
     let settings = EvalSettings {
         max_tries: args.max_tries,
         seed: args.seed,
         methods: methods.clone(),
+        substeps,
     };
     let (results, full) = evaluate_split(&world, split, &inputs, &settings, &|| pb.inc(1));
     pb.finish_and_clear();
@@ -187,7 +194,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     write(
         "eval.json",
         &serde_json::to_string_pretty(&serde_json::json!({
-            "command": command, "seconds": seconds, "curves": curves, "results": results, "full_search": full,
+            "command": command, "seconds": seconds, "seqik_substeps": substeps, "curves": curves, "results": results, "full_search": full,
         }))?,
     )?;
     plots(&curves, &full, &args.out)?;

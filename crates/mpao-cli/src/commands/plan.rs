@@ -152,15 +152,11 @@ pub fn query_object(
     let observation = Observation::from_view(scene, index, &view);
     let observe_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let (plan, tries) = first_passing_plan(
-        &chain,
-        &model,
-        &observation,
-        index,
-        theta,
-        &order,
-        max_tries,
-    );
+    // Decoded with the SeqIK the model's labels were made with.
+    let substeps = ranker.info().options.seqik_substeps;
+    let mut labeler = observation.labeler(&chain, &model, index, theta);
+    labeler.substeps = substeps;
+    let (plan, tries) = first_passing_plan(&labeler, &order, max_tries);
     let decode_s = t.elapsed().as_secs_f64();
     let total = start.elapsed().as_secs_f64();
     let collider = scene_collider(scene);
@@ -181,7 +177,7 @@ pub fn query_object(
         base: None,
         arm: None,
         trajectory: Vec::new(),
-        substeps: judge.substeps(),
+        substeps,
         full_check_feasible: None,
         full_check_failure: None,
         max_translation_deviation: None,

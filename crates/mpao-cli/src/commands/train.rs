@@ -166,6 +166,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         learning_rate: args.learning_rate,
         seed: args.seed,
         listwise_weight: args.listwise_weight,
+        seqik_substeps: labels_substeps(&args.data)?,
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
@@ -222,6 +223,16 @@ pub fn run(args: TrainArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`).
+fn labels_substeps(data: &Path) -> Result<usize> {
+    let path = data.join("manifest.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("reading {} (made by mpao label)", path.display()))?;
+    let manifest: mpao_search::dataset::Manifest = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a label manifest", path.display()))?;
+    Ok(manifest.seqik_substeps)
 }
 
 fn write_curves(dir: &Path, metrics: &[EpochMetrics]) -> Result<()> {
