@@ -182,9 +182,9 @@ fn shards_merge_into_the_unsharded_dataset() {
     assert!(manifest.contains("\"seqik_substeps\": 3"), "{manifest}");
     let other = label_output(&world, &sharded, &["--seqik-substeps", "1"]);
     assert!(!other.status.success());
+    let refusal = String::from_utf8_lossy(&other.stderr);
     assert!(
-        String::from_utf8_lossy(&other.stderr).contains("SeqIK"),
-        "{}",
-        String::from_utf8_lossy(&other.stderr)
+        refusal.contains("seqik_substeps 3 vs 1") && !refusal.contains("world_hash"),
+        "{refusal}"
     );
 }

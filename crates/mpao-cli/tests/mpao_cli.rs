@@ -116,15 +116,14 @@ fn label_train_plan_eval_on_the_small_world() {
     assert_eq!(plan["object"], "s003_o007");
     let tries = plan["tries"].as_u64().unwrap();
     assert!((1..=100).contains(&tries));
-    if plan["found"].as_bool().unwrap() {
-        let substeps = plan["substeps"].as_u64().unwrap() as usize;
-        assert_eq!(
-            plan["trajectory"].as_array().unwrap().len(),
-            9 * substeps + 1
-        );
-        assert!(plan["full_check_feasible"].is_boolean());
-        assert!(d.join("p/plan_states.png").exists());
-    }
+    assert_eq!(plan["found"], true);
+    assert_eq!(plan["substeps"], mpao_decode::DEFAULT_SUBSTEPS as u64);
+    assert_eq!(
+        plan["trajectory"].as_array().unwrap().len(),
+        9 * mpao_decode::DEFAULT_SUBSTEPS + 1
+    );
+    assert!(plan["full_check_feasible"].is_boolean());
+    assert!(d.join("p/plan_states.png").exists());
     assert!(d.join("p/ranking_heatmap.png").exists());
     assert!(plan["seconds"]["total"].as_f64().unwrap() > 0.0);
 
@@ -187,9 +186,9 @@ fn label_train_plan_eval_on_the_small_world() {
     std::fs::write(&info_path, serde_json::to_string(&info).unwrap()).unwrap();
     let paper = query();
     assert_eq!(paper["substeps"], 1);
-    if paper["found"].as_bool().unwrap() {
-        assert_eq!(paper["trajectory"].as_array().unwrap().len(), 10);
-    }
+    // Both queries find a plan for this object (deterministic: seeded training and views).
+    assert_eq!(paper["found"], true);
+    assert_eq!(paper["trajectory"].as_array().unwrap().len(), 10);
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -272,6 +271,19 @@ fn crosscheck_problems_export_and_both_planner_variants_solve_them() {
         "--count",
         "2",
     ]));
+    // The export reproduces the problems the committed OMPL results were computed on.
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let committed = read(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../docs/results/ompl_crosscheck/problems.json"),
+    );
+    let exported = read(&problems);
+    assert_eq!(
+        exported["problems"].as_array().unwrap()[..],
+        committed["problems"].as_array().unwrap()[..2]
+    );
     for variant in ["projected", "tangent-bundle"] {
         let out: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
             "baseline",

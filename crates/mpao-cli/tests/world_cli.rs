@@ -168,12 +168,20 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     let rec: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(rec["feasible"], true, "{rec}");
     assert!(rec["max_translation_deviation_m"].as_f64().unwrap() <= 0.01);
-    let substeps = rec["substeps"].as_u64().unwrap() as usize;
-    assert!(substeps >= 1);
+    assert_eq!(rec["substeps"], mpao_decode::DEFAULT_SUBSTEPS as u64);
     assert_eq!(
         rec["trajectory"].as_array().unwrap().len(),
-        9 * substeps + 1
+        9 * mpao_decode::DEFAULT_SUBSTEPS + 1
     );
+    // The paper's SeqIK: one state per waypoint.
+    let paper = mpao(&[&args[..], &["--seqik-substeps", "1"]].concat());
+    let paper: serde_json::Value = serde_json::from_slice(&paper.stdout).unwrap();
+    assert_eq!(paper["substeps"], 1);
+    let states = paper["trajectory"].as_array().unwrap().len();
+    assert!((1..=10).contains(&states), "{states} states");
+    if paper["failure"]["stage"] != "seqik" {
+        assert_eq!(states, 10);
+    }
     // The same arm with the base inside the cabinet: rejected at placement.
     let inside = format!(
         "{},{},0.5",

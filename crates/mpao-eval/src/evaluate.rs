@@ -95,7 +95,7 @@ pub struct EvalSettings {
     /// Methods to run.
     pub methods: Vec<Method>,
     /// SeqIK's substeps for every method that decodes with SeqIK, and for the full search: the
-    /// decoder the model was trained for (`TrainOptions::seqik_substeps`).
+    /// decoder the model was trained for (`TrainOptions::seqik_substeps`; 0 counts as 1).
     pub substeps: usize,
 }
 

@@ -484,7 +484,9 @@ pub fn builtin_problems(
     Ok(out)
 }
 
-/// SeqIK over ten waypoints from `theta0`, then from up to 2000 fixed random θ0.
+/// SeqIK over ten waypoints from `theta0`, then from up to 2000 fixed random θ0. One IK solve per
+/// waypoint (the paper's SeqIK): only the first and last states are kept, and the committed
+/// problems (`docs/results/ompl_crosscheck`) were made with it.
 fn decode(
     solver: &mut IkSolver<'_>,
     path: &TaskPath,
@@ -495,7 +497,10 @@ fn decode(
     use rand::Rng;
     let waypoints = path.waypoints(10);
     let mut traj = Vec::new();
-    let params = SeqIkParams::default();
+    let params = SeqIkParams {
+        substeps: mpao_decode::paper_substeps(),
+        ..SeqIkParams::default()
+    };
     if seqik(solver, &params, theta0, &waypoints, &mut traj).is_ok() {
         return Some(traj);
     }

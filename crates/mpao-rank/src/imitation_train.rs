@@ -59,7 +59,7 @@ pub struct ImitationEpoch {
 }
 
 /// Samples of `split` with their ground-truth plans (objects without a feasible candidate keep
-/// no truth; they are skipped in training).
+/// no truth; they are skipped in training), decoded by SeqIK with `substeps` (the labels').
 #[allow(clippy::too_many_arguments)]
 pub fn build_imitation_samples(
     world: &World,
@@ -69,6 +69,7 @@ pub fn build_imitation_samples(
     seed: u64,
     config: &RankNetConfig,
     robot: (&SerialChain, &SphereModel, &ThetaSet),
+    substeps: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<ImitationSample>, RankError> {
     let (chain, model, theta) = robot;
@@ -86,6 +87,7 @@ pub fn build_imitation_samples(
                 object,
                 PlanTolerances::default(),
             );
+            checker.set_substeps(substeps);
             let truths: Vec<Vec<f32>> = feasible
                 .iter()
                 .step_by(step)
@@ -201,7 +203,7 @@ pub fn train_imitation(
         .with_grad_clipping(Some(burn::grad_clipping::GradientClippingConfig::Norm(1.0)))
         .init();
     let (mut net, mut optim, start, mut metrics) =
-        resume::<ImitationNet, ImitationEpoch>(dir, &config, train.len(), net, optim)?;
+        resume::<ImitationNet, ImitationEpoch>(dir, &config, options, train.len(), net, optim)?;
     let steps = announce(report, start, options, train.len());
     let plain = device.clone().inner();
     for epoch in start..options.epochs {

@@ -130,10 +130,11 @@ struct CheckpointState<T> {
 pub(crate) type Resumed<N, T> = (N, ModuleOptimizer, usize, Vec<T>);
 
 /// Loads the last checkpoint of `dir` into `model` and `optim` if there is one (a fresh start
-/// otherwise); refuses a checkpoint of another architecture or dataset size.
+/// otherwise); refuses a checkpoint of another architecture, dataset size or labels' decoder.
 pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
     dir: &Path,
     config: &RankNetConfig,
+    options: &TrainOptions,
     train_samples: usize,
     model: N,
     optim: ModuleOptimizer,
@@ -149,6 +150,15 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
         return Err(record_err(
             &state_path,
             "checkpoint is of another architecture or dataset; use a new --out",
+        ));
+    }
+    if state.options.seqik_substeps != options.seqik_substeps {
+        return Err(record_err(
+            &state_path,
+            format!(
+                "checkpoint was trained on labels of SeqIK with {} substeps, these have {}; use a new --out",
+                state.options.seqik_substeps, options.seqik_substeps
+            ),
         ));
     }
     let (m, o) = epoch_files(dir, state.epochs_done);
@@ -361,7 +371,7 @@ pub fn train(
     }
     let optim: ModuleOptimizer = AdamConfig::new().init();
     let (mut model, mut optim, start, mut metrics) =
-        resume::<RankNet, EpochMetrics>(dir, &config, train.len(), model, optim)?;
+        resume::<RankNet, EpochMetrics>(dir, &config, options, train.len(), model, optim)?;
     let steps = announce(report, start, options, train.len());
     let plain = device.clone().inner();
     for epoch in start..options.epochs {

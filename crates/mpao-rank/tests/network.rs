@@ -148,6 +148,26 @@ fn training_resumes_exactly_and_weights_round_trip() {
     assert_eq!(resumed.len(), 2);
     assert_eq!(straight[1].train_loss, resumed[1].train_loss);
     assert_eq!(straight[1].val_loss, resumed[1].val_loss);
+    // Going on with labels of another decoder is refused, naming the checkpoint.
+    let other_decoder = TrainOptions {
+        seqik_substeps: 1,
+        ..options(3)
+    };
+    let refused = train(
+        &dir.join("b"),
+        config,
+        &other_decoder,
+        &train_set,
+        &val,
+        &init,
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        refused.contains("state.json") && refused.contains("3 substeps, these have 1"),
+        "{refused}"
+    );
     let device = Device::flex();
     let a = load_weights(
         config.init(&device),

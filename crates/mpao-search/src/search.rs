@@ -70,8 +70,10 @@ pub struct ObjectSearch {
     pub seconds: f64,
 }
 
-/// Searches every object of `split`, objects in parallel (results in world order, identical for
-/// any thread count); `progress` is called once per finished object.
+/// Searches every object of `split` in the candidate `order`, decoding with SeqIK at `substeps`,
+/// objects in parallel (results in world order, identical for any thread count); `progress` is
+/// called once per finished object.
+#[allow(clippy::too_many_arguments)]
 pub fn search_split(
     chain: &SerialChain,
     model: &SphereModel,
@@ -79,6 +81,7 @@ pub fn search_split(
     split: Split,
     theta: &ThetaSet,
     order: &[usize],
+    substeps: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<ObjectSearch> {
     let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
@@ -91,7 +94,9 @@ pub fn search_split(
                 .iter()
                 .map(|object| {
                     let start = Instant::now();
-                    let labeler = ObjectLabeler::new(chain, model, &collider, scene, object, theta);
+                    let mut labeler =
+                        ObjectLabeler::new(chain, model, &collider, scene, object, theta);
+                    labeler.substeps = substeps;
                     let (found, tries) = labeler.first_feasible(order);
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);

@@ -32,6 +32,9 @@ pub struct CheckArgs {
     /// Initial arm configuration θ0: `q1,…,q7` in radians.
     #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true)]
     arm: String,
+    /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK), as in `mpao label`.
+    #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
+    seqik_substeps: usize,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -108,6 +111,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
         object,
         PlanTolerances::default(),
     );
+    checker.set_substeps(args.seqik_substeps);
     checker.set_exhaustive(true);
     let start = std::time::Instant::now();
     let outcome = checker.check(&candidate);

@@ -150,10 +150,14 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         prior: prior.as_deref(),
         imitator: imitator.as_ref(),
     };
-    // Every method decodes with the SeqIK the model's labels were made with.
-    let substeps = match &args.model {
-        Some(dir) => read_info(dir)?.options.seqik_substeps,
-        None => mpao_decode::DEFAULT_SUBSTEPS,
+    // Every method decodes with the SeqIK the model's labels were made with (a directory with only
+    // the priors, from `mpao train --priors-only`, has no model.json: the default decoder).
+    let substeps = match (&ranker, &args.model) {
+        (Some(r), _) => r.info().options.seqik_substeps,
+        (None, Some(dir)) if dir.join("model.json").exists() => {
+            read_info(dir)?.options.seqik_substeps
+        }
+        _ => mpao_decode::DEFAULT_SUBSTEPS,
     };
     let settings = EvalSettings {
         max_tries: args.max_tries,

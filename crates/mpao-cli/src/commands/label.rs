@@ -77,8 +77,38 @@ pub struct LabelRunArgs {
     pub(crate) no_early_rejection: bool,
     /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK, one state per
     /// waypoint); recorded in the manifest.
-    #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
     pub(crate) seqik_substeps: usize,
+}
+
+/// What differs between the manifest of an existing label directory and this run's, field by field.
+fn manifest_differences(existing: &Manifest, now: &Manifest) -> Vec<String> {
+    let mut out = Vec::new();
+    if existing.world_hash != now.world_hash {
+        out.push(format!(
+            "for another world (world_hash {} vs {})",
+            existing.world_hash, now.world_hash
+        ));
+    }
+    if existing.theta != now.theta {
+        out.push("with another Θ (theta)".into());
+    }
+    if existing.seqik_substeps != now.seqik_substeps {
+        out.push(format!(
+            "by another SeqIK (seqik_substeps {} vs {})",
+            existing.seqik_substeps, now.seqik_substeps
+        ));
+    }
+    if existing.code_version != now.code_version {
+        out.push(format!(
+            "by another mpao version (code_version {} vs {})",
+            existing.code_version, now.code_version
+        ));
+    }
+    if out.is_empty() {
+        out.push("with another grid, reason list, object list or format".into());
+    }
+    out
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {
@@ -148,7 +178,11 @@ pub fn run(args: LabelArgs) -> Result<()> {
             .with_context(|| format!("{}: not a label manifest", manifest_path.display()))?;
         existing.world_dir = None;
         if existing != manifest {
-            bail!("{}: was made for another world, Θ, SeqIK or mpao version (world hash {} vs {}); use a new --out", manifest_path.display(), existing.world_hash, manifest.world_hash);
+            bail!(
+                "{}: was made {}; use a new --out",
+                manifest_path.display(),
+                manifest_differences(&existing, &manifest).join(", ")
+            );
         }
     } else {
         manifest.world_dir = Some(world_dir.display().to_string());

@@ -59,6 +59,9 @@ pub struct SearchArgs {
     /// Seed of the fixed order in which Θ is tried.
     #[arg(long, default_value_t = 0)]
     order_seed: u64,
+    /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK), as in `mpao label`.
+    #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
+    seqik_substeps: usize,
 }
 
 /// Runs `mpao theta …`.
@@ -158,7 +161,16 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         .sum();
     let pb = bar(n as u64, "search");
     let start = std::time::Instant::now();
-    let results = search_split(&chain, &model, &world, split, &theta, &order, &|| pb.inc(1));
+    let results = search_split(
+        &chain,
+        &model,
+        &world,
+        split,
+        &theta,
+        &order,
+        a.seqik_substeps,
+        &|| pb.inc(1),
+    );
     pb.finish_and_clear();
     let rows = table_two(&results);
     eprintln!(
@@ -168,10 +180,11 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     );
     if let Some(dir) = &a.report {
         let command = format!(
-            "mpao search --world {} --split {} --order-seed {} --report {}",
+            "mpao search --world {} --split {} --order-seed {} --seqik-substeps {} --report {}",
             a.world.display(),
             a.split,
             a.order_seed,
+            a.seqik_substeps,
             dir.display()
         );
         write_report(dir, split, &rows, &results, &command)?;

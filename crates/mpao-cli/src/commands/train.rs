@@ -105,6 +105,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
             args.learning_rate
         );
     }
+    // Before any work: which SeqIK the labels are for (the model records it for its queries).
+    let substeps = labels_substeps(&args.data)?;
     let world_dir = match args.world.clone().or_else(|| world_of_labels(&args.data)) {
         Some(w) => w,
         None => bail!(
@@ -132,7 +134,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         return Ok(());
     }
     if args.kind == "imitation" {
-        return train_imitation_cli(&args, config, &world, &world_dir);
+        return train_imitation_cli(&args, config, &world, &world_dir, substeps);
     } else if args.kind != "ranking" {
         bail!("--kind {:?}: expected ranking or imitation", args.kind);
     }
@@ -166,7 +168,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         learning_rate: args.learning_rate,
         seed: args.seed,
         listwise_weight: args.listwise_weight,
-        seqik_substeps: labels_substeps(&args.data)?,
+        seqik_substeps: substeps,
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
@@ -225,13 +227,29 @@ pub fn run(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`).
+/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`; the
+/// default decoder's for a dataset without a manifest).
 fn labels_substeps(data: &Path) -> Result<usize> {
     let path = data.join("manifest.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("reading {} (made by mpao label)", path.display()))?;
+    if !path.exists() {
+        eprintln!(
+            "{}: no manifest; assuming labels of the default SeqIK ({} substeps)",
+            path.display(),
+            mpao_decode::DEFAULT_SUBSTEPS
+        );
+        return Ok(mpao_decode::DEFAULT_SUBSTEPS);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let manifest: mpao_search::dataset::Manifest = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a label manifest", path.display()))?;
+    if !(1..=100).contains(&manifest.seqik_substeps) {
+        bail!(
+            "{}: field `seqik_substeps`: {} is not in 1..=100",
+            path.display(),
+            manifest.seqik_substeps
+        );
+    }
     Ok(manifest.seqik_substeps)
 }
 
@@ -293,6 +311,7 @@ fn train_imitation_cli(
     config: RankNetConfig,
     world: &World,
     world_dir: &Path,
+    substeps: usize,
 ) -> Result<()> {
     use mpao_rank::imitation_train::{build_imitation_samples, train_imitation};
     let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK)?;
@@ -310,6 +329,7 @@ fn train_imitation_cli(
         args.seed,
         &config,
         robot,
+        substeps,
         &tick,
     )?;
     let val = build_imitation_samples(
@@ -320,6 +340,7 @@ fn train_imitation_cli(
         args.seed,
         &config,
         robot,
+        substeps,
         &tick,
     )?;
     pb.finish_and_clear();
@@ -336,6 +357,7 @@ fn train_imitation_cli(
         batch_size: args.batch_size,
         learning_rate: args.learning_rate,
         seed: args.seed,
+        seqik_substeps: substeps,
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
