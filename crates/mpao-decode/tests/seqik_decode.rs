@@ -63,11 +63,27 @@ fn drawer_and_door_decode_into_plans_that_pass_the_metric() {
                 (got.translation.vector - want.translation.vector).norm() < 2e-5,
                 "state {i}"
             );
+            let turn = mpao_robot::pose::rotation_angle_between(
+                got.rotation.matrix(),
+                want.rotation.matrix(),
+            );
+            assert!(turn < 2e-5, "state {i}: {turn:e} rad");
         }
-        // The states at the waypoints are the waypoints.
+        // The states picked out at the waypoints reach the waypoints themselves.
         let at_waypoints = waypoint_states(&trajectory, 7, DEFAULT_SUBSTEPS);
         assert_eq!(at_waypoints.len(), 10 * 7);
-        assert_eq!(&at_waypoints[63..], &trajectory[trajectory.len() - 7..]);
+        for (k, (q, want)) in at_waypoints
+            .chunks(7)
+            .zip(problem.path.waypoints(10))
+            .enumerate()
+        {
+            chain.forward_kinematics(&mut data, q);
+            let got = data.tip();
+            assert!(
+                (got.translation.vector - want.translation.vector).norm() < 2e-5,
+                "waypoint {k}"
+            );
+        }
     }
 }
 

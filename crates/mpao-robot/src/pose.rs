@@ -215,20 +215,27 @@ mod tests {
             let t = pivot - r * pivot + axis.into_inner() * (h * s);
             Pose::from_parts(t.into(), r) * start
         };
-        for &(s0, s1, pitch) in &[
-            (0.0, 0.17, 0.0),
-            (0.5, 1.6, 0.0),
-            (0.2, -2.5, 0.3),
-            (1.0, 1.0, 0.0),
+        // (from, to, pitch, tolerance): near a zero turn the axis is ill-conditioned and near a
+        // half turn the logarithm is, so those two cases get looser (still sub-µm) tolerances.
+        for &(s0, s1, pitch, tolerance) in &[
+            (0.0, 0.17, 0.0, 1e-12),
+            (0.5, 1.6, 0.0, 1e-12),
+            (0.2, -2.5, 0.3, 1e-12),
+            (1.0, 1.0, 0.0, 1e-12),
+            (0.3, 0.3 + 1e-7, 0.2, 1e-8),
+            (0.0, 3.1, 0.1, 1e-9),
         ] {
             let (a, b) = (on_screw(s0, pitch), on_screw(s1, pitch));
             for &alpha in &[0.0, 1.0 / 3.0, 0.5, 1.0] {
                 let got = screw_interpolate(&a, &b, alpha);
                 let want = on_screw(s0 + alpha * (s1 - s0), pitch);
+                let (dt, dr) = (
+                    (got.translation.vector - want.translation.vector).norm(),
+                    (got.rotation.matrix() - want.rotation.matrix()).norm(),
+                );
                 assert!(
-                    (got.translation.vector - want.translation.vector).norm() < 1e-12
-                        && (got.rotation.matrix() - want.rotation.matrix()).norm() < 1e-12,
-                    "s {s0}→{s1}, pitch {pitch}, alpha {alpha}"
+                    dt < tolerance && dr < tolerance,
+                    "s {s0}→{s1}, pitch {pitch}, alpha {alpha}: {dt:e} m, {dr:e}"
                 );
             }
         }
