@@ -22,5 +22,6 @@ pub use plan_check::{
 };
 pub use seqik::{
     paper_substeps, seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS,
+    SUBSTEPS_RANGE,
 };
 pub use task_path::{PathDeviation, TaskPath};

@@ -25,6 +25,10 @@ pub struct SeqIkParams {
 /// third of the step leaves it about a ninth as far (`docs/search.md` has the label counts).
 pub const DEFAULT_SUBSTEPS: usize = 3;
 
+/// The substeps files and command lines may ask for: 1 (the paper's SeqIK) to 100 IK solves per
+/// interval (100 already puts the states 0.1° of a door apart).
+pub const SUBSTEPS_RANGE: std::ops::RangeInclusive<usize> = 1..=100;
+
 /// Substeps of the paper's SeqIK (one IK solve per waypoint); also what serialized settings and
 /// label sets that predate [`SeqIkParams::substeps`] were decoded with.
 pub fn paper_substeps() -> usize {

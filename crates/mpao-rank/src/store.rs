@@ -94,12 +94,13 @@ pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
             ),
         ));
     }
-    if !(1..=100).contains(&info.options.seqik_substeps) {
+    if !mpao_decode::SUBSTEPS_RANGE.contains(&info.options.seqik_substeps) {
         return Err(err(
             &json_path,
             format!(
-                "field `options.seqik_substeps`: {} is not in 1..=100",
-                info.options.seqik_substeps
+                "field `options.seqik_substeps`: {} is not in {:?}",
+                info.options.seqik_substeps,
+                mpao_decode::SUBSTEPS_RANGE
             ),
         ));
     }

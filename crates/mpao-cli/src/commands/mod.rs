@@ -16,11 +16,12 @@ pub mod seqik;
 pub mod train;
 pub mod world;
 
-/// Parses `--seqik-substeps`: SeqIK's IK solves per interval between waypoints, 1 (the paper's
-/// SeqIK) to 100.
+/// Parses `--seqik-substeps`: SeqIK's IK solves per interval between waypoints, within
+/// [`mpao_decode::SUBSTEPS_RANGE`] (1: the paper's SeqIK).
 pub(crate) fn parse_substeps(text: &str) -> Result<usize, String> {
+    let range = mpao_decode::SUBSTEPS_RANGE;
     match text.parse::<usize>() {
-        Ok(n) if (1..=100).contains(&n) => Ok(n),
-        _ => Err(format!("{text:?} is not an integer in 1..=100")),
+        Ok(n) if range.contains(&n) => Ok(n),
+        _ => Err(format!("{text:?} is not an integer in {range:?}")),
     }
 }

@@ -285,8 +285,9 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
     let substeps = match doc.get("substeps") {
         Some(_) => {
             let n = doc.number("substeps")?;
-            if n < 1.0 || n.fract() != 0.0 || n > 100.0 {
-                return Err(doc.error("substeps", format!("{n} must be an integer in 1..=100")));
+            let range = mpao_decode::SUBSTEPS_RANGE;
+            if n.fract() != 0.0 || !(*range.start() as f64..=*range.end() as f64).contains(&n) {
+                return Err(doc.error("substeps", format!("{n} must be an integer in {range:?}")));
             }
             n as usize
         }

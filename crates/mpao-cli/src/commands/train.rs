@@ -243,11 +243,12 @@ fn labels_substeps(data: &Path) -> Result<usize> {
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let manifest: mpao_search::dataset::Manifest = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a label manifest", path.display()))?;
-    if !(1..=100).contains(&manifest.seqik_substeps) {
+    if !mpao_decode::SUBSTEPS_RANGE.contains(&manifest.seqik_substeps) {
         bail!(
-            "{}: field `seqik_substeps`: {} is not in 1..=100",
+            "{}: field `seqik_substeps`: {} is not in {:?}",
             path.display(),
-            manifest.seqik_substeps
+            manifest.seqik_substeps,
+            mpao_decode::SUBSTEPS_RANGE
         );
     }
     Ok(manifest.seqik_substeps)
