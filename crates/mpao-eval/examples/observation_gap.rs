@@ -47,10 +47,7 @@ fn main() {
     let (world_dir, labels_dir) = (Path::new(&args[1]), Path::new(&args[2]));
     let split = Split::parse(args.get(3).map_or("test", String::as_str)).expect("split");
     let world = load_world(world_dir).expect("world");
-    let theta: ThetaSet = serde_json::from_str(
-        &std::fs::read_to_string(world_dir.join("theta.json")).expect("theta.json"),
-    )
-    .expect("theta");
+    let theta = ThetaSet::read(&world_dir.join("theta.json"), 7).expect("theta.json");
     let ranker = args
         .get(4)
         .map(|m| Ranker::load(Path::new(m)).expect("model"));

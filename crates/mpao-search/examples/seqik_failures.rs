@@ -21,10 +21,7 @@ fn main() {
     let world_dir = Path::new(&args[1]);
     let per_type: usize = args.get(2).map_or(10, |n| n.parse().unwrap());
     let world = load_world(world_dir).expect("world");
-    let theta: ThetaSet = serde_json::from_str(
-        &std::fs::read_to_string(world_dir.join("theta.json")).expect("theta.json"),
-    )
-    .expect("theta");
+    let theta = ThetaSet::read(&world_dir.join("theta.json"), 7).expect("theta.json");
     let chain = panda::chain(panda::TCP_LINK).unwrap();
     let model = SphereModel::panda(&chain).unwrap();
     let reach = reach_bound(&chain);

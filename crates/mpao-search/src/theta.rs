@@ -98,6 +98,32 @@ pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64
 }
 
 impl ThetaSet {
+    /// Reads and checks a Θ file (`theta.json`, from `mpao theta select`): [`ARMS`] arm
+    /// configurations of `dof` finite joint values each.
+    pub fn read(path: &std::path::Path, dof: usize) -> Result<Self, crate::dataset::DatasetError> {
+        let bad = |reason: String| crate::dataset::DatasetError::Format {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| crate::dataset::DatasetError::Io {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let theta: Self =
+            serde_json::from_str(&text).map_err(|e| bad(format!("not a Θ file: {e}")))?;
+        if theta.arms.len() != ARMS
+            || theta
+                .arms
+                .iter()
+                .any(|a| a.len() != dof || a.iter().any(|v| !v.is_finite()))
+        {
+            return Err(bad(format!(
+                "field `arms`: expected {ARMS} finite {dof}-joint configurations"
+            )));
+        }
+        Ok(theta)
+    }
+
     /// The candidate with flat index `i` for `object`.
     pub fn candidate(&self, object: &ArticulatedObject, i: usize) -> Candidate {
         let t = ThetaIndex::from_flat(i);
@@ -123,6 +149,36 @@ pub fn random_arm_pool(chain: &SerialChain, n: usize, seed: u64) -> Vec<Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn theta_files_round_trip_and_bad_ones_name_the_file_and_field() {
+        let dir = std::env::temp_dir().join(format!("mpao_theta_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("theta.json");
+        let theta = ThetaSet {
+            arms: (0..ARMS).map(|i| vec![0.1 * i as f64; 7]).collect(),
+            provenance: "test".into(),
+        };
+        std::fs::write(&path, serde_json::to_string(&theta).unwrap()).unwrap();
+        assert_eq!(ThetaSet::read(&path, 7).unwrap(), theta);
+        // A 6-joint robot cannot use it; a NaN joint is refused; so is a file that is not JSON.
+        for (text, dof, says) in [
+            (serde_json::to_string(&theta).unwrap(), 6, "field `arms`"),
+            (
+                serde_json::to_string(&theta)
+                    .unwrap()
+                    .replacen("0.1", "NaN", 1),
+                7,
+                "not a Θ file",
+            ),
+            ("{\"arms\": 3".to_string(), 7, "not a Θ file"),
+        ] {
+            std::fs::write(&path, text).unwrap();
+            let e = ThetaSet::read(&path, dof).unwrap_err().to_string();
+            assert!(e.contains("theta.json") && e.contains(says), "{e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn index_round_trips_and_channels_are_arm_major() {

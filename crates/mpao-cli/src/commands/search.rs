@@ -105,23 +105,7 @@ pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
         );
         return select_and_save(world, dir, 20, 60, 0);
     }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let theta: ThetaSet =
-        serde_json::from_str(&text).with_context(|| format!("{}: not a Θ file", path.display()))?;
-    if theta.arms.len() != mpao_search::theta::ARMS
-        || theta
-            .arms
-            .iter()
-            .any(|a| a.len() != 7 || a.iter().any(|v| !v.is_finite()))
-    {
-        bail!(
-            "{}: field `arms`: expected {} finite 7-joint configurations",
-            path.display(),
-            mpao_search::theta::ARMS
-        );
-    }
-    Ok(theta)
+    Ok(ThetaSet::read(&path, 7)?)
 }
 
 /// Table II as markdown.
