@@ -126,7 +126,8 @@ pub fn build_samples(
 
 /// Where a label dataset's manifest says its world is, if it recorded it.
 pub fn world_of_labels(labels_dir: &Path) -> Option<PathBuf> {
-    let text = std::fs::read_to_string(labels_dir.join("manifest.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v.get("world_dir")?.as_str().map(PathBuf::from)
+    mpao_search::dataset::Manifest::read(labels_dir)
+        .ok()?
+        .world_dir
+        .map(PathBuf::from)
 }

@@ -79,6 +79,16 @@ pub struct Manifest {
 }
 
 impl Manifest {
+    /// Reads `dir/manifest.json` (a label dataset's manifest).
+    pub fn read(dir: &Path) -> Result<Self, DatasetError> {
+        let path = dir.join("manifest.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| DatasetError::Format {
+            path,
+            reason: format!("not a label manifest: {e}"),
+        })
+    }
+
     /// A manifest for `objects` labelled against a world with hash `world_hash` by SeqIK with
     /// `seqik_substeps`.
     pub fn new(
@@ -266,12 +276,7 @@ pub fn remove_stale_temporaries(dir: &Path) -> Result<(), DatasetError> {
 /// Combines every object file of `dir` into `dir/labels.safetensors` (rows in manifest order);
 /// fails naming the objects still missing.
 pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
-    let manifest_path = dir.join("manifest.json");
-    let text = std::fs::read_to_string(&manifest_path).map_err(|e| io(&manifest_path, e))?;
-    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| DatasetError::Format {
-        path: manifest_path.clone(),
-        reason: e.to_string(),
-    })?;
+    let manifest = Manifest::read(dir)?;
     let missing: Vec<&String> = manifest
         .objects
         .iter()

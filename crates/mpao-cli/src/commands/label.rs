@@ -172,10 +172,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
     );
     let manifest_path = out.join("manifest.json");
     if manifest_path.exists() {
-        let text = std::fs::read_to_string(&manifest_path)
-            .with_context(|| format!("reading {}", manifest_path.display()))?;
-        let mut existing: Manifest = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a label manifest", manifest_path.display()))?;
+        let mut existing = Manifest::read(&out)?;
         existing.world_dir = None;
         if existing != manifest {
             bail!(

@@ -239,10 +239,7 @@ fn labels_substeps(data: &Path) -> Result<usize> {
         );
         return Ok(mpao_decode::DEFAULT_SUBSTEPS);
     }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let manifest: mpao_search::dataset::Manifest = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a label manifest", path.display()))?;
+    let manifest = mpao_search::dataset::Manifest::read(data)?;
     if !mpao_decode::SUBSTEPS_RANGE.contains(&manifest.seqik_substeps) {
         bail!(
             "{}: field `seqik_substeps`: {} is not in {:?}",
