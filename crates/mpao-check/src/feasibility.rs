@@ -107,6 +107,12 @@ impl<'a> FeasibilityChecker<'a> {
         }
     }
 
+    /// Adds boxes that the base column may not overlap but the arm may pass through (a partial
+    /// observation's base support, `mpao_render::support`).
+    pub fn add_base_obstacles(&mut self, boxes: &[OrientedBox]) {
+        self.base_obstacles.extend_from_slice(boxes);
+    }
+
     /// Measures every densified state instead of stopping at the first failure (for reports).
     pub fn set_exhaustive(&mut self, exhaustive: bool) {
         self.mode = if exhaustive {

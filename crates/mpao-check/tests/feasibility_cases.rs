@@ -136,6 +136,26 @@ fn first_feasible(
     })
 }
 
+/// Where link 4 (the forearm) is at the middle state of `trajectory` (scene frame).
+fn link4_at_middle_state(
+    chain: &SerialChain,
+    model: &SphereModel,
+    candidate: &Candidate,
+    trajectory: &[f64],
+) -> Vector3<f64> {
+    let mut data = KinematicsData::new(chain);
+    let mid = trajectory.len() / 7 / 2;
+    chain.forward_kinematics(&mut data, &trajectory[mid * 7..mid * 7 + 7]);
+    let mut posed = PosedSpheres::new(model);
+    posed.update(model, chain, &data, &candidate.scene_from_base());
+    let link4 = model
+        .links
+        .iter()
+        .position(|l| l.name == "panda_link4")
+        .unwrap();
+    posed.bound(link4).0
+}
+
 #[test]
 fn a_plan_through_a_wall_fails_as_a_scene_collision() {
     let chain = panda::chain(panda::TCP_LINK).unwrap();
@@ -144,17 +164,7 @@ fn a_plan_through_a_wall_fails_as_a_scene_collision() {
     let (candidate, trajectory) =
         first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
     // Put a 12 cm block where link 4 is at the middle state.
-    let mut data = KinematicsData::new(&chain);
-    let mid = trajectory.len() / 7 / 2;
-    chain.forward_kinematics(&mut data, &trajectory[mid * 7..mid * 7 + 7]);
-    let mut posed = PosedSpheres::new(&model);
-    posed.update(&model, &chain, &data, &candidate.scene_from_base());
-    let link4 = model
-        .links
-        .iter()
-        .position(|l| l.name == "panda_link4")
-        .unwrap();
-    let c = posed.bound(link4).0;
+    let c = link4_at_middle_state(&chain, &model, &candidate, &trajectory);
     let wall = StaticElement::aligned_box(
         "wall",
         ElementKind::Wall,
@@ -442,5 +452,48 @@ fn skipping_links_by_their_clearance_gives_the_verdicts_of_checking_every_state(
     assert!(
         late_collisions > 20 && part_collisions > 0 && feasible > 0,
         "{late_collisions} collisions after state 5, {part_collisions} with the part, {feasible} feasible"
+    );
+}
+
+#[test]
+fn base_obstacles_block_the_base_column_and_not_the_arm() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let scene = cabinet_scene(drawer(), vec![]);
+    let (candidate, trajectory) =
+        first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
+    // A 12 cm box where link 4 is at the middle state: a scene obstacle there fails the plan
+    // (`a_plan_through_a_wall_fails_as_a_scene_collision`), a base obstacle does not.
+    let c = link4_at_middle_state(&chain, &model, &candidate, &trajectory);
+    let at_arm = OrientedBox::from_min_max(c - Vector3::repeat(0.06), c + Vector3::repeat(0.06));
+    // A 4 cm cube at the middle of the base column.
+    let b = Vector3::new(candidate.x, candidate.y, candidate.height / 2.0);
+    let at_base = OrientedBox::from_min_max(b - Vector3::repeat(0.02), b + Vector3::repeat(0.02));
+    let collider = SceneCollider::new(&static_boxes(&scene));
+    let checker = || {
+        FeasibilityChecker::new(
+            &chain,
+            &model,
+            &collider,
+            &scene,
+            &scene.objects[0],
+            PlanTolerances::default(),
+        )
+    };
+    let mut arm_only = checker();
+    arm_only.add_base_obstacles(&[at_arm]);
+    assert!(arm_only
+        .check_trajectory(&candidate, &trajectory)
+        .is_feasible());
+    assert!(arm_only.check(&candidate).is_feasible());
+    let mut base = checker();
+    base.add_base_obstacles(&[at_arm, at_base]);
+    assert_eq!(
+        base.check(&candidate).failure,
+        Some(CandidateFailure::BasePlacement)
+    );
+    assert_eq!(
+        base.check_trajectory(&candidate, &trajectory).failure,
+        Some(CandidateFailure::BasePlacement)
     );
 }

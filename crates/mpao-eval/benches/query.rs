@@ -71,6 +71,29 @@ fn bench_query(c: &mut Criterion) {
             )
         })
     });
+    // The base support's share of an observation, on a view that shows a counter top (object
+    // 0's view, a fridge door, shows no horizontal surface from above).
+    let drawer_view = &sample_views(
+        scene,
+        &RenderScene::new(scene),
+        1,
+        1,
+        0,
+        ViewSettings::default(),
+    )[0];
+    let points = mpao_render::observation::observed_points(
+        &drawer_view.image,
+        &drawer_view.camera,
+        &[mpao_render::rgbd::OBJECT_ID_BASE + 1],
+        Some(mpao_render::observation::Region {
+            center: scene.objects[1].handle.position,
+            radius: mpao_rank::query::REACH_RADIUS,
+            top: mpao_rank::query::REACH_TOP,
+        }),
+    );
+    group.bench_function("base_support", |b| {
+        b.iter(|| black_box(points.base_support().len()))
+    });
     let observation = Observation::from_view(scene, 0, view);
     let order = fixed_order(0);
     let labeler = observation.labeler(&chain, &model, 0, &theta);
@@ -79,9 +102,11 @@ fn bench_query(c: &mut Criterion) {
     });
     group.finish();
     eprintln!(
-        "partial observation of {}: {} boxes",
+        "partial observation of {}: {} boxes; base support of {}: {} boxes",
         scene.objects[0].id,
-        observation.scene.static_elements.len()
+        observation.scene.static_elements.len(),
+        scene.objects[1].id,
+        points.base_support().len()
     );
 }
 

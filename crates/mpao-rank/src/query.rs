@@ -2,14 +2,14 @@
 //! each plan against the partial observation of the view, and return the first that passes.
 
 use mpao_check::{CandidateOutcome, SceneCollider, SphereModel};
-use mpao_render::observation::{observed_scene, Region};
+use mpao_render::observation::{observed_points, voxel_scene, Region};
 use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::View;
 use mpao_robot::SerialChain;
 use mpao_search::label::ObjectLabeler;
 use mpao_search::search::scene_collider_with_band;
 use mpao_search::theta::ThetaSet;
-use mpao_world::Scene;
+use mpao_world::{OrientedBox, Scene};
 
 /// Observed points farther than this from the closed handle (horizontally) are left out (m): a
 /// plan grasps the handle, so its shoulder stays within the arm's 1.1 m reach of the handle's
@@ -31,14 +31,16 @@ pub struct Observation {
     pub scene: Scene,
     /// Its collider.
     pub collider: SceneCollider,
+    /// What the base column may not overlap besides the voxels: the support under the seen
+    /// horizontal surfaces (`mpao_render::support`).
+    pub base_support: Vec<OrientedBox>,
 }
 
 impl Observation {
     /// The partial observation of object `index` of `scene` from `view` (the target's own pixels
     /// are left out: its part comes from the articulation model).
     pub fn from_view(scene: &Scene, index: usize, view: &View) -> Self {
-        let observed = observed_scene(
-            scene,
+        let points = observed_points(
             &view.image,
             &view.camera,
             &[OBJECT_ID_BASE + index as u16],
@@ -48,10 +50,12 @@ impl Observation {
                 top: REACH_TOP,
             }),
         );
+        let observed = voxel_scene(scene, points.voxels());
         let collider = scene_collider_with_band(&observed, OBSERVATION_BAND);
         Self {
             scene: observed,
             collider,
+            base_support: points.base_support(),
         }
     }
 }
@@ -66,14 +70,16 @@ impl Observation {
         index: usize,
         theta: &'a ThetaSet,
     ) -> ObjectLabeler<'a> {
-        ObjectLabeler::new(
+        let mut labeler = ObjectLabeler::new(
             chain,
             model,
             &self.collider,
             &self.scene,
             &self.scene.objects[index],
             theta,
-        )
+        );
+        labeler.base_obstacles = &self.base_support;
+        labeler
     }
 
     /// A feasibility checker of object `index` against this observation at `tolerances`.
@@ -84,14 +90,16 @@ impl Observation {
         index: usize,
         tolerances: mpao_decode::PlanTolerances,
     ) -> mpao_check::FeasibilityChecker<'a> {
-        mpao_check::FeasibilityChecker::new(
+        let mut checker = mpao_check::FeasibilityChecker::new(
             chain,
             model,
             &self.collider,
             &self.scene,
             &self.scene.objects[index],
             tolerances,
-        )
+        );
+        checker.add_base_obstacles(&self.base_support);
+        checker
     }
 }
 

@@ -7,6 +7,7 @@
 //! - [`camera`], [`rgbd`], [`materials`]: pinhole RGB-D views with metric depth and instance ids;
 //! - [`views`]: camera poses a robot would see an object from, occlusion checks, the target marker;
 //! - [`observation`]: the partial observation — what one depth image shows, as occupied voxels;
+//! - [`support`]: what the base may assume stands under the horizontal surfaces a view shows;
 //! - [`lift`]: 2D annotations lifted to 3D articulated objects with the depth image (paper §III).
 
 pub mod camera;
@@ -17,6 +18,7 @@ pub mod overview;
 pub mod plot;
 pub mod raster;
 pub mod rgbd;
+pub mod support;
 pub mod views;
 
 pub use overview::{render_overview, OverviewError};

@@ -12,7 +12,8 @@
 //! replaces), so a depth image gives about a thousand boxes and its collider builds in ~10 ms.
 //!
 //! Unseen space is treated as free (the paper checks plans "against the geometry visible in the
-//! depth image"). The articulated object's own pixels are left out: its part comes from the
+//! depth image"), except that the base column may not stand under a surface seen from above
+//! ([`crate::support`]). The articulated object's own pixels are left out: its part comes from the
 //! articulation model, as in the paper. The floor plane (z < 2 cm) is known and left out too, so
 //! the base column can stand on it.
 
@@ -45,16 +46,29 @@ pub struct Region {
     pub top: f64,
 }
 
-/// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids` and,
-/// with a `region`, points outside it.
-pub fn observed_voxels(
+/// The points one depth image shows, per pixel (row-major; `None` where the pixel shows nothing,
+/// the floor, an excluded id or a point outside the region), and the camera's height: what the
+/// observed voxels and the base support ([`crate::support`]) are built from.
+#[derive(Clone, Debug)]
+pub struct ObservedPoints {
+    /// Image width (pixels).
+    pub width: usize,
+    /// Scene-frame point of each pixel.
+    pub points: Vec<Option<nalgebra::Vector3<f64>>>,
+    /// Height of the camera above the floor (m).
+    pub eye_height: f64,
+}
+
+/// The points seen in `image`, except pixels with an id in `exclude_ids`, the floor and, with a
+/// `region`, points outside it.
+pub fn observed_points(
     image: &RgbdImage,
     camera: &Camera,
     exclude_ids: &[u16],
     region: Option<Region>,
-) -> Vec<OrientedBox> {
-    let mut voxels = mpao_world::voxels::VoxelBounds::new(VOXEL);
+) -> ObservedPoints {
     let forward = camera.forward();
+    let mut points = vec![None; image.width as usize * image.height as usize];
     for v in 0..image.height {
         for u in 0..image.width {
             let i = (v * image.width + u) as usize;
@@ -73,10 +87,36 @@ pub fn observed_voxels(
                     continue;
                 }
             }
-            voxels.add(p);
+            points[i] = Some(p);
         }
     }
-    voxels.into_merged_boxes(MARGIN, SNAP_GAP, MERGE_TOLERANCE)
+    ObservedPoints {
+        width: image.width as usize,
+        points,
+        eye_height: camera.scene_from_camera.translation.vector.z,
+    }
+}
+
+impl ObservedPoints {
+    /// Occupied voxels of the points, as merged boxes (see the module documentation).
+    pub fn voxels(&self) -> Vec<OrientedBox> {
+        let mut voxels = mpao_world::voxels::VoxelBounds::new(VOXEL);
+        for p in self.points.iter().flatten() {
+            voxels.add(*p);
+        }
+        voxels.into_merged_boxes(MARGIN, SNAP_GAP, MERGE_TOLERANCE)
+    }
+}
+
+/// Occupied voxels of the points seen in `image`, except pixels with an id in `exclude_ids` and,
+/// with a `region`, points outside it.
+pub fn observed_voxels(
+    image: &RgbdImage,
+    camera: &Camera,
+    exclude_ids: &[u16],
+    region: Option<Region>,
+) -> Vec<OrientedBox> {
+    observed_points(image, camera, exclude_ids, region).voxels()
 }
 
 /// The scene as the robot knows it from one view: observed voxels (within `region`, if given) as
@@ -88,7 +128,12 @@ pub fn observed_scene(
     exclude_ids: &[u16],
     region: Option<Region>,
 ) -> Scene {
-    let static_elements = observed_voxels(image, camera, exclude_ids, region)
+    voxel_scene(scene, observed_voxels(image, camera, exclude_ids, region))
+}
+
+/// `scene` with its static geometry replaced by observed `voxels` (its articulated objects kept).
+pub fn voxel_scene(scene: &Scene, voxels: Vec<OrientedBox>) -> Scene {
+    let static_elements = voxels
         .into_iter()
         .enumerate()
         .map(|(k, shape)| StaticElement {

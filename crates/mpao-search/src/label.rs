@@ -5,7 +5,7 @@ use mpao_check::feasibility::CandidateFailure;
 use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
 use mpao_decode::{IkFailure, PlanFailure, PlanTolerances, StateViolation};
 use mpao_robot::{JointKind, SerialChain};
-use mpao_world::{ArticulatedObject, Scene};
+use mpao_world::{ArticulatedObject, OrientedBox, Scene};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -180,6 +180,9 @@ pub struct ObjectLabeler<'a> {
     pub early_rejection: bool,
     /// SeqIK's IK solves per interval between waypoints (`SeqIkParams::substeps`).
     pub substeps: usize,
+    /// Boxes that block the base column but not the arm (see
+    /// `FeasibilityChecker::add_base_obstacles`); none by default.
+    pub base_obstacles: &'a [OrientedBox],
 }
 
 impl<'a> ObjectLabeler<'a> {
@@ -202,6 +205,7 @@ impl<'a> ObjectLabeler<'a> {
             reach: reach_bound(chain),
             early_rejection: true,
             substeps: mpao_decode::DEFAULT_SUBSTEPS,
+            base_obstacles: &[],
         }
     }
 
@@ -215,6 +219,7 @@ impl<'a> ObjectLabeler<'a> {
             PlanTolerances::default(),
         );
         checker.set_substeps(self.substeps);
+        checker.add_base_obstacles(self.base_obstacles);
         checker
     }
 
