@@ -20,7 +20,6 @@ use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::panda;
 use mpao_search::dataset::{object_path, read_object};
-use mpao_search::label::ObjectLabeler;
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
 use mpao_world::Split;
@@ -70,15 +69,7 @@ fn main() {
         };
         let full = read_object(&object_path(labels_dir, &object.id)).expect("labels");
         let observation = Observation::from_view(scene, i, view);
-        let observed = ObjectLabeler::new(
-            &chain,
-            &model,
-            &observation.collider,
-            &observation.scene,
-            &observation.scene.objects[i],
-            &theta,
-        )
-        .label_all();
+        let observed = observation.labeler(&chain, &model, i, &theta).label_all();
         let kind = object.articulation.as_str();
         let mut row = ObjectRow {
             id: object.id.clone(),

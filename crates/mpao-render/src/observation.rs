@@ -49,14 +49,15 @@ pub struct Region {
 /// The points one depth image shows, per pixel (row-major; `None` where the pixel shows nothing,
 /// the floor, an excluded id or a point outside the region), and the camera's height: what the
 /// observed voxels and the base support ([`crate::support`]) are built from.
+/// Built by [`observed_points`] only, so every point lies within [`MAX_RANGE`] of the camera.
 #[derive(Clone, Debug)]
 pub struct ObservedPoints {
     /// Image width (pixels).
-    pub width: usize,
+    pub(crate) width: usize,
     /// Scene-frame point of each pixel.
-    pub points: Vec<Option<nalgebra::Vector3<f64>>>,
+    pub(crate) points: Vec<Option<nalgebra::Vector3<f64>>>,
     /// Height of the camera above the floor (m).
-    pub eye_height: f64,
+    pub(crate) eye_height: f64,
 }
 
 /// The points seen in `image`, except pixels with an id in `exclude_ids`, the floor and, with a
@@ -98,10 +99,15 @@ pub fn observed_points(
 }
 
 impl ObservedPoints {
+    /// The kept points (scene frame), in pixel order.
+    pub fn points(&self) -> impl Iterator<Item = &nalgebra::Vector3<f64>> {
+        self.points.iter().flatten()
+    }
+
     /// Occupied voxels of the points, as merged boxes (see the module documentation).
     pub fn voxels(&self) -> Vec<OrientedBox> {
         let mut voxels = mpao_world::voxels::VoxelBounds::new(VOXEL);
-        for p in self.points.iter().flatten() {
+        for p in self.points() {
             voxels.add(*p);
         }
         voxels.into_merged_boxes(MARGIN, SNAP_GAP, MERGE_TOLERANCE)

@@ -29,6 +29,9 @@ pub const BELOW_CAMERA: f64 = 0.05;
 pub const EROSION: usize = 1;
 /// Support cells in a row merge into one box when their tops agree within this much (m).
 pub const TOP_TOLERANCE: f64 = VOXEL * 0.5;
+/// Most cells a support grid may have: the points of one view lie within 5 m of its camera
+/// (500 × 500 cells); more means the points are not one view's, and no support is assumed.
+const MAX_CELLS: usize = 1 << 22;
 
 /// Tops of seen horizontal surfaces on a grid of 2 cm floor cells (NaN: none).
 struct TopGrid {
@@ -41,6 +44,8 @@ struct TopGrid {
 }
 
 impl TopGrid {
+    /// The grid of `points`' highest tops (`None` without points, or when they span more than
+    /// [`MAX_CELLS`]).
     fn from_surface_points(points: &[Vector3<f64>]) -> Option<Self> {
         let cell = |p: &Vector3<f64>| ((p.x / VOXEL).floor() as i64, (p.y / VOXEL).floor() as i64);
         let first = cell(points.first()?);
@@ -49,7 +54,15 @@ impl TopGrid {
             lo = (lo.0.min(c.0), lo.1.min(c.1));
             hi = (hi.0.max(c.0), hi.1.max(c.1));
         }
-        let dims = ((hi.0 - lo.0 + 1) as usize, (hi.1 - lo.1 + 1) as usize);
+        let span = |a: i64, b: i64| {
+            b.checked_sub(a)
+                .and_then(|d| usize::try_from(d).ok())
+                .and_then(|d| d.checked_add(1))
+        };
+        let dims = (span(lo.0, hi.0)?, span(lo.1, hi.1)?);
+        if dims.0.checked_mul(dims.1)? > MAX_CELLS {
+            return None;
+        }
         let mut grid = Self {
             origin: lo,
             dims,
@@ -104,7 +117,11 @@ impl TopGrid {
             // (first cell, last cell, lowest top, highest top) of the open run.
             let mut run: Option<(usize, usize, f64, f64)> = None;
             for i in 0..self.dims.0 {
-                let t = self.tops[j * self.dims.0 + i];
+                // A top at or below the floor layer holds up no column.
+                let t = match self.tops[j * self.dims.0 + i] {
+                    t if t > VOXEL => t,
+                    _ => f64::NAN,
+                };
                 run = match run {
                     _ if t.is_nan() => {
                         if let Some((i0, i1, _, hi)) = run {
@@ -147,10 +164,9 @@ impl ObservedPoints {
                     continue;
                 };
                 let (a, b) = (right - p, below - p);
-                if p.z > self.eye_height - BELOW_CAMERA
-                    || a.norm() > SURFACE_GAP
-                    || b.norm() > SURFACE_GAP
-                {
+                // Written so that a NaN camera height keeps nothing.
+                let below_camera = p.z <= self.eye_height - BELOW_CAMERA;
+                if !below_camera || a.norm() > SURFACE_GAP || b.norm() > SURFACE_GAP {
                     continue;
                 }
                 let n = a.cross(&b);

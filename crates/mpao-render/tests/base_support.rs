@@ -97,10 +97,15 @@ fn the_base_support_stands_under_a_seen_counter_inside_its_outline() {
         "the camera sees what the column hits"
     );
     assert!(support.iter().any(|b| upright_boxes_overlap(&hidden, b)));
-    // A column 1 cm in front of the counter's edge stands clear of the support (the overhang
-    // does not push it back).
-    let clear = column(COUNTER_FRONT - 0.01, 0.5);
-    assert!(!support.iter().any(|b| upright_boxes_overlap(&clear, b)));
+    // Columns 1 cm in front of the counter's edge and 1 cm under its overhang stand clear of the
+    // support (the overhang does not push the base back; the cell the edge cuts is eroded).
+    for front in [COUNTER_FRONT - 0.01, COUNTER_FRONT + 0.01] {
+        let clear = column(front, 0.5);
+        assert!(
+            !support.iter().any(|b| upright_boxes_overlap(&clear, b)),
+            "front at {front}"
+        );
+    }
 }
 
 #[test]
@@ -127,7 +132,8 @@ fn vertical_faces_undersides_and_bars_hold_nothing_up() {
     let image = render(&RenderScene::new(&scene), &camera);
     let points = observed_points(&image, &camera, &[], None);
     let horizontal = points.horizontal_surface_points();
-    // The bar's top is seen as horizontal; nothing of the wall or the shelf's underside is.
+    // The bar's top is seen as horizontal; nothing of the wall (its normal is horizontal) or the
+    // shelf's underside (above the camera) is.
     assert!(horizontal.iter().any(|p| (p.z - 0.9).abs() < 1e-3));
     assert!(
         horizontal.iter().all(|p| (p.z - 0.9).abs() < 1e-3),
