@@ -124,6 +124,7 @@ fn label_train_plan_eval_on_the_small_world() {
     );
     assert!(plan["full_check_feasible"].is_boolean());
     assert!(d.join("p/plan_states.png").exists());
+    assert!(d.join("p/observation.png").exists());
     assert!(d.join("p/ranking_heatmap.png").exists());
     assert!(plan["seconds"]["total"].as_f64().unwrap() > 0.0);
 

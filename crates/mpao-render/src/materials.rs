@@ -32,6 +32,10 @@ pub enum Material {
     Robot,
     /// The robot's base column.
     RobotBase,
+    /// A box of a partial observation's voxels (pictures of what the robot knew).
+    Observed,
+    /// A column of a partial observation's base support.
+    Support,
 }
 
 impl Material {
@@ -217,6 +221,8 @@ fn albedo(palette: &Palette, material: Material, p: &Vector3<f64>, n: &Vector3<f
         Material::Handle => [0.25, 0.25, 0.27],
         Material::Robot => [0.93, 0.55, 0.15],
         Material::RobotBase => [0.2, 0.25, 0.35],
+        Material::Observed => [0.62, 0.66, 0.72],
+        Material::Support => [0.95, 0.78, 0.25],
     }
 }
 

@@ -327,7 +327,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         md.push_str(&format!("![{0}](eval/fig6_{0}.png)\n", t.as_str()));
     }
     if let Some(id) = &pictured {
-        md.push_str(&format!("\n## One MPAO query: {id}\n\nThe view the network saw (red marker on the handle), its ranking over the base grid (paper Fig. 7b) and the returned plan at four states (Fig. 7c–e; the robot drawn as its collision spheres):\n\n![view](plan/view_rgb.png) ![heat map](plan/ranking_heatmap.png)\n\n![plan](plan/plan_states.png)\n"));
+        md.push_str(&format!("\n## One MPAO query: {id}\n\nThe view the network saw (red marker on the handle), its ranking over the base grid (paper Fig. 7b), the returned plan at four states (Fig. 7c–e; the robot drawn as its collision spheres) and what the robot knew when it checked the plans (the depth image's voxels in grey, the base support under surfaces seen from above in amber, the returned base column in blue):\n\n![view](plan/view_rgb.png) ![heat map](plan/ranking_heatmap.png)\n\n![plan](plan/plan_states.png)\n\n![observation](plan/observation.png)\n"));
     }
     mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
     let summary: String = report

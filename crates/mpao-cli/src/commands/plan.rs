@@ -43,7 +43,8 @@ pub struct PlanArgs {
     /// Seed of the views.
     #[arg(long, default_value_t = 0)]
     pub(crate) seed: u64,
-    /// Also write the view (RGB with marker, depth, ids, camera) and the ranking heat map here.
+    /// Also write the view (RGB with marker, depth, ids, camera), the ranking heat map, the
+    /// observation and the plan's states here.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Print JSON.
@@ -109,6 +110,8 @@ pub struct QueryRun {
     pub scores: Vec<f32>,
     /// The returned plan's candidate.
     pub candidate: Option<mpao_check::Candidate>,
+    /// The partial observation the plans were checked against.
+    pub observation: Observation,
 }
 
 /// Runs one MPAO query on `object_id` from view `view_index` and judges it in the full scene.
@@ -215,11 +218,12 @@ pub fn query_object(
         view,
         scores,
         candidate,
+        observation,
     })
 }
 
-/// Writes the view (`view_*`), the ranking heat map and, when a plan was returned, the robot at
-/// four states of it (`plan_states.png`) into `dir`.
+/// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
+/// when a plan was returned, the robot at four states of it (`plan_states.png`) into `dir`.
 pub fn write_pictures(
     run: &QueryRun,
     world: &mpao_world::World,
@@ -242,6 +246,13 @@ pub fn write_pictures(
         ROWS,
         COLS,
         &relative(&grid_maximum(&probabilities)),
+    )?;
+    super::plan_picture::draw_observation(
+        world,
+        &run.output.object,
+        &run.observation,
+        run.candidate.as_ref(),
+        &dir.join("observation.png"),
     )?;
     if let Some(c) = &run.candidate {
         super::plan_picture::draw_plan_states(

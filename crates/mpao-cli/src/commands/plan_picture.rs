@@ -8,11 +8,12 @@ use image::{ImageBuffer, Rgb};
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
 use mpao_check::{BaseBox, Candidate, SphereModel};
+use mpao_rank::query::Observation;
 use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};
 use mpao_robot::{panda, KinematicsData};
-use mpao_world::World;
+use mpao_world::{ArticulatedObject, ElementKind, Scene, World};
 use nalgebra::{Rotation3, Vector3};
 
 /// Instance id of the robot in pictures.
@@ -40,36 +41,8 @@ pub fn draw_plan_states(
     let task = scene_task_path(object);
     let scene_from_base = candidate.scene_from_base();
     let base_box = candidate.base_box(&BaseBox::default());
-    // Camera: in free space inside the room, 1.9 m high, as far back and as much to the side
-    // of the outward direction as the room allows, looking between the handle and the base.
-    let h = object.handle.position;
-    let free = |p: &Vector3<f64>| {
-        scene
-            .static_elements
-            .iter()
-            .all(|e| e.shape.signed_distance(p) > 0.15)
-            && scene.rooms.iter().any(|r| {
-                p.x > r.min[0] + 0.1
-                    && p.x < r.max[0] - 0.1
-                    && p.y > r.min[1] + 0.1
-                    && p.y < r.max[1] - 0.1
-            })
-    };
-    let mut eye = Vector3::new(h.x, h.y, 1.9) + object.outward() * 1.2;
-    'search: for d in [2.6, 2.2, 1.8, 1.5, 1.2] {
-        for yaw in [40f64, -40.0, 25.0, -25.0, 0.0] {
-            let dir =
-                Rotation3::from_axis_angle(&Vector3::z_axis(), yaw.to_radians()) * object.outward();
-            let e = Vector3::new(h.x, h.y, 1.9) + dir * d;
-            if free(&e) {
-                eye = e;
-                break 'search;
-            }
-        }
-    }
-    let target = (h + Vector3::new(candidate.x, candidate.y, 0.7)) / 2.0;
     let (w, hgt) = (480u32, 360u32);
-    let camera = Camera::look_at(eye, target, w, hgt, 80.0);
+    let camera = picture_camera(scene, object, Some(candidate), w, hgt);
     let n = trajectory.len();
     let picks: Vec<usize> = if n == 0 {
         Vec::new()
@@ -109,4 +82,89 @@ pub fn draw_plan_states(
         .save(path)
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
+}
+
+/// Draws what the robot knew when it checked plans (`observation`: the voxels of the view's
+/// depth image in grey, the base support in amber, the target object closed) and, with a
+/// returned `candidate`, its base column, from the camera of [`draw_plan_states`].
+pub fn draw_observation(
+    world: &World,
+    object_id: &str,
+    observation: &Observation,
+    candidate: Option<&Candidate>,
+    path: &Path,
+) -> Result<()> {
+    let (scene, object) = world
+        .object(object_id)
+        .with_context(|| format!("no object {object_id}"))?;
+    let (w, hgt) = (640u32, 480u32);
+    let camera = picture_camera(scene, object, candidate, w, hgt);
+    // The known floor and the target's part (from the articulation model), as the check has them.
+    let known = Scene {
+        static_elements: scene
+            .static_elements
+            .iter()
+            .filter(|e| e.kind == ElementKind::Floor)
+            .cloned()
+            .collect(),
+        objects: vec![object.clone()],
+        ..scene.clone()
+    };
+    let mut rs = RenderScene::new(&known);
+    for e in &observation.scene.static_elements {
+        rs.push_box(&e.shape, ROBOT_ID + 2, Material::Observed);
+    }
+    for b in &observation.base_support {
+        rs.push_box(b, ROBOT_ID + 3, Material::Support);
+    }
+    if let Some(c) = candidate {
+        rs.push_box(
+            &c.base_box(&BaseBox::default()),
+            ROBOT_ID + 1,
+            Material::RobotBase,
+        );
+    }
+    let img = render(&rs, &camera);
+    ImageBuffer::from_fn(w, hgt, |x, y| Rgb(img.rgb[(y * w + x) as usize]))
+        .save(path)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// The pictures' camera: in free space inside the room, 1.9 m high, as far back and as much to
+/// the side of the object's outward direction as the room allows, looking between the handle
+/// and the base (the handle alone without a candidate).
+fn picture_camera(
+    scene: &Scene,
+    object: &ArticulatedObject,
+    candidate: Option<&Candidate>,
+    width: u32,
+    height: u32,
+) -> Camera {
+    let h = object.handle.position;
+    let free = |p: &Vector3<f64>| {
+        scene
+            .static_elements
+            .iter()
+            .all(|e| e.shape.signed_distance(p) > 0.15)
+            && scene.rooms.iter().any(|r| {
+                p.x > r.min[0] + 0.1
+                    && p.x < r.max[0] - 0.1
+                    && p.y > r.min[1] + 0.1
+                    && p.y < r.max[1] - 0.1
+            })
+    };
+    let mut eye = Vector3::new(h.x, h.y, 1.9) + object.outward() * 1.2;
+    'search: for d in [2.6, 2.2, 1.8, 1.5, 1.2] {
+        for yaw in [40f64, -40.0, 25.0, -25.0, 0.0] {
+            let dir =
+                Rotation3::from_axis_angle(&Vector3::z_axis(), yaw.to_radians()) * object.outward();
+            let e = Vector3::new(h.x, h.y, 1.9) + dir * d;
+            if free(&e) {
+                eye = e;
+                break 'search;
+            }
+        }
+    }
+    let base = candidate.map_or(h, |c| Vector3::new(c.x, c.y, 0.7));
+    Camera::look_at(eye, (h + base) / 2.0, width, height, 80.0)
 }
