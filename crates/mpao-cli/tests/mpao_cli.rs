@@ -97,8 +97,8 @@ fn label_train_plan_eval_on_the_small_world() {
 
     // One query, judged in the full scene.
     let pictures = d.join("p");
-    let query = || -> serde_json::Value {
-        serde_json::from_str(&ok(&mpao(&[
+    let query = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
             "plan",
             "--world",
             s(&world),
@@ -107,12 +107,11 @@ fn label_train_plan_eval_on_the_small_world() {
             "--model",
             s(&model),
             "--json",
-            "--out",
-            s(&pictures),
-        ])))
-        .unwrap()
+        ];
+        args.extend_from_slice(extra);
+        serde_json::from_str(&ok(&mpao(&args))).unwrap()
     };
-    let plan = query();
+    let plan = query(&["--out", s(&pictures)]);
     assert_eq!(plan["object"], "s003_o007");
     let tries = plan["tries"].as_u64().unwrap();
     assert!((1..=100).contains(&tries));
@@ -125,6 +124,11 @@ fn label_train_plan_eval_on_the_small_world() {
     assert!(plan["full_check_feasible"].is_boolean());
     assert!(d.join("p/plan_states.png").exists());
     assert!(d.join("p/observation.png").exists());
+    assert_eq!(plan["base_support"], true);
+    // The paper's internal check (no base support) is one flag away, and says so.
+    let paper_check = query(&["--no-base-support"]);
+    assert_eq!(paper_check["base_support"], false);
+    assert_eq!(paper_check["object"], "s003_o007");
     assert!(d.join("p/ranking_heatmap.png").exists());
     assert!(plan["seconds"]["total"].as_f64().unwrap() > 0.0);
 
@@ -185,7 +189,7 @@ fn label_train_plan_eval_on_the_small_world() {
     // A model trained on labels of the paper's SeqIK (`mpao label --seqik-substeps 1`).
     info["options"]["seqik_substeps"] = 1.into();
     std::fs::write(&info_path, serde_json::to_string(&info).unwrap()).unwrap();
-    let paper = query();
+    let paper = query(&["--out", s(&pictures)]);
     assert_eq!(paper["substeps"], 1);
     // Both queries find a plan for this object (deterministic: seeded training and views).
     assert_eq!(paper["found"], true);

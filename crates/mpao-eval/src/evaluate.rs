@@ -97,6 +97,9 @@ pub struct EvalSettings {
     /// SeqIK's substeps for every method that decodes with SeqIK, and for the full search: the
     /// decoder the model was trained for (`TrainOptions::seqik_substeps`; 0 counts as 1).
     pub substeps: usize,
+    /// Whether the internal check assumes the base support under seen horizontal surfaces
+    /// (`mpao_render::support`; false: the paper's check, unseen space free everywhere).
+    pub base_support: bool,
 }
 
 /// The full-information search's verdict for one object (all of Θ in the fixed order).
@@ -237,7 +240,8 @@ pub fn evaluate_split(
             let mut results = Vec::new();
             if let Some(view) = &views[k] {
                 let t0 = Instant::now();
-                let observation = Observation::from_view(scene, oi, view);
+                let observation =
+                    Observation::from_view_with(scene, oi, view, settings.base_support);
                 let observe_seconds = t0.elapsed().as_secs_f64();
                 for &method in &settings.methods {
                     let t = Instant::now();

@@ -38,8 +38,14 @@ pub struct Observation {
 
 impl Observation {
     /// The partial observation of object `index` of `scene` from `view` (the target's own pixels
-    /// are left out: its part comes from the articulation model).
+    /// are left out: its part comes from the articulation model), with the base support.
     pub fn from_view(scene: &Scene, index: usize, view: &View) -> Self {
+        Self::from_view_with(scene, index, view, true)
+    }
+
+    /// [`Observation::from_view`], with the base support under seen horizontal surfaces or
+    /// without it (`base_support: false`: unseen space is free everywhere, the paper's check).
+    pub fn from_view_with(scene: &Scene, index: usize, view: &View, base_support: bool) -> Self {
         let points = observed_points(
             &view.image,
             &view.camera,
@@ -55,7 +61,11 @@ impl Observation {
         Self {
             scene: observed,
             collider,
-            base_support: points.base_support(),
+            base_support: if base_support {
+                points.base_support()
+            } else {
+                Vec::new()
+            },
         }
     }
 }

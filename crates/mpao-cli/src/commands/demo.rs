@@ -286,6 +286,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         seed: 0,
         out: eval_dir,
         json: false,
+        no_base_support: false,
     })?;
     // Picture one returned plan: the first test object MPAO solved.
     let world = mpao_world::io::load_world(&world_dir)?;
@@ -298,7 +299,18 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         .map(|r| r.object.clone());
     let plan_dir = report_dir.join("plan");
     if let Some(id) = &pictured {
-        let run = super::plan::query_object(&world, &theta, &ranker, id, 0, 0, 100)?;
+        let run = super::plan::query_object(
+            &world,
+            &theta,
+            &ranker,
+            id,
+            super::plan::QuerySettings {
+                view: 0,
+                seed: 0,
+                max_tries: 100,
+                base_support: true,
+            },
+        )?;
         super::plan::write_pictures(&run, &world, &plan_dir)?;
     }
     let table_md = std::fs::read_to_string(report_dir.join("table_ii.md")).unwrap_or_default();

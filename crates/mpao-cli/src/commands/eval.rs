@@ -48,6 +48,10 @@ pub struct EvalArgs {
     /// Print the curves as JSON.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Check plans against the depth image's voxels alone, unseen space free everywhere (the
+    /// paper's internal check), without the base support under surfaces seen from above.
+    #[arg(long)]
+    pub(crate) no_base_support: bool,
 }
 
 fn parse_methods(s: &str) -> Result<Vec<Method>> {
@@ -164,6 +168,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         seed: args.seed,
         methods: methods.clone(),
         substeps,
+        base_support: !args.no_base_support,
     };
     let (results, full) = evaluate_split(&world, split, &inputs, &settings, &|| pb.inc(1));
     pb.finish_and_clear();
@@ -172,7 +177,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let command = format!(
-        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}",
+        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}",
         args.world.display(),
         args.split,
         args.model
@@ -185,7 +190,12 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
             .unwrap_or_default(),
         method_list,
         args.max_tries,
-        args.seed
+        args.seed,
+        if args.no_base_support {
+            " --no-base-support"
+        } else {
+            ""
+        }
     );
     let md = markdown(&curves, &full, &command);
     let write = |name: &str, text: &str| -> Result<()> {
@@ -198,7 +208,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     write(
         "eval.json",
         &serde_json::to_string_pretty(&serde_json::json!({
-            "command": command, "seconds": seconds, "seqik_substeps": substeps, "curves": curves, "results": results, "full_search": full,
+            "command": command, "seconds": seconds, "seqik_substeps": substeps, "base_support": settings.base_support, "curves": curves, "results": results, "full_search": full,
         }))?,
     )?;
     plots(&curves, &full, &args.out)?;

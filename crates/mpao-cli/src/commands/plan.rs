@@ -50,6 +50,23 @@ pub struct PlanArgs {
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Check plans against the depth image's voxels alone, unseen space free everywhere (the
+    /// paper's internal check), without the base support under surfaces seen from above.
+    #[arg(long)]
+    pub(crate) no_base_support: bool,
+}
+
+/// How one query runs: which view, and how it checks plans.
+#[derive(Clone, Copy, Debug)]
+pub struct QuerySettings {
+    /// View index (views are drawn deterministically from `seed` and the object's split).
+    pub view: usize,
+    /// Seed of the views.
+    pub seed: u64,
+    /// Tries before giving up.
+    pub max_tries: usize,
+    /// Whether the internal check assumes the base support (`mpao_render::support`).
+    pub base_support: bool,
 }
 
 /// Timings of one query (s).
@@ -88,6 +105,8 @@ pub struct PlanOutput {
     /// SeqIK's IK solves per interval between waypoints: every `substeps`-th state of
     /// `trajectory` sits at a waypoint.
     pub substeps: usize,
+    /// Whether the internal check assumed the base support.
+    pub base_support: bool,
     /// Whether the returned plan is feasible in the full simulator.
     pub full_check_feasible: Option<bool>,
     /// The full check's first failure, if any.
@@ -114,16 +133,20 @@ pub struct QueryRun {
     pub observation: Observation,
 }
 
-/// Runs one MPAO query on `object_id` from view `view_index` and judges it in the full scene.
+/// Runs one MPAO query on `object_id` as `settings` say and judges it in the full scene.
 pub fn query_object(
     world: &mpao_world::World,
     theta: &mpao_search::theta::ThetaSet,
     ranker: &Ranker,
     object_id: &str,
-    view_index: usize,
-    seed: u64,
-    max_tries: usize,
+    settings: QuerySettings,
 ) -> Result<QueryRun> {
+    let QuerySettings {
+        view: view_index,
+        seed,
+        max_tries,
+        base_support,
+    } = settings;
     let (scene, object) = world
         .object(object_id)
         .with_context(|| format!("--object {object_id:?}: no such object in the world"))?;
@@ -152,7 +175,7 @@ pub fn query_object(
     let (scores, rank_s) = ranker.query_scores(&input_of_view(&view, ranker.config()), object);
     let order = ranking(&scores);
     let t = Instant::now();
-    let observation = Observation::from_view(scene, index, &view);
+    let observation = Observation::from_view_with(scene, index, &view, base_support);
     let observe_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     // Decoded with the SeqIK the model's labels were made with.
@@ -181,6 +204,7 @@ pub fn query_object(
         arm: None,
         trajectory: Vec::new(),
         substeps,
+        base_support,
         full_check_feasible: None,
         full_check_failure: None,
         max_translation_deviation: None,
@@ -280,9 +304,12 @@ pub fn run(args: PlanArgs) -> Result<()> {
         &theta,
         &ranker,
         &args.object,
-        args.view,
-        args.seed,
-        args.max_tries,
+        QuerySettings {
+            view: args.view,
+            seed: args.seed,
+            max_tries: args.max_tries,
+            base_support: !args.no_base_support,
+        },
     )?;
     if let Some(dir) = &args.out {
         write_pictures(&run, &world, dir)?;
