@@ -101,6 +101,9 @@ pub fn draw_observation(
     let camera = picture_camera(scene, object, candidate, w, hgt);
     // The known floor and the target's part (from the articulation model), as the check has them.
     let known = Scene {
+        id: scene.id.clone(),
+        split: scene.split,
+        rooms: Vec::new(),
         static_elements: scene
             .static_elements
             .iter()
@@ -108,7 +111,6 @@ pub fn draw_observation(
             .cloned()
             .collect(),
         objects: vec![object.clone()],
-        ..scene.clone()
     };
     let mut rs = RenderScene::new(&known);
     for e in &observation.scene.static_elements {
