@@ -136,6 +136,17 @@ fn first_feasible(
     })
 }
 
+/// The Panda, its spheres, the drawer cabinet and the first feasible plan of seeded random
+/// candidates for it.
+fn feasible_drawer_plan() -> (SerialChain, SphereModel, Scene, Candidate, Vec<f64>) {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let scene = cabinet_scene(drawer(), vec![]);
+    let (candidate, trajectory) =
+        first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
+    (chain, model, scene, candidate, trajectory)
+}
+
 /// Where link 4 (the forearm) is at the middle state of `trajectory` (scene frame).
 fn link4_at_middle_state(
     chain: &SerialChain,
@@ -158,11 +169,7 @@ fn link4_at_middle_state(
 
 #[test]
 fn a_plan_through_a_wall_fails_as_a_scene_collision() {
-    let chain = panda::chain(panda::TCP_LINK).unwrap();
-    let model = SphereModel::panda(&chain).unwrap();
-    let scene = cabinet_scene(drawer(), vec![]);
-    let (candidate, trajectory) =
-        first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
+    let (chain, model, scene, candidate, trajectory) = feasible_drawer_plan();
     // Put a 12 cm block where link 4 is at the middle state.
     let c = link4_at_middle_state(&chain, &model, &candidate, &trajectory);
     let wall = StaticElement::aligned_box(
@@ -457,11 +464,7 @@ fn skipping_links_by_their_clearance_gives_the_verdicts_of_checking_every_state(
 
 #[test]
 fn base_obstacles_block_the_base_column_and_not_the_arm() {
-    let chain = panda::chain(panda::TCP_LINK).unwrap();
-    let model = SphereModel::panda(&chain).unwrap();
-    let scene = cabinet_scene(drawer(), vec![]);
-    let (candidate, trajectory) =
-        first_feasible(&chain, &model, &scene, 4000, 1).expect("a feasible drawer plan exists");
+    let (chain, model, scene, candidate, trajectory) = feasible_drawer_plan();
     // A 12 cm box where link 4 is at the middle state: a scene obstacle there fails the plan
     // (`a_plan_through_a_wall_fails_as_a_scene_collision`), a base obstacle does not.
     let c = link4_at_middle_state(&chain, &model, &candidate, &trajectory);

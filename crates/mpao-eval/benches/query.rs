@@ -81,16 +81,8 @@ fn bench_query(c: &mut Criterion) {
         0,
         ViewSettings::default(),
     )[0];
-    let points = mpao_render::observation::observed_points(
-        &drawer_view.image,
-        &drawer_view.camera,
-        &[mpao_render::rgbd::OBJECT_ID_BASE + 1],
-        Some(mpao_render::observation::Region {
-            center: scene.objects[1].handle.position,
-            radius: mpao_rank::query::REACH_RADIUS,
-            top: mpao_rank::query::REACH_TOP,
-        }),
-    );
+    let points = mpao_rank::query::query_points(scene, 1, drawer_view);
+    let support_boxes = points.base_support().len();
     group.bench_function("base_support", |b| {
         b.iter(|| black_box(points.base_support().len()))
     });
@@ -106,7 +98,7 @@ fn bench_query(c: &mut Criterion) {
         scene.objects[0].id,
         observation.scene.static_elements.len(),
         scene.objects[1].id,
-        points.base_support().len()
+        support_boxes
     );
 }
 

@@ -2,7 +2,7 @@
 //! each plan against the partial observation of the view, and return the first that passes.
 
 use mpao_check::{CandidateOutcome, SceneCollider, SphereModel};
-use mpao_render::observation::{observed_points, voxel_scene, Region};
+use mpao_render::observation::{observed_points, voxel_scene, ObservedPoints, Region};
 use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::View;
 use mpao_robot::SerialChain;
@@ -46,16 +46,7 @@ impl Observation {
     /// [`Observation::from_view`], with the base support under seen horizontal surfaces or
     /// without it (`base_support: false`: unseen space is free everywhere, the paper's check).
     pub fn from_view_with(scene: &Scene, index: usize, view: &View, base_support: bool) -> Self {
-        let points = observed_points(
-            &view.image,
-            &view.camera,
-            &[OBJECT_ID_BASE + index as u16],
-            Some(Region {
-                center: scene.objects[index].handle.position,
-                radius: REACH_RADIUS,
-                top: REACH_TOP,
-            }),
-        );
+        let points = query_points(scene, index, view);
         let observed = voxel_scene(scene, points.voxels());
         let collider = scene_collider_with_band(&observed, OBSERVATION_BAND);
         Self {
@@ -68,6 +59,21 @@ impl Observation {
             },
         }
     }
+}
+
+/// The points of `view` the query keeps for object `index` of `scene`: all but the target's own
+/// pixels, within [`REACH_RADIUS`] of its handle and below [`REACH_TOP`].
+pub fn query_points(scene: &Scene, index: usize, view: &View) -> ObservedPoints {
+    observed_points(
+        &view.image,
+        &view.camera,
+        &[OBJECT_ID_BASE + index as u16],
+        Some(Region {
+            center: scene.objects[index].handle.position,
+            radius: REACH_RADIUS,
+            top: REACH_TOP,
+        }),
+    )
 }
 
 impl Observation {
