@@ -120,21 +120,21 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     generate("small", "4", &dir);
     let world = mpao_world::io::load_world(&dir).unwrap();
     let scene = &world.scenes[0];
-    let object = scene
+    let (index, object) = scene
         .objects
         .iter()
-        .find(|o| o.articulation == mpao_world::ArticulationType::Prismatic)
+        .enumerate()
+        .find(|(_, o)| o.articulation == mpao_world::ArticulationType::Prismatic)
         .unwrap();
     // Find a feasible candidate with the library's search over Θ, then ask the binary about it.
     let chain = panda::chain(panda::TCP_LINK).unwrap();
     let model = SphereModel::panda(&chain).unwrap();
-    let collider = mpao_search::search::scene_collider(scene);
+    let target = mpao_search::search::TargetScene::new(scene, index);
     let theta = mpao_search::theta::ThetaSet {
         arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
         provenance: "test".into(),
     };
-    let labeler =
-        mpao_search::label::ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+    let labeler = target.labeler(&chain, &model, &theta);
     let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));
     let candidate = theta.candidate(
         object,
@@ -419,13 +419,12 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
         .enumerate()
         .find(|(_, o)| o.articulation == mpao_world::ArticulationType::Prismatic)
         .unwrap();
-    let collider = mpao_search::search::scene_collider(scene);
+    let target = mpao_search::search::TargetScene::new(scene, index);
     let theta = mpao_search::theta::ThetaSet {
         arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
         provenance: "test".into(),
     };
-    let labeler =
-        mpao_search::label::ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+    let labeler = target.labeler(&chain, &model, &theta);
     let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));
     let candidate = theta.candidate(object, found.expect("a feasible candidate").0);
     let base = format!("{},{},{}", candidate.x, candidate.y, candidate.height);

@@ -19,9 +19,10 @@ use mpao_rank::data::{input_of_view, map_objects, view_seed};
 use mpao_rank::metrics::ranking;
 use mpao_rank::query::Observation;
 use mpao_rank::ranker::Ranker;
+use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::panda;
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
 use mpao_world::{ElementKind, OrientedBox, Split};
@@ -75,11 +76,17 @@ fn main() {
             return;
         };
         let observation = Observation::from_view(scene, i, &view);
-        let collider = scene_collider(scene);
+        let target = TargetScene::new(scene, i);
         let tolerances = PlanTolerances::default();
         let mut observed = observation.checker(&chain, &model, i, tolerances);
-        let mut full =
-            FeasibilityChecker::new(&chain, &model, &collider, scene, object, tolerances);
+        let mut full = FeasibilityChecker::new(
+            &chain,
+            &model,
+            &target.collider,
+            &target.scene,
+            object,
+            tolerances,
+        );
         observed.set_substeps(substeps);
         full.set_substeps(substeps);
         let order = ranking(
@@ -102,18 +109,30 @@ fn main() {
         let mut line = format!("try {}: {failure:?}", k + 1);
         if failure == CandidateFailure::BasePlacement {
             let column = candidate.base_box(&BaseBox::default());
-            for (e, element) in scene.static_elements.iter().enumerate() {
+            for (e, element) in target.scene.static_elements.iter().enumerate() {
                 if element.kind == ElementKind::Floor
                     || !upright_boxes_overlap(&column, &element.shape)
                 {
                     continue;
                 }
-                // Static element e is drawn with instance id e + 1 (`mpao_render::rgbd`).
+                // Static element e is drawn with instance id e + 1 (`mpao_render::rgbd`); the
+                // closed neighbours appended after them (`closed_<object id>[_handle]`) are drawn
+                // as their objects.
+                let drawn_as = if e < scene.static_elements.len() {
+                    Some(e + 1)
+                } else {
+                    let id = element.name["closed_".len()..].trim_end_matches("_handle");
+                    scene
+                        .objects
+                        .iter()
+                        .position(|o| o.id == id)
+                        .map(|j| usize::from(OBJECT_ID_BASE) + j)
+                };
                 let pixels = view
                     .image
                     .ids
                     .iter()
-                    .filter(|&&id| usize::from(id) == e + 1)
+                    .filter(|&&id| Some(usize::from(id)) == drawn_as)
                     .count();
                 line += &format!(
                     "; {} ({:?}) {:.3} m deep, {pixels} px in view",

@@ -16,8 +16,7 @@ use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
-use mpao_search::label::ObjectLabeler;
-use mpao_search::search::split_colliders;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::{ThetaSet, SIZE};
 use mpao_world::{ArticulationType, Split, World};
 use rand::seq::SliceRandom;
@@ -216,22 +215,14 @@ pub fn evaluate_split(
         let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
         ranking(&scores)
     });
-    let colliders = split_colliders(world, split);
     let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
         .par_iter()
         .enumerate()
         .map(|(k, &(si, oi))| {
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
-            let collider = &colliders[scene.id.as_str()];
-            let mut full_labeler = ObjectLabeler::new(
-                inputs.chain,
-                inputs.model,
-                collider,
-                scene,
-                object,
-                inputs.theta,
-            );
+            let target = TargetScene::new(scene, oi);
+            let mut full_labeler = target.labeler(inputs.chain, inputs.model, inputs.theta);
             full_labeler.substeps = settings.substeps;
             let full = full_labeler
                 .first_feasible(&mpao_search::search::fixed_order(settings.seed))
@@ -321,8 +312,8 @@ pub fn evaluate_split(
                             let mut judge = FeasibilityChecker::new(
                                 inputs.chain,
                                 inputs.model,
-                                collider,
-                                scene,
+                                &target.collider,
+                                &target.scene,
                                 object,
                                 judge_tolerances,
                             );

@@ -14,7 +14,7 @@ use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::{waypoint_states, PlanTolerances};
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::SerialChain;
-use mpao_search::search::split_colliders;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{Split, World};
 use serde::{Deserialize, Serialize};
@@ -73,17 +73,17 @@ pub fn build_imitation_samples(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<ImitationSample>, RankError> {
     let (chain, model, theta) = robot;
-    let colliders = split_colliders(world, split);
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
         let result = read_labels(labels_dir, &object.id).map(|labels| {
             let feasible: Vec<usize> = (0..labels.len()).filter(|&k| labels[k] != 0).collect();
             let step = feasible.len().div_ceil(PROPOSALS).max(1);
+            let target = TargetScene::new(scene, i);
             let mut checker = FeasibilityChecker::new(
                 chain,
                 model,
-                &colliders[scene.id.as_str()],
-                scene,
+                &target.collider,
+                &target.scene,
                 object,
                 PlanTolerances::default(),
             );

@@ -103,26 +103,12 @@ fn object_tris(o: &ArticulatedObject, value: f64, id: u16, out: &mut Vec<Triangl
             material,
         });
     }
-    // The handle bar: 12 cm along its direction (a knob for lids: none), 1.5 cm thick.
-    if o.category != mpao_world::Category::ToiletLid {
-        let d = o.handle.direction;
-        let standoff = (o.handle.position - f.center).dot(&f.normal);
-        let center = o.handle.position - f.normal * (standoff / 2.0);
-        let right = d.cross(&f.normal);
-        let half = [
-            d * 0.06,
-            right * 0.0075,
-            f.normal * (standoff / 2.0).max(0.005),
-        ];
-        let corners: Vec<Vector3<f64>> = (0..8)
-            .map(|i| {
-                let s = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
-                motion
-                    .transform_point(
-                        &(center + half[0] * s(1) + half[1] * s(2) + half[2] * s(4)).into(),
-                    )
-                    .coords
-            })
+    // The handle bar (`ArticulatedObject::handle_bar`; toilet lids have none), moving with the part.
+    if let Some(bar) = o.handle_bar() {
+        let corners: Vec<Vector3<f64>> = bar
+            .corners()
+            .iter()
+            .map(|c| motion.transform_point(&(*c).into()).coords)
             .collect();
         for t in BOX_TRIANGLES {
             out.push(Triangle {

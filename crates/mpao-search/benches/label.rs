@@ -3,8 +3,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use mpao_check::SphereModel;
 use mpao_robot::panda;
-use mpao_search::label::ObjectLabeler;
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::{random_arm_pool, ThetaSet};
 use mpao_world::generate::{generate_world, Preset};
 use mpao_world::ArticulationType;
@@ -23,7 +22,6 @@ fn bench_label(c: &mut Criterion) {
         .iter()
         .find(|s| s.split == mpao_world::Split::Test)
         .unwrap();
-    let collider = scene_collider(scene);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
@@ -31,10 +29,11 @@ fn bench_label(c: &mut Criterion) {
     let mut group = c.benchmark_group("label_object_7040_candidates");
     group.sample_size(10);
     for t in ArticulationType::ALL {
-        let Some(object) = scene.objects.iter().find(|o| o.articulation == t) else {
+        let Some(index) = scene.objects.iter().position(|o| o.articulation == t) else {
             continue;
         };
-        let labeler = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+        let target = TargetScene::new(scene, index);
+        let labeler = target.labeler(&chain, &model, &theta);
         group.bench_function(t.as_str(), |b| {
             b.iter(|| black_box(pool.install(|| labeler.label_all()).len()))
         });

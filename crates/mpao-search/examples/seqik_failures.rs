@@ -11,7 +11,7 @@ use mpao_check::{FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_robot::panda;
 use mpao_search::label::{reach_bound, waypoint_out_of_reach};
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::{ThetaSet, SIZE};
 use mpao_world::io::load_world;
 use mpao_world::{ArticulationType, Split};
@@ -29,17 +29,20 @@ fn main() {
         let mut tally: BTreeMap<String, usize> = BTreeMap::new();
         let mut done = 0;
         for scene in world.scenes.iter().filter(|s| s.split == Split::Train) {
-            let collider = scene_collider(scene);
-            for object in scene.objects.iter().filter(|o| o.articulation == kind) {
+            for (index, object) in scene.objects.iter().enumerate() {
+                if object.articulation != kind {
+                    continue;
+                }
                 if done == per_type {
                     break;
                 }
                 done += 1;
+                let target = TargetScene::new(scene, index);
                 let mut checker = FeasibilityChecker::new(
                     &chain,
                     &model,
-                    &collider,
-                    scene,
+                    &target.collider,
+                    &target.scene,
                     object,
                     PlanTolerances::default(),
                 );

@@ -26,17 +26,45 @@ pub fn scene_collider(scene: &Scene) -> SceneCollider {
     scene_collider_with_band(scene, mpao_check::scene_collider::BAND)
 }
 
-/// One collider per scene of `split`, by scene id, built in parallel (a scene's objects share it).
-pub fn split_colliders(
-    world: &World,
-    split: Split,
-) -> std::collections::HashMap<&str, SceneCollider> {
-    world
-        .scenes
-        .par_iter()
-        .filter(|s| s.split == split)
-        .map(|s| (s.id.as_str(), scene_collider(s)))
-        .collect()
+/// Object `index` of a scene as its plans meet it: the scene with every other object closed and
+/// solid ([`Scene::for_target`]) and its collider. Every full-scene check is made against one.
+pub struct TargetScene {
+    /// The scene, the other objects' closed parts and handle bars among its static elements.
+    pub scene: Scene,
+    /// Its static boxes as a collider.
+    pub collider: SceneCollider,
+    /// Index of the target among the scene's objects.
+    pub index: usize,
+}
+
+impl TargetScene {
+    /// Object `index` of `scene` as its plans meet it.
+    pub fn new(scene: &Scene, index: usize) -> Self {
+        let scene = scene.for_target(index);
+        let collider = scene_collider(&scene);
+        Self {
+            scene,
+            collider,
+            index,
+        }
+    }
+
+    /// The target's labeller over `theta` in this scene (the full check).
+    pub fn labeler<'a>(
+        &'a self,
+        chain: &'a SerialChain,
+        model: &'a SphereModel,
+        theta: &'a ThetaSet,
+    ) -> ObjectLabeler<'a> {
+        ObjectLabeler::new(
+            chain,
+            model,
+            &self.collider,
+            &self.scene,
+            &self.scene.objects[self.index],
+            theta,
+        )
+    }
 }
 
 /// The static boxes of a scene as a collider resolving clearances up to `band` (m).
@@ -88,14 +116,14 @@ pub fn search_split(
     scenes
         .par_iter()
         .flat_map_iter(|scene| {
-            let collider = scene_collider(scene);
             scene
                 .objects
                 .iter()
-                .map(|object| {
+                .enumerate()
+                .map(|(index, object)| {
+                    let target = TargetScene::new(scene, index);
                     let start = Instant::now();
-                    let mut labeler =
-                        ObjectLabeler::new(chain, model, &collider, scene, object, theta);
+                    let mut labeler = target.labeler(chain, model, theta);
                     labeler.substeps = substeps;
                     let (found, tries) = labeler.first_feasible(order);
                     progress();
@@ -256,9 +284,8 @@ pub fn select_theta(
     let per_object: Vec<Vec<usize>> = sample
         .par_iter()
         .map(|(scene, oi)| {
-            let collider = scene_collider(scene);
-            let object = &scene.objects[*oi];
-            let labeler = ObjectLabeler::new(chain, model, &collider, scene, object, &probe);
+            let target = TargetScene::new(scene, *oi);
+            let labeler = target.labeler(chain, model, &probe);
             let counts = (0..arms.len())
                 .map(|a| {
                     let cells: Vec<usize> = (0..HEIGHTS.len() * ROWS * COLS)

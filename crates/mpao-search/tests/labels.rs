@@ -5,7 +5,7 @@ use mpao_check::SphereModel;
 use mpao_robot::{panda, KinematicsData};
 use mpao_search::dataset::{read_object, write_object};
 use mpao_search::label::{reach_bound, ObjectLabeler};
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::{random_arm_pool, ThetaSet};
 use mpao_world::generate::{generate_world, Preset};
 use rand::{Rng, SeedableRng};
@@ -46,7 +46,6 @@ fn early_rejection_and_thread_count_never_change_labels() {
     let world = generate_world(Preset::Small, 2);
     let theta = theta(&chain);
     let scene = &world.scenes[0];
-    let collider = scene_collider(scene);
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -56,8 +55,10 @@ fn early_rejection_and_thread_count_never_change_labels() {
         .build()
         .unwrap();
     let mut rejected = 0;
-    for object in scene.objects.iter().take(4) {
-        let mut labeler = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta);
+    for (index, object) in scene.objects.iter().enumerate().take(4) {
+        let target = TargetScene::new(scene, index);
+        let (collider, scene) = (&target.collider, &target.scene);
+        let mut labeler = ObjectLabeler::new(&chain, &model, collider, scene, object, &theta);
         let fast = two.install(|| labeler.label_all());
         let fast_one_thread = one.install(|| labeler.label_all());
         labeler.early_rejection = false;
@@ -102,9 +103,9 @@ fn object_labels_round_trip_through_safetensors() {
     let world = generate_world(Preset::Small, 2);
     let theta = theta(&chain);
     let scene = &world.scenes[1];
-    let collider = scene_collider(scene);
+    let target = TargetScene::new(scene, 0);
     let object = &scene.objects[0];
-    let labels = ObjectLabeler::new(&chain, &model, &collider, scene, object, &theta).label_all();
+    let labels = target.labeler(&chain, &model, &theta).label_all();
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-labels");
     write_object(&dir, &object.id, &labels).unwrap();
     let back = read_object(&mpao_search::dataset::object_path(&dir, &object.id)).unwrap();

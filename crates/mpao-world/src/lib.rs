@@ -3,6 +3,8 @@
 //! - [`object`]: faces, handles, the four articulation types, axes, ranges, moving-part shapes, and
 //!   the kinematics placing the part and the grasp at any articulation value;
 //! - [`category`]: the ten categories and their documented defaults;
+//! - [`closed`]: the closed parts and handle bars of the other objects, obstacles while one is
+//!   articulated;
 //! - [`scene`]: static geometry (oriented boxes, also written as OBJ meshes) and objects, by split;
 //! - [`io`]: the on-disk format, with validation that names file, field and reason;
 //! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
@@ -10,6 +12,7 @@
 //! - [`import`]: real scans (OBJ/PLY meshes) with lifted objects as scenes.
 
 pub mod category;
+pub mod closed;
 mod error;
 pub mod generate;
 pub mod import;

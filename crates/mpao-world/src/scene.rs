@@ -188,9 +188,14 @@ pub struct World {
 impl World {
     /// Finds an object by id, with its scene.
     pub fn object(&self, id: &str) -> Option<(&Scene, &ArticulatedObject)> {
+        self.object_index(id).map(|(s, i)| (s, &s.objects[i]))
+    }
+
+    /// Finds an object by id: its scene and its index there.
+    pub fn object_index(&self, id: &str) -> Option<(&Scene, usize)> {
         self.scenes
             .iter()
-            .find_map(|s| s.objects.iter().find(|o| o.id == id).map(|o| (s, o)))
+            .find_map(|s| s.objects.iter().position(|o| o.id == id).map(|i| (s, i)))
     }
 
     /// Finds a scene by id.

@@ -13,7 +13,7 @@ use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
 use mpao_plan::crosscheck::{builtin_problems, run_problem, CrosscheckProblems, FORMAT, VERSION};
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
-use mpao_search::search::{fixed_order, scene_collider};
+use mpao_search::search::{fixed_order, TargetScene};
 use mpao_world::io::load_world;
 use mpao_world::Split;
 use rayon::prelude::*;
@@ -121,7 +121,6 @@ pub fn run(command: BaselineCommand) -> Result<()> {
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let scenes: Vec<_> = world.scenes.iter().filter(|s| s.split == split).collect();
-    let colliders: Vec<_> = scenes.par_iter().map(|s| scene_collider(s)).collect();
     let mut jobs: Vec<(usize, usize)> = scenes
         .iter()
         .enumerate()
@@ -144,11 +143,12 @@ pub fn run(command: BaselineCommand) -> Result<()> {
     let results: Vec<_> = jobs
         .par_iter()
         .map(|&(si, oi)| {
+            let target = TargetScene::new(scenes[si], oi);
             let r = run_object(
                 &chain,
                 &model,
-                &colliders[si],
-                scenes[si],
+                &target.collider,
+                &target.scene,
                 &scenes[si].objects[oi],
                 &theta,
                 &order,

@@ -83,13 +83,16 @@ fn numbers(text: &str, flag: &str, n: usize) -> Result<Vec<f64>> {
 pub fn run(args: CheckArgs) -> Result<()> {
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let Some((scene, object)) = world.object(&args.object) else {
+    let Some((scene, index)) = world.object_index(&args.object) else {
         bail!(
             "--object {}: no such object in {}",
             args.object,
             args.world.display()
         );
     };
+    let object = &scene.objects[index];
+    // The other objects stay closed and solid while this one is articulated.
+    let scene = &scene.for_target(index);
     let chain = panda::chain(panda::TCP_LINK)?;
     let base = numbers(&args.base, "--base", 3)?;
     let arm = numbers(&args.arm, "--arm", chain.dof())?;

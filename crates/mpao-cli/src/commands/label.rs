@@ -9,8 +9,7 @@ use clap::{Args, Subcommand};
 use mpao_check::SphereModel;
 use mpao_robot::panda;
 use mpao_search::dataset::{self, Manifest};
-use mpao_search::label::ObjectLabeler;
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_world::io::load_world;
 
 use super::progress::bar;
@@ -217,17 +216,13 @@ pub fn run(args: LabelArgs) -> Result<()> {
     );
     let pb = bar(todo.len() as u64, "label");
     let mut times = Vec::with_capacity(todo.len());
-    let mut current: Option<(usize, mpao_check::SceneCollider)> = None;
     let start = Instant::now();
     for &(_, si, oi) in &todo {
         let scene = &world.scenes[si];
-        if current.as_ref().is_none_or(|(s, _)| *s != si) {
-            current = Some((si, scene_collider(scene)));
-        }
-        let collider = &current.as_ref().expect("just set").1;
         let object = &scene.objects[oi];
+        let target = TargetScene::new(scene, oi);
         let t0 = Instant::now();
-        let mut labeler = ObjectLabeler::new(&chain, &model, collider, scene, object, &theta);
+        let mut labeler = target.labeler(&chain, &model, &theta);
         labeler.early_rejection = !a.no_early_rejection;
         labeler.substeps = a.seqik_substeps;
         let labels = pool.install(|| labeler.label_all());

@@ -15,7 +15,7 @@ use mpao_rank::ranker::Ranker;
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, write_view, ViewSettings};
 use mpao_robot::panda;
-use mpao_search::search::scene_collider;
+use mpao_search::search::TargetScene;
 use mpao_search::theta::{COLS, ROWS, SIZE};
 use mpao_world::io::load_world;
 use serde::Serialize;
@@ -185,12 +185,12 @@ pub fn query_object(
     let (plan, tries) = first_passing_plan(&labeler, &order, max_tries);
     let decode_s = t.elapsed().as_secs_f64();
     let total = start.elapsed().as_secs_f64();
-    let collider = scene_collider(scene);
+    let target = TargetScene::new(scene, index);
     let mut judge = FeasibilityChecker::new(
         &chain,
         &model,
-        &collider,
-        scene,
+        &target.collider,
+        &target.scene,
         object,
         PlanTolerances::default(),
     );

@@ -237,27 +237,7 @@ fn cap_scene(scene: &mut Scene, rng: &mut ChaCha8Rng, cap: usize) {
 
 /// Adds a dropped object's closed part to the static geometry (its bounding box, upright).
 fn freeze_part(scene: &mut Scene, o: &ArticulatedObject) {
-    let f = &o.face;
-    let depth = o.part.depth();
-    let corners = f.corners();
-    let mut min = Vector3::repeat(f64::INFINITY);
-    let mut max = Vector3::repeat(f64::NEG_INFINITY);
-    for c in corners.iter().flat_map(|c| [*c, c - f.normal * depth]) {
-        min = min.inf(&c);
-        max = max.sup(&c);
-    }
-    // Upright parts facing a wall direction: an axis-aligned box in the yaw of the normal.
-    let shape = if f.normal.z.abs() < 0.5 {
-        let yaw = f.normal.y.atan2(f.normal.x);
-        let center = f.center - f.normal * depth / 2.0;
-        OrientedBox {
-            center,
-            half_extents: Vector3::new(depth / 2.0, f.width / 2.0, f.height / 2.0),
-            yaw,
-        }
-    } else {
-        OrientedBox::from_min_max(min, max)
-    };
+    let shape = o.closed_part_box();
     let material = match o.part {
         PartShape::Prism { .. } => "ceramic",
         PartShape::Box { .. } => "wood",
