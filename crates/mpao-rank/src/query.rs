@@ -11,11 +11,10 @@ use mpao_search::search::scene_collider_with_band;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{OrientedBox, Scene};
 
-/// Observed points farther than this from the closed handle (horizontally) are left out (m): a
-/// plan grasps the handle, so its shoulder stays within the arm's 1.1 m reach of the handle's
-/// path, and every point of the arm or base column within another ~1.2 m of the shoulder; a
-/// door's handle travels up to ~0.9 m from where it starts. 3.2 m covers all of it.
-pub const REACH_RADIUS: f64 = 3.2;
+/// Observed points farther than this from the closed handle (horizontally) are left out (m): no
+/// plan reaches them ([`mpao_search::search::PLAN_REACH`], which the full scene's collider uses
+/// too).
+pub const REACH_RADIUS: f64 = mpao_search::search::PLAN_REACH;
 /// Observed points above this are left out (m): the highest base (1.5 m) plus the arm's reach.
 pub const REACH_TOP: f64 = 2.8;
 

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use mpao_check::{SceneCollider, SphereModel};
 use mpao_robot::SerialChain;
-use mpao_world::{ArticulationType, Scene, Split, World};
+use mpao_world::{ArticulationType, OrientedBox, Scene, Split, World};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -26,12 +26,19 @@ pub fn scene_collider(scene: &Scene) -> SceneCollider {
     scene_collider_with_band(scene, mpao_check::scene_collider::BAND)
 }
 
+/// How far (m, horizontally) from its closed handle a plan for an object can reach: a plan grasps
+/// the handle, so its shoulder stays within the arm's 1.1 m reach of the handle's path, and every
+/// point of the arm or base column within another ~1.2 m of the shoulder; a door's handle travels
+/// up to ~0.9 m from where it starts. 3.2 m covers all of it.
+pub const PLAN_REACH: f64 = 3.2;
+
 /// Object `index` of a scene as its plans meet it: the scene with every other object closed and
 /// solid ([`Scene::for_target`]) and its collider. Every full-scene check is made against one.
 pub struct TargetScene {
     /// The scene, the other objects' closed parts and handle bars among its static elements.
     pub scene: Scene,
-    /// Its static boxes as a collider.
+    /// Its static boxes within [`PLAN_REACH`] of the target's handle as a collider (the others
+    /// cannot be touched; leaving them out keeps the collider small and quick to build).
     pub collider: SceneCollider,
     /// Index of the target among the scene's objects.
     pub index: usize,
@@ -41,7 +48,14 @@ impl TargetScene {
     /// Object `index` of `scene` as its plans meet it.
     pub fn new(scene: &Scene, index: usize) -> Self {
         let scene = scene.for_target(index);
-        let collider = scene_collider(&scene);
+        let handle = scene.objects[index].handle.position;
+        let near: Vec<OrientedBox> = scene
+            .static_elements
+            .iter()
+            .map(|e| e.shape)
+            .filter(|b| b.horizontal_distance(&handle) <= PLAN_REACH)
+            .collect();
+        let collider = SceneCollider::with_band(&near, mpao_check::scene_collider::BAND);
         Self {
             scene,
             collider,

@@ -2,12 +2,12 @@
 
 use mpao_check::base::upright_boxes_overlap;
 use mpao_check::{BaseBox, Candidate};
-use mpao_search::search::{scene_collider, TargetScene};
+use mpao_search::search::{scene_collider, TargetScene, PLAN_REACH};
 use mpao_world::generate::{generate_world, Preset};
 use mpao_world::ElementKind;
 
-/// A point on every other object's handle bar collides in the target's scene; the target's own
-/// bar is free in its scene, as the gripper holds it (bars already inside static geometry, where
+/// A point on every other object's handle bar within the plans' reach collides in the target's
+/// scene; the target's own bar is free in its scene, as the gripper holds it (bars already inside static geometry, where
 /// the generator let an object overlap it, are left out).
 #[test]
 fn other_handle_bars_are_solid_and_the_targets_is_not() {
@@ -24,9 +24,12 @@ fn other_handle_bars_are_solid_and_the_targets_is_not() {
                 if plain.sphere_collides(&bar.center, 0.003) {
                     continue;
                 }
+                let handle = scene.objects[i].handle.position;
+                let within_reach =
+                    other.closed_boxes()[1].horizontal_distance(&handle) <= PLAN_REACH;
                 assert_eq!(
                     target.collider.sphere_collides(&bar.center, 0.003),
-                    j != i,
+                    j != i && within_reach,
                     "target {}, bar of {}",
                     scene.objects[i].id,
                     other.id
@@ -85,4 +88,46 @@ fn a_base_column_in_a_neighbours_panel_is_refused() {
         }
     }
     assert!(checked > 10, "only {checked} panels checked");
+}
+
+/// Leaving the boxes beyond [`PLAN_REACH`] out of the target's collider changes no label: every
+/// candidate of one object per articulation type of a `paper` house gets the same label as with
+/// every box, and the house has boxes beyond the reach.
+#[test]
+fn the_reach_cut_changes_no_label() {
+    let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
+    let model = mpao_check::SphereModel::panda(&chain).unwrap();
+    let theta = mpao_search::theta::ThetaSet {
+        arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
+        provenance: "test".into(),
+    };
+    let world = generate_world(Preset::Paper, 0);
+    let scene = &world.scenes[0];
+    let mut compared = 0;
+    for t in mpao_world::ArticulationType::ALL {
+        let Some(index) = scene.objects.iter().position(|o| o.articulation == t) else {
+            continue;
+        };
+        let target = TargetScene::new(scene, index);
+        let every_box = scene_collider(&target.scene);
+        assert!(target.collider.len() < every_box.len(), "nothing was cut");
+        let object = &scene.objects[index];
+        let cut = target.labeler(&chain, &model, &theta).label_all();
+        let full = mpao_search::label::ObjectLabeler::new(
+            &chain,
+            &model,
+            &every_box,
+            &target.scene,
+            object,
+            &theta,
+        )
+        .label_all();
+        let same = cut.iter().zip(&full).all(|(a, b)| {
+            a.reason == b.reason
+                && a.translation_deviation.to_bits() == b.translation_deviation.to_bits()
+        });
+        assert!(same, "{}: labels differ", object.id);
+        compared += 1;
+    }
+    assert_eq!(compared, 4);
 }

@@ -105,6 +105,14 @@ impl OrientedBox {
         let outside = Vector3::new(q.x.max(0.0), q.y.max(0.0), q.z.max(0.0)).norm();
         outside + q.x.max(q.y).max(q.z).min(0.0)
     }
+
+    /// Horizontal distance (m) from `p` to the box's footprint (0 above, below or inside it).
+    pub fn horizontal_distance(&self, p: &Vector3<f64>) -> f64 {
+        let mut local = self.rotation().inverse() * (p - self.center);
+        local.z = 0.0;
+        let q = local.abs() - self.half_extents;
+        q.x.max(0.0).hypot(q.y.max(0.0))
+    }
 }
 
 /// One piece of static scene geometry.

@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_check::feasibility::CandidateFailure;
-use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_robot::panda;
+use mpao_search::search::TargetScene;
 use mpao_world::io::load_world;
 use serde::Serialize;
 
@@ -91,8 +92,6 @@ pub fn run(args: CheckArgs) -> Result<()> {
         );
     };
     let object = &scene.objects[index];
-    // The other objects stay closed and solid while this one is articulated.
-    let scene = &scene.for_target(index);
     let chain = panda::chain(panda::TCP_LINK)?;
     let base = numbers(&args.base, "--base", 3)?;
     let arm = numbers(&args.arm, "--arm", chain.dof())?;
@@ -102,15 +101,15 @@ pub fn run(args: CheckArgs) -> Result<()> {
     }
     candidate.validate(chain.dof()).context("the candidate")?;
     let model = SphereModel::panda(&chain)?;
-    let boxes: Vec<_> = scene.static_elements.iter().map(|e| e.shape).collect();
     let start = std::time::Instant::now();
-    let collider = SceneCollider::new(&boxes);
+    // The other objects stay closed and solid while this one is articulated.
+    let target = TargetScene::new(scene, index);
     let build = start.elapsed();
     let mut checker = FeasibilityChecker::new(
         &chain,
         &model,
-        &collider,
-        scene,
+        &target.collider,
+        &target.scene,
         object,
         PlanTolerances::default(),
     );
