@@ -4,7 +4,7 @@
 use mpao_check::SphereModel;
 use mpao_robot::{panda, KinematicsData};
 use mpao_search::dataset::{read_object, write_object};
-use mpao_search::label::{reach_bound, ObjectLabeler};
+use mpao_search::label::reach_bound;
 use mpao_search::search::TargetScene;
 use mpao_search::theta::{random_arm_pool, ThetaSet};
 use mpao_world::generate::{generate_world, Preset};
@@ -57,8 +57,7 @@ fn early_rejection_and_thread_count_never_change_labels() {
     let mut rejected = 0;
     for (index, object) in scene.objects.iter().enumerate().take(4) {
         let target = TargetScene::new(scene, index);
-        let (collider, scene) = (&target.collider, &target.scene);
-        let mut labeler = ObjectLabeler::new(&chain, &model, collider, scene, object, &theta);
+        let mut labeler = target.labeler(&chain, &model, &theta);
         let fast = two.install(|| labeler.label_all());
         let fast_one_thread = one.install(|| labeler.label_all());
         labeler.early_rejection = false;

@@ -126,8 +126,6 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use crate::generate::{generate_world, Preset};
-    use crate::scene::OrientedBox;
-    use nalgebra::Vector3;
 
     /// The handle bar's box holds exactly the bar's corners on its faces (closed form: a bar
     /// along or across a vertical face is an upright box in the face's yaw).
@@ -153,21 +151,6 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 10, "only {checked} handles");
-    }
-
-    /// Closed form: a 2 m × 1 m footprint turned by 90° spans 1 m along x and 2 m along y.
-    #[test]
-    fn horizontal_distance_to_a_turned_footprint() {
-        let b = OrientedBox {
-            center: Vector3::new(1.0, 1.0, 0.5),
-            half_extents: Vector3::new(1.0, 0.5, 0.5),
-            yaw: std::f64::consts::FRAC_PI_2,
-        };
-        let at = |x: f64, y: f64, z: f64| b.horizontal_distance(&Vector3::new(x, y, z));
-        assert!(at(1.2, 1.9, 7.0).abs() < 1e-12); // inside the footprint, far above
-        assert!((at(2.5, 1.0, 0.5) - 1.0).abs() < 1e-12); // 1 m past the 0.5 m half width
-        assert!((at(1.0, 3.5, 0.5) - 1.5).abs() < 1e-12); // 1.5 m past the 1 m half length
-        assert!((at(4.5, 5.0, -3.0) - 3.0f64.hypot(3.0)).abs() < 1e-12); // off the (1.5, 2) corner
     }
 
     /// `for_target` adds two boxes (part and bar) per other object with a handle, one per lid,

@@ -108,8 +108,7 @@ impl OrientedBox {
 
     /// Horizontal distance (m) from `p` to the box's footprint (0 above, below or inside it).
     pub fn horizontal_distance(&self, p: &Vector3<f64>) -> f64 {
-        let mut local = self.rotation().inverse() * (p - self.center);
-        local.z = 0.0;
+        let local = self.rotation().inverse() * (p - self.center);
         let q = local.abs() - self.half_extents;
         q.x.max(0.0).hypot(q.y.max(0.0))
     }
@@ -209,5 +208,25 @@ impl World {
     /// Finds a scene by id.
     pub fn scene(&self, id: &str) -> Option<&Scene> {
         self.scenes.iter().find(|s| s.id == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Closed form: a 2 m × 1 m footprint turned by 90° spans 1 m along x and 2 m along y.
+    #[test]
+    fn horizontal_distance_to_a_turned_footprint() {
+        let b = OrientedBox {
+            center: Vector3::new(1.0, 1.0, 0.5),
+            half_extents: Vector3::new(1.0, 0.5, 0.5),
+            yaw: std::f64::consts::FRAC_PI_2,
+        };
+        let at = |x: f64, y: f64, z: f64| b.horizontal_distance(&Vector3::new(x, y, z));
+        assert!(at(1.2, 1.9, 7.0).abs() < 1e-12); // inside the footprint, far above
+        assert!((at(2.5, 1.0, 0.5) - 1.0).abs() < 1e-12); // 1 m past the 0.5 m half width
+        assert!((at(1.0, 3.5, 0.5) - 1.5).abs() < 1e-12); // 1.5 m past the 1 m half length
+        assert!((at(4.5, 5.0, -3.0) - 3.0f64.hypot(3.0)).abs() < 1e-12); // off the (1.5, 2) corner
     }
 }
