@@ -84,16 +84,20 @@ fn label_train_plan_eval_on_the_small_world() {
         prior.iter().all(|&c| (0.0..=20.0).contains(&c)),
         "counts over 20 training objects"
     );
-    // The task prior splits the same counts by task: they add up to prior.json's.
+    // The task prior splits the same counts by task, and by task and handle band: each split
+    // adds up to prior.json's.
     let tasks = mpao_rank::task_prior::TaskPrior::read(&model.join("task_prior.json")).unwrap();
     assert_eq!(tasks.objects, 20.0);
     assert_eq!(tasks.successes, prior);
-    let per_task: f64 = tasks.tasks.values().map(|(n, _)| n).sum();
-    assert_eq!(per_task, 20.0);
-    for i in [0, 1234, 7039] {
-        let sum: f64 = tasks.tasks.values().map(|(_, c)| c[i]).sum();
-        assert_eq!(sum, prior[i], "candidate {i}");
+    for split in [&tasks.tasks, &tasks.bands] {
+        let objects: f64 = split.values().map(|(n, _)| n).sum();
+        assert_eq!(objects, 20.0);
+        for i in [0, 1234, 7039] {
+            let sum: f64 = split.values().map(|(_, c)| c[i]).sum();
+            assert_eq!(sum, prior[i], "candidate {i}");
+        }
     }
+    assert!(tasks.bands.len() >= tasks.tasks.len());
 
     // One query, judged in the full scene.
     let pictures = d.join("p");

@@ -1,11 +1,15 @@
-//! The task prior: training-split success rates of every candidate per task (articulation type and
-//! hinge side), which the query adds to f's logits.
+//! The task prior: training-split success rates of every candidate per task (articulation type,
+//! hinge side and handle height), which the query adds to f's logits.
 //!
 //! The task is known at query time — it is what the waypoints describe — but f sees only the
-//! image, where a door's hinge side is a few pixels of edge. f's last bias starts at the log-odds
-//! of the success rate over all training objects (`model::prior_logits`); the query shifts each
-//! logit by [`TASK_PRIOR_WEIGHT`] × (log-odds of the rate among training objects of the same task
-//! − that global log-odds). Chosen on the validation split (`docs/learning.md`).
+//! image, where a door's hinge side is a few pixels of edge and the handle's height above the
+//! floor is implicit in the perspective. f's last bias starts at the log-odds of the success rate
+//! over all training objects (`model::prior_logits`); the query shifts each logit by
+//! [`TASK_PRIOR_WEIGHT`] × (log-odds of the rate among training objects of the same task − that
+//! global log-odds). The task is the object's handle band ([`band_key`]: type, hinge side, handle
+//! height band) when the prior has training objects in it, otherwise its [`task_key`] (priors
+//! written before the bands have only those). Chosen on the validation split
+//! (`docs/learning.md`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -21,6 +25,11 @@ use crate::RankError;
 /// solved the most objects within 10 tries, 0 and 1 fewer; see `docs/learning.md`).
 pub const TASK_PRIOR_WEIGHT: f32 = 0.5;
 
+/// Edges of the handle-height bands (m): Θ's arm mount heights above the lowest (0.25 m). A
+/// handle's height decides which mounts reach it; the bands split the training objects of a task
+/// at these heights.
+pub const HANDLE_BANDS: [f64; 3] = [0.5, 1.0, 1.5];
+
 /// The file a trained model keeps its task prior in.
 pub const FILE: &str = "task_prior.json";
 
@@ -33,6 +42,10 @@ pub struct TaskPrior {
     pub successes: Vec<f64>,
     /// Per task (see [`task_key`]): its training objects and per-candidate successes.
     pub tasks: BTreeMap<String, (f64, Vec<f64>)>,
+    /// Per task and handle band (see [`band_key`]): the same counts split by handle height
+    /// (empty in priors written before the bands).
+    #[serde(default)]
+    pub bands: BTreeMap<String, (f64, Vec<f64>)>,
 }
 
 /// The task of an object: its articulation type, and for vertical hinges the hinge side
@@ -51,6 +64,14 @@ pub fn task_key(object: &ArticulatedObject) -> String {
     }
 }
 
+/// The task and handle band of an object: [`task_key`] and the number of [`HANDLE_BANDS`] edges
+/// below its handle (`"prismatic/h1"`, `"vertical_hinge/left/h2"`, …).
+pub fn band_key(object: &ArticulatedObject) -> String {
+    let z = object.handle.position.z;
+    let band = HANDLE_BANDS.iter().filter(|&&edge| z > edge).count();
+    format!("{}/h{band}", task_key(object))
+}
+
 /// Log-odds of `successes` out of `objects` with half a success and half a failure added, as
 /// `model::prior_logits` smooths them.
 fn log_odds(successes: f64, objects: f64) -> f64 {
@@ -65,18 +86,22 @@ impl TaskPrior {
             objects: 0.0,
             successes: vec![0.0; SIZE],
             tasks: BTreeMap::new(),
+            bands: BTreeMap::new(),
+        };
+        let add = |map: &mut BTreeMap<String, (f64, Vec<f64>)>, key: String, solved: &[u8]| {
+            let (n, counts) = map.entry(key).or_insert_with(|| (0.0, vec![0.0; SIZE]));
+            *n += 1.0;
+            for (c, &l) in counts.iter_mut().zip(solved) {
+                *c += f64::from(l);
+            }
         };
         for scene in world.scenes.iter().filter(|s| s.split == Split::Train) {
             for object in &scene.objects {
                 let solved = read_labels(labels, &object.id)?;
-                let (n, counts) = prior
-                    .tasks
-                    .entry(task_key(object))
-                    .or_insert_with(|| (0.0, vec![0.0; SIZE]));
-                *n += 1.0;
+                add(&mut prior.tasks, task_key(object), &solved);
+                add(&mut prior.bands, band_key(object), &solved);
                 prior.objects += 1.0;
-                for ((c, g), &l) in counts.iter_mut().zip(&mut prior.successes).zip(&solved) {
-                    *c += f64::from(l);
+                for (g, &l) in prior.successes.iter_mut().zip(&solved) {
                     *g += f64::from(l);
                 }
             }
@@ -118,18 +143,26 @@ impl TaskPrior {
         for (task, (n, counts)) in &prior.tasks {
             check(&format!("tasks.{task}"), *n, counts)?;
         }
+        for (band, (n, counts)) in &prior.bands {
+            check(&format!("bands.{band}"), *n, counts)?;
+        }
         Ok(prior)
     }
 
-    /// Shifts f's `logits` for `object` by the task prior at [`TASK_PRIOR_WEIGHT`] (unchanged
-    /// for a task no training object had).
+    /// Shifts f's `logits` for `object` by the task prior at [`TASK_PRIOR_WEIGHT`]: its handle
+    /// band's counts, its task's where the band had no training object (unchanged for a task no
+    /// training object had).
     pub fn condition(&self, logits: &mut [f32], object: &ArticulatedObject) {
         self.condition_with(logits, object, TASK_PRIOR_WEIGHT);
     }
 
     /// [`TaskPrior::condition`] at another `weight` (to choose it).
     pub fn condition_with(&self, logits: &mut [f32], object: &ArticulatedObject, weight: f32) {
-        let Some((n, counts)) = self.tasks.get(&task_key(object)) else {
+        let Some((n, counts)) = self
+            .bands
+            .get(&band_key(object))
+            .or_else(|| self.tasks.get(&task_key(object)))
+        else {
             return;
         };
         for ((l, &c), &g) in logits.iter_mut().zip(counts).zip(&self.successes) {
@@ -148,6 +181,7 @@ mod tests {
             objects: 0.0,
             successes: vec![0.0; SIZE],
             tasks: BTreeMap::new(),
+            bands: BTreeMap::new(),
         };
         for &(name, n, c) in tasks {
             p.objects += n;
@@ -191,6 +225,43 @@ mod tests {
             "{}",
             logits[7]
         );
+    }
+
+    #[test]
+    fn the_band_counts_the_edges_below_the_handle() {
+        let mut o = door(mpao_world::HingeSide::Left);
+        for (z, band) in [(0.3, 0), (0.7, 1), (1.2, 2), (1.8, 3)] {
+            o.handle.position.z = z;
+            assert_eq!(
+                band_key(&o),
+                format!("vertical_hinge/left/h{band}"),
+                "z = {z}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_handle_band_counts_come_first_and_the_task_is_the_fallback() {
+        use mpao_world::HingeSide::Left;
+        // Left doors: 5 of 10 solved (log-odds 0, no shift); those with a handle in band 1: 9 of 10.
+        let mut p = prior(&[("vertical_hinge/left", 10.0, 5.0)]);
+        p.bands
+            .insert("vertical_hinge/left/h1".into(), (10.0, vec![9.0; SIZE]));
+        let mut o = door(Left);
+        o.handle.position.z = 0.8;
+        let mut logits = vec![0.0f32; SIZE];
+        p.condition(&mut logits, &o);
+        let expected = 0.5 * (9.5f64 / 1.5).ln();
+        assert!(
+            (f64::from(logits[9]) - expected).abs() < 1e-5,
+            "{}",
+            logits[9]
+        );
+        // A handle in band 2, which no training object had: the task's counts, no shift.
+        o.handle.position.z = 1.2;
+        let mut logits = vec![0.0f32; SIZE];
+        p.condition(&mut logits, &o);
+        assert!(logits.iter().all(|&l| l.abs() < 1e-6), "{}", logits[9]);
     }
 
     #[test]
