@@ -3,12 +3,17 @@
 use mpao_rank::task_prior::{TaskPrior, FILE};
 use mpao_search::theta::SIZE;
 
-#[test]
-fn malformed_task_prior_files_name_the_file_and_field() {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_task_prior");
+/// The path of a task-prior file in a fresh directory `name` under the test's temporary folder.
+fn fresh_prior_path(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(FILE);
+    dir.join(FILE)
+}
+
+#[test]
+fn malformed_task_prior_files_name_the_file_and_field() {
+    let path = fresh_prior_path("mpao_task_prior");
     let mut prior = TaskPrior {
         objects: 4.0,
         successes: vec![2.0; SIZE],
@@ -42,10 +47,7 @@ fn malformed_task_prior_files_name_the_file_and_field() {
 
 #[test]
 fn task_priors_written_before_the_handle_bands_still_read() {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_task_prior_old");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(FILE);
+    let path = fresh_prior_path("mpao_task_prior_old");
     let counts = serde_json::to_string(&vec![1.0; SIZE]).unwrap();
     std::fs::write(
         &path,
