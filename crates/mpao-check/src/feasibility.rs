@@ -138,14 +138,22 @@ impl<'a> FeasibilityChecker<'a> {
         self.seqik_params.substeps = substeps.max(1);
     }
 
+    /// Whether `candidate`'s base column overlaps the static scene where it stands: the check's
+    /// first stage, decided before any decoding ([`CandidateFailure::BasePlacement`]).
+    pub fn base_refused(&self, candidate: &Candidate) -> bool {
+        self.base_box_refused(&candidate.base_box(&self.base))
+    }
+
+    fn base_box_refused(&self, base_box: &OrientedBox) -> bool {
+        self.base_obstacles
+            .iter()
+            .any(|o| upright_boxes_overlap(base_box, o))
+    }
+
     /// Runs the full check on one candidate (call [`Candidate::validate`] on user input first).
     pub fn check(&mut self, candidate: &Candidate) -> CandidateOutcome {
         let base_box = candidate.base_box(&self.base);
-        if self
-            .base_obstacles
-            .iter()
-            .any(|o| upright_boxes_overlap(&base_box, o))
-        {
+        if self.base_box_refused(&base_box) {
             return CandidateOutcome {
                 failure: Some(CandidateFailure::BasePlacement),
                 evaluation: None,
@@ -184,11 +192,7 @@ impl<'a> FeasibilityChecker<'a> {
         trajectory: &[f64],
     ) -> CandidateOutcome {
         let base_box = candidate.base_box(&self.base);
-        if self
-            .base_obstacles
-            .iter()
-            .any(|o| upright_boxes_overlap(&base_box, o))
-        {
+        if self.base_box_refused(&base_box) {
             return CandidateOutcome {
                 failure: Some(CandidateFailure::BasePlacement),
                 evaluation: None,

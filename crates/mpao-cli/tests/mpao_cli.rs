@@ -119,6 +119,8 @@ fn label_train_plan_eval_on_the_small_world() {
     assert_eq!(plan["object"], "s003_o007");
     let tries = plan["tries"].as_u64().unwrap();
     assert!((1..=100).contains(&tries));
+    // Candidates refused before decoding are looked at but are not tries.
+    assert!(plan["examined"].as_u64().unwrap() >= tries);
     assert_eq!(plan["found"], true);
     assert_eq!(plan["substeps"], mpao_decode::DEFAULT_SUBSTEPS as u64);
     assert_eq!(
@@ -165,6 +167,11 @@ fn label_train_plan_eval_on_the_small_world() {
             .collect();
         assert_eq!(v.len(), 20);
         assert!(v.windows(2).all(|w| w[0] <= w[1]), "{c}");
+        // Counting every candidate looked at can only take more tries to the same plan.
+        let looked_at = c["success_percent_examined"].as_array().unwrap();
+        for (a, b) in looked_at.iter().zip(&v) {
+            assert!(a.as_f64().unwrap() <= *b + 1e-9, "{c}");
+        }
         let t = c["articulation"].as_str().unwrap();
         let of: Vec<&serde_json::Value> = full["full_search"]
             .as_array()
@@ -179,6 +186,11 @@ fn label_train_plan_eval_on_the_small_world() {
             "{t}: {} above full search {ceiling}",
             v[19]
         );
+    }
+    for r in full["results"].as_array().unwrap() {
+        if let Some(tries) = r["tries"].as_u64() {
+            assert!(r["examined"].as_u64().unwrap() >= tries, "{r}");
+        }
     }
     for f in ["fig6.md", "fig6.csv", "fig6_prismatic.png"] {
         assert!(report.join(f).exists(), "{f} missing");

@@ -16,6 +16,7 @@ use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
+use mpao_search::label::Tries;
 use mpao_search::search::TargetScene;
 use mpao_search::theta::{ThetaSet, SIZE};
 use mpao_world::{ArticulationType, Split, World};
@@ -70,8 +71,13 @@ pub struct QueryResult {
     pub articulation: ArticulationType,
     /// The method.
     pub method: Method,
-    /// Tries until a plan passed the internal check (`None`: none within the budget).
+    /// Tries until a plan passed the internal check (`None`: none within the budget): candidates
+    /// decoded, or plans checked; those ruled out before decoding are not tries.
     pub tries: Option<usize>,
+    /// Candidates looked at until then, counting those ruled out before decoding (a waypoint out
+    /// of the arm's reach, a base column the observation refuses): the tries if every candidate
+    /// looked at counted, as sessions before 10 reported.
+    pub examined: Option<usize>,
     /// Whether the returned plan is feasible in the full simulator.
     pub success: bool,
     /// Max translational deviation of the returned plan (m), when one was returned.
@@ -237,7 +243,7 @@ pub fn evaluate_split(
                 for &method in &settings.methods {
                     let t = Instant::now();
                     let mut rank_seconds = 0.0;
-                    let returned: Option<(usize, Candidate, Vec<f64>)> = match method {
+                    let returned: Option<(Tries, Candidate, Vec<f64>)> = match method {
                         Method::Mpao
                         | Method::MpaoImageOnly
                         | Method::NoNetwork
@@ -308,7 +314,7 @@ pub fn evaluate_split(
                         PlanTolerances::default()
                     };
                     let (tries, success, t_dev, r_dev) = match returned {
-                        Some((tries, candidate, trajectory)) => {
+                        Some((spent, candidate, trajectory)) => {
                             let mut judge = FeasibilityChecker::new(
                                 inputs.chain,
                                 inputs.model,
@@ -320,7 +326,7 @@ pub fn evaluate_split(
                             let verdict = judge.check_trajectory(&candidate, &trajectory);
                             let e = verdict.evaluation;
                             (
-                                Some(tries),
+                                Some(spent),
                                 verdict.failure.is_none(),
                                 e.map(|e| e.max_translation_deviation),
                                 e.map(|e| e.max_rotation_deviation),
@@ -332,7 +338,8 @@ pub fn evaluate_split(
                         object: object.id.clone(),
                         articulation: object.articulation,
                         method,
-                        tries,
+                        tries: tries.map(|t| t.decoded),
+                        examined: tries.map(|t| t.examined),
                         success,
                         translation_deviation: t_dev,
                         rotation_deviation: r_dev,
@@ -349,6 +356,7 @@ pub fn evaluate_split(
                         articulation: object.articulation,
                         method,
                         tries: None,
+                        examined: None,
                         success: false,
                         translation_deviation: None,
                         rotation_deviation: None,
@@ -385,7 +393,7 @@ fn ik_initialization(
     index: usize,
     settings: &EvalSettings,
     id: &str,
-) -> Option<(usize, Candidate, Vec<f64>)> {
+) -> Option<(Tries, Candidate, Vec<f64>)> {
     let object = &observation.scene.objects[index];
     let mut checker =
         observation.checker(inputs.chain, inputs.model, index, PlanTolerances::default());
@@ -398,6 +406,10 @@ fn ik_initialization(
         };
         let out = checker.check(&candidate);
         if out.is_feasible() {
+            let tries = Tries {
+                decoded: tries,
+                examined: tries,
+            };
             return Some((tries, candidate, out.trajectory));
         }
     }
@@ -418,7 +430,9 @@ fn objects_of(world: &World, split: Split) -> Vec<(usize, usize)> {
         .collect()
 }
 
-/// The first of `plans` (at most `max_tries`) that passes the observation's check at `tolerances`.
+/// The first of `plans` that passes the observation's check at `tolerances`, checking at most
+/// `max_tries`; plans whose base column the observation refuses are skipped and not counted, as
+/// the query skips such candidates before decoding.
 fn first_passing_trajectory(
     inputs: &EvalInputs<'_>,
     observation: &Observation,
@@ -426,12 +440,21 @@ fn first_passing_trajectory(
     plans: &[(Candidate, Vec<f64>)],
     max_tries: usize,
     tolerances: PlanTolerances,
-) -> Option<(usize, Candidate, Vec<f64>)> {
+) -> Option<(Tries, Candidate, Vec<f64>)> {
     let mut checker = observation.checker(inputs.chain, inputs.model, index, tolerances);
-    plans
-        .iter()
-        .take(max_tries)
-        .enumerate()
-        .find(|(_, (c, t))| checker.check_trajectory(c, t).is_feasible())
-        .map(|(k, (c, t))| (k + 1, c.clone(), t.clone()))
+    let mut tries = Tries::default();
+    for (c, t) in plans {
+        if tries.decoded >= max_tries {
+            break;
+        }
+        tries.examined += 1;
+        if checker.base_refused(c) {
+            continue;
+        }
+        tries.decoded += 1;
+        if checker.check_trajectory(c, t).is_feasible() {
+            return Some((tries, c.clone(), t.clone()));
+        }
+    }
+    None
 }

@@ -24,6 +24,9 @@ pub struct Curve {
     pub queries: usize,
     /// Success (%) within k tries, k = 1 … max tries (index k − 1).
     pub success_percent: Vec<f64>,
+    /// Success (%) within k candidates looked at, counting those ruled out before decoding as
+    /// tries too (the accounting of sessions before 10; index k − 1).
+    pub success_percent_examined: Vec<f64>,
     /// Median query time (s).
     pub median_seconds: f64,
     /// Median time of the network's forward pass (s).
@@ -50,20 +53,23 @@ pub fn curves(results: &[QueryResult], methods: &[Method], max_tries: usize) -> 
             if rs.is_empty() {
                 continue;
             }
-            let success_percent = (1..=max_tries)
-                .map(|k| {
-                    let n = rs
-                        .iter()
-                        .filter(|r| r.success && r.tries.is_some_and(|x| x <= k))
-                        .count();
-                    100.0 * n as f64 / rs.len() as f64
-                })
-                .collect();
+            let within = |count: &dyn Fn(&QueryResult) -> Option<usize>| -> Vec<f64> {
+                (1..=max_tries)
+                    .map(|k| {
+                        let n = rs
+                            .iter()
+                            .filter(|r| r.success && count(r).is_some_and(|x| x <= k))
+                            .count();
+                        100.0 * n as f64 / rs.len() as f64
+                    })
+                    .collect()
+            };
             out.push(Curve {
                 method,
                 articulation: t,
                 queries: rs.len(),
-                success_percent,
+                success_percent: within(&|r| r.tries),
+                success_percent_examined: within(&|r| r.examined),
                 median_seconds: median(rs.iter().map(|r| r.seconds).collect()),
                 median_rank_seconds: median(rs.iter().map(|r| r.rank_seconds).collect()),
             });
@@ -80,12 +86,12 @@ pub fn full_search_percent(full: &[FullSearch], t: ArticulationType) -> f64 {
 
 /// Success at `k` tries (k clamped to the curve's length).
 pub fn at(curve: &Curve, k: usize) -> f64 {
-    let k = k.clamp(1, curve.success_percent.len().max(1));
-    curve
-        .success_percent
-        .get(k - 1)
-        .copied()
-        .unwrap_or(f64::NAN)
+    value_at(&curve.success_percent, k)
+}
+
+fn value_at(percent: &[f64], k: usize) -> f64 {
+    let k = k.clamp(1, percent.len().max(1));
+    percent.get(k - 1).copied().unwrap_or(f64::NAN)
 }
 
 /// The markdown report: success at 1 … 100 tries per type and method, beside full search.
@@ -98,7 +104,10 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
         "A query returns the first plan that passes the check against the view's partial observation; \
          it succeeds within k tries when that plan came at try ≤ k and is feasible in the full simulator \
          (0.01 m / 0.01 rad, no collision). Full search = some candidate of all 7040 is feasible. \
-         An object without a valid view counts as a failed query for every method.\n"
+         An object without a valid view counts as a failed query for every method. \
+         A try is a decoded candidate (or a checked plan): candidates ruled out before decoding \
+         (a waypoint beyond the arm's reach from the base, a base column the observation refuses) \
+         are skipped without counting; the last table counts them too.\n"
     );
     for &t in &ArticulationType::ALL {
         let of: Vec<&Curve> = curves.iter().filter(|c| c.articulation == t).collect();
@@ -127,21 +136,51 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
         }
         let _ = writeln!(s);
     }
+    let _ = writeln!(
+        s,
+        "## Counting every candidate looked at as a try\n\n\
+         Success (%) within k candidates looked at, those ruled out before decoding included \
+         (how sessions before 10 counted tries).\n"
+    );
+    let _ = write!(s, "| type | method |");
+    for k in TABLE_TRIES {
+        let _ = write!(s, " {k} |");
+    }
+    let _ = writeln!(s, "\n|---|---|{}", "---:|".repeat(TABLE_TRIES.len()));
+    for c in curves {
+        let _ = write!(s, "| {} | {} |", c.articulation.as_str(), c.method.label());
+        for k in TABLE_TRIES {
+            let _ = write!(s, " {:.1} |", at_examined(c, k));
+        }
+        let _ = writeln!(s);
+    }
     s
 }
 
-/// CSV rows `method,articulation,tries,success_percent`.
+/// Success at `k` candidates looked at (k clamped to the curve's length).
+pub fn at_examined(curve: &Curve, k: usize) -> f64 {
+    value_at(&curve.success_percent_examined, k)
+}
+
+/// CSV rows `method,articulation,tries,success_percent,success_percent_examined`.
 pub fn csv(curves: &[Curve]) -> String {
-    let mut s = String::from("method,articulation,tries,success_percent\n");
+    let mut s =
+        String::from("method,articulation,tries,success_percent,success_percent_examined\n");
     for c in curves {
-        for (k, v) in c.success_percent.iter().enumerate() {
+        for (k, (v, e)) in c
+            .success_percent
+            .iter()
+            .zip(&c.success_percent_examined)
+            .enumerate()
+        {
             let _ = writeln!(
                 s,
-                "{:?},{},{},{:.3}",
+                "{:?},{},{},{:.3},{:.3}",
                 c.method,
                 c.articulation.as_str(),
                 k + 1,
-                v
+                v,
+                e
             );
         }
     }
@@ -180,4 +219,43 @@ pub fn plots(curves: &[Curve], full: &[FullSearch], dir: &Path) -> Result<(), Pl
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(tries: Option<usize>, examined: Option<usize>, success: bool) -> QueryResult {
+        QueryResult {
+            object: "o".into(),
+            articulation: ArticulationType::Prismatic,
+            method: Method::Mpao,
+            tries,
+            examined,
+            success,
+            translation_deviation: None,
+            rotation_deviation: None,
+            seconds: 0.01,
+            rank_seconds: 0.0,
+        }
+    }
+
+    /// Four queries, closed form: success within k counts the successes returned at try ≤ k, by
+    /// decoded tries in one curve and by candidates looked at in the other.
+    #[test]
+    fn curves_count_decoded_tries_and_examined_candidates() {
+        let results = [
+            result(Some(1), Some(3), true),
+            result(Some(2), Some(2), true),
+            result(Some(1), Some(1), false),
+            result(None, None, false),
+        ];
+        let c = &curves(&results, &[Method::Mpao], 4)[0];
+        assert_eq!(c.queries, 4);
+        assert_eq!(c.success_percent, vec![25.0, 50.0, 50.0, 50.0]);
+        assert_eq!(c.success_percent_examined, vec![0.0, 25.0, 50.0, 50.0]);
+        assert_eq!((at(c, 1), at_examined(c, 1), at(c, 99)), (25.0, 0.0, 50.0));
+        let table = csv(std::slice::from_ref(c));
+        assert!(table.contains("Mpao,prismatic,1,25.000,0.000\n"), "{table}");
+    }
 }

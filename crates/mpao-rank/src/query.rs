@@ -6,7 +6,7 @@ use mpao_render::observation::{observed_points, voxel_scene, ObservedPoints, Reg
 use mpao_render::rgbd::OBJECT_ID_BASE;
 use mpao_render::views::View;
 use mpao_robot::SerialChain;
-use mpao_search::label::ObjectLabeler;
+use mpao_search::label::{ObjectLabeler, Tries};
 use mpao_search::search::scene_collider_with_band;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{OrientedBox, Scene};
@@ -127,16 +127,16 @@ pub struct QueryPlan {
     pub outcome: CandidateOutcome,
 }
 
-/// Decodes candidates of `order` (at most `max_tries`) with `labeler` (see
-/// [`Observation::labeler`]) and returns the first plan that passes its check, with the number of
-/// candidates tried.
+/// Goes down `order` with `labeler` (see [`Observation::labeler`]) and returns the first plan that
+/// passes its check, decoding at most `max_tries` candidates; candidates ruled out before decoding
+/// (a waypoint out of the arm's reach, a base column the observation refuses) are skipped and not
+/// counted as tries (`ObjectLabeler::first_feasible_decoding`).
 pub fn first_passing_plan(
     labeler: &ObjectLabeler<'_>,
     order: &[usize],
     max_tries: usize,
-) -> (Option<QueryPlan>, usize) {
-    let order = &order[..order.len().min(max_tries)];
-    let (found, tries) = labeler.first_feasible(order);
+) -> (Option<QueryPlan>, Tries) {
+    let (found, tries) = labeler.first_feasible_decoding(order, max_tries);
     (
         found.map(|(candidate, outcome)| QueryPlan { candidate, outcome }),
         tries,

@@ -167,6 +167,15 @@ pub fn waypoint_out_of_reach(
         .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
 }
 
+/// What a query spent: the candidates it decoded (its tries) and the ones it looked at.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Tries {
+    /// Candidates decoded with SeqIK and checked: the tries of paper Fig. 6.
+    pub decoded: usize,
+    /// Candidates looked at, counting those ruled out before decoding (reach, base placement).
+    pub examined: usize,
+}
+
 /// Labels every candidate of Θ for one object.
 pub struct ObjectLabeler<'a> {
     chain: &'a SerialChain,
@@ -283,6 +292,37 @@ impl<'a> ObjectLabeler<'a> {
                     .feasible()
             })
             .count()
+    }
+
+    /// Goes down `order` as a query does: a candidate ruled out before decoding — a waypoint beyond
+    /// the arm's reach from its base (with `early_rejection`), or a base column the scene or
+    /// `base_obstacles` refuse — is skipped without counting a try; the others are decoded and
+    /// checked, at most `max_decoded` of them. Returns the first feasible one and the tries.
+    pub fn first_feasible_decoding(
+        &self,
+        order: &[usize],
+        max_decoded: usize,
+    ) -> (Option<(usize, mpao_check::CandidateOutcome)>, Tries) {
+        let mut checker = self.checker();
+        let mut tries = Tries::default();
+        for &i in order {
+            if tries.decoded >= max_decoded {
+                break;
+            }
+            tries.examined += 1;
+            let candidate = self.theta.candidate(self.object, i);
+            if (self.early_rejection && self.out_of_reach(&checker, &candidate))
+                || checker.base_refused(&candidate)
+            {
+                continue;
+            }
+            tries.decoded += 1;
+            let out = checker.check(&candidate);
+            if out.is_feasible() {
+                return (Some((i, out)), tries);
+            }
+        }
+        (None, tries)
     }
 
     /// Tries candidates in `order` and returns the first feasible one and the number of candidates

@@ -4,7 +4,7 @@
 use mpao_check::SphereModel;
 use mpao_robot::{panda, KinematicsData};
 use mpao_search::dataset::{read_object, write_object};
-use mpao_search::label::reach_bound;
+use mpao_search::label::{reach_bound, Reason};
 use mpao_search::search::TargetScene;
 use mpao_search::theta::{random_arm_pool, ThetaSet};
 use mpao_world::generate::{generate_world, Preset};
@@ -73,7 +73,7 @@ fn early_rejection_and_thread_count_never_change_labels() {
         }
         rejected += fast
             .iter()
-            .filter(|l| l.reason == mpao_search::label::Reason::OutOfReach)
+            .filter(|l| l.reason == Reason::OutOfReach)
             .count();
         // Bit-identical, NaNs included, whatever the thread count.
         let bits = |v: &[mpao_search::label::CandidateLabel]| {
@@ -122,4 +122,55 @@ fn object_labels_round_trip_through_safetensors() {
     .unwrap();
     let err = read_object(&mpao_search::dataset::object_path(&dir, "broken")).unwrap_err();
     assert!(err.to_string().contains("broken.safetensors"), "{err}");
+}
+
+/// The query's walk down an order agrees with the labels: candidates labelled out of reach or at
+/// the base placement are skipped without a try, every other one is decoded, and the first
+/// feasible one is the one the labels name — at the try and position they predict.
+#[test]
+fn the_query_walk_skips_what_is_ruled_out_before_decoding() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let world = generate_world(Preset::Small, 2);
+    let theta = theta(&chain);
+    let scene = &world.scenes[0];
+    let order = mpao_search::search::fixed_order(5);
+    let (mut skipped, mut found) = (0, 0);
+    for index in 0..scene.objects.len().min(4) {
+        let target = TargetScene::new(scene, index);
+        let labeler = target.labeler(&chain, &model, &theta);
+        let labels = labeler.label_all();
+        for max in [1, 10, 200] {
+            // The reference walk, from the labels alone.
+            let (mut decoded, mut examined, mut first) = (0, 0, None);
+            for &i in &order {
+                if decoded >= max {
+                    break;
+                }
+                examined += 1;
+                let reason = labels[i].reason;
+                if reason == Reason::OutOfReach || reason == Reason::BasePlacement {
+                    skipped += 1;
+                    continue;
+                }
+                decoded += 1;
+                if labels[i].feasible() {
+                    first = Some(i);
+                    break;
+                }
+            }
+            let (plan, tries) = labeler.first_feasible_decoding(&order, max);
+            assert_eq!(plan.map(|(i, _)| i), first, "object {index}, max {max}");
+            assert_eq!((tries.decoded, tries.examined), (decoded, examined));
+            assert!(tries.decoded <= max && tries.decoded <= tries.examined);
+            found += usize::from(first.is_some());
+            // The same first plan as the walk that counts every candidate.
+            if let Some(i) = first {
+                let (all, position) = labeler.first_feasible(&order);
+                assert_eq!((all.map(|(j, _)| j), position), (Some(i), examined));
+            }
+        }
+    }
+    assert!(skipped > 100, "only {skipped} candidates ruled out");
+    assert!(found > 0, "no object had a feasible candidate");
 }

@@ -91,8 +91,11 @@ pub struct PlanOutput {
     pub view: usize,
     /// Whether a plan passed the internal check within --max-tries.
     pub found: bool,
-    /// Candidates decoded.
+    /// Candidates decoded (the query's tries).
     pub tries: usize,
+    /// Candidates looked at, counting those ruled out before decoding (a waypoint out of the
+    /// arm's reach, a base column the observation refuses).
+    pub examined: usize,
     /// Index into Θ of the returned plan's θ0.
     pub candidate_index: Option<usize>,
     /// Base of the returned plan: x, y, height (m), heading (rad).
@@ -198,7 +201,8 @@ pub fn query_object(
         object: object.id.clone(),
         view: view_index,
         found: plan.is_some(),
-        tries,
+        tries: tries.decoded,
+        examined: tries.examined,
         candidate_index: None,
         base: None,
         arm: None,
