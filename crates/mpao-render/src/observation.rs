@@ -9,7 +9,8 @@
 //! counter lip or the base beside a cabinet collided with up to 2 cm of geometry that is not
 //! there, and some objects lost every feasible candidate. Runs of slabs whose bounds agree within
 //! [`MERGE_TOLERANCE`] merge into one box (conservative: each merged box contains the ones it
-//! replaces), so a depth image gives about a thousand boxes and its collider builds in ~10 ms.
+//! replaces), so a depth image of a `paper` test scene gives a few thousand boxes (4080 on average)
+//! and its collider builds in ~15 ms.
 //!
 //! Unseen space is treated as free (the paper checks plans "against the geometry visible in the
 //! depth image"), except that the base column may not stand under a surface seen from above
