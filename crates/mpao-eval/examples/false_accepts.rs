@@ -78,7 +78,6 @@ fn main() {
         let observation = Observation::from_view(scene, i, &view);
         let target = TargetScene::new(scene, i);
         let tolerances = PlanTolerances::default();
-        let mut observed = observation.checker(&chain, &model, i, tolerances);
         let mut full = FeasibilityChecker::new(
             &chain,
             &model,
@@ -87,26 +86,23 @@ fn main() {
             object,
             tolerances,
         );
-        observed.set_substeps(substeps);
         full.set_substeps(substeps);
         let order = ranking(
             &ranker
                 .query_scores(&input_of_view(&view, ranker.config()), object)
                 .0,
         );
-        let Some((k, candidate)) = order
-            .iter()
-            .take(TRIES)
-            .map(|&c| theta.candidate(object, c))
-            .enumerate()
-            .find(|(_, c)| observed.check(c).is_feasible())
-        else {
+        // The query's walk: candidates refused before decoding are not tries.
+        let mut labeler = observation.labeler(&chain, &model, i, &theta);
+        labeler.substeps = substeps;
+        let (Some((c, _)), tries) = labeler.first_feasible_decoding(&order, TRIES) else {
             return;
         };
+        let candidate = theta.candidate(object, c);
         let Some(failure) = full.check(&candidate).failure else {
             return;
         };
-        let mut line = format!("try {}: {failure:?}", k + 1);
+        let mut line = format!("try {}: {failure:?}", tries.decoded);
         if failure == CandidateFailure::BasePlacement {
             let column = candidate.base_box(&BaseBox::default());
             for (e, element) in target.scene.static_elements.iter().enumerate() {

@@ -20,6 +20,7 @@ use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::panda;
 use mpao_search::dataset::{object_path, read_object};
+use mpao_search::label::{CandidateLabel, Reason};
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
 use mpao_world::Split;
@@ -31,9 +32,11 @@ struct ObjectRow {
     full_feasible: usize,
     accepted_feasible: usize,
     accepted_infeasible: usize,
-    /// Rank of the first full-feasible candidate in the model's order.
+    /// Tries (0-based) to the first full-feasible candidate in the model's order, skipping what
+    /// the full scene refuses before decoding.
     oracle_rank: Option<usize>,
-    /// Rank of the first candidate the observation accepts, and whether it is full-feasible.
+    /// Tries (0-based) to the first candidate the observation accepts, skipping what the
+    /// observation refuses before decoding, and whether it is full-feasible.
     passing: Option<(usize, bool)>,
 }
 
@@ -94,11 +97,23 @@ fn main() {
         }
         if let Some(r) = &ranker {
             let order = ranking(&r.query_scores(&input_of_view(view, r.config()), object).0);
-            row.oracle_rank = order.iter().position(|&c| full[c].feasible());
-            row.passing = order
+            // Tries as the query counts them: candidates refused before decoding (out of reach,
+            // base placement) by the scene the walk checks against are skipped.
+            let decoded = |labels: &[CandidateLabel]| -> Vec<usize> {
+                order
+                    .iter()
+                    .copied()
+                    .filter(|&c| {
+                        !matches!(labels[c].reason, Reason::OutOfReach | Reason::BasePlacement)
+                    })
+                    .collect()
+            };
+            row.oracle_rank = decoded(&full).iter().position(|&c| full[c].feasible());
+            let walk = decoded(&observed);
+            row.passing = walk
                 .iter()
                 .position(|&c| observed[c].feasible())
-                .map(|k| (k, full[order[k]].feasible()));
+                .map(|k| (k, full[walk[k]].feasible()));
         }
         rows.lock().unwrap().push(row);
     });
