@@ -158,6 +158,7 @@ impl SceneCollider {
             })
             .collect();
         let layer = dims[0] * dims[1];
+        let band_sq = band * band;
         let mut clearance = vec![round_down(band); n];
         let cell_center = |i: usize, k: usize| origin[k] + (i as f64 + 0.5) * CELL;
         // (cell, box) pairs, bucketed by cell below: flat vectors instead of a Vec per cell
@@ -191,13 +192,20 @@ impl SceneCollider {
                             let ex = (cell_center(ix, 0) - c.x).abs() - h.x;
                             let ox = ex.max(0.0);
                             let partial = ox * ox + oz * oz;
-                            if partial >= band * band {
+                            if partial >= band_sq {
                                 continue;
                             }
                             for iy in r[1].clone() {
                                 let ey = (cell_center(iy, 1) - c.y).abs() - h.y;
                                 let oy = ey.max(0.0);
-                                let d = (partial + oy * oy).sqrt() + ex.max(ey).max(ez).min(0.0);
+                                let outside_sq = partial + oy * oy;
+                                // Beyond the band neither the clearance (capped at the band) nor
+                                // the list (its reach is at most the band) changes: skipped before
+                                // the square root, as are about half the cells of a voxel's range.
+                                if outside_sq > band_sq {
+                                    continue;
+                                }
+                                let d = outside_sq.sqrt() + ex.max(ey).max(ez).min(0.0);
                                 visit(iy * dims[0] + ix, d, bi);
                             }
                         }
