@@ -324,12 +324,13 @@ pub fn run(args: PlanArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(out)?);
     } else if let (Some(i), Some(b)) = (out.candidate_index, out.base) {
         println!(
-            "{}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries; full check: {}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
+            "{}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries ({} candidates looked at); full check: {}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
             out.object,
             b[0],
             b[1],
             b[2],
             out.tries,
+            out.examined,
             if out.full_check_feasible == Some(true) { "feasible" } else { "infeasible" },
             1000.0 * t.total,
             1000.0 * t.rank,
@@ -338,9 +339,10 @@ pub fn run(args: PlanArgs) -> Result<()> {
         );
     } else {
         println!(
-            "{}: no plan passed the check within {} tries ({:.1} ms)",
+            "{}: no plan passed the check within {} tries ({} candidates looked at; {:.1} ms)",
             out.object,
             out.tries,
+            out.examined,
             1000.0 * t.total
         );
     }
