@@ -27,8 +27,10 @@ pub struct Curve {
     /// Success (%) within k candidates looked at, counting those ruled out before decoding as
     /// tries too (the accounting of sessions before 10; index k − 1).
     pub success_percent_examined: Vec<f64>,
-    /// Median query time (s).
+    /// Median query time (s), over every query (those that give up after the last try too).
     pub median_seconds: f64,
+    /// Median time of the queries that returned a plan (s; NaN when none did).
+    pub median_seconds_returned: f64,
     /// Median time of the network's forward pass (s).
     pub median_rank_seconds: f64,
 }
@@ -71,6 +73,12 @@ pub fn curves(results: &[QueryResult], methods: &[Method], max_tries: usize) -> 
                 success_percent: within(&|r| r.tries),
                 success_percent_examined: within(&|r| r.examined),
                 median_seconds: median(rs.iter().map(|r| r.seconds).collect()),
+                median_seconds_returned: median(
+                    rs.iter()
+                        .filter(|r| r.tries.is_some())
+                        .map(|r| r.seconds)
+                        .collect(),
+                ),
                 median_rank_seconds: median(rs.iter().map(|r| r.rank_seconds).collect()),
             });
         }
@@ -125,14 +133,19 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
         for k in TABLE_TRIES {
             let _ = write!(s, " {k} |");
         }
-        let _ = writeln!(s, " median query (ms) |");
-        let _ = writeln!(s, "|---|{}---:|", "---:|".repeat(TABLE_TRIES.len()));
+        let _ = writeln!(s, " median query (ms) | median query, plan returned (ms) |");
+        let _ = writeln!(s, "|---|{}---:|---:|", "---:|".repeat(TABLE_TRIES.len()));
         for c in of {
             let _ = write!(s, "| {} |", c.method.label());
             for k in TABLE_TRIES {
                 let _ = write!(s, " {:.1} |", at(c, k));
             }
-            let _ = writeln!(s, " {:.1} |", 1000.0 * c.median_seconds);
+            let _ = writeln!(
+                s,
+                " {:.1} | {:.1} |",
+                1000.0 * c.median_seconds,
+                1000.0 * c.median_seconds_returned
+            );
         }
         let _ = writeln!(s);
     }
@@ -235,7 +248,8 @@ mod tests {
             success,
             translation_deviation: None,
             rotation_deviation: None,
-            seconds: 0.01,
+            // 10 ms per candidate looked at; a query that gives up takes a second.
+            seconds: examined.map_or(1.0, |n| 0.01 * n as f64),
             rank_seconds: 0.0,
         }
     }
@@ -255,6 +269,14 @@ mod tests {
         assert_eq!(c.success_percent, vec![25.0, 50.0, 50.0, 50.0]);
         assert_eq!(c.success_percent_examined, vec![0.0, 25.0, 50.0, 50.0]);
         assert_eq!((at(c, 1), at_examined(c, 1), at(c, 99)), (25.0, 0.0, 50.0));
+        // Times 30, 20, 10 ms and 1 s: the upper median of all four, and of the three that
+        // returned a plan.
+        assert!(
+            (c.median_seconds - 0.03).abs() < 1e-12,
+            "{}",
+            c.median_seconds
+        );
+        assert!((c.median_seconds_returned - 0.02).abs() < 1e-12);
         let table = csv(std::slice::from_ref(c));
         assert!(table.contains("Mpao,prismatic,1,25.000,0.000\n"), "{table}");
     }
