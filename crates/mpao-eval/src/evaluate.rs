@@ -458,3 +458,89 @@ fn first_passing_trajectory(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mpao_render::rgbd::RenderScene;
+    use mpao_robot::panda;
+    use mpao_search::search::fixed_order;
+    use mpao_search::theta::random_arm_pool;
+    use mpao_world::generate::{generate_world, Preset};
+
+    /// Regressed plans are walked as the query walks Θ: a plan whose base column the observation
+    /// refuses is looked at but not tried, and the budget counts the plans checked.
+    #[test]
+    fn plans_with_a_refused_base_are_skipped_without_a_try() {
+        let chain = panda::chain(panda::TCP_LINK).unwrap();
+        let model = SphereModel::panda(&chain).unwrap();
+        let theta = ThetaSet {
+            arms: random_arm_pool(&chain, 10, 3),
+            provenance: "test".into(),
+        };
+        let inputs = EvalInputs {
+            chain: &chain,
+            model: &model,
+            theta: &theta,
+            ranker: None,
+            prior: None,
+            imitator: None,
+        };
+        let world = generate_world(Preset::Small, 2);
+        let order = fixed_order(0);
+        let mut checked = 0;
+        for scene in &world.scenes {
+            let render_scene = RenderScene::new(scene);
+            for i in 0..scene.objects.len() {
+                let Some(view) =
+                    sample_views(scene, &render_scene, i, 1, 0, ViewSettings::default()).pop()
+                else {
+                    continue;
+                };
+                let observation = Observation::from_view(scene, i, &view);
+                let object = &observation.scene.objects[i];
+                let labeler = observation.labeler(&chain, &model, i, &theta);
+                let (Some((good, outcome)), _) = labeler.first_feasible_decoding(&order, 7040)
+                else {
+                    continue;
+                };
+                let checker = observation.checker(&chain, &model, i, PlanTolerances::default());
+                let Some(refused) = order
+                    .iter()
+                    .map(|&c| theta.candidate(object, c))
+                    .find(|c| checker.base_refused(c))
+                else {
+                    continue;
+                };
+                let good = theta.candidate(object, good);
+                let plans = vec![
+                    (refused.clone(), outcome.trajectory.clone()),
+                    (good.clone(), outcome.trajectory.clone()),
+                ];
+                let tolerances = PlanTolerances::default();
+                let found =
+                    first_passing_trajectory(&inputs, &observation, i, &plans, 1, tolerances);
+                let (tries, returned, _) = found.expect("the second plan passes");
+                assert_eq!(
+                    tries,
+                    Tries {
+                        decoded: 1,
+                        examined: 2
+                    }
+                );
+                assert_eq!(returned, good);
+                // The refused plan alone is never tried, whatever the budget.
+                let alone = &plans[..1];
+                assert!(
+                    first_passing_trajectory(&inputs, &observation, i, alone, 5, tolerances)
+                        .is_none()
+                );
+                checked += 1;
+                if checked == 3 {
+                    return;
+                }
+            }
+        }
+        panic!("only {checked} objects had both a refused base and a feasible plan");
+    }
+}
