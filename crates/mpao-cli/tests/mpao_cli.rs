@@ -101,7 +101,7 @@ fn label_train_plan_eval_on_the_small_world() {
 
     // One query, judged in the full scene.
     let pictures = d.join("p");
-    let query = |extra: &[&str]| -> serde_json::Value {
+    let plan_of = |extra: &[&str]| -> Output {
         let mut args = vec![
             "plan",
             "--world",
@@ -110,10 +110,13 @@ fn label_train_plan_eval_on_the_small_world() {
             "s003_o007",
             "--model",
             s(&model),
-            "--json",
         ];
         args.extend_from_slice(extra);
-        serde_json::from_str(&ok(&mpao(&args))).unwrap()
+        mpao(&args)
+    };
+    let query = |extra: &[&str]| -> serde_json::Value {
+        let with_json = [extra, &["--json"]].concat();
+        serde_json::from_str(&ok(&plan_of(&with_json))).unwrap()
     };
     let plan = query(&["--out", s(&pictures)]);
     assert_eq!(plan["object"], "s003_o007");
@@ -137,6 +140,44 @@ fn label_train_plan_eval_on_the_small_world() {
     assert_eq!(paper_check["object"], "s003_o007");
     assert!(d.join("p/ranking_heatmap.png").exists());
     assert!(plan["seconds"]["total"].as_f64().unwrap() > 0.0);
+    assert!(plan["view_files"].is_null());
+
+    // The same query from the view's files (what `--out` wrote): the same plan, at the same try.
+    let prefix = pictures.join("view");
+    let from_files = query(&["--rgbd", s(&prefix)]);
+    for field in [
+        "found",
+        "tries",
+        "examined",
+        "candidate_index",
+        "full_check_feasible",
+    ] {
+        assert_eq!(from_files[field], plan[field], "{field}");
+    }
+    assert_eq!(from_files["view_files"], s(&prefix));
+    assert_eq!(from_files["target_from_annotation"], false);
+    // A camera frame without instance ids: the target's pixels come from its annotation.
+    let bare = d.join("bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    for f in ["view_rgb.png", "view_depth.png", "view_camera.json"] {
+        std::fs::copy(pictures.join(f), bare.join(f)).unwrap();
+    }
+    let annotated = query(&["--rgbd", s(&bare.join("view"))]);
+    assert_eq!(annotated["target_from_annotation"], true);
+    assert!(annotated["found"].is_boolean());
+    // A malformed camera file is refused, naming the file and the field.
+    let camera_path = bare.join("view_camera.json");
+    let mut camera: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&camera_path).unwrap()).unwrap();
+    camera["fx"] = (-1.0).into();
+    std::fs::write(&camera_path, camera.to_string()).unwrap();
+    let refused = plan_of(&["--rgbd", s(&bare.join("view"))]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        message.contains("view_camera.json") && message.contains("fx"),
+        "{message}"
+    );
 
     // Evaluation: every method, curves non-decreasing in tries and never above full search.
     let curves: serde_json::Value = serde_json::from_str(&ok(&mpao(&[

@@ -305,6 +305,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             &ranker,
             id,
             super::plan::QuerySettings {
+                view_files: None,
                 view: 0,
                 seed: 0,
                 max_tries: 100,

@@ -1,7 +1,7 @@
 //! `mpao plan`: one MPAO query — rank Θ from a view's RGB image, decode in ranking order, return
 //! the first plan the view's partial observation accepts; then judge it in the full simulator.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
@@ -12,8 +12,8 @@ use mpao_rank::data::{input_of_view, view_seed};
 use mpao_rank::metrics::ranking;
 use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
-use mpao_render::rgbd::RenderScene;
-use mpao_render::views::{sample_views, write_view, ViewSettings};
+use mpao_render::rgbd::{RenderScene, OBJECT_ID_BASE};
+use mpao_render::views::{mark_pixels_near, read_view, sample_views, write_view, ViewSettings};
 use mpao_robot::panda;
 use mpao_search::search::TargetScene;
 use mpao_search::theta::{COLS, ROWS, SIZE};
@@ -34,6 +34,12 @@ pub struct PlanArgs {
     /// View index (views are drawn deterministically from --seed and the object's split).
     #[arg(long, default_value_t = 0)]
     pub(crate) view: usize,
+    /// Read the view from files instead of rendering it: `PREFIX_camera.json`, `PREFIX_rgb.png`,
+    /// `PREFIX_depth.png` and, if present, `PREFIX_ids.png` (what `--out DIR` writes as
+    /// `DIR/view_*`, or a camera's own frame posed in the world's frame, floor at z = 0).
+    /// Without ids, the target's pixels are those within 2 cm of its annotated closed geometry.
+    #[arg(long, value_name = "PREFIX", conflicts_with = "view")]
+    pub(crate) rgbd: Option<PathBuf>,
     /// Trained model directory (from `mpao train`).
     #[arg(long)]
     pub(crate) model: PathBuf,
@@ -58,9 +64,11 @@ pub struct PlanArgs {
 
 /// How one query runs: which view, and how it checks plans.
 #[derive(Clone, Copy, Debug)]
-pub struct QuerySettings {
+pub struct QuerySettings<'a> {
     /// View index (views are drawn deterministically from `seed` and the object's split).
     pub view: usize,
+    /// Read the view from these files instead (`mpao plan --rgbd`).
+    pub view_files: Option<&'a Path>,
     /// Seed of the views.
     pub seed: u64,
     /// Tries before giving up.
@@ -89,6 +97,10 @@ pub struct PlanOutput {
     pub object: String,
     /// View index.
     pub view: usize,
+    /// The view's files, when it was read from files (`--rgbd`).
+    pub view_files: Option<String>,
+    /// Whether the target's pixels came from its annotated geometry (view files without ids).
+    pub target_from_annotation: bool,
     /// Whether a plan passed the internal check within --max-tries.
     pub found: bool,
     /// Candidates decoded (the query's tries).
@@ -142,10 +154,11 @@ pub fn query_object(
     theta: &mpao_search::theta::ThetaSet,
     ranker: &Ranker,
     object_id: &str,
-    settings: QuerySettings,
+    settings: QuerySettings<'_>,
 ) -> Result<QueryRun> {
     let QuerySettings {
         view: view_index,
+        view_files,
         seed,
         max_tries,
         base_support,
@@ -158,19 +171,33 @@ pub fn query_object(
         .iter()
         .position(|o| o.id == object.id)
         .expect("object is in its scene");
-    let views = sample_views(
-        scene,
-        &RenderScene::new(scene),
-        index,
-        view_index + 1,
-        view_seed(seed, scene.split),
-        ViewSettings::default(),
-    );
-    let Some(view) = views.into_iter().nth(view_index) else {
-        bail!(
-            "--view {view_index}: object {} has fewer valid views",
-            object.id
+    let mut target_from_annotation = false;
+    let view = if let Some(prefix) = view_files {
+        let (dir, stem) = split_prefix(prefix)?;
+        let mut view = read_view(dir, stem, &object.handle.position)
+            .with_context(|| format!("--rgbd {}", prefix.display()))?;
+        if !dir.join(format!("{stem}_ids.png")).exists() {
+            target_from_annotation = true;
+            let id = OBJECT_ID_BASE + index as u16;
+            mark_pixels_near(&mut view, &object.closed_boxes(), 0.02, id);
+        }
+        view
+    } else {
+        let views = sample_views(
+            scene,
+            &RenderScene::new(scene),
+            index,
+            view_index + 1,
+            view_seed(seed, scene.split),
+            ViewSettings::default(),
         );
+        let Some(view) = views.into_iter().nth(view_index) else {
+            bail!(
+                "--view {view_index}: object {} has fewer valid views",
+                object.id
+            );
+        };
+        view
     };
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
@@ -200,6 +227,8 @@ pub fn query_object(
     let mut out = PlanOutput {
         object: object.id.clone(),
         view: view_index,
+        view_files: view_files.map(|p| p.display().to_string()),
+        target_from_annotation,
         found: plan.is_some(),
         tries: tries.decoded,
         examined: tries.examined,
@@ -294,6 +323,24 @@ pub fn write_pictures(
     Ok(())
 }
 
+/// `--rgbd DIR/STEM` as the directory and the files' stem.
+fn split_prefix(prefix: &Path) -> Result<(&Path, &str)> {
+    let stem = prefix
+        .file_name()
+        .and_then(|s| s.to_str())
+        .with_context(|| {
+            format!(
+                "--rgbd {}: no file stem (expected DIR/STEM, e.g. p/view)",
+                prefix.display()
+            )
+        })?;
+    let dir = prefix
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    Ok((dir, stem))
+}
+
 /// Runs `mpao plan`.
 pub fn run(args: PlanArgs) -> Result<()> {
     if args.max_tries == 0 {
@@ -310,6 +357,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         &args.object,
         QuerySettings {
             view: args.view,
+            view_files: args.rgbd.as_deref(),
             seed: args.seed,
             max_tries: args.max_tries,
             base_support: !args.no_base_support,
