@@ -19,6 +19,7 @@ pub mod plot;
 pub mod raster;
 pub mod rgbd;
 pub mod support;
+pub mod view_files;
 pub mod views;
 
 pub use overview::{render_overview, OverviewError};

@@ -2,9 +2,8 @@
 //! and malformed files are refused with the file and the reason.
 
 use mpao_render::rgbd::RenderScene;
-use mpao_render::views::{
-    mark_pixels_near, read_view, sample_views, write_view, View, ViewSettings,
-};
+use mpao_render::view_files::{mark_pixels_near, read_view, write_view};
+use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_world::generate::{generate_world, Preset};
 use mpao_world::Scene;
 

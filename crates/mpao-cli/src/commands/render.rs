@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_render::rgbd::RenderScene;
-use mpao_render::views::{sample_views, write_view, ViewSettings};
+use mpao_render::view_files::write_view;
+use mpao_render::views::{sample_views, ViewSettings};
 use mpao_world::io::load_world;
 
 /// Arguments of `mpao render`.

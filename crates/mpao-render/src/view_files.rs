@@ -1,0 +1,255 @@
+//! A view's files: writing a view as PNGs and a camera file, reading them (or a real camera's frame
+//! in the same format) back, and finding the target's pixels when a frame has no instance ids.
+
+use std::path::Path;
+
+use image::{ImageBuffer, Luma, Rgb};
+use nalgebra::Vector3;
+
+use crate::camera::Camera;
+use crate::rgbd::RgbdImage;
+use crate::views::View;
+
+/// Errors of writing or reading a view's files: the file and what is wrong with it.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {reason}")]
+pub struct ViewFileError {
+    /// The file.
+    pub path: String,
+    /// What failed.
+    pub reason: String,
+}
+
+/// Writes `view` as `<stem>_rgb.png` (with the red target marker), `<stem>_depth.png` (16-bit,
+/// millimetres, 0 where nothing is seen or beyond 65.535 m), `<stem>_ids.png` (16-bit instance
+/// ids) and `<stem>_camera.json` into `dir`.
+pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileError> {
+    let err = |p: &Path, e: &dyn std::fmt::Display| ViewFileError {
+        path: p.display().to_string(),
+        reason: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
+    let img = &view.image;
+    let (w, h) = (img.width, img.height);
+    let marked = view.rgb_with_marker();
+    let rgb = ImageBuffer::from_fn(w, h, |x, y| Rgb(marked[(y * w + x) as usize]));
+    let depth: ImageBuffer<Luma<u16>, Vec<u16>> = ImageBuffer::from_fn(w, h, |x, y| {
+        let d = img.depth[(y * w + x) as usize];
+        Luma([if d.is_finite() && d * 1000.0 < 65535.0 {
+            (d * 1000.0).round() as u16
+        } else {
+            0
+        }])
+    });
+    let ids: ImageBuffer<Luma<u16>, Vec<u16>> =
+        ImageBuffer::from_fn(w, h, |x, y| Luma([img.ids[(y * w + x) as usize]]));
+    for (suffix, result) in [
+        ("rgb.png", rgb.save(dir.join(format!("{stem}_rgb.png")))),
+        (
+            "depth.png",
+            depth.save(dir.join(format!("{stem}_depth.png"))),
+        ),
+        ("ids.png", ids.save(dir.join(format!("{stem}_ids.png")))),
+    ] {
+        result.map_err(|e| err(&dir.join(format!("{stem}_{suffix}")), &e))?;
+    }
+    let cam = &view.camera;
+    let pose = &cam.scene_from_camera;
+    let json = serde_json::json!({
+        "width": cam.width, "height": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy,
+        "convention": "OpenCV: x right, y down, z forward; depth = camera-frame z in metres; PNG depth in millimetres",
+        "scene_from_camera": {"translation": pose.translation.vector.as_slice(), "rotation": mpao_robot::pose::rotation_rows(pose)},
+        "handle_pixel": view.handle_pixel,
+    });
+    let path = dir.join(format!("{stem}_camera.json"));
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&json).expect("serialises"),
+    )
+    .map_err(|e| err(&path, &e))
+}
+
+/// What `<stem>_camera.json` holds (as [`write_view`] writes it).
+#[derive(serde::Deserialize)]
+struct CameraFile {
+    width: u32,
+    height: u32,
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+    scene_from_camera: PoseFile,
+}
+
+/// A pose in `<stem>_camera.json`: translation (m) and rotation matrix rows.
+#[derive(serde::Deserialize)]
+struct PoseFile {
+    translation: [f64; 3],
+    rotation: [[f64; 3]; 3],
+}
+
+/// Reads a view written by [`write_view`], or a camera's own frame in the same files:
+/// `<stem>_camera.json` (intrinsics, `scene_from_camera` in the scene frame, floor at z = 0),
+/// `<stem>_rgb.png` (8-bit RGB), `<stem>_depth.png` (16-bit, millimetres, 0 where nothing is
+/// seen) and, if present, `<stem>_ids.png` (16-bit instance ids; without it every pixel reads
+/// [`crate::rgbd::NO_HIT`]). The marker goes where `handle` projects. Every failure names the
+/// file and, for the camera, the field.
+pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, ViewFileError> {
+    let err = |p: &Path, reason: String| ViewFileError {
+        path: p.display().to_string(),
+        reason,
+    };
+    let path = dir.join(format!("{stem}_camera.json"));
+    let text = std::fs::read_to_string(&path).map_err(|e| err(&path, e.to_string()))?;
+    let file: CameraFile = serde_json::from_str(&text).map_err(|e| err(&path, e.to_string()))?;
+    let (w, h) = (file.width, file.height);
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(err(
+            &path,
+            format!("width × height {w} × {h} is not an image size in 1…8192"),
+        ));
+    }
+    for (field, v) in [("fx", file.fx), ("fy", file.fy)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(err(
+                &path,
+                format!("{field}: {v} is not a positive focal length (pixels)"),
+            ));
+        }
+    }
+    for (field, v) in [("cx", file.cx), ("cy", file.cy)] {
+        if !v.is_finite() {
+            return Err(err(&path, format!("{field}: {v} is not a finite number")));
+        }
+    }
+    let pose = &file.scene_from_camera;
+    if pose
+        .translation
+        .iter()
+        .chain(pose.rotation.iter().flatten())
+        .any(|v| !v.is_finite())
+    {
+        return Err(err(
+            &path,
+            "scene_from_camera: not every number is finite".into(),
+        ));
+    }
+    let r = nalgebra::Matrix3::from_fn(|i, j| pose.rotation[i][j]);
+    let orthonormality = (r * r.transpose() - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
+    if orthonormality > 1e-6 || r.determinant() < 0.0 {
+        return Err(err(
+            &path,
+            format!("scene_from_camera.rotation: not a rotation matrix (R Rᵀ − I up to {orthonormality:.1e}, det {:.3})", r.determinant()),
+        ));
+    }
+    let camera = Camera {
+        width: w,
+        height: h,
+        fx: file.fx,
+        fy: file.fy,
+        cx: file.cx,
+        cy: file.cy,
+        scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
+    };
+    let open = |suffix: &str| -> Result<image::DynamicImage, ViewFileError> {
+        let p = dir.join(format!("{stem}_{suffix}"));
+        let img = image::open(&p).map_err(|e| err(&p, e.to_string()))?;
+        if (img.width(), img.height()) != (w, h) {
+            return Err(err(
+                &p,
+                format!(
+                    "{} × {} pixels, but the camera says {w} × {h}",
+                    img.width(),
+                    img.height()
+                ),
+            ));
+        }
+        Ok(img)
+    };
+    let sixteen_bit = |img: image::DynamicImage, suffix: &str| -> Result<Vec<u16>, ViewFileError> {
+        match img {
+            image::DynamicImage::ImageLuma16(b) => Ok(b.into_raw()),
+            other => Err(err(
+                &dir.join(format!("{stem}_{suffix}")),
+                format!("{:?} pixels, expected 16-bit greyscale", other.color()),
+            )),
+        }
+    };
+    let rgb = match open("rgb.png")? {
+        image::DynamicImage::ImageRgb8(b) => b.pixels().map(|p| p.0).collect(),
+        other => {
+            return Err(err(
+                &dir.join(format!("{stem}_rgb.png")),
+                format!("{:?} pixels, expected 8-bit RGB", other.color()),
+            ))
+        }
+    };
+    let depth = sixteen_bit(open("depth.png")?, "depth.png")?
+        .into_iter()
+        .map(|mm| {
+            if mm == 0 {
+                f32::INFINITY
+            } else {
+                f32::from(mm) / 1000.0
+            }
+        })
+        .collect();
+    let ids = if dir.join(format!("{stem}_ids.png")).exists() {
+        sixteen_bit(open("ids.png")?, "ids.png")?
+    } else {
+        vec![crate::rgbd::NO_HIT; w as usize * h as usize]
+    };
+    let Some((u, v, _)) = camera.project(handle) else {
+        return Err(err(&path, "the handle is behind the camera".into()));
+    };
+    if !(0.0..f64::from(w)).contains(&u) || !(0.0..f64::from(h)).contains(&v) {
+        return Err(err(
+            &path,
+            format!("the handle projects outside the image, at pixel ({u:.1}, {v:.1})"),
+        ));
+    }
+    Ok(View {
+        camera,
+        handle_pixel: [u, v],
+        image: RgbdImage {
+            width: w,
+            height: h,
+            rgb,
+            depth,
+            ids,
+        },
+    })
+}
+
+/// Gives `id` to every pixel of `view` whose seen point lies within `margin` of one of `boxes`
+/// and returns how many: the target's pixels of a camera frame that has no instance ids, taken
+/// from the object's annotated (closed) geometry, so the partial observation can leave them out.
+pub fn mark_pixels_near(
+    view: &mut View,
+    boxes: &[mpao_world::OrientedBox],
+    margin: f64,
+    id: u16,
+) -> usize {
+    let cam = view.camera;
+    let forward = cam.forward();
+    let img = &mut view.image;
+    let mut marked = 0;
+    for v in 0..img.height {
+        for u in 0..img.width {
+            let i = (v * img.width + u) as usize;
+            let d = f64::from(img.depth[i]);
+            if !d.is_finite() {
+                continue;
+            }
+            let (o, dir) = cam.ray(u, v);
+            let p = o + dir * (d / dir.dot(&forward));
+            if boxes.iter().any(|b| b.signed_distance(&p) <= margin) {
+                img.ids[i] = id;
+                marked += 1;
+            }
+        }
+    }
+    marked
+}
