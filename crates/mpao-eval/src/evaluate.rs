@@ -441,22 +441,17 @@ fn first_passing_trajectory(
     max_tries: usize,
     tolerances: PlanTolerances,
 ) -> Option<(Tries, Candidate, Vec<f64>)> {
-    let mut checker = observation.checker(inputs.chain, inputs.model, index, tolerances);
-    let mut tries = Tries::default();
-    for (c, t) in plans {
-        if tries.decoded >= max_tries {
-            break;
-        }
-        tries.examined += 1;
-        if checker.base_refused(c) {
-            continue;
-        }
-        tries.decoded += 1;
-        if checker.check_trajectory(c, t).is_feasible() {
-            return Some((tries, c.clone(), t.clone()));
-        }
-    }
-    None
+    let (found, tries) = Tries::walk(
+        &mut observation.checker(inputs.chain, inputs.model, index, tolerances),
+        plans,
+        max_tries,
+        |checker, (c, _)| checker.base_refused(c),
+        |checker, (c, t)| {
+            let passes = checker.check_trajectory(c, t).is_feasible();
+            passes.then(|| (c.clone(), t.clone()))
+        },
+    );
+    found.map(|(c, t)| (tries, c, t))
 }
 
 #[cfg(test)]

@@ -88,6 +88,13 @@ impl Camera {
         )
     }
 
+    /// The scene point seen at the centre of pixel (u, v) at camera-frame depth `depth` (m): where
+    /// a depth image's pixel lifts to.
+    pub fn pixel_point(&self, u: u32, v: u32, depth: f64) -> Vector3<f64> {
+        let (origin, dir) = self.ray(u, v);
+        origin + dir * (depth / dir.dot(&self.forward()))
+    }
+
     /// The camera-frame optical axis in the scene.
     pub fn forward(&self) -> Vector3<f64> {
         self.scene_from_camera.rotation * Vector3::z()

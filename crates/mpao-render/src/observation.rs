@@ -69,7 +69,6 @@ pub fn observed_points(
     exclude_ids: &[u16],
     region: Option<Region>,
 ) -> ObservedPoints {
-    let forward = camera.forward();
     let mut points = vec![None; image.width as usize * image.height as usize];
     for v in 0..image.height {
         for u in 0..image.width {
@@ -78,8 +77,7 @@ pub fn observed_points(
             if !d.is_finite() || d > MAX_RANGE || exclude_ids.contains(&image.ids[i]) {
                 continue;
             }
-            let (o, dir) = camera.ray(u, v);
-            let p = o + dir * (d / dir.dot(&forward));
+            let p = camera.pixel_point(u, v, d);
             if p.z < VOXEL {
                 continue;
             }

@@ -88,13 +88,26 @@ struct PoseFile {
     rotation: [[f64; 3]; 3],
 }
 
+/// A view read by [`read_view`].
+#[derive(Debug)]
+pub struct ViewFromFiles {
+    /// The view.
+    pub view: View,
+    /// Whether an ids file was there (otherwise every pixel's id is [`crate::rgbd::NO_HIT`]).
+    pub has_ids: bool,
+}
+
 /// Reads a view written by [`write_view`], or a camera's own frame in the same files:
 /// `<stem>_camera.json` (intrinsics, `scene_from_camera` in the scene frame, floor at z = 0),
 /// `<stem>_rgb.png` (8-bit RGB), `<stem>_depth.png` (16-bit, millimetres, 0 where nothing is
 /// seen) and, if present, `<stem>_ids.png` (16-bit instance ids; without it every pixel reads
 /// [`crate::rgbd::NO_HIT`]). The marker goes where `handle` projects. Every failure names the
 /// file and, for the camera, the field.
-pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, ViewFileError> {
+pub fn read_view(
+    dir: &Path,
+    stem: &str,
+    handle: &Vector3<f64>,
+) -> Result<ViewFromFiles, ViewFileError> {
     let err = |p: &Path, reason: String| ViewFileError {
         path: p.display().to_string(),
         reason,
@@ -153,12 +166,11 @@ pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, 
         cy: file.cy,
         scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
     };
-    let open = |suffix: &str| -> Result<image::DynamicImage, ViewFileError> {
-        let p = dir.join(format!("{stem}_{suffix}"));
-        let img = image::open(&p).map_err(|e| err(&p, e.to_string()))?;
+    let open = |p: &Path| -> Result<image::DynamicImage, ViewFileError> {
+        let img = image::open(p).map_err(|e| err(p, e.to_string()))?;
         if (img.width(), img.height()) != (w, h) {
             return Err(err(
-                &p,
+                p,
                 format!(
                     "{} × {} pixels, but the camera says {w} × {h}",
                     img.width(),
@@ -168,25 +180,26 @@ pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, 
         }
         Ok(img)
     };
-    let sixteen_bit = |img: image::DynamicImage, suffix: &str| -> Result<Vec<u16>, ViewFileError> {
-        match img {
+    let sixteen_bit = |p: &Path| -> Result<Vec<u16>, ViewFileError> {
+        match open(p)? {
             image::DynamicImage::ImageLuma16(b) => Ok(b.into_raw()),
             other => Err(err(
-                &dir.join(format!("{stem}_{suffix}")),
+                p,
                 format!("{:?} pixels, expected 16-bit greyscale", other.color()),
             )),
         }
     };
-    let rgb = match open("rgb.png")? {
+    let rgb_path = dir.join(format!("{stem}_rgb.png"));
+    let rgb = match open(&rgb_path)? {
         image::DynamicImage::ImageRgb8(b) => b.pixels().map(|p| p.0).collect(),
         other => {
             return Err(err(
-                &dir.join(format!("{stem}_rgb.png")),
+                &rgb_path,
                 format!("{:?} pixels, expected 8-bit RGB", other.color()),
             ))
         }
     };
-    let depth = sixteen_bit(open("depth.png")?, "depth.png")?
+    let depth = sixteen_bit(&dir.join(format!("{stem}_depth.png")))?
         .into_iter()
         .map(|mm| {
             if mm == 0 {
@@ -196,8 +209,10 @@ pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, 
             }
         })
         .collect();
-    let ids = if dir.join(format!("{stem}_ids.png")).exists() {
-        sixteen_bit(open("ids.png")?, "ids.png")?
+    let ids_path = dir.join(format!("{stem}_ids.png"));
+    let has_ids = ids_path.exists();
+    let ids = if has_ids {
+        sixteen_bit(&ids_path)?
     } else {
         vec![crate::rgbd::NO_HIT; w as usize * h as usize]
     };
@@ -210,16 +225,19 @@ pub fn read_view(dir: &Path, stem: &str, handle: &Vector3<f64>) -> Result<View, 
             format!("the handle projects outside the image, at pixel ({u:.1}, {v:.1})"),
         ));
     }
-    Ok(View {
-        camera,
-        handle_pixel: [u, v],
-        image: RgbdImage {
-            width: w,
-            height: h,
-            rgb,
-            depth,
-            ids,
+    Ok(ViewFromFiles {
+        view: View {
+            camera,
+            handle_pixel: [u, v],
+            image: RgbdImage {
+                width: w,
+                height: h,
+                rgb,
+                depth,
+                ids,
+            },
         },
+        has_ids,
     })
 }
 
@@ -233,7 +251,6 @@ pub fn mark_pixels_near(
     id: u16,
 ) -> usize {
     let cam = view.camera;
-    let forward = cam.forward();
     let img = &mut view.image;
     let mut marked = 0;
     for v in 0..img.height {
@@ -243,8 +260,7 @@ pub fn mark_pixels_near(
             if !d.is_finite() {
                 continue;
             }
-            let (o, dir) = cam.ray(u, v);
-            let p = o + dir * (d / dir.dot(&forward));
+            let p = cam.pixel_point(u, v, d);
             if boxes.iter().any(|b| b.signed_distance(&p) <= margin) {
                 img.ids[i] = id;
                 marked += 1;

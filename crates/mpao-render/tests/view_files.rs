@@ -33,7 +33,8 @@ fn written_view(name: &str) -> (View, Scene, std::path::PathBuf) {
 fn a_written_view_reads_back() {
     let (view, scene, dir) = written_view("round_trip");
     let handle = scene.objects[0].handle.position;
-    let back = read_view(&dir, "v", &handle).unwrap();
+    let read = read_view(&dir, "v", &handle).unwrap();
+    let back = read.view;
     assert_eq!(back.camera, view.camera);
     assert_eq!(back.handle_pixel, view.handle_pixel);
     assert_eq!(back.image.ids, view.image.ids);
@@ -52,7 +53,8 @@ fn a_written_view_reads_back() {
     assert!(seen > 1000, "{seen}");
     // Without the ids file every pixel reads as nothing; the annotation then finds the target.
     std::fs::remove_file(dir.join("v_ids.png")).unwrap();
-    let mut bare = read_view(&dir, "v", &handle).unwrap();
+    let read = read_view(&dir, "v", &handle).unwrap();
+    let mut bare = read.view;
     assert!(bare.image.ids.iter().all(|&i| i == 0));
     let target = view.image.ids
         [view.handle_pixel[1] as usize * view.image.width as usize + view.handle_pixel[0] as usize];

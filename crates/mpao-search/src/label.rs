@@ -176,6 +176,36 @@ pub struct Tries {
     pub examined: usize,
 }
 
+impl Tries {
+    /// Goes down `items` as a query does, with a `checker` both steps use: an item `ruled_out`
+    /// before decoding is looked at but not tried; the others go to `attempt`, at most
+    /// `max_decoded` of them, until one returns a result. Returns that result (if any) and what
+    /// the walk spent.
+    pub fn walk<C, T, R>(
+        checker: &mut C,
+        items: impl IntoIterator<Item = T>,
+        max_decoded: usize,
+        ruled_out: impl Fn(&C, &T) -> bool,
+        mut attempt: impl FnMut(&mut C, T) -> Option<R>,
+    ) -> (Option<R>, Tries) {
+        let mut tries = Tries::default();
+        for item in items {
+            if tries.decoded >= max_decoded {
+                break;
+            }
+            tries.examined += 1;
+            if ruled_out(checker, &item) {
+                continue;
+            }
+            tries.decoded += 1;
+            if let Some(found) = attempt(checker, item) {
+                return (Some(found), tries);
+            }
+        }
+        (None, tries)
+    }
+}
+
 /// Labels every candidate of Θ for one object.
 pub struct ObjectLabeler<'a> {
     chain: &'a SerialChain,
@@ -303,26 +333,21 @@ impl<'a> ObjectLabeler<'a> {
         order: &[usize],
         max_decoded: usize,
     ) -> (Option<(usize, mpao_check::CandidateOutcome)>, Tries) {
-        let mut checker = self.checker();
-        let mut tries = Tries::default();
-        for &i in order {
-            if tries.decoded >= max_decoded {
-                break;
-            }
-            tries.examined += 1;
-            let candidate = self.theta.candidate(self.object, i);
-            if (self.early_rejection && self.out_of_reach(&checker, &candidate))
-                || checker.base_refused(&candidate)
-            {
-                continue;
-            }
-            tries.decoded += 1;
-            let out = checker.check(&candidate);
-            if out.is_feasible() {
-                return (Some((i, out)), tries);
-            }
-        }
-        (None, tries)
+        Tries::walk(
+            &mut self.checker(),
+            order
+                .iter()
+                .map(|&i| (i, self.theta.candidate(self.object, i))),
+            max_decoded,
+            |checker, (_, candidate)| {
+                (self.early_rejection && self.out_of_reach(checker, candidate))
+                    || checker.base_refused(candidate)
+            },
+            |checker, (i, candidate)| {
+                let out = checker.check(&candidate);
+                out.is_feasible().then_some((i, out))
+            },
+        )
     }
 
     /// Tries candidates in `order` and returns the first feasible one and the number of candidates

@@ -175,9 +175,10 @@ pub fn query_object(
     let mut target_from_annotation = false;
     let view = if let Some(prefix) = view_files {
         let (dir, stem) = split_prefix(prefix)?;
-        let mut view = read_view(dir, stem, &object.handle.position)
+        let read = read_view(dir, stem, &object.handle.position)
             .with_context(|| format!("--rgbd {}", prefix.display()))?;
-        if !dir.join(format!("{stem}_ids.png")).exists() {
+        let mut view = read.view;
+        if !read.has_ids {
             target_from_annotation = true;
             let id = OBJECT_ID_BASE + index as u16;
             mark_pixels_near(&mut view, &object.closed_boxes(), 0.02, id);
