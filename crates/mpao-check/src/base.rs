@@ -9,6 +9,7 @@ use crate::CheckError;
 
 /// The mobile base: a box from the floor to the mount height, centred under the arm's base.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BaseBox {
     /// Footprint along the base's forward axis (m).
     pub length: f64,
@@ -28,6 +29,7 @@ impl Default for BaseBox {
 
 /// One strategy θ0: where the base stands, how high the arm is mounted, the initial arm configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Candidate {
     /// Base position in the scene (m): the point under the arm's base.
     pub x: f64,

@@ -32,6 +32,40 @@ impl<'a> JsonObject<'a> {
         anyhow!("{}: field `{field}`: {reason}", self.location)
     }
 
+    /// Fails naming the first field of this object that is not in `known`, and the known ones:
+    /// a misspelt field is an error, not a silent default.
+    pub fn only(&self, known: &[&str]) -> Result<&Self> {
+        match self.map.keys().find(|k| !known.contains(&k.as_str())) {
+            None => Ok(self),
+            Some(k) => Err(self.error(k, format!("unknown field (known: {})", known.join(", ")))),
+        }
+    }
+
+    /// A required string field.
+    pub fn string(&self, field: &str) -> Result<&'a str> {
+        let v = self.required(field)?;
+        v.as_str()
+            .ok_or_else(|| self.error(field, format!("expected a string, got {}", kind(v))))
+    }
+
+    /// A required number in `range` (inclusive), named with its unit in the message.
+    pub fn number_in(
+        &self,
+        field: &str,
+        range: std::ops::RangeInclusive<f64>,
+        unit: &str,
+    ) -> Result<f64> {
+        let v = self.number(field)?;
+        if range.contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.error(
+                field,
+                format!("{v} is outside {}..={} {unit}", range.start(), range.end()),
+            ))
+        }
+    }
+
     /// The raw value of an optional field.
     pub fn get(&self, field: &str) -> Option<&'a Value> {
         self.map.get(field).filter(|v| !v.is_null())

@@ -69,7 +69,42 @@ enum Command {
     Demo(commands::demo::DemoArgs),
 }
 
+/// Exit status of a Unix tool killed by SIGPIPE (128 + 13): what `mpao … | head` ends with.
+const BROKEN_PIPE_STATUS: i32 = 141;
+
+/// Whether `err`'s chain holds a write to a closed pipe.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    let broken = Some(std::io::ErrorKind::BrokenPipe);
+    err.chain().any(|cause| {
+        cause.downcast_ref::<std::io::Error>().map(|e| e.kind()) == broken
+            || cause
+                .downcast_ref::<serde_json::Error>()
+                .and_then(|e| e.io_error_kind())
+                == broken
+    })
+}
+
+/// Ends the process quietly with [`BROKEN_PIPE_STATUS`] when `print!` panics on a closed stdout.
+/// Rust ignores SIGPIPE, so `print!` panics where a C tool would die of the signal; restoring the
+/// signal's default needs `unsafe` libc calls, which this crate forbids.
+fn end_quietly_on_broken_pipe() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(BROKEN_PIPE_STATUS);
+        }
+        default_hook(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    end_quietly_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Robot { command } => commands::robot::run(command),
@@ -89,6 +124,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(err) if is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_STATUS as u8),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::from(2)

@@ -24,7 +24,7 @@ impl RobotArgs {
         match &self.robot {
             None => panda::chain(&self.link).context("building the built-in Panda"),
             Some(path) => SerialChain::from_urdf_file(path, None, &self.link)
-                .with_context(|| format!("loading robot {}", path.display())),
+                .context("loading the robot of --robot"),
         }
     }
 }

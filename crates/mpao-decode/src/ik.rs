@@ -13,6 +13,7 @@ use rand::Rng;
 
 /// Tolerances and iteration budget of an IK solve.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct IkParams {
     /// Converged when the position error is at most this (m).
     pub position_tolerance: f64,
@@ -196,10 +197,7 @@ impl<'a> IkSolver<'a> {
 
     fn randomize_seed<R: Rng>(&mut self, rng: &mut R) {
         for (v, joint) in self.q.iter_mut().zip(self.chain.joints()) {
-            let (lo, hi) = (
-                joint.lower.max(-std::f64::consts::PI),
-                joint.upper.min(std::f64::consts::PI),
-            );
+            let (lo, hi) = seed_range(joint);
             *v = rng.random_range(lo..=hi);
         }
     }
@@ -428,4 +426,19 @@ fn solve_damped(
 fn min_singular_sq(jacobian: &nalgebra::Matrix6xX<f64>) -> f64 {
     let a = jacobian * jacobian.transpose();
     a.symmetric_eigenvalues().min()
+}
+
+/// Where random seeds of `joint` are drawn: within its limits, and within half a turn (revolute)
+/// or a metre (prismatic) of the point of its range nearest zero, so that continuous joints and
+/// joints whose whole range lies beyond ±π still get a non-empty interval.
+fn seed_range(joint: &mpao_robot::Joint) -> (f64, f64) {
+    let half_width = match joint.kind {
+        mpao_robot::JointKind::Revolute => std::f64::consts::PI,
+        mpao_robot::JointKind::Prismatic => 1.0,
+    };
+    let centre = 0.0_f64.clamp(joint.lower, joint.upper);
+    (
+        joint.lower.max(centre - half_width),
+        joint.upper.min(centre + half_width),
+    )
 }

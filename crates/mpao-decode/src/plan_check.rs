@@ -9,6 +9,7 @@ use crate::task_path::TaskPath;
 
 /// Thresholds of the metric; the defaults are the paper's.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanTolerances {
     /// Largest joint move between consecutive densified states (rad).
     pub max_joint_step: f64,

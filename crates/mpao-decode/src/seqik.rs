@@ -8,6 +8,7 @@ use crate::ik::{IkFailure, IkParams, IkReport, IkSolver};
 
 /// Settings of a SeqIK decode.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SeqIkParams {
     /// IK settings for waypoints 2…T (warm-started from the previous solution).
     pub ik: IkParams,

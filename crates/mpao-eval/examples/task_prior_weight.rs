@@ -30,7 +30,9 @@ fn main() {
     let ranker = Ranker::load(Path::new(&args[3])).expect("model");
     let split = Split::parse(args.get(4).map_or("val", String::as_str)).expect("split");
     let world = load_world(world_dir).expect("world");
-    let prior = TaskPrior::from_labels(&world, labels_dir).expect("training labels");
+    let labels_set =
+        mpao_search::dataset::LabelSet::open(labels_dir, world_dir).expect("labels of this world");
+    let prior = TaskPrior::from_labels(&world, &labels_set).expect("training labels");
     let rows: Vec<Option<ObjectRanks>> = map_objects(&world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
         let view = sample_views(
@@ -43,7 +45,7 @@ fn main() {
         )
         .into_iter()
         .next()?;
-        let labels = read_labels(labels_dir, &object.id).expect("labels");
+        let labels = read_labels(&labels_set, &object.id).expect("labels");
         let scores = ranker.scores(&input_of_view(&view, ranker.config())).0;
         let ranks = WEIGHTS
             .iter()

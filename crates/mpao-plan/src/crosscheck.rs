@@ -30,6 +30,7 @@ pub const VERSION: u32 = 1;
 
 /// A pose as written in the file: translation (m) and row-major rotation matrix.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation (m).
     pub translation: [f64; 3],
@@ -70,6 +71,7 @@ impl PoseSpec {
 /// The task path as written in the file (in the world frame).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
+#[serde(deny_unknown_fields)]
 pub enum PathSpec {
     /// Prismatic part: `pose(s) = translate(direction · s) · start`, `s ∈ [0, length]`.
     Line {
@@ -179,6 +181,7 @@ impl PathSpec {
 
 /// One free-space problem.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CrosscheckProblem {
     /// Problem name (`drawer_0`, `door_2`, …).
     pub name: String,
@@ -200,6 +203,7 @@ pub struct CrosscheckProblem {
 
 /// A problem file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CrosscheckProblems {
     /// Always [`FORMAT`].
     pub format: String,

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, View, ViewSettings};
-use mpao_search::dataset::{object_path, read_object};
+use mpao_search::dataset::{object_path, LabelSet};
 use mpao_search::theta::SIZE;
 use mpao_world::{ArticulationType, Scene, Split, World};
 use rayon::prelude::*;
@@ -45,16 +45,15 @@ pub fn input_of_view(view: &View, config: &RankNetConfig) -> InputImage {
     )
 }
 
-/// The feasibility labels of `object` in the label dataset `dir`.
-pub fn read_labels(dir: &Path, object: &str) -> Result<Vec<u8>, RankError> {
-    let path = object_path(dir, object);
-    if !path.exists() {
+/// The feasibility labels of `object` in the label dataset `labels`.
+pub fn read_labels(labels: &LabelSet, object: &str) -> Result<Vec<u8>, RankError> {
+    if !labels.has(object) {
         return Err(RankError::MissingLabels {
-            path,
+            path: object_path(labels.dir(), object),
             object: object.into(),
         });
     }
-    let labels = read_object(&path).map_err(|e| RankError::Labels(e.to_string()))?;
+    let labels = labels.object(object)?;
     Ok(labels.iter().map(|l| u8::from(l.feasible())).collect())
 }
 
@@ -78,10 +77,10 @@ pub fn map_objects<T: Send>(
 }
 
 /// Samples of `split`: up to `views` views per object (objects with no valid view are skipped),
-/// labels from `labels_dir`. `progress` is called once per object.
+/// labels from `labels`. `progress` is called once per object.
 pub fn build_samples(
     world: &World,
-    labels_dir: &Path,
+    labels: &LabelSet,
     split: Split,
     views: usize,
     seed: u64,
@@ -91,7 +90,7 @@ pub fn build_samples(
     let settings = ViewSettings::default();
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
-        let labels = read_labels(labels_dir, &object.id);
+        let labels = read_labels(labels, &object.id);
         let images: Vec<InputImage> = sample_views(
             scene,
             render_scene,

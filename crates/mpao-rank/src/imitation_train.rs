@@ -19,6 +19,8 @@ use mpao_search::theta::ThetaSet;
 use mpao_world::{Split, World};
 use serde::{Deserialize, Serialize};
 
+use mpao_search::dataset::LabelSet;
+
 use crate::data::{input_of_view, map_objects, read_labels, view_seed, Sample};
 use crate::imitation::{
     decode_plan, encode_plan, imitation_loss, match_targets, plan_error, waypoint_features,
@@ -63,7 +65,7 @@ pub struct ImitationEpoch {
 #[allow(clippy::too_many_arguments)]
 pub fn build_imitation_samples(
     world: &World,
-    labels_dir: &Path,
+    labels: &LabelSet,
     split: Split,
     views: usize,
     seed: u64,
@@ -75,7 +77,7 @@ pub fn build_imitation_samples(
     let (chain, model, theta) = robot;
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
         let object = &scene.objects[i];
-        let result = read_labels(labels_dir, &object.id).map(|labels| {
+        let result = read_labels(labels, &object.id).map(|labels| {
             let feasible: Vec<usize> = (0..labels.len()).filter(|&k| labels[k] != 0).collect();
             let step = feasible.len().div_ceil(PROPOSALS).max(1);
             let target = TargetScene::new(scene, i);
@@ -276,6 +278,7 @@ pub fn sorted_by_error(errors: &[f32]) -> Vec<usize> {
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct ImitationInfo {
     format: String,
     config: RankNetConfig,
@@ -329,8 +332,12 @@ impl Imitator {
                 ),
             ));
         }
+        if let Some(problem) = info.config.problem() {
+            return Err(record_err(&path, format!("field {problem}")));
+        }
         let device = Device::flex();
         let weights = dir.join("model.safetensors");
+        crate::store::check_finite_weights(&weights)?;
         let mut net = ImitationNet::new(&info.config, &device);
         let result = net
             .load_from(&mut SafetensorsStore::from_file(&weights))

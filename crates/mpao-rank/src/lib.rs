@@ -41,9 +41,9 @@ pub enum RankError {
         /// The object.
         object: String,
     },
-    /// A label file could not be read.
-    #[error("{0}")]
-    Labels(String),
+    /// A label file could not be read, or is of another world or Θ.
+    #[error(transparent)]
+    Labels(#[from] mpao_search::DatasetError),
     /// A model or checkpoint file could not be written or read.
     #[error("{path}: {reason}")]
     Model {

@@ -19,6 +19,7 @@ pub const MAP_CHANNELS: usize = ARMS * HEIGHTS.len();
 
 /// Architecture and input of the ranking network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RankNetConfig {
     /// Basic blocks per ResNet stage: `[2, 2, 2, 2]` is ResNet-18, `[3, 4, 6, 3]` ResNet-34.
     pub blocks: [usize; 4],
@@ -45,6 +46,27 @@ impl RankNetConfig {
             input_width: 160,
             input_height: 120,
         }
+    }
+
+    /// Why this configuration cannot be built within bounded memory and time, naming the field
+    /// and the bound; `None` when it can.
+    pub fn problem(&self) -> Option<String> {
+        let bounds: [(&str, usize, usize, usize); 5] = [
+            ("width", self.width, 4, 256),
+            ("hidden", self.hidden, 1, 8192),
+            ("head_channels", self.head_channels, 1, 1024),
+            ("input_width", self.input_width, 16, 1280),
+            ("input_height", self.input_height, 16, 960),
+        ];
+        if let Some(b) = self.blocks.iter().find(|b| !(1..=16).contains(*b)) {
+            return Some(format!(
+                "`config.blocks`: {b} blocks in a stage (1..=16 accepted)"
+            ));
+        }
+        bounds
+            .iter()
+            .find(|(_, v, lo, hi)| !(lo..=hi).contains(&v))
+            .map(|(name, v, lo, hi)| format!("`config.{name}`: {v} is outside {lo}..={hi}"))
     }
 
     /// The paper's backbone: ResNet-34 (full width), 160 × 120 input.

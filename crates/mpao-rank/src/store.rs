@@ -7,12 +7,15 @@ use burn::store::{ModuleSnapshot, SafetensorsStore};
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
+use mpao_search::theta::ThetaSet;
+
 use crate::model::{RankNet, RankNetConfig};
 use crate::train::{EpochMetrics, TrainOptions};
 use crate::RankError;
 
 /// What `model.json` records.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ModelInfo {
     /// `mpao-ranknet`.
     pub format: String,
@@ -58,7 +61,17 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
     let mut store = SafetensorsStore::from_file(path)
         .allow_partial(partial)
         .with_key_remapping(r"^(stem|stem_bn|pool|blocks)\.", "backbone.$1.");
-    let result = model.load_from(&mut store).map_err(|e| err(path, e))?;
+    check_finite_weights(path)?;
+    let result = model.load_from(&mut store).map_err(|e| {
+        let detail: String = e.to_string().chars().take(300).collect();
+        err(
+            path,
+            format!(
+                "the weights do not fit the architecture model.json describes (the two files \
+                 come from different models, or one was edited): {detail}…"
+            ),
+        )
+    })?;
     if !partial && !result.missing.is_empty() {
         let names: Vec<&str> = result.missing.iter().map(|(p, _)| p.as_str()).collect();
         return Err(err(path, format!("missing tensors: {}", names.join(", "))));
@@ -67,6 +80,41 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
         return Err(err(path, "no tensor of the file matches the network"));
     }
     Ok(model)
+}
+
+/// Refuses a weights file with a NaN or infinite value: such a network ranks nothing, and a
+/// query with it would report "no plan found" as if it had searched.
+pub(crate) fn check_finite_weights(path: &Path) -> Result<(), RankError> {
+    use safetensors::tensor::Dtype;
+    let bytes = std::fs::read(path).map_err(|e| err(path, e))?;
+    let tensors = safetensors::SafeTensors::deserialize(&bytes)
+        .map_err(|e| err(path, format!("not a safetensors file: {e}")))?;
+    for (name, view) in tensors.tensors() {
+        let data = view.data();
+        let finite = match view.dtype() {
+            Dtype::F32 => data
+                .chunks_exact(4)
+                .all(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]).is_finite()),
+            Dtype::F64 => data.chunks_exact(8).all(|c| {
+                f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]).is_finite()
+            }),
+            // f16/bf16: the exponent bits all set means NaN or infinity.
+            Dtype::F16 => data
+                .chunks_exact(2)
+                .all(|c| u16::from_le_bytes([c[0], c[1]]) & 0x7c00 != 0x7c00),
+            Dtype::BF16 => data
+                .chunks_exact(2)
+                .all(|c| u16::from_le_bytes([c[0], c[1]]) & 0x7f80 != 0x7f80),
+            _ => true,
+        };
+        if !finite {
+            return Err(err(
+                path,
+                format!("tensor `{name}` holds NaN or infinite weights: the model is broken (retrain it)"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Loads a trained model directory (`model.json` + `model.safetensors`) onto `device`.
@@ -94,6 +142,9 @@ pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
             ),
         ));
     }
+    if let Some(problem) = info.config.problem() {
+        return Err(err(&json_path, format!("field {problem}")));
+    }
     if !mpao_decode::SUBSTEPS_RANGE.contains(&info.options.seqik_substeps) {
         return Err(err(
             &json_path,
@@ -105,6 +156,41 @@ pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
         ));
     }
     Ok(info)
+}
+
+/// File of the model directory holding the Θ the network ranks.
+pub const THETA_FILE: &str = "theta.json";
+
+/// Writes the Θ a model ranks into its directory (beside `model.json`).
+pub fn write_theta(dir: &Path, theta: &ThetaSet) -> Result<(), RankError> {
+    Ok(theta.write(&dir.join(THETA_FILE))?)
+}
+
+/// The Θ a model directory holds, checked against the hash `model.json` records; `None` for a
+/// model trained before models carried their Θ.
+pub fn read_theta(dir: &Path, info: &ModelInfo, dof: usize) -> Result<Option<ThetaSet>, RankError> {
+    let path = dir.join(THETA_FILE);
+    if !path.exists() {
+        return match &info.options.theta_hash {
+            None => Ok(None),
+            Some(h) => Err(err(
+                &path,
+                format!("missing: model.json records Θ {h}, but its theta.json is not beside it"),
+            )),
+        };
+    }
+    let theta = ThetaSet::read(&path, dof)?;
+    match &info.options.theta_hash {
+        Some(h) if *h != theta.hash() => Err(mpao_search::DatasetError::Mismatch {
+            path,
+            what: "a Θ that is not the one model.json records".into(),
+            recorded: h.clone(),
+            expected: theta.hash(),
+            advice: "restore the theta.json the model was trained with, or retrain".into(),
+        }
+        .into()),
+        _ => Ok(Some(theta)),
+    }
 }
 
 #[cfg(test)]

@@ -18,6 +18,8 @@ use mpao_search::theta::SIZE;
 use mpao_world::{ArticulatedObject, Split, World};
 use serde::{Deserialize, Serialize};
 
+use mpao_search::dataset::LabelSet;
+
 use crate::data::read_labels;
 use crate::RankError;
 
@@ -35,6 +37,7 @@ pub const FILE: &str = "task_prior.json";
 
 /// Per-candidate training-split success counts, overall and per task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TaskPrior {
     /// Training objects.
     pub objects: f64,
@@ -81,7 +84,7 @@ fn log_odds(successes: f64, objects: f64) -> f64 {
 
 impl TaskPrior {
     /// Counts the training split of `world` in the label dataset `labels`.
-    pub fn from_labels(world: &World, labels: &Path) -> Result<Self, RankError> {
+    pub fn from_labels(world: &World, labels: &LabelSet) -> Result<Self, RankError> {
         let mut prior = Self {
             objects: 0.0,
             successes: vec![0.0; SIZE],

@@ -27,6 +27,7 @@ use crate::RankError;
 
 /// Training hyper-parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainOptions {
     /// Passes over the training samples.
     pub epochs: usize,
@@ -44,6 +45,15 @@ pub struct TrainOptions {
     /// before it was recorded were trained on labels of the default decoder.
     #[serde(default = "default_substeps")]
     pub seqik_substeps: usize,
+    /// Hash of the Θ the labels were made with ([`mpao_search::theta::ThetaSet::hash`]); the
+    /// model directory holds that Θ as `theta.json`, and queries rank it, never another.
+    /// `None` for models trained before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hash: Option<String>,
+    /// Hash of the world the labels were made from (for the record: a model ranks views of any
+    /// world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels_world_hash: Option<String>,
     /// Augmentation of training images.
     #[serde(skip, default)]
     pub augmentation: Augmentation,
@@ -58,6 +68,8 @@ impl Default for TrainOptions {
             seed: 0,
             listwise_weight: 0.0,
             seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
+            theta_hash: None,
+            labels_world_hash: None,
             augmentation: Augmentation::default(),
         }
     }
@@ -117,6 +129,7 @@ pub enum TrainEvent<'a> {
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct CheckpointState<T> {
     config: RankNetConfig,
     options: TrainOptions,

@@ -105,6 +105,7 @@ fn training_resumes_exactly_and_weights_round_trip() {
         listwise_weight: 0.05,
         seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
         augmentation: Augmentation::default(),
+        ..TrainOptions::default()
     };
     let init = TrainInit::default();
     let straight = train(

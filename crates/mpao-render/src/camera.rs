@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// Intrinsics and pose of a pinhole camera.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Camera {
     /// Image width (pixels).
     pub width: u32,

@@ -22,6 +22,7 @@ use crate::camera::Camera;
 
 /// A 2D annotation of one articulated object in one image.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Annotation {
     /// Object category.
     pub category: Category,

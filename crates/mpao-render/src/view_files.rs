@@ -28,6 +28,8 @@ pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileErr
         path: p.display().to_string(),
         reason: e.to_string(),
     };
+    // The stem becomes file names in `dir`: nothing may lead out of it.
+    mpao_world::id::check_id(stem).map_err(|r| err(dir, &format!("file stem: {r}")))?;
     std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
     let img = &view.image;
     let (w, h) = (img.width, img.height);
@@ -71,6 +73,7 @@ pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileErr
 
 /// What `<stem>_camera.json` holds (as [`write_view`] writes it).
 #[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 struct CameraFile {
     width: u32,
     height: u32,
@@ -79,13 +82,141 @@ struct CameraFile {
     cx: f64,
     cy: f64,
     scene_from_camera: PoseFile,
+    /// Written for people reading the file; not read.
+    #[serde(default)]
+    #[allow(dead_code)]
+    convention: Option<String>,
+    /// Where the target's handle was in the rendered view; not read (the query projects it).
+    #[serde(default)]
+    #[allow(dead_code)]
+    handle_pixel: Option<[f64; 2]>,
 }
 
 /// A pose in `<stem>_camera.json`: translation (m) and rotation matrix rows.
 #[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PoseFile {
     translation: [f64; 3],
     rotation: [[f64; 3]; 3],
+}
+
+/// Largest image side read (pixels).
+pub const MAX_IMAGE_SIDE: u32 = 8192;
+
+fn file_error(p: &Path, reason: String) -> ViewFileError {
+    ViewFileError {
+        path: p.display().to_string(),
+        reason,
+    }
+}
+
+/// Reads and checks a camera file (`<stem>_camera.json`, as [`write_view`] writes it, or a real
+/// camera's intrinsics and pose in the same fields): image size within 1…8192 pixels, focal
+/// lengths between 0.05 and 100 times the image width (a field of view of about 0.6°–170°), the
+/// principal point within an image size of the image, and a proper rotation.
+pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
+    let err = file_error;
+    let text = std::fs::read_to_string(path).map_err(|e| err(path, e.to_string()))?;
+    let file: CameraFile = serde_json::from_str(&text).map_err(|e| err(path, e.to_string()))?;
+    let (w, h) = (file.width, file.height);
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        return Err(err(
+            path,
+            format!("width × height {w} × {h} is not an image size in 1…{MAX_IMAGE_SIDE}"),
+        ));
+    }
+    let (lo, hi) = (0.05 * f64::from(w), 100.0 * f64::from(w));
+    for (field, v) in [("fx", file.fx), ("fy", file.fy)] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(err(
+                path,
+                format!(
+                    "{field}: {v} is not a focal length of a {w}-pixel-wide camera: expected \
+                     {lo}…{hi} pixels (0.05–100 × the width)"
+                ),
+            ));
+        }
+    }
+    for (field, v, side) in [("cx", file.cx, w), ("cy", file.cy, h)] {
+        let side = f64::from(side);
+        if !(v.is_finite() && (-side..=2.0 * side).contains(&v)) {
+            return Err(err(
+                path,
+                format!(
+                    "{field}: {v} is not a principal point of this image (−{side}…{} pixels)",
+                    2.0 * side
+                ),
+            ));
+        }
+    }
+    let pose = &file.scene_from_camera;
+    if pose
+        .translation
+        .iter()
+        .chain(pose.rotation.iter().flatten())
+        .any(|v| !v.is_finite())
+    {
+        return Err(err(
+            path,
+            "scene_from_camera: not every number is finite".into(),
+        ));
+    }
+    let r = nalgebra::Matrix3::from_fn(|i, j| pose.rotation[i][j]);
+    let orthonormality = (r * r.transpose() - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
+    if orthonormality > 1e-6 || r.determinant() < 0.0 {
+        return Err(err(
+            path,
+            format!("scene_from_camera.rotation: not a rotation matrix (R Rᵀ − I up to {orthonormality:.1e}, det {:.3})", r.determinant()),
+        ));
+    }
+    let camera = Camera {
+        width: w,
+        height: h,
+        fx: file.fx,
+        fy: file.fy,
+        cx: file.cx,
+        cy: file.cy,
+        scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
+    };
+    Ok(camera)
+}
+
+/// Reads a 16-bit depth PNG in millimetres (0 = no depth, read as +∞) of a `w` × `h` camera, in
+/// metres. 8-bit or colour images are refused: their values are not millimetres.
+pub fn read_depth_png(path: &Path, w: u32, h: u32) -> Result<Vec<f32>, ViewFileError> {
+    let img = image::open(path).map_err(|e| file_error(path, e.to_string()))?;
+    if (img.width(), img.height()) != (w, h) {
+        return Err(file_error(
+            path,
+            format!(
+                "{} × {} pixels, but the camera says {w} × {h}",
+                img.width(),
+                img.height()
+            ),
+        ));
+    }
+    match img {
+        image::DynamicImage::ImageLuma16(b) => Ok(b
+            .into_raw()
+            .into_iter()
+            .map(|mm| {
+                if mm == 0 {
+                    f32::INFINITY
+                } else {
+                    f32::from(mm) / 1000.0
+                }
+            })
+            .collect()),
+        other => Err(file_error(
+            path,
+            format!(
+                "{:?} pixels, expected 16-bit greyscale depth in millimetres",
+                other.color()
+            ),
+        )),
+    }
 }
 
 /// A view read by [`read_view`].
@@ -113,59 +244,8 @@ pub fn read_view(
         reason,
     };
     let path = dir.join(format!("{stem}_camera.json"));
-    let text = std::fs::read_to_string(&path).map_err(|e| err(&path, e.to_string()))?;
-    let file: CameraFile = serde_json::from_str(&text).map_err(|e| err(&path, e.to_string()))?;
-    let (w, h) = (file.width, file.height);
-    if w == 0 || h == 0 || w > 8192 || h > 8192 {
-        return Err(err(
-            &path,
-            format!("width × height {w} × {h} is not an image size in 1…8192"),
-        ));
-    }
-    for (field, v) in [("fx", file.fx), ("fy", file.fy)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(err(
-                &path,
-                format!("{field}: {v} is not a positive focal length (pixels)"),
-            ));
-        }
-    }
-    for (field, v) in [("cx", file.cx), ("cy", file.cy)] {
-        if !v.is_finite() {
-            return Err(err(&path, format!("{field}: {v} is not a finite number")));
-        }
-    }
-    let pose = &file.scene_from_camera;
-    if pose
-        .translation
-        .iter()
-        .chain(pose.rotation.iter().flatten())
-        .any(|v| !v.is_finite())
-    {
-        return Err(err(
-            &path,
-            "scene_from_camera: not every number is finite".into(),
-        ));
-    }
-    let r = nalgebra::Matrix3::from_fn(|i, j| pose.rotation[i][j]);
-    let orthonormality = (r * r.transpose() - nalgebra::Matrix3::identity())
-        .abs()
-        .max();
-    if orthonormality > 1e-6 || r.determinant() < 0.0 {
-        return Err(err(
-            &path,
-            format!("scene_from_camera.rotation: not a rotation matrix (R Rᵀ − I up to {orthonormality:.1e}, det {:.3})", r.determinant()),
-        ));
-    }
-    let camera = Camera {
-        width: w,
-        height: h,
-        fx: file.fx,
-        fy: file.fy,
-        cx: file.cx,
-        cy: file.cy,
-        scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
-    };
+    let camera = read_camera(&path)?;
+    let (w, h) = (camera.width, camera.height);
     let open = |p: &Path| -> Result<image::DynamicImage, ViewFileError> {
         let img = image::open(p).map_err(|e| err(p, e.to_string()))?;
         if (img.width(), img.height()) != (w, h) {
@@ -199,16 +279,7 @@ pub fn read_view(
             ))
         }
     };
-    let depth = sixteen_bit(&dir.join(format!("{stem}_depth.png")))?
-        .into_iter()
-        .map(|mm| {
-            if mm == 0 {
-                f32::INFINITY
-            } else {
-                f32::from(mm) / 1000.0
-            }
-        })
-        .collect();
+    let depth = read_depth_png(&dir.join(format!("{stem}_depth.png")), w, h)?;
     let ids_path = dir.join(format!("{stem}_ids.png"));
     let has_ids = ids_path.exists();
     let ids = if has_ids {

@@ -31,6 +31,15 @@ pub enum RobotError {
         /// Tip link of the requested chain.
         tip: String,
     },
+    /// The chain from the base to the tip has no revolute or prismatic joint (e.g. a tip link
+    /// not connected to the URDF's root).
+    #[error("no moving joint between `{base}` and `{tip}`: the tip is not connected to the robot's root by a revolute, continuous or prismatic joint")]
+    NoMovingJoint {
+        /// Base link of the requested chain.
+        base: String,
+        /// Tip link of the requested chain.
+        tip: String,
+    },
     /// The URDF has a joint type mpao cannot put in a serial chain.
     #[error("joint `{joint}`: type {kind} is not supported in a serial chain (revolute, continuous, prismatic and fixed are)")]
     UnsupportedJoint {

@@ -41,7 +41,13 @@ impl SerialChain {
     ) -> Result<Self, RobotError> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Urdf {
             path: PathBuf::from(path),
-            reason: e.to_string(),
+            reason: match text.rfind("</robot>") {
+                None => format!(
+                    "truncated or not a URDF: no closing </robot> tag in its {} lines ({e})",
+                    text.lines().count()
+                ),
+                Some(_) => e.to_string(),
+            },
         })?;
         chain_from_robot(&robot, base_link, tip_link)
     }
@@ -138,6 +144,12 @@ fn chain_from_robot(
             joint_from_frame: since_last,
         });
     }
+    if joints.is_empty() {
+        return Err(RobotError::NoMovingJoint {
+            base,
+            tip: tip_link.to_string(),
+        });
+    }
     SerialChain::new(
         robot.name.clone(),
         base,
@@ -164,12 +176,23 @@ fn root_of<'a>(
     })
 }
 
+/// Largest joint origin coordinate accepted (m or rad): a robot is metres across, and larger
+/// values overflow FK.
+const MAX_ORIGIN: f64 = 1000.0;
+
 fn origin_pose(joint: &urdf_rs::Joint) -> Result<Pose, RobotError> {
     let xyz = joint.origin.xyz.0;
     let rpy = joint.origin.rpy.0;
     for (field, values) in [("origin.xyz", xyz), ("origin.rpy", rpy)] {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(invalid(joint, field, "not a finite number"));
+        }
+        if values.iter().any(|v| v.abs() > MAX_ORIGIN) {
+            return Err(invalid(
+                joint,
+                field,
+                &format!("{values:?} is beyond ±{MAX_ORIGIN} (metres and radians)"),
+            ));
         }
     }
     Ok(pose_from_xyz_rpy(xyz, rpy))

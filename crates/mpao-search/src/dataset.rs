@@ -6,7 +6,10 @@
 //!                                     "objects":["s000_o000",…]}   (every object of the world, in order)
 //! DATA/objects/<object id>.safetensors   one object: four tensors of 7040 values, indexed like Θ:
 //!     feasible u8 (0/1), reason u8 (index into "reasons"),
-//!     translation_deviation f32 (m), rotation_deviation f32 (rad)  (NaN when not decoded)
+//!     translation_deviation f32 (m), rotation_deviation f32 (rad)  (NaN when not decoded);
+//!     its metadata names the object, the world hash, Θ's hash and the SeqIK substeps, so a
+//!     file of another world or Θ is refused wherever it is read
+//! DATA/lock                          held by the labelling run writing into DATA
 //! DATA/labels.safetensors            after `mpao label merge`: the same four tensors, shape [objects, 7040]
 //! ```
 //! Each object file is written atomically (temporary name, then rename), so a killed run leaves
@@ -19,39 +22,14 @@ use std::path::{Path, PathBuf};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
+pub use crate::error::DatasetError;
+use crate::error::{format as format_err, io};
 use crate::label::{CandidateLabel, Reason};
 use crate::theta::{ThetaSet, COLS, FIRST_ROW, HEIGHTS, ROWS, SIZE, SPACING};
 
-/// Errors of reading or writing a dataset.
-#[derive(Debug, thiserror::Error)]
-pub enum DatasetError {
-    /// I/O on a file.
-    #[error("{path}: {reason}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What happened.
-        reason: String,
-    },
-    /// A file is not what the format says.
-    #[error("{path}: {reason}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-}
-
-fn io(path: &Path, e: impl std::fmt::Display) -> DatasetError {
-    DatasetError::Io {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    }
-}
-
 /// The dataset manifest.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Manifest {
     /// `mpao-labels`.
     pub format: String,
@@ -83,10 +61,39 @@ impl Manifest {
     pub fn read(dir: &Path) -> Result<Self, DatasetError> {
         let path = dir.join("manifest.json");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
-        serde_json::from_str(&text).map_err(|e| DatasetError::Format {
-            path,
-            reason: format!("not a label manifest: {e}"),
+        serde_json::from_str(&text)
+            .map_err(|e| format_err(&path, format!("not a label manifest: {e}")))
+    }
+
+    /// Refuses labels made from another world than the one in `world_dir` (naming both hashes).
+    pub fn check_world(&self, dir: &Path, world_dir: &Path) -> Result<(), DatasetError> {
+        let here = world_hash(world_dir)?;
+        if self.world_hash == here {
+            return Ok(());
+        }
+        Err(DatasetError::Mismatch {
+            path: dir.join("manifest.json"),
+            what: format!("labels of another world than {}", world_dir.display()),
+            recorded: self.world_hash.clone(),
+            expected: here,
+            advice:
+                "label this world with `mpao label`, or pass the world the labels were made from"
+                    .into(),
         })
+    }
+
+    /// The identity one object file of this dataset must carry.
+    fn object_identity(&self, object: &str) -> HashMap<String, String> {
+        HashMap::from([
+            ("format".to_string(), OBJECT_FORMAT.to_string()),
+            ("object".to_string(), object.to_string()),
+            ("world_hash".to_string(), self.world_hash.clone()),
+            ("theta_hash".to_string(), self.theta.hash()),
+            (
+                "seqik_substeps".to_string(),
+                self.seqik_substeps.to_string(),
+            ),
+        ])
     }
 
     /// A manifest for `objects` labelled against a world with hash `world_hash` by SeqIK with
@@ -115,8 +122,10 @@ impl Manifest {
     }
 }
 
-/// FNV-1a 64 over the world's files (`world.json`, then every file under `scenes/` in sorted
-/// order, each preceded by its relative path), as `fnv1a64:<hex>`.
+/// The hash of a world directory: FNV-1a 64 ([`crate::hash::fnv1a64`]) over `world.json`, then
+/// every file under `scenes/` in sorted order, each preceded by its relative path. The world's
+/// loader reads only files there (manifests must lie under `scenes/`), so the hash covers every
+/// byte a world is made of. `theta.json` is not part of it: Θ has its own hash.
 pub fn world_hash(dir: &Path) -> Result<String, DatasetError> {
     let mut files = vec![dir.join("world.json")];
     let mut stack = vec![dir.join("scenes")];
@@ -131,27 +140,29 @@ pub fn world_hash(dir: &Path) -> Result<String, DatasetError> {
         }
     }
     files[1..].sort();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut chunks = Vec::with_capacity(2 * files.len());
     for f in &files {
         let rel = f
             .strip_prefix(dir)
             .unwrap_or(f)
             .to_string_lossy()
             .into_owned();
-        for b in rel.bytes().chain(std::fs::read(f).map_err(|e| io(f, e))?) {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
+        chunks.push(rel.into_bytes());
+        chunks.push(std::fs::read(f).map_err(|e| io(f, e))?);
     }
-    Ok(format!("fnv1a64:{h:016x}"))
+    Ok(crate::hash::fnv1a64(chunks.iter().map(Vec::as_slice)))
 }
 
 /// Writes `contents` to `path` atomically.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), DatasetError> {
-    mpao_world::io::write_atomic(path, contents).map_err(|e| io(path, e))
+    mpao_world::io::write_atomic(path, contents).map_err(|e| format_err(path, e.to_string()))
 }
 
-/// The file of one object's labels.
+/// Format tag in an object file's metadata.
+const OBJECT_FORMAT: &str = "mpao-labels-object";
+
+/// The file of one object's labels. Object ids are checked where a world is read
+/// ([`mpao_world::id`]); [`write_object`] checks again before writing.
 pub fn object_path(dir: &Path, object: &str) -> PathBuf {
     dir.join("objects").join(format!("{object}.safetensors"))
 }
@@ -185,6 +196,7 @@ fn tensors(labels: &[CandidateLabel]) -> [(String, Vec<u8>, Dtype); 4] {
 fn serialize(
     rows: Option<usize>,
     parts: [(String, Vec<u8>, Dtype); 4],
+    metadata: Option<HashMap<String, String>>,
     path: &Path,
 ) -> Result<Vec<u8>, DatasetError> {
     let shape = match rows {
@@ -197,34 +209,81 @@ fn serialize(
             Ok((
                 name.clone(),
                 TensorView::new(*dtype, shape.clone(), data)
-                    .map_err(|e| io(path, format!("{e:?}")))?,
+                    .map_err(|e| format_err(path, format!("{e:?}")))?,
             ))
         })
         .collect::<Result<_, DatasetError>>()?;
-    safetensors::serialize(views, &None::<HashMap<String, String>>)
-        .map_err(|e| io(path, format!("{e:?}")))
+    safetensors::serialize(views, &metadata).map_err(|e| format_err(path, format!("{e:?}")))
 }
 
-/// Writes one object's labels atomically.
+/// Writes one object's labels atomically, with the dataset's identity in the file's metadata.
 pub fn write_object(
     dir: &Path,
+    manifest: &Manifest,
     object: &str,
     labels: &[CandidateLabel],
 ) -> Result<(), DatasetError> {
+    mpao_world::id::check_id(object).map_err(|r| format_err(dir, format!("object id: {r}")))?;
     let path = object_path(dir, object);
-    let bytes = serialize(None, tensors(labels), &path)?;
+    let bytes = serialize(
+        None,
+        tensors(labels),
+        Some(manifest.object_identity(object)),
+        &path,
+    )?;
     write_atomic(&path, &bytes)
 }
 
-/// Reads one object's labels back.
+/// Reads the labels of `object` from the dataset in `dir`, refusing a file whose metadata names
+/// another object, world, Θ or SeqIK than `manifest` (a file copied from another dataset).
+pub fn read_object_of(
+    dir: &Path,
+    manifest: &Manifest,
+    object: &str,
+) -> Result<Vec<CandidateLabel>, DatasetError> {
+    let path = object_path(dir, object);
+    let bytes = std::fs::read(&path).map_err(|e| io(&path, e))?;
+    let st = deserialize(&bytes, &path)?;
+    let (_, metadata) = SafeTensors::read_metadata(&bytes)
+        .map_err(|e| format_err(&path, format!("not a safetensors file: {e:?}")))?;
+    let recorded = metadata.metadata().clone().unwrap_or_default();
+    let expected = manifest.object_identity(object);
+    for key in [
+        "format",
+        "object",
+        "world_hash",
+        "theta_hash",
+        "seqik_substeps",
+    ] {
+        let (got, want) = (recorded.get(key), &expected[key]);
+        if got != Some(want) {
+            return Err(DatasetError::Mismatch {
+                path: path.clone(),
+                what: format!("an object file whose `{key}` is not this dataset's"),
+                recorded: got.cloned().unwrap_or_else(|| "nothing".into()),
+                expected: want.clone(),
+                advice: "it was made for another world, Θ or SeqIK (or before files recorded it): delete it and rerun `mpao label`".into(),
+            });
+        }
+    }
+    labels_of(&st, &path)
+}
+
+fn deserialize<'a>(bytes: &'a [u8], path: &Path) -> Result<SafeTensors<'a>, DatasetError> {
+    SafeTensors::deserialize(bytes)
+        .map_err(|e| format_err(path, format!("not a safetensors file: {e:?}")))
+}
+
+/// Reads one object file's labels without checking whose they are (for tools that inspect a
+/// single file; datasets read through [`read_object_of`]).
 pub fn read_object(path: &Path) -> Result<Vec<CandidateLabel>, DatasetError> {
     let bytes = std::fs::read(path).map_err(|e| io(path, e))?;
-    let bad = |reason: String| DatasetError::Format {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let st = SafeTensors::deserialize(&bytes)
-        .map_err(|e| bad(format!("not a safetensors file: {e:?}")))?;
+    let st = deserialize(&bytes, path)?;
+    labels_of(&st, path)
+}
+
+fn labels_of(st: &SafeTensors<'_>, path: &Path) -> Result<Vec<CandidateLabel>, DatasetError> {
+    let bad = |reason: String| format_err(path, reason);
     let get = |name: &str, dtype: Dtype, width: usize| -> Result<Vec<u8>, DatasetError> {
         let t = st
             .tensor(name)
@@ -258,7 +317,51 @@ pub fn read_object(path: &Path) -> Result<Vec<CandidateLabel>, DatasetError> {
         .collect()
 }
 
-/// Removes temporary files a killed run left behind.
+/// A label dataset opened for reading with the world it is used with: the manifest is checked
+/// against the world's hash once, each object file against the manifest as it is read.
+pub struct LabelSet {
+    dir: PathBuf,
+    manifest: Manifest,
+}
+
+impl LabelSet {
+    /// Opens the dataset in `dir` for the world in `world_dir`, refusing labels of another world.
+    pub fn open(dir: &Path, world_dir: &Path) -> Result<Self, DatasetError> {
+        let manifest = Manifest::read(dir)?;
+        manifest.check_world(dir, world_dir)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            manifest,
+        })
+    }
+
+    /// The dataset directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The dataset's manifest.
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// Whether `object` has been labelled.
+    pub fn has(&self, object: &str) -> bool {
+        object_path(&self.dir, object).exists()
+    }
+
+    /// The labels of `object`, checked to be this dataset's.
+    pub fn object(&self, object: &str) -> Result<Vec<CandidateLabel>, DatasetError> {
+        read_object_of(&self.dir, &self.manifest, object)
+    }
+}
+
+/// How old a temporary file must be before it counts as left behind by a killed run: a live run
+/// renames its temporaries within milliseconds of creating them.
+const STALE_TEMPORARY: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// Removes temporary files a killed run left behind (older than ten minutes, so that the
+/// temporaries of a run writing into the same directory right now are left alone).
 pub fn remove_stale_temporaries(dir: &Path) -> Result<(), DatasetError> {
     let objects = dir.join("objects");
     if !objects.exists() {
@@ -266,8 +369,17 @@ pub fn remove_stale_temporaries(dir: &Path) -> Result<(), DatasetError> {
     }
     for e in std::fs::read_dir(&objects).map_err(|e| io(&objects, e))? {
         let p = e.map_err(|e| io(&objects, e))?.path();
-        if p.extension().is_some_and(|x| x == "tmp") {
-            std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
+        let stale = std::fs::metadata(&p)
+            .and_then(|m| m.modified())
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age > STALE_TEMPORARY);
+        if p.extension().is_some_and(|x| x == "tmp") && stale {
+            // Another cleaner may have removed it first: that is fine.
+            match std::fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&p, e)),
+                _ => {}
+            }
         }
     }
     Ok(())
@@ -283,22 +395,35 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
         .filter(|o| !object_path(dir, o).exists())
         .collect();
     if !missing.is_empty() {
-        return Err(DatasetError::Format {
-            path: dir.join("objects"),
-            reason: format!(
+        return Err(format_err(
+            &dir.join("objects"),
+            format!(
                 "{} of {} objects are not labelled yet (e.g. {}); run the remaining shards first",
                 missing.len(),
                 manifest.objects.len(),
                 missing[0]
             ),
-        });
+        ));
     }
     let mut all = Vec::with_capacity(manifest.objects.len() * SIZE);
     for o in &manifest.objects {
-        all.extend(read_object(&object_path(dir, o))?);
+        all.extend(read_object_of(dir, &manifest, o)?);
     }
     let path = dir.join("labels.safetensors");
-    let bytes = serialize(Some(manifest.objects.len()), tensors(&all), &path)?;
+    let metadata = HashMap::from([
+        ("world_hash".to_string(), manifest.world_hash.clone()),
+        ("theta_hash".to_string(), manifest.theta.hash()),
+        (
+            "seqik_substeps".to_string(),
+            manifest.seqik_substeps.to_string(),
+        ),
+    ]);
+    let bytes = serialize(
+        Some(manifest.objects.len()),
+        tensors(&all),
+        Some(metadata),
+        &path,
+    )?;
     write_atomic(&path, &bytes)?;
     Ok(manifest.objects.len())
 }

@@ -4,9 +4,16 @@
 //! - [`theta`]: Θ's grid, heights and arm configurations, and their selection;
 //! - [`label`]: decoding and checking every candidate of one object, with early rejection;
 //! - [`dataset`]: the on-disk label format, atomic per-object files, resume and shards;
+//! - [`hash`]: the content hashes that tie labels and models to their world and Θ;
+//! - [`job`]: the resumable, shardable labelling job over a world;
 //! - [`search`]: first-feasible search per object and its Table II / Fig. 5 aggregates.
 
 pub mod dataset;
+mod error;
+pub mod hash;
+pub mod job;
 pub mod label;
 pub mod search;
 pub mod theta;
+
+pub use error::DatasetError;

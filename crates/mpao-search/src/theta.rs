@@ -17,6 +17,8 @@ use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::error::DatasetError;
+
 /// Grid rows (out from the face).
 pub const ROWS: usize = 11;
 /// Grid columns (across the face).
@@ -34,6 +36,7 @@ pub const SIZE: usize = ARMS * HEIGHTS.len() * ROWS * COLS;
 
 /// The candidate set: the arm configurations (the grid and heights are fixed).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ThetaSet {
     /// The `ARMS` arm configurations θ0, in index order.
     pub arms: Vec<Vec<f64>>,
@@ -100,15 +103,9 @@ pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64
 impl ThetaSet {
     /// Reads and checks a Θ file (`theta.json`, from `mpao theta select`): [`ARMS`] arm
     /// configurations of `dof` finite joint values each.
-    pub fn read(path: &std::path::Path, dof: usize) -> Result<Self, crate::dataset::DatasetError> {
-        let bad = |reason: String| crate::dataset::DatasetError::Format {
-            path: path.to_path_buf(),
-            reason,
-        };
-        let text = std::fs::read_to_string(path).map_err(|e| crate::dataset::DatasetError::Io {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+    pub fn read(path: &std::path::Path, dof: usize) -> Result<Self, DatasetError> {
+        let bad = |reason: String| crate::error::format(path, reason);
+        let text = std::fs::read_to_string(path).map_err(|e| crate::error::io(path, e))?;
         let theta: Self =
             serde_json::from_str(&text).map_err(|e| bad(format!("not a Θ file: {e}")))?;
         if theta.arms.len() != ARMS
@@ -122,6 +119,22 @@ impl ThetaSet {
             )));
         }
         Ok(theta)
+    }
+
+    /// Writes this Θ as `path` (pretty JSON, atomically).
+    pub fn write(&self, path: &std::path::Path) -> Result<(), DatasetError> {
+        let json = serde_json::to_string_pretty(self)
+            .map_err(|e| crate::error::format(path, e.to_string()))?;
+        mpao_world::io::write_atomic(path, json.as_bytes())
+            .map_err(|e| crate::error::format(path, e.to_string()))
+    }
+
+    /// The hash that identifies this Θ in label manifests and model files: over the arm
+    /// configurations only (the provenance is a note), with the fixed grid and heights.
+    pub fn hash(&self) -> String {
+        let arms = serde_json::to_string(&self.arms).unwrap_or_default();
+        let grid = format!("{ROWS}x{COLS}@{SPACING}+{FIRST_ROW};{HEIGHTS:?}");
+        crate::hash::fnv1a64([grid.as_bytes(), arms.as_bytes()])
     }
 
     /// The candidate with flat index `i` for `object`.

@@ -3,7 +3,7 @@
 
 use mpao_check::SphereModel;
 use mpao_robot::{panda, KinematicsData};
-use mpao_search::dataset::{read_object, write_object};
+use mpao_search::dataset::{read_object, read_object_of, write_object, Manifest};
 use mpao_search::label::{reach_bound, Reason};
 use mpao_search::search::TargetScene;
 use mpao_search::theta::{random_arm_pool, ThetaSet};
@@ -106,8 +106,54 @@ fn object_labels_round_trip_through_safetensors() {
     let object = &scene.objects[0];
     let labels = target.labeler(&chain, &model, &theta).label_all();
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-labels");
-    write_object(&dir, &object.id, &labels).unwrap();
-    let back = read_object(&mpao_search::dataset::object_path(&dir, &object.id)).unwrap();
+    let manifest = Manifest::new(
+        "fnv1a64:0000000000000001".into(),
+        theta.clone(),
+        vec![object.id.clone()],
+        mpao_decode::DEFAULT_SUBSTEPS,
+    );
+    write_object(&dir, &manifest, &object.id, &labels).unwrap();
+    let back = read_object_of(&dir, &manifest, &object.id).unwrap();
+    let unchecked = read_object(&mpao_search::dataset::object_path(&dir, &object.id)).unwrap();
+    assert!(back
+        .iter()
+        .zip(&unchecked)
+        .all(|(a, b)| a.reason == b.reason));
+    // The same file read as another world's, another Θ's or another object's is refused.
+    let other_world = Manifest {
+        world_hash: "fnv1a64:0000000000000002".into(),
+        ..manifest.clone()
+    };
+    let e = read_object_of(&dir, &other_world, &object.id)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("world_hash")
+            && e.contains("0000000000000001")
+            && e.contains("0000000000000002"),
+        "{e}"
+    );
+    let mut other_theta = manifest.clone();
+    other_theta.theta.arms[0][0] += 0.1;
+    let e = read_object_of(&dir, &other_theta, &object.id)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("theta_hash"), "{e}");
+    std::fs::copy(
+        mpao_search::dataset::object_path(&dir, &object.id),
+        mpao_search::dataset::object_path(&dir, "copied"),
+    )
+    .unwrap();
+    let e = read_object_of(&dir, &manifest, "copied")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`object`"), "{e}");
+    // Ids that would leave the directory are refused before anything is written.
+    let e = write_object(&dir, &manifest, "../escape", &labels)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("object id"), "{e}");
+    assert!(!dir.join("../escape.safetensors").exists());
     for (a, b) in labels.iter().zip(&back) {
         assert_eq!(a.reason, b.reason);
         assert_eq!(

@@ -71,6 +71,13 @@ pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
         .collect())
 }
 
+/// Deepest glTF node hierarchy read (levels below a scene's root nodes).
+pub const MAX_GLB_DEPTH: usize = 64;
+/// Most glTF nodes placed (a node used under several parents counts each time).
+pub const MAX_GLB_NODE_VISITS: usize = 100_000;
+/// Most triangles a scan may have (about 0.5 GB as f64 triangles).
+pub const MAX_TRIANGLES: usize = 8_000_000;
+
 /// Triangles of a binary glTF (GLB, as HM3D ships), every mesh placed by its node transforms.
 /// Buffers must be embedded (the GLB's BIN chunk); coordinates are taken as metres.
 pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
@@ -82,12 +89,22 @@ pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, Wor
         gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF/GLB: {e}")))?;
     let blob = gltf.blob.as_deref();
     let mut out = Vec::new();
-    let mut stack: Vec<(gltf::Node<'_>, nalgebra::Matrix4<f64>)> = gltf
+    let mut stack: Vec<(gltf::Node<'_>, nalgebra::Matrix4<f64>, usize)> = gltf
         .scenes()
         .flat_map(|s| s.nodes())
-        .map(|n| (n, nalgebra::Matrix4::identity()))
+        .map(|n| (n, nalgebra::Matrix4::identity(), 1))
         .collect();
-    while let Some((node, parent)) = stack.pop() {
+    let mut visits = 0usize;
+    while let Some((node, parent, depth)) = stack.pop() {
+        // A node hierarchy with a cycle would be walked forever: depth and visits are bounded.
+        visits += 1;
+        if depth > MAX_GLB_DEPTH || visits > MAX_GLB_NODE_VISITS {
+            return Err(bad(format!(
+                "node {}: the node hierarchy is deeper than {MAX_GLB_DEPTH} levels or has more than \
+                 {MAX_GLB_NODE_VISITS} placed nodes (a cycle of children?)",
+                node.index()
+            )));
+        }
         let local = nalgebra::Matrix4::from_fn(|r, c| f64::from(node.transform().matrix()[c][r]));
         let transform = parent * local;
         if let Some(mesh) = node.mesh() {
@@ -123,7 +140,12 @@ pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, Wor
                 }
             }
         }
-        stack.extend(node.children().map(|c| (c, transform)));
+        if out.len() > MAX_TRIANGLES {
+            return Err(bad(format!(
+                "more than {MAX_TRIANGLES} triangles: decimate the scan first"
+            )));
+        }
+        stack.extend(node.children().map(|c| (c, transform, depth + 1)));
     }
     if out.is_empty() {
         return Err(bad("no triangles".into()));

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::id::{check_id, join_inside};
 use crate::mesh_obj::{boxes_to_obj, parse_obj};
 use crate::scene::{Room, Scene, Split, StaticElement, World};
 use crate::validate::validate_scene;
@@ -25,6 +26,7 @@ pub const FORMAT: &str = "mpao-world";
 pub const VERSION: u32 = 1;
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct WorldFile {
     format: String,
     version: u32,
@@ -35,6 +37,7 @@ struct WorldFile {
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct SceneEntry {
     id: String,
     split: Split,
@@ -42,6 +45,7 @@ struct SceneEntry {
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct SceneFile {
     id: String,
     split: Split,
@@ -58,9 +62,14 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| WorldError::io(dir, e))?;
     }
+    // A name of this process and call alone: two runs writing the same file never share a
+    // temporary, and whichever renames last leaves a whole file.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+        "{}.{}-{call}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
+        std::process::id()
     ));
     std::fs::write(&tmp, contents).map_err(|e| WorldError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| WorldError::io(path, e))
@@ -70,6 +79,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
 pub fn save_world(world: &World, dir: &Path) -> Result<(), WorldError> {
     let mut entries = Vec::new();
     for scene in &world.scenes {
+        check_id(&scene.id).map_err(|r| WorldError::invalid(dir, "scene id", r))?;
         let rel = format!("scenes/{}/scene.json", scene.id);
         let file = SceneFile {
             id: scene.id.clone(),
@@ -142,7 +152,19 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
     check_units(&index.units, &index_path)?;
     let mut scenes = Vec::with_capacity(index.scenes.len());
     for (i, entry) in index.scenes.iter().enumerate() {
-        let path = dir.join(&entry.manifest);
+        check_id(&entry.id)
+            .map_err(|r| WorldError::invalid(&index_path, format!("scenes[{i}].id"), r))?;
+        let path = manifest_path(dir, &entry.manifest).ok_or_else(|| {
+            WorldError::invalid(
+                &index_path,
+                format!("scenes[{i}].manifest"),
+                format!(
+                    "{:?} is not inside the world: manifests are relative paths under scenes/ \
+                     (e.g. scenes/{}/scene.json), without `..`",
+                    entry.manifest, entry.id
+                ),
+            )
+        })?;
         let scene = load_scene(&path)?;
         if scene.id != entry.id || scene.split != entry.split {
             return Err(WorldError::invalid(
@@ -179,6 +201,14 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
     })
 }
 
+/// The manifest's path when it lies under `dir/scenes/`, the part of the world its hash covers.
+fn manifest_path(dir: &Path, manifest: &str) -> Option<PathBuf> {
+    manifest
+        .starts_with("scenes/")
+        .then(|| join_inside(dir, manifest))
+        .flatten()
+}
+
 fn check_units(units: &str, path: &Path) -> Result<(), WorldError> {
     if units == "m" {
         Ok(())
@@ -204,7 +234,19 @@ pub fn load_scene(path: &Path) -> Result<Scene, WorldError> {
         objects: file.objects,
     };
     validate_scene(&scene, path)?;
-    let mesh_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&file.mesh);
+    let scene_dir = path.parent().unwrap_or(Path::new("."));
+    let mesh_path = join_inside(scene_dir, &file.mesh)
+        .filter(|_| !file.mesh.contains('/') && !file.mesh.contains('\\'))
+        .ok_or_else(|| {
+            WorldError::invalid(
+                path,
+                "mesh",
+                format!(
+                    "{:?} is not a file name in the scene's directory (e.g. \"static.obj\")",
+                    file.mesh
+                ),
+            )
+        })?;
     let mesh = parse_obj(&read(&mesh_path)?, &mesh_path)?;
     check_mesh_matches(&scene, &mesh, &mesh_path)?;
     Ok(scene)

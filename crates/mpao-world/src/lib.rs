@@ -9,12 +9,14 @@
 //! - [`io`]: the on-disk format, with validation that names file, field and reason;
 //! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
 //! - [`stats`]: Table I of a world;
+//! - [`id`]: the ids that become file names, checked where read and written;
 //! - [`import`]: real scans (OBJ/PLY meshes) with lifted objects as scenes.
 
 pub mod category;
 pub mod closed;
 mod error;
 pub mod generate;
+pub mod id;
 pub mod import;
 pub mod io;
 pub mod mesh_obj;

@@ -126,9 +126,27 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
                 };
                 match list {
                     Some(ct) => {
-                        let n = scalar(ct)? as usize;
+                        let whole = |v: f64, what: &str| -> Result<usize, WorldError> {
+                            if v.is_finite() && v >= 0.0 && v.fract() == 0.0 {
+                                Ok(v as usize)
+                            } else {
+                                Err(err(
+                                    path,
+                                    format!("element {name}: {what} {v} is not a whole number ≥ 0"),
+                                ))
+                            }
+                        };
+                        let n = whole(scalar(ct)?, "list length")?;
+                        if n > MAX_POLYGON {
+                            return Err(err(
+                                path,
+                                format!(
+                                    "element {name}: a list of {n} entries (at most {MAX_POLYGON})"
+                                ),
+                            ));
+                        }
                         let idx: Vec<usize> = (0..n)
-                            .map(|_| scalar(t).map(|v| v as usize))
+                            .map(|_| scalar(t).and_then(|v| whole(v, "vertex index")))
                             .collect::<Result<_, _>>()?;
                         if name == "face" && pname.starts_with("vertex_ind") {
                             for k in 1..n.saturating_sub(1) {
@@ -173,6 +191,9 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
     Ok((vertices, triangles))
 }
 
+/// Most vertices of one PLY face (polygons are fanned into triangles).
+const MAX_POLYGON: usize = 256;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,5 +232,16 @@ mod tests {
             e.to_string().contains("c.ply") && e.to_string().contains("truncated"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn negative_and_fractional_face_indices_are_refused() {
+        for face in ["3 0 1 -1", "3 0 1 1.5", "-3 0 1 2"] {
+            let text = format!(
+                "ply\nformat ascii 1.0\n{HEADER}0 0 0 1\n1 0 0 2\n1 1 0 3\n0 1 0.5 4\n{face}\n"
+            );
+            let e = read_ply(text.as_bytes(), Path::new("n.ply")).unwrap_err();
+            assert!(e.to_string().contains("not a whole number"), "{face}: {e}");
+        }
     }
 }

@@ -58,6 +58,7 @@ pub enum HingeSide {
 /// (for vertical faces: world up; for a toilet lid: from the hinge toward the tip), and
 /// `right = up × normal` is their right-hand side.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Face {
     /// Centre of the rectangle (m, scene frame).
     pub center: Vector3<f64>,
@@ -96,6 +97,7 @@ impl Face {
 
 /// Where the gripper takes hold.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Handle {
     /// Grasp point on the handle (m, scene frame); the lid tip for toilet lids.
     pub position: Vector3<f64>,
@@ -105,6 +107,7 @@ pub struct Handle {
 
 /// A rotation axis: a point on it and a unit direction. Positive angles open the part.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Axis {
     /// A point on the axis (m, scene frame).
     pub point: Vector3<f64>,
@@ -116,6 +119,7 @@ pub struct Axis {
 /// centre); the outer face is the plane z = 0 and the part extends to z = −depth.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(deny_unknown_fields)]
 pub enum PartShape {
     /// A box of the face's width and height (a drawer: depth = drawer depth; a door: its thickness).
     Box {
@@ -142,6 +146,7 @@ impl PartShape {
 
 /// One articulated object instance of a scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ArticulatedObject {
     /// World-unique id, `<scene>_o<k>`.
     pub id: String,

@@ -58,6 +58,7 @@ pub enum ElementKind {
 
 /// An oriented box (m): the collision primitive of static geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct OrientedBox {
     /// Centre (scene frame).
     pub center: Vector3<f64>,
@@ -116,6 +117,7 @@ impl OrientedBox {
 
 /// One piece of static scene geometry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StaticElement {
     /// Name, unique in the scene; also the object name in the scene's OBJ mesh.
     pub name: String,
@@ -152,6 +154,7 @@ pub enum RoomKind {
 
 /// A room of a scene (scenes are houses: a kitchen and bathrooms).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Room {
     /// Kitchen or bathroom.
     pub kind: RoomKind,

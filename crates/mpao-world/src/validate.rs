@@ -5,6 +5,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
+use crate::id::check_id;
 use crate::object::{ArticulatedObject, ArticulationType, PartShape};
 use crate::scene::Scene;
 use crate::WorldError;
@@ -12,6 +13,7 @@ use crate::WorldError;
 /// Validates every element and object of `scene` (read from `path`, for the messages).
 pub fn validate_scene(scene: &Scene, path: &Path) -> Result<(), WorldError> {
     let bad = |field: String, reason: String| WorldError::invalid(path, field, reason);
+    check_id(&scene.id).map_err(|r| bad("id".into(), r))?;
     let mut names = std::collections::HashSet::new();
     for (i, e) in scene.static_elements.iter().enumerate() {
         let field = format!("static[{i}]");
@@ -84,6 +86,7 @@ fn unit(v: &Vector3<f64>, field: &str, path: &Path) -> Result<(), WorldError> {
 pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
     let bad =
         |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    check_id(&o.id).map_err(|r| bad("id", r))?;
     let f = &o.face;
     finite_vec(&f.center, || format!("{field}.face.center"), path)?;
     unit(&f.normal, &format!("{field}.face.normal"), path)?;

@@ -39,16 +39,16 @@ pub struct CrosscheckArgs {
     #[arg(long, conflicts_with = "problems")]
     export: Option<PathBuf>,
     /// How many problems to export, alternating drawers and doors (at most 8).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, value_parser = super::count_in(1, 10_000))]
     count: usize,
     /// Plan the problems of this file (as written by `--export`).
     #[arg(long)]
     problems: Option<PathBuf>,
     /// Wall-clock budget per run (s).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, value_parser = super::finite_in(1e-3, 86_400.0))]
     budget: f64,
     /// Runs per problem (seeds 0…runs−1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::count_in(1, 10_000))]
     runs: usize,
     /// Edge walk: projected or tangent-bundle.
     #[arg(long, default_value = "projected")]
@@ -68,7 +68,7 @@ pub struct RrtArgs {
     #[arg(long, default_value = "test")]
     split: String,
     /// Wall-clock budget per object (s).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, value_parser = super::finite_in(1e-3, 86_400.0))]
     budget: f64,
     /// Plan through all ten waypoints as intermediate goals (`rrt` only).
     #[arg(long)]

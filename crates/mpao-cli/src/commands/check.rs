@@ -25,10 +25,10 @@ pub struct CheckArgs {
     object: String,
     /// Base position and mount height: `X,Y,H` in metres, X and Y in the scene frame; the base
     /// faces the handle unless `--yaw` is given.
-    #[arg(long, value_name = "X,Y,H")]
+    #[arg(long, value_name = "X,Y,H", allow_hyphen_values = true)]
     base: String,
     /// Base heading in radians (default: facing the object's handle).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = super::finite_in(-10.0, 10.0))]
     yaw: Option<f64>,
     /// Initial arm configuration θ0: `q1,…,q7` in radians.
     #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true)]

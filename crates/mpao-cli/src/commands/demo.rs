@@ -17,7 +17,7 @@ use super::seqik::{decode_and_check, SeqikOutput, SeqikProblem};
 #[derive(Args, Debug)]
 pub struct DemoArgs {
     /// Random θ0 to decode per problem, to show how often a random strategy works.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, value_parser = super::count_in(0, 1_000_000))]
     random_theta0: usize,
     /// Seed of the random θ0.
     #[arg(long, default_value_t = 1)]
@@ -35,10 +35,10 @@ pub struct DemoArgs {
     #[arg(long)]
     builtin_only: bool,
     /// Epochs of the short training of the ranking network.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 8, value_parser = super::count_in(1, 10_000))]
     epochs: usize,
     /// Training views per object.
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, value_parser = super::count_in(1, 64))]
     train_views: usize,
 }
 
@@ -248,7 +248,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         run: super::label::LabelRunArgs {
             world: Some(world_dir.clone()),
             out: Some(labels_dir.clone()),
-            shard: None,
+            shard: mpao_search::job::Shard::ALL,
             threads: None,
             no_early_rejection: false,
             seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,

@@ -14,7 +14,7 @@ use mpao_robot::panda;
 use mpao_world::io::load_world;
 
 use super::progress::bar;
-use super::search::load_or_select_theta;
+use super::search::{load_or_select_theta, theta_for_model};
 
 /// Arguments of `mpao eval`.
 #[derive(Args, Debug)]
@@ -37,7 +37,7 @@ pub struct EvalArgs {
     #[arg(long)]
     pub(crate) imitation: Option<PathBuf>,
     /// Tries per query.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_in(1, mpao_search::theta::SIZE))]
     pub(crate) max_tries: usize,
     /// Seed of views (must differ from training's only in split, which it does), orders and IK.
     #[arg(long, default_value_t = 0)]
@@ -118,7 +118,10 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     };
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let theta = load_or_select_theta(&world, &args.world)?;
+    let theta = match &args.model {
+        Some(dir) if dir.join("model.json").exists() => theta_for_model(&args.world, dir)?,
+        _ => load_or_select_theta(&world, &args.world)?,
+    };
     let needs_model = methods
         .iter()
         .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly | Method::NoNetwork));

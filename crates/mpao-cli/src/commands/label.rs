@@ -9,7 +9,7 @@ use clap::{Args, Subcommand};
 use mpao_check::SphereModel;
 use mpao_robot::panda;
 use mpao_search::dataset::{self, Manifest};
-use mpao_search::search::TargetScene;
+use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
 use mpao_world::io::load_world;
 
 use super::progress::bar;
@@ -66,10 +66,10 @@ pub struct LabelRunArgs {
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Label only shard I of N (objects whose index modulo N is I), e.g. `--shard 3/16`.
-    #[arg(long, value_name = "I/N")]
-    pub(crate) shard: Option<String>,
+    #[arg(long, value_name = "I/N", default_value = "0/1", value_parser = Shard::parse)]
+    pub(crate) shard: Shard,
     /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = super::count_in(1, 1024))]
     pub(crate) threads: Option<usize>,
     /// Skip the early rejections (slower; the labels are identical).
     #[arg(long)]
@@ -78,54 +78,6 @@ pub struct LabelRunArgs {
     /// waypoint); recorded in the manifest.
     #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
     pub(crate) seqik_substeps: usize,
-}
-
-/// What differs between the manifest of an existing label directory and this run's, field by field.
-fn manifest_differences(existing: &Manifest, now: &Manifest) -> Vec<String> {
-    let mut out = Vec::new();
-    if existing.world_hash != now.world_hash {
-        out.push(format!(
-            "for another world (world_hash {} vs {})",
-            existing.world_hash, now.world_hash
-        ));
-    }
-    if existing.theta != now.theta {
-        out.push("with another Θ (theta)".into());
-    }
-    if existing.seqik_substeps != now.seqik_substeps {
-        out.push(format!(
-            "by another SeqIK (seqik_substeps {} vs {})",
-            existing.seqik_substeps, now.seqik_substeps
-        ));
-    }
-    if existing.code_version != now.code_version {
-        out.push(format!(
-            "by another mpao version (code_version {} vs {})",
-            existing.code_version, now.code_version
-        ));
-    }
-    if out.is_empty() {
-        out.push("with another grid, reason list, object list or format".into());
-    }
-    out
-}
-
-fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let (i, n) = s
-        .split_once('/')
-        .with_context(|| format!("--shard {s:?}: expected I/N, e.g. 0/4"))?;
-    let (i, n): (usize, usize) = (
-        i.trim()
-            .parse()
-            .with_context(|| format!("--shard {s:?}: I is not a number"))?,
-        n.trim()
-            .parse()
-            .with_context(|| format!("--shard {s:?}: N is not a number"))?,
-    );
-    if n == 0 || i >= n {
-        bail!("--shard {s:?}: need 0 <= I < N");
-    }
-    Ok((i, n))
 }
 
 /// Runs `mpao label …`.
@@ -146,91 +98,44 @@ pub fn run(args: LabelArgs) -> Result<()> {
     let (Some(world_dir), Some(out)) = (a.world, a.out) else {
         bail!("mpao label needs --world DIR and --out DATA (or the `merge` subcommand)");
     };
-    let (shard, shards) = match &a.shard {
-        Some(s) => parse_shard(s)?,
-        None => (0, 1),
-    };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
-        pool = pool.num_threads(t.max(1));
+        pool = pool.num_threads(t);
     }
     let pool = pool.build().context("starting worker threads")?;
     let world = load_world(&world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
     let theta = load_or_select_theta(&world, &world_dir)?;
-    let objects: Vec<String> = world
-        .scenes
-        .iter()
-        .flat_map(|s| s.objects.iter().map(|o| o.id.clone()))
-        .collect();
-    let mut manifest = Manifest::new(
-        dataset::world_hash(&world_dir)?,
-        theta.clone(),
-        objects.clone(),
-        a.seqik_substeps,
-    );
-    let manifest_path = out.join("manifest.json");
-    if manifest_path.exists() {
-        let mut existing = Manifest::read(&out)?;
-        existing.world_dir = None;
-        if existing != manifest {
-            bail!(
-                "{}: was made {}; use a new --out",
-                manifest_path.display(),
-                manifest_differences(&existing, &manifest).join(", ")
-            );
-        }
-    } else {
-        manifest.world_dir = Some(world_dir.display().to_string());
-        dataset::write_atomic(
-            &manifest_path,
-            serde_json::to_string_pretty(&manifest)?.as_bytes(),
-        )?;
-    }
-    dataset::remove_stale_temporaries(&out)?;
+    let settings = LabelSettings {
+        substeps: a.seqik_substeps,
+        early_rejection: !a.no_early_rejection,
+    };
+    let job = LabelJob::prepare(&world, &world_dir, &theta, &out, a.shard, settings)?;
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
-    let todo: Vec<(usize, usize, usize)> = world
-        .scenes
-        .iter()
-        .enumerate()
-        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
-        .enumerate()
-        .filter(|(k, _)| k % shards == shard)
-        .map(|(k, (si, oi))| (k, si, oi))
-        .filter(|&(_, si, oi)| {
-            !dataset::object_path(&out, &world.scenes[si].objects[oi].id).exists()
-        })
-        .collect();
-    let total_in_shard = objects
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| k % shards == shard)
-        .count();
-    eprintln!(
-        "labelling {} of {} objects in shard {shard}/{shards} ({} already done), {} threads",
-        todo.len(),
-        total_in_shard,
-        total_in_shard - todo.len(),
-        pool.current_num_threads()
-    );
-    let pb = bar(todo.len() as u64, "label");
-    let mut times = Vec::with_capacity(todo.len());
+    let mut pb = None;
+    let mut times = Vec::new();
     let start = Instant::now();
-    for &(_, si, oi) in &todo {
-        let scene = &world.scenes[si];
-        let object = &scene.objects[oi];
-        let target = TargetScene::new(scene, oi);
-        let t0 = Instant::now();
-        let mut labeler = target.labeler(&chain, &model, &theta);
-        labeler.early_rejection = !a.no_early_rejection;
-        labeler.substeps = a.seqik_substeps;
-        let labels = pool.install(|| labeler.label_all());
-        times.push(t0.elapsed().as_secs_f64());
-        dataset::write_object(&out, &object.id, &labels)?;
-        pb.inc(1);
-    }
-    pb.finish_and_clear();
+    pool.install(|| {
+        job.run(&chain, &model, |event| match event {
+            LabelEvent::Start { todo, in_shard } => {
+                eprintln!(
+                    "labelling {todo} of {in_shard} objects in shard {}/{} ({} already done), {} threads",
+                    a.shard.index,
+                    a.shard.count,
+                    in_shard - todo,
+                    rayon::current_num_threads()
+                );
+                pb = Some(bar(todo as u64, "label"));
+            }
+            LabelEvent::Labelled { seconds, .. } => {
+                times.push(seconds);
+                pb.iter().for_each(|b| b.inc(1));
+            }
+            LabelEvent::SkippedDoneElsewhere { .. } => pb.iter().for_each(|b| b.inc(1)),
+        })
+    })?;
+    pb.iter().for_each(|b| b.finish_and_clear());
     times.sort_by(f64::total_cmp);
     if !times.is_empty() {
         eprintln!(
@@ -252,12 +157,14 @@ fn stats(a: &StatsArgs) -> Result<()> {
     };
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let manifest = Manifest::read(&a.out)?;
+    manifest.check_world(&a.out, &a.world)?;
     let mut counts = vec![[0usize; Reason::ALL.len()]; ArticulationType::ALL.len()];
     let mut objects_with_success = [0usize; 4];
     let mut objects = [0usize; 4];
     for scene in world.scenes.iter().filter(|s| s.split == split) {
         for o in &scene.objects {
-            let labels = dataset::read_object(&dataset::object_path(&a.out, &o.id))?;
+            let labels = dataset::read_object_of(&a.out, &manifest, &o.id)?;
             let t = ArticulationType::ALL
                 .iter()
                 .position(|x| *x == o.articulation)

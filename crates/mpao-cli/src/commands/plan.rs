@@ -21,7 +21,7 @@ use mpao_search::theta::{COLS, ROWS, SIZE};
 use mpao_world::io::load_world;
 use serde::Serialize;
 
-use super::search::load_or_select_theta;
+use super::search::theta_for_model;
 
 /// Arguments of `mpao plan`.
 #[derive(Args, Debug)]
@@ -45,7 +45,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub(crate) model: PathBuf,
     /// Tries before giving up.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_in(1, mpao_search::theta::SIZE))]
     pub(crate) max_tries: usize,
     /// Seed of the views.
     #[arg(long, default_value_t = 0)]
@@ -350,7 +350,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     }
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let theta = load_or_select_theta(&world, &args.world)?;
+    let theta = theta_for_model(&args.world, &args.model)?;
     let ranker = Ranker::load(&args.model)?;
     let run = query_object(
         &world,

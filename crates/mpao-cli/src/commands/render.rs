@@ -19,7 +19,7 @@ pub struct RenderArgs {
     #[arg(long)]
     object: String,
     /// Number of views.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = super::count_in(1, 256))]
     views: usize,
     /// Output directory.
     #[arg(long)]
@@ -28,13 +28,13 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Image width (pixels).
-    #[arg(long, default_value_t = 320)]
+    #[arg(long, default_value_t = 320, value_parser = super::pixels_in(16, 4096))]
     width: u32,
     /// Image height (pixels).
-    #[arg(long, default_value_t = 240)]
+    #[arg(long, default_value_t = 240, value_parser = super::pixels_in(16, 4096))]
     height: u32,
     /// Horizontal field of view (degrees).
-    #[arg(long, default_value_t = 70.0)]
+    #[arg(long, default_value_t = 70.0, value_parser = super::finite_in(10.0, 150.0))]
     hfov: f64,
 }
 

@@ -38,16 +38,16 @@ pub struct IkArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Random restarts after the first attempt fails.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_in(0, 100_000))]
     restarts: usize,
     /// Position tolerance (m).
-    #[arg(long, default_value_t = 1e-5)]
+    #[arg(long, default_value_t = 1e-5, value_parser = super::finite_in(1e-12, 1.0))]
     position_tolerance: f64,
     /// Rotation tolerance (rad).
-    #[arg(long, default_value_t = 1e-5)]
+    #[arg(long, default_value_t = 1e-5, value_parser = super::finite_in(1e-12, 1.0))]
     rotation_tolerance: f64,
     /// Iteration cap per attempt.
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = 60, value_parser = super::count_in(1, 100_000))]
     max_iterations: usize,
 }
 
@@ -101,6 +101,7 @@ fn fk(args: FkArgs) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for_each_input_line(|line, value| {
         let obj = JsonObject::new(value, format!("stdin line {line}"))?;
+        obj.only(&["q"])?;
         let q = obj.numbers("q", Some(chain.dof()))?;
         chain.forward_kinematics(&mut data, &q);
         let tip = data.tip();
@@ -131,6 +132,7 @@ fn ik(args: IkArgs) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for_each_input_line(|line, value| {
         let obj = JsonObject::new(value, format!("stdin line {line}"))?;
+        obj.only(&["translation", "rotation", "q_seed"])?;
         let target = obj.pose()?;
         let seed = match obj.get("q_seed") {
             Some(_) => Some(obj.numbers("q_seed", Some(chain.dof()))?),

@@ -31,10 +31,10 @@ pub struct SelectArgs {
     #[arg(long)]
     world: PathBuf,
     /// Random arm configurations to choose from.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, value_parser = super::count_in(mpao_search::theta::ARMS, 10_000))]
     pool: usize,
     /// Training objects (an even sample) to count successes on.
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = 60, value_parser = super::count_in(1, 1_000_000))]
     objects: usize,
     /// Seed of the random configurations.
     #[arg(long, default_value_t = 0)]
@@ -84,13 +84,27 @@ fn select_and_save(
     objects: usize,
     seed: u64,
 ) -> Result<ThetaSet> {
+    let training: usize = world
+        .scenes
+        .iter()
+        .filter(|s| s.split == Split::Train)
+        .map(|s| s.objects.len())
+        .sum();
+    if training == 0 {
+        bail!(
+            "{}: no training objects: Θ's arm configurations are chosen by their successes on \
+             the train split, so the world needs at least one scene with split \"train\" \
+             (or copy theta.json from the world a model was trained on)",
+            dir.display()
+        );
+    }
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let pb = bar(objects as u64, "theta select: training objects");
     let (theta, _) = select_theta(&chain, &model, world, pool, objects, seed, &|| pb.inc(1));
     pb.finish_and_clear();
     let path = dir.join("theta.json");
-    mpao_world::io::write_atomic(&path, serde_json::to_string_pretty(&theta)?.as_bytes())?;
+    theta.write(&path)?;
     eprintln!("wrote {}", path.display());
     Ok(theta)
 }
@@ -106,6 +120,47 @@ pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
         return select_and_save(world, dir, 20, 60, 0);
     }
     Ok(ThetaSet::read(&path, 7)?)
+}
+
+/// The Θ a model ranks: the one its directory holds (a world's own `theta.json` that differs is
+/// named in a warning, and not used). A model trained before models carried their Θ ranks the
+/// world's `theta.json`, which must then exist: a freshly selected Θ would give the network's
+/// channels other arm configurations.
+pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
+    let dof = mpao_robot::panda::DOF;
+    let world_theta_path = world_dir.join("theta.json");
+    let info = mpao_rank::store::read_info(model_dir)?;
+    match mpao_rank::store::read_theta(model_dir, &info, dof)? {
+        Some(theta) => {
+            if world_theta_path.exists() {
+                let world_theta = ThetaSet::read(&world_theta_path, dof)?;
+                if world_theta.hash() != theta.hash() {
+                    eprintln!(
+                        "warning: {} (Θ {}) is not the Θ the model ranks; using the model's, {} (Θ {})",
+                        world_theta_path.display(),
+                        world_theta.hash(),
+                        model_dir.join(mpao_rank::store::THETA_FILE).display(),
+                        theta.hash()
+                    );
+                }
+            }
+            Ok(theta)
+        }
+        None if world_theta_path.exists() => {
+            eprintln!(
+                "warning: {} records no Θ (trained before models carried it); ranking {}",
+                model_dir.display(),
+                world_theta_path.display()
+            );
+            Ok(ThetaSet::read(&world_theta_path, dof)?)
+        }
+        None => bail!(
+            "{} records no Θ and {} has no theta.json: copy the training world's theta.json \
+             into the model directory (or the world), or retrain the model",
+            model_dir.display(),
+            world_dir.display()
+        ),
+    }
 }
 
 /// Table II as markdown.

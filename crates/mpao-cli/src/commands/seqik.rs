@@ -192,9 +192,21 @@ pub fn plan_failure_json(failure: PlanFailure) -> serde_json::Value {
 /// Parses and validates a SeqIK problem document.
 pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<SeqikProblem> {
     let doc = JsonObject::new(value, "problem")?;
+    doc.only(&[
+        "theta0",
+        "path",
+        "waypoints",
+        "num_waypoints",
+        "tolerances",
+        "substeps",
+    ])?;
     let theta0 = doc.numbers("theta0", Some(chain.dof()))?;
     let path_obj = doc.object("path")?;
-    let start = path_obj.object("start")?.pose()?;
+    let kind = path_obj.string("kind")?;
+    let start = path_obj
+        .object("start")?
+        .only(&["translation", "rotation"])?
+        .pose()?;
     let unit = |field: &str| -> Result<Unit<Vector3<f64>>> {
         let v = Vector3::from(path_obj.vector3(field)?);
         if v.norm() < 1e-9 {
@@ -202,13 +214,9 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
         }
         Ok(Unit::new_normalize(v))
     };
-    let kind = path_obj
-        .required("kind")?
-        .as_str()
-        .unwrap_or_default()
-        .to_string();
-    let path = match kind.as_str() {
+    let path = match kind {
         "line" => {
+            path_obj.only(&["kind", "start", "direction", "length"])?;
             let length = path_obj.number("length")?;
             if length <= 0.0 {
                 return Err(path_obj.error("length", format!("{length} must be positive (metres)")));
@@ -220,6 +228,7 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             }
         }
         "arc" => {
+            path_obj.only(&["kind", "start", "axis_point", "axis_direction", "angle"])?;
             let angle = path_obj.number("angle")?;
             if angle <= 0.0 || angle > std::f64::consts::TAU {
                 return Err(path_obj.error("angle", format!("{angle} must be in (0, 2π] radians")));
@@ -246,7 +255,11 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             items
                 .iter()
                 .enumerate()
-                .map(|(i, w)| JsonObject::new(w, format!("problem.waypoints[{i}]"))?.pose())
+                .map(|(i, w)| {
+                    JsonObject::new(w, format!("problem.waypoints[{i}]"))?
+                        .only(&["translation", "rotation"])?
+                        .pose()
+                })
                 .collect::<Result<Vec<_>>>()?
         }
         None => {
@@ -266,19 +279,44 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
     let mut tolerances = PlanTolerances::default();
     if let Some(t) = doc.get("tolerances") {
         let t = JsonObject::new(t, "problem.tolerances")?;
-        for (field, slot) in [
-            ("max_joint_step", &mut tolerances.max_joint_step),
-            ("path_translation", &mut tolerances.path_translation),
-            ("path_rotation", &mut tolerances.path_rotation),
-            ("goal_translation", &mut tolerances.goal_translation),
-            ("goal_rotation", &mut tolerances.goal_rotation),
-        ] {
+        // The densified state count grows as 1 / max_joint_step: its floor bounds the work.
+        let fields = [
+            (
+                "max_joint_step",
+                &mut tolerances.max_joint_step,
+                1e-3..=0.5,
+                "rad",
+            ),
+            (
+                "path_translation",
+                &mut tolerances.path_translation,
+                1e-6..=1.0,
+                "m",
+            ),
+            (
+                "path_rotation",
+                &mut tolerances.path_rotation,
+                1e-6..=1.0,
+                "rad",
+            ),
+            (
+                "goal_translation",
+                &mut tolerances.goal_translation,
+                1e-6..=1.0,
+                "m",
+            ),
+            (
+                "goal_rotation",
+                &mut tolerances.goal_rotation,
+                1e-6..=1.0,
+                "rad",
+            ),
+        ];
+        let known: Vec<&str> = fields.iter().map(|f| f.0).collect();
+        t.only(&known)?;
+        for (field, slot, range, unit) in fields {
             if t.get(field).is_some() {
-                let v = t.number(field)?;
-                if v <= 0.0 {
-                    return Err(t.error(field, format!("{v} must be positive")));
-                }
-                *slot = v;
+                *slot = t.number_in(field, range, unit)?;
             }
         }
     }

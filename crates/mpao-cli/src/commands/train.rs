@@ -10,6 +10,7 @@ use mpao_rank::data::{build_samples, world_of_labels};
 use mpao_rank::model::{prior_logits, RankNetConfig};
 use mpao_rank::task_prior::TaskPrior;
 use mpao_rank::train::{train, EpochMetrics, TrainEvent, TrainInit, TrainOptions};
+use mpao_search::dataset::{LabelSet, Manifest};
 use mpao_world::io::load_world;
 use mpao_world::{Split, World};
 
@@ -35,20 +36,20 @@ pub struct TrainArgs {
     #[arg(long, default_value = "resnet18-w16")]
     pub(crate) arch: String,
     /// Epochs.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 12, value_parser = super::count_in(1, 10_000))]
     pub(crate) epochs: usize,
     /// Images per step.
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = 32, value_parser = super::count_in(1, 1024))]
     pub(crate) batch_size: usize,
     /// Adam's initial learning rate (cosine decay to 5 %).
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, value_parser = super::finite_in(1e-9, 1.0))]
     pub(crate) learning_rate: f64,
     /// Weight of the listwise cross-entropy added to BCE (0: BCE alone, as the paper; the default
     /// 0.05 ranks doors and ovens far better, see docs/learning.md).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_parser = super::finite_in(0.0, 100.0))]
     pub(crate) listwise_weight: f64,
     /// Training views per object.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, value_parser = super::count_in(1, 64))]
     pub(crate) views: usize,
     /// Seed of views, initialisation, shuffles and augmentations.
     #[arg(long, default_value_t = 0)]
@@ -68,9 +69,10 @@ pub struct TrainArgs {
 
 /// Writes the training-split priors of `data` into `out`: `prior.json` (each candidate's successes,
 /// the "No NN" ranking) and `task_prior.json` (the same per task, which the query conditions on).
-fn write_priors(world: &World, data: &Path, out: &Path) -> Result<TaskPrior> {
-    let prior = TaskPrior::from_labels(world, data)?;
+fn write_priors(world: &World, labels: &LabelSet, out: &Path) -> Result<TaskPrior> {
+    let prior = TaskPrior::from_labels(world, labels)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    mpao_rank::store::write_theta(out, &labels.manifest().theta)?;
     mpao_search::dataset::write_atomic(
         &out.join("prior.json"),
         serde_json::to_string(&prior.successes)?.as_bytes(),
@@ -105,8 +107,6 @@ pub fn run(args: TrainArgs) -> Result<()> {
             args.learning_rate
         );
     }
-    // Before any work: which SeqIK the labels are for (the model records it for its queries).
-    let substeps = labels_substeps(&args.data)?;
     let world_dir = match args.world.clone().or_else(|| world_of_labels(&args.data)) {
         Some(w) => w,
         None => bail!(
@@ -116,6 +116,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
     };
     let world = load_world(&world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
+    // Before any work: labels of this world, and which SeqIK they are for (the model records it
+    // for its queries).
+    let labels = LabelSet::open(&args.data, &world_dir)?;
+    let substeps = labels_substeps(labels.manifest(), &args.data)?;
     let count = |split| {
         world
             .scenes
@@ -125,7 +129,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             .sum::<usize>() as u64
     };
     if args.priors_only {
-        write_priors(&world, &args.data, &args.out)?;
+        write_priors(&world, &labels, &args.out)?;
         eprintln!(
             "priors written to {} (prior.json, {})",
             args.out.display(),
@@ -134,7 +138,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         return Ok(());
     }
     if args.kind == "imitation" {
-        return train_imitation_cli(&args, config, &world, &world_dir, substeps);
+        return train_imitation_cli(&args, config, &world, &labels, substeps);
     } else if args.kind != "ranking" {
         bail!("--kind {:?}: expected ranking or imitation", args.kind);
     }
@@ -142,14 +146,14 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let tick = || pb.inc(1);
     let train_samples = build_samples(
         &world,
-        &args.data,
+        &labels,
         Split::Train,
         args.views,
         args.seed,
         &config,
         &tick,
     )?;
-    let val_samples = build_samples(&world, &args.data, Split::Val, 1, args.seed, &config, &tick)?;
+    let val_samples = build_samples(&world, &labels, Split::Val, 1, args.seed, &config, &tick)?;
     pb.finish_and_clear();
     eprintln!(
         "{} training images ({} views per object), {} validation images, {}×{} input, {}",
@@ -160,7 +164,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         config.input_height,
         args.arch
     );
-    let prior = write_priors(&world, &args.data, &args.out)?.successes;
+    let prior = write_priors(&world, &labels, &args.out)?.successes;
     let train_objects = count(Split::Train) as usize;
     let options = TrainOptions {
         epochs: args.epochs,
@@ -169,6 +173,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
         seed: args.seed,
         listwise_weight: args.listwise_weight,
         seqik_substeps: substeps,
+        theta_hash: Some(labels.manifest().theta.hash()),
+        labels_world_hash: Some(labels.manifest().world_hash.clone()),
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
@@ -227,23 +233,12 @@ pub fn run(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`; the
-/// default decoder's for a dataset without a manifest).
-fn labels_substeps(data: &Path) -> Result<usize> {
-    let path = data.join("manifest.json");
-    if !path.exists() {
-        eprintln!(
-            "{}: no manifest; assuming labels of the default SeqIK ({} substeps)",
-            path.display(),
-            mpao_decode::DEFAULT_SUBSTEPS
-        );
-        return Ok(mpao_decode::DEFAULT_SUBSTEPS);
-    }
-    let manifest = mpao_search::dataset::Manifest::read(data)?;
+/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`), checked.
+fn labels_substeps(manifest: &Manifest, data: &Path) -> Result<usize> {
     if !mpao_decode::SUBSTEPS_RANGE.contains(&manifest.seqik_substeps) {
         bail!(
             "{}: field `seqik_substeps`: {} is not in {:?}",
-            path.display(),
+            data.join("manifest.json").display(),
             manifest.seqik_substeps,
             mpao_decode::SUBSTEPS_RANGE
         );
@@ -308,20 +303,20 @@ fn train_imitation_cli(
     args: &TrainArgs,
     config: RankNetConfig,
     world: &World,
-    world_dir: &Path,
+    labels: &LabelSet,
     substeps: usize,
 ) -> Result<()> {
     use mpao_rank::imitation_train::{build_imitation_samples, train_imitation};
     let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK)?;
     let model = mpao_check::SphereModel::panda(&chain)?;
-    let theta = super::search::load_or_select_theta(world, world_dir)?;
+    let theta = labels.manifest().theta.clone();
     let n: usize = world.scenes.iter().map(|s| s.objects.len()).sum();
     let pb = bar(n as u64, "views and ground-truth plans");
     let tick = || pb.inc(1);
     let robot = (&chain, &model, &theta);
     let train_set = build_imitation_samples(
         world,
-        &args.data,
+        labels,
         Split::Train,
         args.views,
         args.seed,
@@ -332,7 +327,7 @@ fn train_imitation_cli(
     )?;
     let val = build_imitation_samples(
         world,
-        &args.data,
+        labels,
         Split::Val,
         1,
         args.seed,
@@ -356,6 +351,8 @@ fn train_imitation_cli(
         learning_rate: args.learning_rate,
         seed: args.seed,
         seqik_substeps: substeps,
+        theta_hash: Some(theta.hash()),
+        labels_world_hash: Some(labels.manifest().world_hash.clone()),
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;

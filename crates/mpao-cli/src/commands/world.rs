@@ -40,7 +40,7 @@ pub struct ImportArgs {
     #[arg(long, default_value = "test")]
     split: String,
     /// Voxel edge of the static geometry (m).
-    #[arg(long, default_value_t = 0.04)]
+    #[arg(long, default_value_t = 0.04, value_parser = super::finite_in(0.005, 0.5))]
     voxel: f64,
     /// The mesh is y-up (glTF, HM3D): rotate it to z-up.
     #[arg(long)]
@@ -83,10 +83,10 @@ pub struct ShowArgs {
     #[arg(long)]
     out: PathBuf,
     /// Picture width in pixels.
-    #[arg(long, default_value_t = 1600)]
+    #[arg(long, default_value_t = 1600, value_parser = super::pixels_in(64, 8192))]
     width: u32,
     /// Picture height in pixels.
-    #[arg(long, default_value_t = 800)]
+    #[arg(long, default_value_t = 800, value_parser = super::pixels_in(64, 8192))]
     height: u32,
 }
 
@@ -125,6 +125,8 @@ pub fn run(command: WorldCommand) -> Result<()> {
             Ok(())
         }
         WorldCommand::Import(a) => {
+            mpao_world::id::check_id(&a.scene_id)
+                .map_err(|r| anyhow::anyhow!("--scene-id: {r}"))?;
             let Some(split) = mpao_world::Split::parse(&a.split) else {
                 bail!("--split {:?}: expected train, val or test", a.split);
             };

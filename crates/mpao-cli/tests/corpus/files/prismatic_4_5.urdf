@@ -1,0 +1,12 @@
+<?xml version="1.0"?>
+<robot name="one_joint">
+  <link name="base"/>
+  <link name="tip"/>
+  <joint name="j1" type="prismatic">
+    <parent link="base"/>
+    <child link="tip"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="4" upper="5" effort="1" velocity="1"/>
+  </joint>
+</robot>

@@ -1,0 +1,63 @@
+//! Typed errors of the label dataset and Θ files: each names the file and says what is wrong.
+
+use std::path::{Path, PathBuf};
+
+/// Errors of reading or writing a dataset or a Θ file.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// I/O on a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What happened.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file is not what the format says.
+    #[error("{path}: {reason}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Data made from another world, Θ or decoder than the one it is used with.
+    #[error("{path}: {what} (recorded {recorded}, here {expected}); {advice}")]
+    Mismatch {
+        /// The file whose record disagrees.
+        path: PathBuf,
+        /// What differs, e.g. "labels of another world (world_hash)".
+        what: String,
+        /// What the file records.
+        recorded: String,
+        /// What the caller has.
+        expected: String,
+        /// What to do about it.
+        advice: String,
+    },
+    /// Another run holds the dataset directory.
+    #[error("{path}: {reason}")]
+    Busy {
+        /// The lock file.
+        path: PathBuf,
+        /// Who holds it and what to do.
+        reason: String,
+    },
+}
+
+/// An I/O error on `path`.
+pub(crate) fn io(path: &Path, source: std::io::Error) -> DatasetError {
+    DatasetError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A format error on `path`.
+pub(crate) fn format(path: &Path, reason: impl Into<String>) -> DatasetError {
+    DatasetError::Format {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
