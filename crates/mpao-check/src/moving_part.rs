@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Vector3};
 #[derive(Clone, Debug)]
 pub struct PartCollider {
     object: ArticulatedObject,
-    /// Hinge axis (point, unit direction), or `None` for prismatic parts.
-    axis: Option<(Vector3<f64>, nalgebra::Unit<Vector3<f64>>)>,
+    /// How the part moves (its hinge rotation or its translation).
+    motion: mpao_world::Motion,
     scene_from_face: Pose,
     /// Half extents in the face frame of the part's bounding box, and its centre.
     half: Vector3<f64>,
@@ -64,9 +64,7 @@ impl PartCollider {
         let scene_from_face = object.scene_from_face();
         let mut me = Self {
             object: object.clone(),
-            axis: object
-                .hinge_axis()
-                .map(|a| (a.point, nalgebra::Unit::new_normalize(a.direction))),
+            motion: object.motion(),
             scene_from_face,
             half,
             center,
@@ -103,18 +101,8 @@ impl PartCollider {
     /// Places the part at articulation value `value` (m or rad).
     #[inline]
     pub fn set_articulation(&mut self, value: f64) {
-        // The object's own `part_motion`, with its hinge axis looked up once.
-        let motion = match &self.axis {
-            None => Pose::from_parts(
-                (self.object.face.normal * value).into(),
-                nalgebra::Rotation3::identity(),
-            ),
-            Some((point, direction)) => {
-                let rotation = nalgebra::Rotation3::from_axis_angle(direction, value);
-                Pose::from_parts((point - rotation * point).into(), rotation)
-            }
-        };
-        let scene_from_part = motion * self.scene_from_face;
+        // The object's own `part_motion`, with its motion looked up once.
+        let scene_from_part = self.motion.pose_at(value) * self.scene_from_face;
         let inv = scene_from_part.inverse();
         self.face_from_scene_rot = *inv.rotation.matrix();
         self.face_from_scene_t = inv.translation.vector;

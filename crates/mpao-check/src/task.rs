@@ -1,22 +1,21 @@
 //! The task an object imposes on the end effector: its waypoints and continuous path.
 
 use mpao_decode::TaskPath;
-use mpao_world::ArticulatedObject;
-use nalgebra::Unit;
+use mpao_world::{ArticulatedObject, Motion};
 
 /// The grasp's path from closed to the full range, in the scene frame.
 pub fn scene_task_path(object: &ArticulatedObject) -> TaskPath {
     let start = object.scene_from_grasp();
-    match object.hinge_axis() {
-        None => TaskPath::Line {
+    match object.motion() {
+        Motion::Translation { direction } => TaskPath::Line {
             start,
-            direction: Unit::new_normalize(object.face.normal),
+            direction,
             length: object.range,
         },
-        Some(axis) => TaskPath::Arc {
+        Motion::Rotation { point, direction } => TaskPath::Arc {
             start,
-            axis_point: axis.point,
-            axis_direction: Unit::new_normalize(axis.direction),
+            axis_point: point,
+            axis_direction: direction,
             angle: object.range,
         },
     }

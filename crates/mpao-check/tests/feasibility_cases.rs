@@ -53,6 +53,8 @@ fn drawer() -> ArticulatedObject {
         category: Category::Drawer,
         articulation: ArticulationType::Prismatic,
         hinge_side: None,
+        hinge_offset: None,
+        direction: None,
         handle: Handle {
             position: face.center + face.normal * 0.035 + Vector3::z() * 0.04,
             direction: face.right(),
@@ -77,6 +79,8 @@ fn door() -> ArticulatedObject {
         category: Category::BaseCabinetDoor,
         articulation: ArticulationType::VerticalHinge,
         hinge_side: Some(HingeSide::Left),
+        hinge_offset: None,
+        direction: None,
         handle: Handle {
             position: face.point(0.17, 0.25) + face.normal * 0.035,
             direction: Vector3::z(),

@@ -100,7 +100,12 @@ mod robot_fk_ik {
             ("{\"q\":[0,0,0,0,0,0,0]}\n{\"q\":[0,0]}\n", "line 2", "`q`"),
             ("{\"q\":[0,0,0,\"a\",0,0,0]}\n", "line 1", "element 3"),
             ("not json\n", "line 1", "not valid JSON"),
-            ("{\"x\":1}\n", "line 1", "missing"),
+            (
+                "{\"x\":1}\n",
+                "line 1",
+                "field `x`: unknown field (known: q)",
+            ),
+            ("{}\n", "line 1", "missing"),
         ];
         for (input, line, field) in cases {
             let out = mpao(&["robot", "fk"], input);

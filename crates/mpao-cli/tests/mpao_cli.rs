@@ -300,7 +300,8 @@ fn bad_model_files_are_named_in_the_error() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("model.json"));
-    // A prior with a NaN.
+    // A prior with a NaN, in a directory of priors only (no model.json).
+    std::fs::remove_file(d.join("model.json")).unwrap();
     std::fs::write(d.join("prior.json"), "[1, 2, NaN]").unwrap();
     let out = mpao(&[
         "eval",

@@ -156,6 +156,8 @@ mod propose_tests {
             category: Category::Drawer,
             articulation: ArticulationType::Prismatic,
             hinge_side: None,
+            hinge_offset: None,
+            direction: None,
             handle: Handle {
                 position: face.center + face.normal * 0.035,
                 direction: face.right(),

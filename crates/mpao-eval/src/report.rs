@@ -202,7 +202,7 @@ pub fn csv(curves: &[Curve]) -> String {
 
 /// One PNG per articulation type: `fig6_<type>.png` in `dir`.
 pub fn plots(curves: &[Curve], full: &[FullSearch], dir: &Path) -> Result<(), PlotError> {
-    for &t in &ArticulationType::ALL {
+    for &t in ArticulationType::reported(curves.iter().map(|c| c.articulation)) {
         let mut series: Vec<(String, Vec<(f64, f64)>)> = curves
             .iter()
             .filter(|c| c.articulation == t)

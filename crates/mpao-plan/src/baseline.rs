@@ -209,7 +209,7 @@ pub struct BaselineRow {
 
 /// Aggregates per-object results by articulation type.
 pub fn rows(results: &[BaselineResult]) -> Vec<BaselineRow> {
-    ArticulationType::ALL
+    ArticulationType::reported(results.iter().map(|r| r.articulation))
         .iter()
         .map(|&t| {
             let rs: Vec<&BaselineResult> = results.iter().filter(|r| r.articulation == t).collect();

@@ -84,7 +84,7 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
 
 /// Refuses a weights file with a NaN or infinite value: such a network ranks nothing, and a
 /// query with it would report "no plan found" as if it had searched.
-pub(crate) fn check_finite_weights(path: &Path) -> Result<(), RankError> {
+pub fn check_finite_weights(path: &Path) -> Result<(), RankError> {
     use safetensors::tensor::Dtype;
     let bytes = std::fs::read(path).map_err(|e| err(path, e))?;
     let tensors = safetensors::SafeTensors::deserialize(&bytes)

@@ -335,6 +335,8 @@ pub fn lift(
         category: annotation.category,
         articulation: annotation.articulation,
         hinge_side: annotation.hinge_side,
+        hinge_offset: None,
+        direction: None,
         face,
         handle: Handle {
             position: handle_on_plane + n * defaults.handle_standoff,

@@ -46,6 +46,7 @@ fn type_color(t: ArticulationType) -> [u8; 3] {
         ArticulationType::VerticalHinge => [60, 110, 210],
         ArticulationType::DownHinge => [235, 140, 40],
         ArticulationType::UpHinge => [200, 60, 190],
+        ArticulationType::Sliding => [0, 170, 170],
     }
 }
 
@@ -152,14 +153,31 @@ pub fn render_overview(
             canvas.dot(cam, &o.handle.position, 2, [220, 30, 30]);
         }
     }
-    // Legend: one swatch per articulation type, top-left.
-    for (k, t) in ArticulationType::ALL.iter().enumerate() {
-        for y in 10..22 {
-            for x in 10 + 30 * k as u32..32 + 30 * k as u32 {
-                canvas.image.put_pixel(x, y, image::Rgb(type_color(*t)));
+    // Legend, top-left: a swatch and the name of each articulation type, then the axis, handle
+    // and approach marks.
+    let mut entries: Vec<([u8; 3], &str)> = ArticulationType::ALL
+        .iter()
+        .map(|t| (type_color(*t), t.as_str()))
+        .collect();
+    entries.extend([
+        ([230, 200, 0], "hinge axis"),
+        ([220, 30, 30], "handle"),
+        ([20, 20, 20], "approach"),
+    ]);
+    for (k, (color, _)) in entries.iter().enumerate() {
+        let y0 = 10 + 18 * k as u32;
+        for y in y0..(y0 + 12).min(height) {
+            for x in 10..(22).min(width) {
+                canvas.image.put_pixel(x, y, image::Rgb(*color));
             }
         }
     }
+    let labels: Vec<(i32, &str)> = entries
+        .iter()
+        .enumerate()
+        .map(|(k, (_, name))| (10 + 18 * k as i32, *name))
+        .collect();
+    crate::plot::draw_labels(&mut canvas.image, 28, &labels);
     canvas.image.save(out).map_err(|e| OverviewError::Write {
         path: out.display().to_string(),
         reason: e.to_string(),

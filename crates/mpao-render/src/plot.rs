@@ -211,3 +211,16 @@ fn viridis(v: f64) -> RGBColor {
     let c = |k: usize| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8;
     RGBColor(c(0), c(1), c(2))
 }
+
+/// Writes `labels` (top y in pixels, text) at x = `left` onto `image`, in the embedded font.
+pub fn draw_labels(image: &mut image::RgbImage, left: i32, labels: &[(i32, &str)]) {
+    register_font();
+    let (w, h) = image.dimensions();
+    let area = BitMapBackend::with_buffer(image.as_mut(), (w, h)).into_drawing_area();
+    let style = TextStyle::from(("sans-serif", 14).into_font()).color(&BLACK);
+    for (top, text) in labels {
+        // Drawing text into an in-memory buffer fails only for glyphs the font lacks.
+        let _ = area.draw_text(text, &style, (left, *top));
+    }
+    let _ = area.present();
+}

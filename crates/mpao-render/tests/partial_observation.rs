@@ -29,6 +29,8 @@ fn drawer_scene(extra: Vec<StaticElement>) -> Scene {
         category: Category::Drawer,
         articulation: ArticulationType::Prismatic,
         hinge_side: None,
+        hinge_offset: None,
+        direction: None,
         handle: Handle {
             position: face.center + face.normal * 0.035 + Vector3::z() * 0.04,
             direction: face.right(),

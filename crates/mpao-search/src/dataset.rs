@@ -16,7 +16,7 @@
 //! only complete files; a rerun skips them. No timestamps or host names: the same world and code
 //! give the same bytes.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -83,8 +83,8 @@ impl Manifest {
     }
 
     /// The identity one object file of this dataset must carry.
-    fn object_identity(&self, object: &str) -> HashMap<String, String> {
-        HashMap::from([
+    fn object_identity(&self, object: &str) -> BTreeMap<String, String> {
+        BTreeMap::from([
             ("format".to_string(), OBJECT_FORMAT.to_string()),
             ("object".to_string(), object.to_string()),
             ("world_hash".to_string(), self.world_hash.clone()),
@@ -193,12 +193,19 @@ fn tensors(labels: &[CandidateLabel]) -> [(String, Vec<u8>, Dtype); 4] {
 }
 
 /// Serialises the four tensors with shape `[SIZE]` (`rows: None`) or `[rows, SIZE]`.
+/// The safetensors metadata key holding a file's identity, as one JSON object with sorted keys:
+/// safetensors keeps its metadata in a `HashMap`, whose order would change the bytes from run to
+/// run if each field were a key of its own.
+const IDENTITY_KEY: &str = "mpao_identity";
+
 fn serialize(
     rows: Option<usize>,
     parts: [(String, Vec<u8>, Dtype); 4],
-    metadata: Option<HashMap<String, String>>,
+    identity: BTreeMap<String, String>,
     path: &Path,
 ) -> Result<Vec<u8>, DatasetError> {
+    let identity = serde_json::to_string(&identity).map_err(|e| format_err(path, e.to_string()))?;
+    let metadata = Some(HashMap::from([(IDENTITY_KEY.to_string(), identity)]));
     let shape = match rows {
         None => vec![SIZE],
         Some(n) => vec![n, SIZE],
@@ -228,7 +235,7 @@ pub fn write_object(
     let bytes = serialize(
         None,
         tensors(labels),
-        Some(manifest.object_identity(object)),
+        manifest.object_identity(object),
         &path,
     )?;
     write_atomic(&path, &bytes)
@@ -246,7 +253,12 @@ pub fn read_object_of(
     let st = deserialize(&bytes, &path)?;
     let (_, metadata) = SafeTensors::read_metadata(&bytes)
         .map_err(|e| format_err(&path, format!("not a safetensors file: {e:?}")))?;
-    let recorded = metadata.metadata().clone().unwrap_or_default();
+    let recorded: BTreeMap<String, String> = metadata
+        .metadata()
+        .as_ref()
+        .and_then(|m| m.get(IDENTITY_KEY))
+        .and_then(|json| serde_json::from_str(json).ok())
+        .unwrap_or_default();
     let expected = manifest.object_identity(object);
     for key in [
         "format",
@@ -410,7 +422,8 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
         all.extend(read_object_of(dir, &manifest, o)?);
     }
     let path = dir.join("labels.safetensors");
-    let metadata = HashMap::from([
+    let identity = BTreeMap::from([
+        ("format".to_string(), "mpao-labels".to_string()),
         ("world_hash".to_string(), manifest.world_hash.clone()),
         ("theta_hash".to_string(), manifest.theta.hash()),
         (
@@ -418,12 +431,7 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
             manifest.seqik_substeps.to_string(),
         ),
     ]);
-    let bytes = serialize(
-        Some(manifest.objects.len()),
-        tensors(&all),
-        Some(metadata),
-        &path,
-    )?;
+    let bytes = serialize(Some(manifest.objects.len()), tensors(&all), identity, &path)?;
     write_atomic(&path, &bytes)?;
     Ok(manifest.objects.len())
 }

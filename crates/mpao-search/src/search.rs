@@ -191,7 +191,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Table II from per-object search results.
 pub fn table_two(results: &[ObjectSearch]) -> Vec<TableTwoRow> {
-    ArticulationType::ALL
+    ArticulationType::reported(results.iter().map(|r| r.articulation))
         .iter()
         .map(|&t| {
             let rows: Vec<&ObjectSearch> = results.iter().filter(|r| r.articulation == t).collect();
@@ -236,7 +236,7 @@ pub fn success_vs_threshold(
     results: &[ObjectSearch],
     thresholds: &[f64],
 ) -> Vec<(ArticulationType, Vec<f64>)> {
-    ArticulationType::ALL
+    ArticulationType::reported(results.iter().map(|r| r.articulation))
         .iter()
         .map(|&t| {
             let rows: Vec<&ObjectSearch> = results.iter().filter(|r| r.articulation == t).collect();

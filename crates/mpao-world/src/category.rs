@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::object::ArticulationType;
+use crate::articulation::ArticulationType;
 
 /// Object category (the paper has 10 across kitchens and bathrooms).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -28,6 +28,10 @@ pub enum Category {
     VanityDoor,
     /// Toilet lid (lifts about its own axis at the back).
     ToiletLid,
+    /// Sliding cabinet or wardrobe door (slides sideways in its plane); not in the paper.
+    SlidingDoor,
+    /// Sliding window sash (slides up or sideways in its plane); not in the paper.
+    SlidingWindow,
 }
 
 /// Documented per-category defaults used by the generator.
@@ -42,8 +46,8 @@ pub struct CategoryDefaults {
 }
 
 impl Category {
-    /// All ten categories.
-    pub const ALL: [Self; 10] = [
+    /// Every category: the paper's ten, then the sliding panels.
+    pub const ALL: [Self; 12] = [
         Self::Drawer,
         Self::BaseCabinetDoor,
         Self::WallCabinetDoor,
@@ -54,6 +58,8 @@ impl Category {
         Self::MicrowaveDoor,
         Self::VanityDoor,
         Self::ToiletLid,
+        Self::SlidingDoor,
+        Self::SlidingWindow,
     ];
 
     /// snake_case name used in files and reports.
@@ -69,6 +75,8 @@ impl Category {
             Self::MicrowaveDoor => "microwave_door",
             Self::VanityDoor => "vanity_door",
             Self::ToiletLid => "toilet_lid",
+            Self::SlidingDoor => "sliding_door",
+            Self::SlidingWindow => "sliding_window",
         }
     }
 
@@ -80,13 +88,15 @@ impl Category {
             Self::WallCabinetDoor => matches!(articulation, VerticalHinge | UpHinge),
             Self::OvenDoor | Self::DishwasherDoor => articulation == DownHinge,
             Self::ToiletLid => articulation == UpHinge,
+            Self::SlidingDoor | Self::SlidingWindow => articulation == Sliding,
             _ => articulation == VerticalHinge,
         }
     }
 
     /// Realistic defaults: drawers pull out 0.35 m (about 75% of a 0.5 m runner); side-hinged
-    /// doors open 90°; oven and dishwasher doors lower 85° to nearly flat; flip-up cabinet doors
-    /// and toilet lids lift 100° and rest past vertical.
+    /// doors open 90°, microwave doors 120° (their stop); oven and dishwasher doors lower 85° to
+    /// nearly flat; flip-up cabinet doors and toilet lids lift 100° and rest past vertical;
+    /// sliding doors and sashes slide 0.3 m (half of a typical 0.6 m panel).
     pub fn defaults(self) -> CategoryDefaults {
         let deg = std::f64::consts::PI / 180.0;
         let (range, part_depth, handle_standoff) = match self {
@@ -97,8 +107,10 @@ impl Category {
             Self::FridgeDoor => (90.0 * deg, 0.07, 0.05),
             Self::OvenDoor => (85.0 * deg, 0.05, 0.05),
             Self::DishwasherDoor => (85.0 * deg, 0.05, 0.035),
-            Self::MicrowaveDoor => (90.0 * deg, 0.04, 0.03),
+            Self::MicrowaveDoor => (120.0 * deg, 0.04, 0.03),
             Self::ToiletLid => (100.0 * deg, 0.02, 0.0),
+            Self::SlidingDoor => (0.3, 0.019, 0.0),
+            Self::SlidingWindow => (0.3, 0.03, 0.0),
         };
         CategoryDefaults {
             range,

@@ -1,7 +1,9 @@
 //! ArtObjSim for mpao: a kinematic simulator of articulated objects placed in cluttered scenes.
 //!
-//! - [`object`]: faces, handles, the four articulation types, axes, ranges, moving-part shapes, and
-//!   the kinematics placing the part and the grasp at any articulation value;
+//! - [`articulation`]: the articulation types (the paper's four and sliding panels), hinge axes and
+//!   offsets, and the motion as a rotation about any axis or a translation along any direction;
+//! - [`object`]: faces, handles, ranges, moving-part shapes, and the kinematics placing the part and
+//!   the grasp at any articulation value;
 //! - [`category`]: the ten categories and their documented defaults;
 //! - [`closed`]: the closed parts and handle bars of the other objects, obstacles while one is
 //!   articulated;
@@ -12,6 +14,7 @@
 //! - [`id`]: the ids that become file names, checked where read and written;
 //! - [`import`]: real scans (OBJ/PLY meshes) with lifted objects as scenes.
 
+pub mod articulation;
 pub mod category;
 pub mod closed;
 mod error;
@@ -27,7 +30,8 @@ pub mod stats;
 pub mod validate;
 pub mod voxels;
 
+pub use articulation::{ArticulationType, Axis, HingeOffset, HingeSide, Motion};
 pub use category::Category;
 pub use error::WorldError;
-pub use object::{ArticulatedObject, ArticulationType, Axis, Face, Handle, HingeSide, PartShape};
+pub use object::{ArticulatedObject, Face, Handle, PartShape};
 pub use scene::{ElementKind, OrientedBox, Room, RoomKind, Scene, Split, StaticElement, World};

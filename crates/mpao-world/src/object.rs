@@ -6,51 +6,8 @@ use mpao_robot::pose::Pose;
 use nalgebra::{Rotation3, Translation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
+pub use crate::articulation::{ArticulationType, Axis, HingeOffset, HingeSide, Motion};
 use crate::category::Category;
-
-/// How the part moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ArticulationType {
-    /// Pulled straight out along the face normal (drawers).
-    Prismatic,
-    /// Turns about a vertical edge of the face (cabinet, fridge, microwave doors).
-    VerticalHinge,
-    /// Turns about the bottom edge, top coming toward the robot (oven, dishwasher doors).
-    DownHinge,
-    /// Turns about the top edge or a lid's own axis, lifting up (toilet lids, flip-up cabinets).
-    UpHinge,
-}
-
-impl ArticulationType {
-    /// All four types, in Table I's order.
-    pub const ALL: [Self; 4] = [
-        Self::Prismatic,
-        Self::VerticalHinge,
-        Self::DownHinge,
-        Self::UpHinge,
-    ];
-
-    /// snake_case name used in files and reports.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Prismatic => "prismatic",
-            Self::VerticalHinge => "vertical_hinge",
-            Self::DownHinge => "down_hinge",
-            Self::UpHinge => "up_hinge",
-        }
-    }
-}
-
-/// Which vertical edge a vertical hinge sits on, as seen by someone facing the closed face.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HingeSide {
-    /// The left edge.
-    Left,
-    /// The right edge.
-    Right,
-}
 
 /// The front face of the part, closed: a rectangle in 3D.
 ///
@@ -105,16 +62,6 @@ pub struct Handle {
     pub direction: Vector3<f64>,
 }
 
-/// A rotation axis: a point on it and a unit direction. Positive angles open the part.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Axis {
-    /// A point on the axis (m, scene frame).
-    pub point: Vector3<f64>,
-    /// Unit direction, oriented so that a positive rotation opens the part (right-hand rule).
-    pub direction: Vector3<f64>,
-}
-
 /// Geometry of the moving part in the face frame (x right, y up, z normal; origin at the face
 /// centre); the outer face is the plane z = 0 and the part extends to z = −depth.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -157,11 +104,20 @@ pub struct ArticulatedObject {
     /// For vertical hinges: which edge the hinge is on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hinge_side: Option<HingeSide>,
+    /// For hinges without an explicit `axis`: where the pivot sits relative to the face edge
+    /// (default: on the edge itself).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hinge_offset: Option<HingeOffset>,
+    /// For prismatic parts: the unit direction of the pull (default: the face normal); for
+    /// sliding panels: the unit direction they slide in, in the face plane (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<Vector3<f64>>,
     /// The closed front face.
     pub face: Face,
     /// The grasp point.
     pub handle: Handle,
-    /// Hinge axis: explicit for toilet lids, otherwise derived from the face edge (see [`ArticulatedObject::hinge_axis`]).
+    /// Hinge axis: explicit for toilet lids (or any hinge), otherwise derived from the face edge
+    /// and `hinge_offset` (see [`ArticulatedObject::hinge_axis`]). Only hinges have one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axis: Option<Axis>,
     /// Full range: pull distance (m) for prismatic parts, opening angle (rad) for hinges.
@@ -171,10 +127,11 @@ pub struct ArticulatedObject {
 }
 
 impl ArticulatedObject {
-    /// The hinge axis (for hinged parts): the explicit one, or the face edge the type implies,
-    /// oriented so that positive angles swing the part out toward the normal.
+    /// The hinge axis (for hinged parts): the explicit one, or the face edge the type implies
+    /// moved by `hinge_offset`, oriented so that positive angles swing the part out toward the
+    /// normal.
     pub fn hinge_axis(&self) -> Option<Axis> {
-        if self.articulation == ArticulationType::Prismatic {
+        if !self.articulation.is_hinge() {
             return None;
         }
         if let Some(axis) = self.axis {
@@ -182,19 +139,45 @@ impl ArticulatedObject {
         }
         let f = &self.face;
         let (w, h) = (f.width / 2.0, f.height / 2.0);
-        let (point, along) = match self.articulation {
+        // The edge's midpoint, the edge direction, and the in-plane direction away from the face.
+        let (edge, along, away) = match self.articulation {
             ArticulationType::VerticalHinge => match self.hinge_side.unwrap_or(HingeSide::Left) {
-                HingeSide::Left => (f.point(-w, 0.0), f.up),
-                HingeSide::Right => (f.point(w, 0.0), f.up),
+                HingeSide::Left => (f.point(-w, 0.0), f.up, -f.right()),
+                HingeSide::Right => (f.point(w, 0.0), f.up, f.right()),
             },
-            ArticulationType::DownHinge => (f.point(0.0, -h), f.right()),
-            ArticulationType::UpHinge => (f.point(0.0, h), f.right()),
-            ArticulationType::Prismatic => unreachable!("handled above"),
+            ArticulationType::DownHinge => (f.point(0.0, -h), f.right(), -f.up),
+            _ => (f.point(0.0, h), f.right(), f.up),
         };
+        let offset = self.hinge_offset.unwrap_or_default();
+        let point = edge - f.normal * offset.behind + away * offset.beyond_edge;
         Some(Axis {
             point,
             direction: opening_direction(point, along, &self.handle.position, &f.normal),
         })
+    }
+
+    /// Unit direction a translating part moves in: the explicit `direction`, or the face normal
+    /// for a prismatic part without one; `None` for hinges.
+    pub fn travel_direction(&self) -> Option<Vector3<f64>> {
+        match self.articulation {
+            ArticulationType::Prismatic => Some(self.direction.unwrap_or(self.face.normal)),
+            ArticulationType::Sliding => self.direction,
+            _ => None,
+        }
+    }
+
+    /// How the part moves: about its hinge axis, or along its travel direction. A sliding panel
+    /// without a direction (refused by validation) stays put.
+    pub fn motion(&self) -> Motion {
+        match (self.hinge_axis(), self.travel_direction()) {
+            (Some(axis), _) => Motion::Rotation {
+                point: axis.point,
+                direction: Unit::new_normalize(axis.direction),
+            },
+            (None, direction) => Motion::Translation {
+                direction: Unit::new_normalize(direction.unwrap_or(self.face.normal)),
+            },
+        }
     }
 
     /// Horizontal unit direction out of the object toward where a robot or camera would stand:
@@ -213,20 +196,7 @@ impl ArticulatedObject {
 
     /// Placement of the moving part at articulation `value` relative to closed (scene frame).
     pub fn part_motion(&self, value: f64) -> Pose {
-        match self.hinge_axis() {
-            None => Pose::from_parts(
-                Translation3::from(self.face.normal * value),
-                Rotation3::identity(),
-            ),
-            Some(axis) => {
-                let rotation =
-                    Rotation3::from_axis_angle(&Unit::new_normalize(axis.direction), value);
-                Pose::from_parts(
-                    Translation3::from(axis.point - rotation * axis.point),
-                    rotation,
-                )
-            }
-        }
+        self.motion().pose_at(value)
     }
 
     /// Pose of the closed part's face frame in the scene (x right, y up, z normal).
@@ -307,6 +277,8 @@ mod tests {
             category: Category::BaseCabinetDoor,
             articulation: ArticulationType::VerticalHinge,
             hinge_side: Some(side),
+            hinge_offset: None,
+            direction: None,
             handle: Handle {
                 position: face.point(handle_x, 0.0) + face.normal * 0.03,
                 direction: Vector3::z(),

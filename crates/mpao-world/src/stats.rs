@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::object::ArticulationType;
+use crate::articulation::ArticulationType;
 use crate::scene::{Split, World};
 
 /// Counts for one split (or the total).
@@ -22,6 +22,8 @@ pub struct SplitStats {
     pub down_hinge: usize,
     /// Horizontal up-hinges (toilet lids, flip-up cabinets).
     pub up_hinge: usize,
+    /// Sliding panels (sliding cabinet doors, window sashes): not one of the paper's types.
+    pub sliding: usize,
     /// Objects per category.
     pub categories: BTreeMap<&'static str, usize>,
 }
@@ -34,6 +36,7 @@ impl SplitStats {
             ArticulationType::VerticalHinge => self.vertical_hinge,
             ArticulationType::DownHinge => self.down_hinge,
             ArticulationType::UpHinge => self.up_hinge,
+            ArticulationType::Sliding => self.sliding,
         }
     }
 }
@@ -69,6 +72,7 @@ pub fn world_stats(world: &World) -> WorldStats {
                     ArticulationType::VerticalHinge => target.vertical_hinge += 1,
                     ArticulationType::DownHinge => target.down_hinge += 1,
                     ArticulationType::UpHinge => target.up_hinge += 1,
+                    ArticulationType::Sliding => target.sliding += 1,
                 }
                 *target.categories.entry(o.category.as_str()).or_default() += 1;
             }
@@ -100,5 +104,9 @@ pub fn stats_markdown(stats: &WorldStats) -> String {
     out += &row("# Vertical Hinge (e.g. Cabinet)", &|c| c.vertical_hinge);
     out += &row("# Horizontal Down-hinge (e.g. Oven)", &|c| c.down_hinge);
     out += &row("# Horizontal Up-hinge (e.g. Toilet lid)", &|c| c.up_hinge);
+    // Not a row of the paper's table: shown only for worlds that have sliding panels.
+    if stats.total.sliding > 0 {
+        out += &row("# Sliding (e.g. sliding door, window sash)", &|c| c.sliding);
+    }
     out
 }

@@ -1,12 +1,14 @@
 //! Semantic validation of scenes: finite numbers, sane sizes, unit vectors, handles on their face,
-//! axes on a face edge, ranges within what the articulation type allows.
+//! hinge axes near their part and as vertical or horizontal as their type, pull and slide
+//! directions, ranges within what the articulation type allows, and handles that move.
 
 use std::path::Path;
 
 use nalgebra::Vector3;
 
+use crate::articulation::ArticulationType;
 use crate::id::check_id;
-use crate::object::{ArticulatedObject, ArticulationType, PartShape};
+use crate::object::{ArticulatedObject, PartShape};
 use crate::scene::Scene;
 use crate::WorldError;
 
@@ -82,6 +84,224 @@ fn unit(v: &Vector3<f64>, field: &str, path: &Path) -> Result<(), WorldError> {
     Ok(())
 }
 
+/// Shortest handle travel over the full range accepted (m): a part whose handle does not move
+/// cannot be articulated by pulling it.
+pub const MIN_HANDLE_TRAVEL: f64 = 0.02;
+/// Farthest an explicit hinge axis may pass from the part's closed box (m): real pivots sit at
+/// the door's back edge or inside the carcass, a few centimetres from the face.
+pub const MAX_AXIS_DISTANCE: f64 = 0.10;
+/// Largest angle between a vertical hinge's axis and the vertical, or between a horizontal
+/// hinge's axis and the horizontal (degrees).
+pub const MAX_AXIS_TILT_DEG: f64 = 20.0;
+/// Largest angle between a prismatic pull and the face normal (degrees).
+pub const MAX_PULL_ANGLE_DEG: f64 = 45.0;
+/// Largest angle between a sliding panel's direction and its face plane (degrees).
+pub const MAX_SLIDE_TILT_DEG: f64 = 10.0;
+/// Bounds of `hinge_offset.behind` and `hinge_offset.beyond_edge` (m).
+pub const HINGE_OFFSET_RANGE: std::ops::RangeInclusive<f64> = -0.05..=0.10;
+
+fn refuse_field(
+    present: bool,
+    name: &str,
+    why: &str,
+    field: &str,
+    path: &Path,
+) -> Result<(), WorldError> {
+    if present {
+        Err(WorldError::invalid(
+            path,
+            format!("{field}.{name}"),
+            why.to_string(),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// A hinge: its axis (explicit, or the face edge moved by `hinge_offset`) must lie along the
+/// part, within [`MAX_AXIS_DISTANCE`] of its closed box, and be vertical or horizontal as the
+/// type says.
+fn validate_hinge(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    refuse_field(
+        o.direction.is_some(),
+        "direction",
+        "is for prismatic and sliding parts; a hinge turns about its axis",
+        field,
+        path,
+    )?;
+    if o.range > std::f64::consts::PI {
+        return Err(bad(
+            "range",
+            format!(
+                "{} rad is more than half a turn: ranges are radians for hinges",
+                o.range
+            ),
+        ));
+    }
+    if o.articulation == ArticulationType::VerticalHinge
+        && o.hinge_side.is_none()
+        && o.axis.is_none()
+    {
+        return Err(bad(
+            "hinge_side",
+            "a vertical hinge needs hinge_side (left/right) or an explicit axis".into(),
+        ));
+    }
+    if let Some(offset) = &o.hinge_offset {
+        if o.axis.is_some() {
+            return Err(bad(
+                "hinge_offset",
+                "is for axes derived from a face edge; an explicit axis already places the pivot"
+                    .into(),
+            ));
+        }
+        for (name, v) in [
+            ("behind", offset.behind),
+            ("beyond_edge", offset.beyond_edge),
+        ] {
+            if !(v.is_finite() && HINGE_OFFSET_RANGE.contains(&v)) {
+                return Err(bad(
+                    &format!("hinge_offset.{name}"),
+                    format!(
+                        "{v} m is outside {}…{} m",
+                        HINGE_OFFSET_RANGE.start(),
+                        HINGE_OFFSET_RANGE.end()
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(axis) = &o.axis {
+        finite_vec(&axis.point, || format!("{field}.axis.point"), path)?;
+        unit(&axis.direction, &format!("{field}.axis.direction"), path)?;
+    }
+    let Some(axis) = o.hinge_axis() else {
+        return Ok(());
+    };
+    let distance = axis_distance_to_part(o, &axis);
+    if distance > MAX_AXIS_DISTANCE {
+        return Err(bad(
+            "axis",
+            format!(
+                "passes {distance:.3} m from the part's closed box (at most {MAX_AXIS_DISTANCE} m): \
+                 a hinge's pivot lies on or near the part"
+            ),
+        ));
+    }
+    let vertical = axis.direction.z.abs();
+    let tilt = if o.articulation == ArticulationType::VerticalHinge {
+        vertical.clamp(0.0, 1.0).acos().to_degrees()
+    } else {
+        vertical.clamp(0.0, 1.0).asin().to_degrees()
+    };
+    if tilt > MAX_AXIS_TILT_DEG {
+        let want = if o.articulation == ArticulationType::VerticalHinge {
+            "vertical"
+        } else {
+            "horizontal"
+        };
+        return Err(bad(
+            "axis.direction",
+            format!(
+                "is {tilt:.1}° from {want} (at most {MAX_AXIS_TILT_DEG}° for a {})",
+                o.articulation.as_str()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The shortest distance between the axis line and the part's closed box (the face rectangle
+/// extruded `depth` behind it), sampled along the line every millimetre-scale step.
+fn axis_distance_to_part(o: &ArticulatedObject, axis: &crate::Axis) -> f64 {
+    let f = &o.face;
+    let half = Vector3::new(f.width / 2.0, f.height / 2.0, o.part.depth() / 2.0);
+    let centre = f.center - f.normal * half.z;
+    let to_box = |p: Vector3<f64>| {
+        let d = p - centre;
+        let local = Vector3::new(d.dot(&f.right()), d.dot(&f.up), d.dot(&f.normal));
+        let outside = local.abs() - half;
+        outside.sup(&Vector3::zeros()).norm()
+    };
+    let direction = axis.direction.normalize();
+    // The closest point of the line to the box's centre, then a walk either side of it.
+    let t0 = (centre - axis.point).dot(&direction);
+    let reach = half.norm() + MAX_AXIS_DISTANCE;
+    (-400..=400)
+        .map(|k| to_box(axis.point + direction * (t0 + reach * f64::from(k) / 400.0)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A prismatic pull or a sliding panel: a unit direction, within [`MAX_PULL_ANGLE_DEG`] of the
+/// normal (pull) or within [`MAX_SLIDE_TILT_DEG`] of the face plane (slide).
+fn validate_translation(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    let kind = o.articulation.as_str();
+    let advice = format!(
+        "is for hinges; a {kind} part moves along `direction` (default for prismatic: the face \
+         normal; for a panel sliding in its own plane use articulation \"sliding\")"
+    );
+    refuse_field(o.axis.is_some(), "axis", &advice, field, path)?;
+    refuse_field(o.hinge_side.is_some(), "hinge_side", &advice, field, path)?;
+    refuse_field(
+        o.hinge_offset.is_some(),
+        "hinge_offset",
+        &advice,
+        field,
+        path,
+    )?;
+    if o.range > 1.5 {
+        return Err(bad(
+            "range",
+            format!(
+                "{} m is implausible: ranges are metres for {kind} parts (at most 1.5)",
+                o.range
+            ),
+        ));
+    }
+    let direction = match (o.articulation, &o.direction) {
+        (_, Some(d)) => {
+            unit(d, &format!("{field}.direction"), path)?;
+            *d
+        }
+        (ArticulationType::Sliding, None) => {
+            return Err(bad(
+                "direction",
+                "a sliding panel needs the unit direction it slides in (in the face plane)".into(),
+            ))
+        }
+        (_, None) => return Ok(()),
+    };
+    let along_normal = direction.dot(&o.face.normal);
+    if o.articulation == ArticulationType::Sliding {
+        let tilt = along_normal.clamp(-1.0, 1.0).asin().abs().to_degrees();
+        if tilt > MAX_SLIDE_TILT_DEG {
+            return Err(bad(
+                "direction",
+                format!(
+                    "leaves the face plane by {tilt:.1}° (at most {MAX_SLIDE_TILT_DEG}° for a sliding panel; \
+                     a part pulled out of its face is prismatic)"
+                ),
+            ));
+        }
+    } else {
+        let angle = along_normal.clamp(-1.0, 1.0).acos().to_degrees();
+        if angle > MAX_PULL_ANGLE_DEG {
+            return Err(bad(
+                "direction",
+                format!(
+                    "is {angle:.1}° from the face normal (at most {MAX_PULL_ANGLE_DEG}° for a pull; \
+                     a panel sliding in its own plane is articulation \"sliding\")"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Validates one object; `field` is its position in the manifest (`objects[3]`).
 pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
     let bad =
@@ -142,48 +362,20 @@ pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Resul
     if !o.range.is_finite() || o.range <= 0.0 {
         return Err(bad("range", format!("{} must be positive", o.range)));
     }
-    match o.articulation {
-        ArticulationType::Prismatic if o.range > 1.5 => {
-            return Err(bad(
-                "range",
-                format!(
-                    "{} m pull is implausible: ranges are metres for prismatic parts",
-                    o.range
-                ),
-            ))
-        }
-        ArticulationType::Prismatic => {}
-        _ if o.range > std::f64::consts::PI => {
-            return Err(bad(
-                "range",
-                format!(
-                    "{} rad is more than half a turn: ranges are radians for hinges",
-                    o.range
-                ),
-            ))
-        }
-        ArticulationType::VerticalHinge if o.hinge_side.is_none() && o.axis.is_none() => {
-            return Err(bad(
-                "hinge_side",
-                "a vertical hinge needs hinge_side (left/right) or an explicit axis".into(),
-            ))
-        }
-        _ => {}
+    if o.articulation.is_hinge() {
+        validate_hinge(o, field, path)?;
+    } else {
+        validate_translation(o, field, path)?;
     }
-    if let Some(axis) = &o.axis {
-        finite_vec(&axis.point, || format!("{field}.axis.point"), path)?;
-        unit(&axis.direction, &format!("{field}.axis.direction"), path)?;
-        // The axis must run along the face: within 2 cm of its plane and of its rectangle.
-        let p = axis.point - f.center;
-        let along_normal =
-            p.dot(&f.normal).abs() + axis.direction.dot(&f.normal).abs() * f.width.max(f.height);
-        let (ax, ay) = (p.dot(&f.right()), p.dot(&f.up));
-        if along_normal > 0.05
-            || ax.abs() > f.width / 2.0 + 0.02
-            || ay.abs() > f.height / 2.0 + 0.02
-        {
-            return Err(bad("axis", format!("is off the face (point at ({ax:.3}, {ay:.3}) m in the face, {along_normal:.3} m out of its plane)")));
-        }
+    let moved = o.motion().displacement(&o.handle.position, o.range);
+    if moved < MIN_HANDLE_TRAVEL {
+        return Err(bad(
+            "range",
+            format!(
+                "the handle moves only {moved:.4} m over the full range (at least \
+                 {MIN_HANDLE_TRAVEL} m): the axis runs through the handle or the range is tiny"
+            ),
+        ));
     }
     let depth = o.part.depth();
     if !depth.is_finite() || depth <= 0.0 || depth > 2.0 {

@@ -336,7 +336,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             )
             .replace("\n## ", "\n### "),
     );
-    for t in mpao_world::ArticulationType::ALL {
+    for t in mpao_world::ArticulationType::reported(report.curves.iter().map(|c| c.articulation)) {
         md.push_str(&format!("![{0}](eval/fig6_{0}.png)\n", t.as_str()));
     }
     if let Some(id) = &pictured {

@@ -160,8 +160,8 @@ fn stats(a: &StatsArgs) -> Result<()> {
     let manifest = Manifest::read(&a.out)?;
     manifest.check_world(&a.out, &a.world)?;
     let mut counts = vec![[0usize; Reason::ALL.len()]; ArticulationType::ALL.len()];
-    let mut objects_with_success = [0usize; 4];
-    let mut objects = [0usize; 4];
+    let mut objects_with_success = [0usize; ArticulationType::ALL.len()];
+    let mut objects = [0usize; ArticulationType::ALL.len()];
     for scene in world.scenes.iter().filter(|s| s.split == split) {
         for o in &scene.objects {
             let labels = dataset::read_object_of(&a.out, &manifest, &o.id)?;
@@ -181,7 +181,17 @@ fn stats(a: &StatsArgs) -> Result<()> {
         print!(" {} |", r.as_str());
     }
     println!("\n|---|---|---|{}", "---|".repeat(Reason::ALL.len()));
-    for (t, row) in counts.iter().enumerate() {
+    let shown = ArticulationType::reported(
+        ArticulationType::ALL
+            .iter()
+            .copied()
+            .filter(|t| objects[*t as usize] > 0),
+    );
+    for (t, row) in counts
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| shown.contains(&ArticulationType::ALL[*t]))
+    {
         let total: usize = row.iter().sum::<usize>().max(1);
         print!(
             "| {} | {} | {:.1}% |",

@@ -18,7 +18,8 @@ use crate::robot_arg::RobotArgs;
 pub enum RobotCommand {
     /// Forward kinematics: `{"q":[…]}` per line in, the link's pose per line out.
     Fk(FkArgs),
-    /// Inverse kinematics: `{"translation":[…],"rotation":[[…]×3],"q_seed":[…]?}` per line in.
+    /// Inverse kinematics: `{"translation":[…],"rotation":[[…]×3],"q_seed":[…]?}` per line in
+    /// (lines of `robot fk`'s output are accepted: their `q` is not used as a seed).
     Ik(IkArgs),
 }
 
@@ -132,7 +133,20 @@ fn ik(args: IkArgs) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for_each_input_line(|line, value| {
         let obj = JsonObject::new(value, format!("stdin line {line}"))?;
-        obj.only(&["translation", "rotation", "q_seed"])?;
+        // A line of `mpao robot fk`'s output is a target too: its `q` is not a seed, and its
+        // `link` must be the link solved for.
+        obj.only(&["translation", "rotation", "q_seed", "q", "link"])?;
+        if let Some(link) = obj.get("link") {
+            if link.as_str() != Some(chain.tip_link.as_str()) {
+                return Err(obj.error(
+                    "link",
+                    format!(
+                        "{link} is not the link solved for ({}; see --link)",
+                        chain.tip_link
+                    ),
+                ));
+            }
+        }
         let target = obj.pose()?;
         let seed = match obj.get("q_seed") {
             Some(_) => Some(obj.numbers("q_seed", Some(chain.dof()))?),

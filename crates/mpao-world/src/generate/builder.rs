@@ -88,6 +88,8 @@ impl SceneBuilder {
             category,
             articulation,
             hinge_side,
+            hinge_offset: None,
+            direction: None,
             face,
             handle: Handle {
                 position,
@@ -131,6 +133,8 @@ impl SceneBuilder {
             category: Category::ToiletLid,
             articulation: ArticulationType::UpHinge,
             hinge_side: None,
+            hinge_offset: None,
+            direction: None,
             handle: Handle {
                 position: tip,
                 direction: face.right(),

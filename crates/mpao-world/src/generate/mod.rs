@@ -50,7 +50,7 @@ impl Preset {
     }
 }
 
-/// Scenes and per-type object counts of one split (types in [`ArticulationType::ALL`] order).
+/// Scenes and per-type object counts of one split (types in [`ArticulationType::PAPER`] order).
 #[derive(Clone, Copy, Debug)]
 pub struct SplitTarget {
     /// The split.
@@ -154,7 +154,7 @@ fn generate_split(
                 if have.iter().zip(&counts).any(|(h, c)| h < c) {
                     continue; // not enough of some type this time: draw again
                 }
-                for (t, (&h, &c)) in ArticulationType::ALL.iter().zip(have.iter().zip(&counts)) {
+                for (t, (&h, &c)) in ArticulationType::PAPER.iter().zip(have.iter().zip(&counts)) {
                     drop_objects(&mut scenes, &mut rng, *t, h - c);
                 }
             }
@@ -175,7 +175,7 @@ fn generate_split(
 fn count_by_type(scenes: &[Scene]) -> [usize; 4] {
     let mut counts = [0; 4];
     for o in scenes.iter().flat_map(|s| &s.objects) {
-        counts[ArticulationType::ALL
+        counts[ArticulationType::PAPER
             .iter()
             .position(|t| *t == o.articulation)
             .expect("known type")] += 1;
@@ -210,7 +210,7 @@ fn cap_scene(scene: &mut Scene, rng: &mut ChaCha8Rng, cap: usize) {
     let mut order: Vec<usize> = (0..scene.objects.len()).collect();
     order.shuffle(rng);
     let mut keep = Vec::new();
-    for t in ArticulationType::ALL {
+    for t in ArticulationType::PAPER {
         if let Some(&i) = order.iter().find(|&&i| scene.objects[i].articulation == t) {
             keep.push(i);
         }
@@ -330,7 +330,7 @@ mod tests {
         assert_eq!(world.scenes.len(), 4);
         let stats = world_stats(&world);
         assert!(stats.total.objects <= 40);
-        for t in ArticulationType::ALL {
+        for t in ArticulationType::PAPER {
             assert!(stats.total.of_type(t) > 0, "{t:?}");
         }
     }
