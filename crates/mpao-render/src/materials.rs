@@ -201,6 +201,7 @@ fn albedo(palette: &Palette, material: Material, p: &Vector3<f64>, n: &Vector3<f
                 | Category::DishwasherDoor
                 | Category::MicrowaveDoor => [0.78, 0.79, 0.8],
                 Category::ToiletLid => [0.95, 0.95, 0.93],
+                Category::SlidingWindow => [0.72, 0.84, 0.9],
                 _ => palette.front,
             };
             scale(

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::articulation::ArticulationType;
+use crate::articulation::{ArticulationType, HingeOffset};
 
 /// Object category (the paper has 10 across kitchens and bathrooms).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -43,6 +43,12 @@ pub struct CategoryDefaults {
     pub part_depth: f64,
     /// How far the grasp point stands off the face (m).
     pub handle_standoff: f64,
+    /// Where the hinge's pivot sits relative to the hinge edge of the face (hinged categories;
+    /// zero for the others): a barrel hinge's knuckle at the door's edge, its pin at the door's
+    /// mid-thickness behind the face and as far beyond the edge (so the door clears its
+    /// neighbour up to 90°); a microwave's pin 3 cm beyond its edge, so the door can pass 90°
+    /// next to the appliance's body. Toilet lids have their own explicit axis.
+    pub hinge_offset: HingeOffset,
 }
 
 impl Category {
@@ -112,10 +118,25 @@ impl Category {
             Self::SlidingDoor => (0.3, 0.019, 0.0),
             Self::SlidingWindow => (0.3, 0.03, 0.0),
         };
+        let half = part_depth / 2.0;
+        let hinge_offset = match self {
+            Self::MicrowaveDoor => HingeOffset {
+                behind: 0.015,
+                beyond_edge: 0.03,
+            },
+            Self::Drawer | Self::ToiletLid | Self::SlidingDoor | Self::SlidingWindow => {
+                HingeOffset::default()
+            }
+            _ => HingeOffset {
+                behind: half,
+                beyond_edge: half,
+            },
+        };
         CategoryDefaults {
             range,
             part_depth,
             handle_standoff,
+            hinge_offset,
         }
     }
 }

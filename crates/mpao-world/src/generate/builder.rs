@@ -88,7 +88,9 @@ impl SceneBuilder {
             category,
             articulation,
             hinge_side,
-            hinge_offset: None,
+            hinge_offset: articulation
+                .is_hinge()
+                .then_some(defaults.hinge_offset),
             direction: None,
             face,
             handle: Handle {

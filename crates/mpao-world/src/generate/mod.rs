@@ -10,6 +10,7 @@ mod bathroom;
 mod builder;
 mod kitchen;
 mod room;
+mod utility;
 
 use nalgebra::{Vector2, Vector3};
 use rand::seq::SliceRandom;
@@ -127,11 +128,29 @@ pub fn generate_world(preset: Preset, seed: u64) -> World {
             preset == Preset::Small,
         ));
     }
+    if preset == Preset::Small {
+        scenes.push(generate_utility_scene(&format!("s{next_id:03}"), seed));
+    }
     World {
         preset: preset.as_str().into(),
         seed,
         scenes,
     }
+}
+
+/// The `small` preset's test scene of sliding panels (its own random stream, so the other
+/// scenes are those of a world without it).
+fn generate_utility_scene(id: &str, seed: u64) -> Scene {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(u64::MAX);
+    let mut b = SceneBuilder::new(id);
+    let room = RoomBox {
+        min: Vector2::new(0.0, 0.0),
+        max: Vector2::new(uniform(&mut rng, 3.2, 3.8), uniform(&mut rng, 2.8, 3.4)),
+        height: uniform(&mut rng, 2.4, 2.7),
+    };
+    utility::add_utility_room(&mut b, &mut rng, room);
+    finish_scene(b, id, Split::Test)
 }
 
 fn generate_split(
@@ -289,7 +308,12 @@ fn generate_house(rng: &mut ChaCha8Rng, id: &str, split: Split, small: bool) -> 
         bathroom::add_bathroom(&mut b, rng, room);
         x += bw + 2.0 * WALL;
     }
-    // One floor slab per room (its top is z = 0), under the room and its walls.
+    finish_scene(b, id, split)
+}
+
+/// The scene of builder `b`, with one floor slab per room (its top is z = 0) under the room and
+/// its walls.
+fn finish_scene(mut b: SceneBuilder, id: &str, split: Split) -> Scene {
     let floors: Vec<crate::scene::StaticElement> = b
         .rooms
         .iter()
@@ -327,11 +351,35 @@ mod tests {
     #[test]
     fn small_preset_is_small_and_has_every_type() {
         let world = generate_world(Preset::Small, 3);
-        assert_eq!(world.scenes.len(), 4);
+        assert_eq!(world.scenes.len(), 5);
         let stats = world_stats(&world);
-        assert!(stats.total.objects <= 40);
-        for t in ArticulationType::PAPER {
+        assert!(stats.total.objects <= 44);
+        for t in ArticulationType::ALL {
             assert!(stats.total.of_type(t) > 0, "{t:?}");
+        }
+        // The sliding panels are the last test scene's, and only there.
+        let utility = world.scenes.last().unwrap();
+        assert_eq!((utility.id.as_str(), utility.split), ("s004", Split::Test));
+        assert_eq!(stats.total.sliding, utility.objects.len());
+        assert!(utility
+            .objects
+            .iter()
+            .all(|o| o.articulation == ArticulationType::Sliding));
+        for o in &utility.objects {
+            crate::validate::validate_object(o, &o.id, std::path::Path::new("small"))
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
+    #[test]
+    fn the_paper_preset_has_no_sliding_panels_and_its_hinges_pivot_behind_the_face() {
+        let world = generate_world(Preset::Paper, 0);
+        let objects: Vec<&ArticulatedObject> = world.scenes.iter().flat_map(|s| &s.objects).collect();
+        assert!(objects.iter().all(|o| o.articulation != ArticulationType::Sliding));
+        for o in objects.iter().filter(|o| o.articulation.is_hinge() && o.axis.is_none()) {
+            let axis = o.hinge_axis().unwrap();
+            let behind = (o.face.center - axis.point).dot(&o.face.normal);
+            assert!(behind > 0.005 && behind <= 0.04, "{}: {behind}", o.id);
         }
     }
 }
