@@ -47,7 +47,8 @@ pub struct CategoryDefaults {
     /// zero for the others): a barrel hinge's knuckle at the door's edge, its pin at the door's
     /// mid-thickness behind the face and as far beyond the edge (so the door clears its
     /// neighbour up to 90°); a microwave's pin 3 cm beyond its edge, so the door can pass 90°
-    /// next to the appliance's body. Toilet lids have their own explicit axis.
+    /// next to the appliance's body. Oven and dishwasher doors pivot on their lower front edge
+    /// (the hinge arm runs into the cavity), toilet lids about their own explicit axis.
     pub hinge_offset: HingeOffset,
 }
 
@@ -124,9 +125,12 @@ impl Category {
                 behind: 0.015,
                 beyond_edge: 0.03,
             },
-            Self::Drawer | Self::ToiletLid | Self::SlidingDoor | Self::SlidingWindow => {
-                HingeOffset::default()
-            }
+            Self::Drawer
+            | Self::ToiletLid
+            | Self::SlidingDoor
+            | Self::SlidingWindow
+            | Self::OvenDoor
+            | Self::DishwasherDoor => HingeOffset::default(),
             _ => HingeOffset {
                 behind: half,
                 beyond_edge: half,

@@ -88,9 +88,7 @@ impl SceneBuilder {
             category,
             articulation,
             hinge_side,
-            hinge_offset: articulation
-                .is_hinge()
-                .then_some(defaults.hinge_offset),
+            hinge_offset: articulation.is_hinge().then_some(defaults.hinge_offset),
             direction: None,
             face,
             handle: Handle {

@@ -372,11 +372,16 @@ mod tests {
     }
 
     #[test]
-    fn the_paper_preset_has_no_sliding_panels_and_its_hinges_pivot_behind_the_face() {
+    fn the_paper_preset_has_no_sliding_panels_and_its_side_hinges_pivot_behind_the_face() {
         let world = generate_world(Preset::Paper, 0);
-        let objects: Vec<&ArticulatedObject> = world.scenes.iter().flat_map(|s| &s.objects).collect();
-        assert!(objects.iter().all(|o| o.articulation != ArticulationType::Sliding));
-        for o in objects.iter().filter(|o| o.articulation.is_hinge() && o.axis.is_none()) {
+        let objects: Vec<&ArticulatedObject> =
+            world.scenes.iter().flat_map(|s| &s.objects).collect();
+        assert!(objects
+            .iter()
+            .all(|o| o.articulation != ArticulationType::Sliding));
+        let side_hinged =
+            |o: &&&ArticulatedObject| o.articulation == ArticulationType::VerticalHinge;
+        for o in objects.iter().filter(side_hinged) {
             let axis = o.hinge_axis().unwrap();
             let behind = (o.face.center - axis.point).dot(&o.face.normal);
             assert!(behind > 0.005 && behind <= 0.04, "{}: {behind}", o.id);

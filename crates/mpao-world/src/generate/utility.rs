@@ -36,7 +36,11 @@ pub fn add_utility_room<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox
     b.add_static(
         ElementKind::Counter,
         "stone",
-        back.cuboid((s0 - 0.01, s0 + width + 0.01), (0.0, 0.46), (height, height + 0.03)),
+        back.cuboid(
+            (s0 - 0.01, s0 + width + 0.01),
+            (0.0, 0.46),
+            (height, height + 0.03),
+        ),
     );
     let half = width / 2.0;
     let (z0, z1) = (0.08, height - 0.02);
