@@ -8,10 +8,8 @@ use std::process::Command;
 
 use mpao_robot::{panda, KinematicsData};
 use mpao_search::theta::{random_arm_pool, ThetaSet};
-use mpao_world::{
-    ArticulatedObject, ArticulationType, Axis, Category, ElementKind, Face, Handle, HingeOffset,
-    HingeSide, PartShape, Scene, Split, StaticElement, World,
-};
+use mpao_world::furniture::{pieces, world_of};
+use mpao_world::{ArticulatedObject, ArticulationType, Axis, Category};
 use nalgebra::Vector3;
 
 fn mpao(args: &[&str]) -> std::process::Output {
@@ -19,150 +17,6 @@ fn mpao(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .expect("mpao runs")
-}
-
-/// A front facing −x at x = 1.4 (a robot stands at x < 1.4), `width` × `height`, centred at
-/// (y, z).
-fn front(y: f64, z: f64, width: f64, height: f64) -> Face {
-    Face {
-        center: Vector3::new(1.4, y, z),
-        width,
-        height,
-        normal: -Vector3::x(),
-        up: Vector3::z(),
-    }
-}
-
-fn object(
-    id: &str,
-    category: Category,
-    articulation: ArticulationType,
-    face: Face,
-    handle_xy: (f64, f64),
-    range: f64,
-) -> ArticulatedObject {
-    ArticulatedObject {
-        id: id.into(),
-        category,
-        articulation,
-        hinge_side: None,
-        hinge_offset: None,
-        direction: None,
-        handle: Handle {
-            position: face.point(handle_xy.0, handle_xy.1) + face.normal * 0.03,
-            direction: Vector3::z(),
-        },
-        face,
-        axis: None,
-        range,
-        part: PartShape::Box { depth: 0.02 },
-    }
-}
-
-/// One piece of furniture per scene (so each is searched beside its own carcass only): a wall
-/// cabinet whose hinge pivots 3 cm behind the face, a microwave door opening 120° about a pivot
-/// 3.5 cm beyond its edge, a door with an explicit axis 5 cm behind the face, a sliding cabinet
-/// door and a window sash sliding up.
-fn furniture() -> Vec<ArticulatedObject> {
-    let deg = std::f64::consts::PI / 180.0;
-    let mut cabinet = object(
-        "wall_cabinet",
-        Category::WallCabinetDoor,
-        ArticulationType::VerticalHinge,
-        front(0.0, 1.1, 0.4, 0.6),
-        (0.15, -0.2),
-        90.0 * deg,
-    );
-    cabinet.hinge_side = Some(HingeSide::Left);
-    cabinet.hinge_offset = Some(HingeOffset {
-        behind: 0.03,
-        beyond_edge: 0.0,
-    });
-    let mut microwave = object(
-        "microwave",
-        Category::MicrowaveDoor,
-        ArticulationType::VerticalHinge,
-        front(0.0, 1.0, 0.45, 0.3),
-        (0.18, 0.0),
-        120.0 * deg,
-    );
-    microwave.hinge_side = Some(HingeSide::Left);
-    microwave.hinge_offset = Some(HingeOffset {
-        behind: 0.01,
-        beyond_edge: 0.035,
-    });
-    let mut safe = object(
-        "safe",
-        Category::BaseCabinetDoor,
-        ArticulationType::VerticalHinge,
-        front(0.0, 0.8, 0.4, 0.5),
-        (0.15, 0.0),
-        100.0 * deg,
-    );
-    let hinge_edge = safe.face.point(-0.2, 0.0);
-    safe.axis = Some(Axis {
-        point: hinge_edge - safe.face.normal * 0.05,
-        direction: Vector3::z(),
-    });
-    let mut sliding_door = object(
-        "sliding_door",
-        Category::SlidingDoor,
-        ArticulationType::Sliding,
-        front(0.0, 0.6, 0.5, 0.7),
-        (0.2, 0.1),
-        0.3,
-    );
-    sliding_door.direction = Some(-sliding_door.face.right());
-    let mut sash = object(
-        "window_sash",
-        Category::SlidingWindow,
-        ArticulationType::Sliding,
-        front(0.0, 1.05, 0.6, 0.4),
-        (0.0, -0.15),
-        0.25,
-    );
-    sash.direction = Some(Vector3::z());
-    vec![cabinet, microwave, safe, sliding_door, sash]
-}
-
-fn world_of(objects: Vec<ArticulatedObject>) -> World {
-    let scenes = objects
-        .into_iter()
-        .enumerate()
-        .map(|(k, o)| Scene {
-            id: format!("f{k}"),
-            split: Split::Test,
-            rooms: vec![],
-            static_elements: vec![
-                StaticElement::aligned_box(
-                    "floor",
-                    ElementKind::Floor,
-                    [-1.5, -2.0, -0.05],
-                    [2.5, 2.0, 0.0],
-                ),
-                StaticElement::aligned_box(
-                    "carcass",
-                    ElementKind::Carcass,
-                    [
-                        1.42,
-                        o.face.center.y - o.face.width / 2.0 - 0.05,
-                        o.face.center.z - o.face.height / 2.0 - 0.03,
-                    ],
-                    [
-                        2.0,
-                        o.face.center.y + o.face.width / 2.0 + 0.05,
-                        o.face.center.z + o.face.height / 2.0 + 0.03,
-                    ],
-                ),
-            ],
-            objects: vec![o],
-        })
-        .collect();
-    World {
-        preset: "furniture".into(),
-        seed: 0,
-        scenes,
-    }
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -188,7 +42,7 @@ fn distance_to_handle_path(object: &ArticulatedObject, p: &Vector3<f64>) -> f64 
 #[test]
 fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_real_motion() {
     let dir = temp("world");
-    let objects = furniture();
+    let objects = pieces();
     mpao_world::io::save_world(&world_of(objects.clone()), &dir).unwrap();
     let chain = panda::chain(panda::TCP_LINK).unwrap();
     let theta = ThetaSet {
@@ -293,14 +147,11 @@ fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_re
 
 #[test]
 fn issue_20_a_prismatic_part_with_an_axis_is_refused_naming_it() {
-    let mut drawer = object(
-        "drawer",
-        Category::Drawer,
-        ArticulationType::Prismatic,
-        front(0.0, 0.7, 0.5, 0.2),
-        (0.0, 0.0),
-        0.3,
-    );
+    let mut drawer = pieces()[3].clone();
+    drawer.id = "drawer".into();
+    drawer.category = Category::Drawer;
+    drawer.articulation = ArticulationType::Prismatic;
+    drawer.direction = None;
     drawer.axis = Some(Axis {
         point: drawer.face.center,
         direction: Vector3::y(),

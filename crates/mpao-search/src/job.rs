@@ -63,7 +63,8 @@ impl Shard {
 pub struct LabelSettings {
     /// SeqIK's IK solves per interval between waypoints (recorded in the manifest).
     pub substeps: usize,
-    /// Skip candidates that cannot pass before decoding them (the labels are identical).
+    /// Skip candidates that cannot pass before decoding them (the feasibility labels are
+    /// identical either way; the failure reasons of rejected candidates differ).
     pub early_rejection: bool,
 }
 

@@ -9,6 +9,8 @@
 //!   articulated;
 //! - [`scene`]: static geometry (oriented boxes, also written as OBJ meshes) and objects, by split;
 //! - [`io`]: the on-disk format, with validation that names file, field and reason;
+//! - [`furniture`]: real furniture written in the world format (hinges behind the face, sliding
+//!   panels), as examples and for the end-to-end tests;
 //! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
 //! - [`stats`]: Table I of a world;
 //! - [`id`]: the ids that become file names, checked where read and written;
@@ -18,6 +20,7 @@ pub mod articulation;
 pub mod category;
 pub mod closed;
 mod error;
+pub mod furniture;
 pub mod generate;
 pub mod id;
 pub mod import;

@@ -71,7 +71,8 @@ pub struct LabelRunArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_parser = super::count_in(1, 1024))]
     pub(crate) threads: Option<usize>,
-    /// Skip the early rejections (slower; the labels are identical).
+    /// Skip the early rejections (slower; the same feasible/infeasible labels, but a rejected
+    /// candidate records the stage where its full decode failed instead of the early reason).
     #[arg(long)]
     pub(crate) no_early_rejection: bool,
     /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK, one state per
