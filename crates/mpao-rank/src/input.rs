@@ -2,7 +2,10 @@
 //! input resolution, and the training-time augmentations (colour jitter, small shifts that keep
 //! the marker inside the image).
 
+use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
+
+use crate::model::RankNetConfig;
 
 /// Per-channel mean of the normalisation (ImageNet's, so pretrained weights fit).
 pub const MEAN: [f32; 3] = [0.485, 0.456, 0.406];
@@ -163,6 +166,27 @@ impl Augmentation {
             marker: [image.marker[0] + dx as f32, image.marker[1] + dy as f32],
         }
     }
+}
+
+/// Normalised (and, with `augment`, augmented) images as one tensor `[b, 3, H, W]`.
+pub fn image_tensor(
+    images: &[&InputImage],
+    config: &RankNetConfig,
+    augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
+    device: &Device,
+) -> Tensor<4> {
+    let (w, h) = (config.input_width, config.input_height);
+    let plane = 3 * w * h;
+    let mut pixels = vec![0f32; images.len() * plane];
+    let mut augment = augment;
+    for (k, image) in images.iter().enumerate() {
+        let out = &mut pixels[k * plane..(k + 1) * plane];
+        match augment.as_mut() {
+            Some((aug, rng)) => aug.apply(image, *rng).write_normalised(out),
+            None => image.write_normalised(out),
+        }
+    }
+    Tensor::from_data(TensorData::new(pixels, [images.len(), 3, h, w]), device)
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 //! - [`model`]: the network (ResNet backbone → 2 FC → 40 × 11 × 16 map → 3 convolutions);
 //! - [`input`]: the input image (marker, resolution, normalisation) and augmentations;
 //! - [`data`]: training samples from the world's views and the label dataset;
+//! - [`options`]: a training run's options and per-epoch metrics, as model files record them;
 //! - [`train`]: the training loop, validation metrics, checkpoints and resume;
 //! - [`store`]: model files (safetensors weights + JSON);
 //! - [`metrics`]: average precision and success@k of a ranking;
@@ -22,6 +23,7 @@ pub mod imitation_train;
 pub mod input;
 pub mod metrics;
 pub mod model;
+pub mod options;
 pub mod query;
 pub mod ranker;
 pub mod store;

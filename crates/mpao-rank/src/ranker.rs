@@ -6,11 +6,10 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 
-use crate::input::InputImage;
+use crate::input::{image_tensor, InputImage};
 use crate::model::{RankNet, RankNetConfig};
 use crate::store::{load_model, ModelInfo};
 use crate::task_prior::{TaskPrior, FILE as TASK_PRIOR_FILE};
-use crate::train::image_tensor;
 use crate::RankError;
 
 /// A loaded ranking network.

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use mpao_search::theta::ThetaSet;
 
 use crate::model::{RankNet, RankNetConfig};
-use crate::train::{EpochMetrics, TrainOptions};
+use crate::options::{EpochMetrics, TrainOptions};
 use crate::RankError;
 
 /// What `model.json` records.

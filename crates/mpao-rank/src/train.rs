@@ -19,65 +19,13 @@ use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::data::Sample;
+pub use crate::input::image_tensor;
 use crate::input::{Augmentation, InputImage};
 use crate::metrics::{average_precision, first_hit, ranking};
 use crate::model::{bce_with_logits, listwise_cross_entropy, RankNet, RankNetConfig};
+pub use crate::options::{EpochMetrics, TrainOptions};
 use crate::store::{save_model, ModelInfo};
 use crate::RankError;
-
-/// Training hyper-parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainOptions {
-    /// Passes over the training samples.
-    pub epochs: usize,
-    /// Images per step.
-    pub batch_size: usize,
-    /// Adam's learning rate (cosine-decayed to 5% over the run).
-    pub learning_rate: f64,
-    /// Seed of initialisation, shuffles and augmentations.
-    pub seed: u64,
-    /// Weight of the listwise cross-entropy added to BCE (0: the paper's BCE alone).
-    #[serde(default)]
-    pub listwise_weight: f64,
-    /// SeqIK's substeps in the labels trained on (their manifest's `seqik_substeps`): the
-    /// decoder the ranking is for, which queries with this model decode with. Models trained
-    /// before it was recorded were trained on labels of the default decoder.
-    #[serde(default = "default_substeps")]
-    pub seqik_substeps: usize,
-    /// Hash of the Θ the labels were made with ([`mpao_search::theta::ThetaSet::hash`]); the
-    /// model directory holds that Θ as `theta.json`, and queries rank it, never another.
-    /// `None` for models trained before it was recorded.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub theta_hash: Option<String>,
-    /// Hash of the world the labels were made from (for the record: a model ranks views of any
-    /// world).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub labels_world_hash: Option<String>,
-    /// Augmentation of training images.
-    #[serde(skip, default)]
-    pub augmentation: Augmentation,
-}
-
-impl Default for TrainOptions {
-    fn default() -> Self {
-        Self {
-            epochs: 12,
-            batch_size: 32,
-            learning_rate: 1e-3,
-            seed: 0,
-            listwise_weight: 0.0,
-            seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
-            theta_hash: None,
-            labels_world_hash: None,
-            augmentation: Augmentation::default(),
-        }
-    }
-}
-
-fn default_substeps() -> usize {
-    mpao_decode::DEFAULT_SUBSTEPS
-}
 
 /// How the network starts.
 #[derive(Clone, Copy, Debug, Default)]
@@ -86,27 +34,6 @@ pub struct TrainInit<'a> {
     pub prior_logits: Option<&'a [f32]>,
     /// Pretrained weights (safetensors; tensors the file lacks keep their initialisation).
     pub weights: Option<&'a Path>,
-}
-
-/// Metrics after one epoch.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EpochMetrics {
-    /// 1-based epoch.
-    pub epoch: usize,
-    /// Mean training loss over the epoch's steps.
-    pub train_loss: f64,
-    /// Mean loss on the validation samples.
-    pub val_loss: f64,
-    /// Mean average precision of the ranking over validation samples with a feasible candidate.
-    pub val_average_precision: f64,
-    /// Validation samples whose top-ranked candidate is feasible (%).
-    pub val_success_at_1: f64,
-    /// Validation samples with a feasible candidate among the top 10 (%).
-    pub val_success_at_10: f64,
-    /// Validation samples with any feasible candidate: the ceiling of success@k (%).
-    pub val_any_feasible: f64,
-    /// Wall time of the epoch (s).
-    pub seconds: f64,
 }
 
 /// What the training loop reports as it goes.
@@ -253,27 +180,6 @@ pub(crate) fn record_err(path: &Path, e: impl std::fmt::Display) -> RankError {
         path: path.to_path_buf(),
         reason: e.to_string(),
     }
-}
-
-/// Normalised (and, with `augment`, augmented) images as one tensor `[b, 3, H, W]`.
-pub fn image_tensor(
-    images: &[&InputImage],
-    config: &RankNetConfig,
-    augment: Option<(&Augmentation, &mut rand_chacha::ChaCha8Rng)>,
-    device: &Device,
-) -> Tensor<4> {
-    let (w, h) = (config.input_width, config.input_height);
-    let plane = 3 * w * h;
-    let mut pixels = vec![0f32; images.len() * plane];
-    let mut augment = augment;
-    for (k, image) in images.iter().enumerate() {
-        let out = &mut pixels[k * plane..(k + 1) * plane];
-        match augment.as_mut() {
-            Some((aug, rng)) => aug.apply(image, *rng).write_normalised(out),
-            None => image.write_normalised(out),
-        }
-    }
-    Tensor::from_data(TensorData::new(pixels, [images.len(), 3, h, w]), device)
 }
 
 /// A batch of samples' images `[b, 3, H, W]` (see [`image_tensor`]).
