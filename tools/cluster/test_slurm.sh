@@ -8,8 +8,13 @@
 #   tools/cluster/test_slurm.sh [path/to/mpao]      (default: target/release/mpao)
 set -euo pipefail
 here=$(dirname "$(realpath "$0")")
-mpao=$(realpath "${1:-target/release/mpao}")
+mpao=${1:-target/release/mpao}
 [ -x "$mpao" ] || { echo "test_slurm: $mpao is not an executable (build it: cargo build --release -p mpao-cli)" >&2; exit 2; }
+mpao=$(realpath "$mpao")
+if [ "$(id -u)" -ne 0 ]; then
+  echo "test_slurm: FAILED: needs root (it installs packages and runs slurmctld, slurmd and munged as root)" >&2
+  exit 1
+fi
 start=$(date +%s)
 log() { printf '[slurm-test %3ds] %s\n' "$(( $(date +%s) - start ))" "$*"; }
 
@@ -25,13 +30,21 @@ fi
 work=$(mktemp -d /tmp/mpao-slurm.XXXXXX)
 pids=()
 cleanup() {
+  # Jobs first, so that no job step outlives the daemons; then the daemons, by pid; then the files.
+  if [ -n "${SLURM_CONF:-}" ]; then
+    scancel --quiet --full "--user=$(id -un)" 2>/dev/null || true
+    for _ in $(seq 50); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.2; done
+  fi
+  for pid in $(pgrep -f "slurmstepd" 2>/dev/null); do
+    if tr '\0' ' ' < "/proc/$pid/environ" 2>/dev/null | grep -q "SLURM_CONF=$work/"; then kill -9 "$pid" 2>/dev/null || true; fi
+  done
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -9 "$pid" 2>/dev/null || true
   done
-  # Job steps the daemons left (none expected) are ours too.
   pkill -9 -f "$work" 2>/dev/null || true
+  rm -rf "$work"
 }
 trap cleanup EXIT
 
@@ -95,18 +108,18 @@ fi
 log "cluster up: node $host, $cpus CPUs, daemons ${pids[*]}"
 
 world="$work/world"
-"$mpao" world generate --preset small --seed 0 --out "$world" 2>/dev/null
-"$mpao" theta select --world "$world" >/dev/null 2>&1
+"$mpao" world generate --preset small --seed 0 --out "$world" 2>"$work/logs/setup.log"
+"$mpao" theta select --world "$world" >/dev/null 2>>"$work/logs/setup.log" || { cat "$work/logs/setup.log" >&2; exit 1; }
 log "reference: single-process mpao label"
-"$mpao" label --world "$world" --out "$work/reference" 2>/dev/null
-"$mpao" label merge --out "$work/reference" 2>/dev/null
+"$mpao" label --world "$world" --out "$work/reference" 2>>"$work/logs/setup.log" || { cat "$work/logs/setup.log" >&2; exit 1; }
+"$mpao" label merge --out "$work/reference" 2>>"$work/logs/setup.log"
 
 # Waits until job $1 (and its array tasks) left the queue, at most $2 seconds; fails unless every one
 # of them COMPLETED.
 wait_done() {
   local job=$1 limit=$2 t0
   t0=$(date +%s)
-  while squeue -h -j "$job" 2>/dev/null | grep -q .; do
+  while [ -n "$(squeue -h -j "$job" 2>/dev/null)" ]; do
     if [ $(( $(date +%s) - t0 )) -gt "$limit" ]; then
       echo "test_slurm: FAILED: job $job still queued after ${limit}s" >&2
       squeue >&2; exit 1
@@ -183,15 +196,18 @@ scancel "$merge"
 redo=$(MPAO_SHARDS=4 MPAO="$mpao" WORLD="$world" OUT="$out2" sbatch --parsable --export=ALL --array=2 "$here/label_array.sbatch")
 log "resubmitted shard 2 as job $redo"
 t0=$(date +%s)
-while squeue -h -j "$array" 2>/dev/null | grep -q .; do
+while [ -n "$(squeue -h -j "$array" 2>/dev/null)" ]; do
   [ $(( $(date +%s) - t0 )) -le 180 ] || { echo "test_slurm: FAILED: array $array still queued" >&2; squeue >&2; exit 1; }
   sleep 0.5
 done
-for task in 0 1 3; do
+for task in 0 1 2 3; do
   state=$(scontrol -o show job "${array}_$task" | grep -o 'JobState=[A-Z_]*' | head -1)
   restarts=$(scontrol -o show job "${array}_$task" | grep -o 'Restarts=[0-9]*' | head -1)
   log "shard $task: $state $restarts"
-  [ "$state" = JobState=COMPLETED ] || { echo "test_slurm: FAILED: shard $task did not complete" >&2; exit 1; }
+  case "$task:$state:$restarts" in
+    1:JobState=COMPLETED:Restarts=1 | [03]:JobState=COMPLETED:* | 2:JobState=CANCELLED:*) ;;
+    *) echo "test_slurm: FAILED: shard $task ended $state $restarts" >&2; exit 1 ;;
+  esac
 done
 wait_done "$redo" 120
 merge=$(MPAO="$mpao" OUT="$out2" sbatch --parsable --export=ALL "$here/merge.sbatch")

@@ -257,8 +257,41 @@ fn demo_decodes_both_builtin_problems_and_searches_the_small_world() {
         assert_eq!(p["builtin_theta0"]["success"], true, "{p}");
         assert_eq!(p["random_theta0_tried"], 20);
     }
-    assert_eq!(doc["world"]["objects"], 40);
-    assert_eq!(doc["world"]["table_ii"].as_array().unwrap().len(), 4);
+    // 40 objects of the paper's types and the utility room's 4 sliding panels.
+    assert_eq!(doc["world"]["objects"], 44);
+    let table = doc["world"]["table_ii"].as_array().unwrap();
+    assert_eq!(table.len(), 5);
+    assert_eq!(table[4]["articulation"], "sliding");
+    assert_eq!(table[4]["objects"], 4);
+    // The learning half: every object labelled, and every method's curve over each type of the
+    // test split, success never above 100 % and never falling with more tries.
+    let mpao = &doc["mpao"];
+    assert_eq!(mpao["labelled_objects"], 44);
+    let curves = mpao["curves"].as_array().unwrap();
+    for method in ["mpao", "no_network", "random_order"] {
+        let of: Vec<&serde_json::Value> = curves.iter().filter(|c| c["method"] == method).collect();
+        assert_eq!(of.len(), 5, "{method}: a curve per type of the test split");
+        for c in of {
+            let s: Vec<f64> = c["success_percent"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            assert!(
+                s.windows(2).all(|w| w[0] <= w[1]) && s.iter().all(|v| (0.0..=100.0).contains(v)),
+                "{c}"
+            );
+        }
+    }
+    for f in [
+        "eval/fig6.md",
+        "eval/fig6_sliding.png",
+        "plan/plan_states.png",
+        "README.md",
+    ] {
+        assert!(out_dir.join("report").join(f).exists(), "{f}");
+    }
     for f in [
         "table_ii.md",
         "table_ii.json",

@@ -139,7 +139,13 @@ fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_re
         planned.push((id.to_string(), worst));
     }
     let found: Vec<&str> = planned.iter().map(|(id, _)| id.as_str()).collect();
-    for id in ["wall_cabinet", "sliding_door", "window_sash"] {
+    for id in [
+        "wall_cabinet",
+        "microwave",
+        "safe",
+        "sliding_door",
+        "window_sash",
+    ] {
         assert!(found.contains(&id), "no plan for {id}: planned {planned:?}");
     }
     eprintln!("planned and verified by FK: {planned:?}");

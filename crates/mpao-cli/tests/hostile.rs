@@ -66,12 +66,14 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
+/// Every file under `dir` with its size and modification time.
+fn files_under(dir: &Path, out: &mut Vec<(PathBuf, u64, std::time::SystemTime)>) {
     for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
         if e.file_type().unwrap().is_dir() {
             files_under(&e.path(), out);
         } else {
-            out.push(e.path());
+            let m = e.metadata().unwrap();
+            out.push((e.path(), m.len(), m.modified().unwrap()));
         }
     }
 }
@@ -151,9 +153,10 @@ fn run_case(class: &str, case: &Case) -> Result<(), String> {
             problems.push(format!("stdout lacks {w:?}"));
         }
     }
+    // A file outside `out` that is new, or changed in size or time, was written by the run.
     let mut after = Vec::new();
     files_under(&root, &mut after);
-    for f in after.iter().filter(|f| !before.contains(f)) {
+    for (f, ..) in after.iter().filter(|a| !before.contains(a)) {
         if !f.starts_with(&out) {
             problems.push(format!("wrote {} outside --out", f.display()));
         }

@@ -101,7 +101,7 @@ fn killed_runs_resume_to_identical_bytes_on_one_and_two_threads() {
         .iter()
         .filter(|(n, _)| n.starts_with("objects"))
         .count();
-    assert_eq!(objects, 40);
+    assert_eq!(objects, 44);
     for threads in ["1", "2"] {
         let out = temp(&format!("killed-{threads}"));
         let mut child = mpao()
@@ -133,7 +133,7 @@ fn killed_runs_resume_to_identical_bytes_on_one_and_two_threads() {
             .map(|d| d.count())
             .unwrap_or(0);
         assert!(
-            partial < 40,
+            partial < 44,
             "the run finished before it could be killed ({partial} files)"
         );
         label(&world, &out, &["--threads", threads]);

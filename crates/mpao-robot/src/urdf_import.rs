@@ -221,6 +221,17 @@ fn moving_joint(
     if lower.is_nan() || upper.is_nan() {
         return Err(invalid(joint, "limit", "lower/upper is NaN"));
     }
+    if joint.joint_type != urdf_rs::JointType::Continuous
+        && !(lower.is_finite() && upper.is_finite())
+    {
+        return Err(invalid(
+            joint,
+            "limit",
+            &format!(
+                "lower {lower} / upper {upper} must be finite (an unlimited revolute joint is type \"continuous\")"
+            ),
+        ));
+    }
     if lower > upper {
         return Err(invalid(
             joint,

@@ -9,7 +9,6 @@
 //!     translation_deviation f32 (m), rotation_deviation f32 (rad)  (NaN when not decoded);
 //!     its metadata names the object, the world hash, Θ's hash and the SeqIK substeps, so a
 //!     file of another world or Θ is refused wherever it is read
-//! DATA/lock                          held by the labelling run writing into DATA
 //! DATA/labels.safetensors            after `mpao label merge`: the same four tensors, shape [objects, 7040]
 //! ```
 //! Each object file is written atomically (temporary name, then rename), so a killed run leaves
@@ -49,11 +48,20 @@ pub struct Manifest {
     /// sets made before it existed).
     #[serde(default = "mpao_decode::paper_substeps")]
     pub seqik_substeps: usize,
+    /// Whether candidates were rejected early (`mpao label --no-early-rejection` turns it off):
+    /// the feasibility labels are the same either way, the failure reasons are not, so a label
+    /// set is made one way only.
+    #[serde(default = "early_rejection_default")]
+    pub early_rejection: bool,
     /// Every object of the world, in order.
     pub objects: Vec<String>,
     /// The world directory the labels were made from, as given (not part of the identity check).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world_dir: Option<String>,
+}
+
+fn early_rejection_default() -> bool {
+    true
 }
 
 impl Manifest {
@@ -93,6 +101,10 @@ impl Manifest {
                 "seqik_substeps".to_string(),
                 self.seqik_substeps.to_string(),
             ),
+            (
+                "early_rejection".to_string(),
+                self.early_rejection.to_string(),
+            ),
         ])
     }
 
@@ -116,6 +128,7 @@ impl Manifest {
             }),
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
             seqik_substeps,
+            early_rejection: true,
             objects,
             world_dir: None,
         }
@@ -123,7 +136,8 @@ impl Manifest {
 }
 
 /// The hash of a world directory: FNV-1a 64 ([`crate::hash::fnv1a64`]) over `world.json`, then
-/// every file under `scenes/` in sorted order, each preceded by its relative path. The world's
+/// every file under `scenes/` in sorted order, each as its relative path and its content, each
+/// preceded by its length (a symbolic link is refused). The world's
 /// loader reads only files there (manifests must lie under `scenes/`), so the hash covers every
 /// byte a world is made of. `theta.json` is not part of it: Θ has its own hash.
 pub fn world_hash(dir: &Path) -> Result<String, DatasetError> {
@@ -132,7 +146,16 @@ pub fn world_hash(dir: &Path) -> Result<String, DatasetError> {
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).map_err(|e| io(&d, e))? {
             let p = e.map_err(|e| io(&d, e))?.path();
-            if p.is_dir() {
+            let kind = std::fs::symlink_metadata(&p)
+                .map_err(|e| io(&p, e))?
+                .file_type();
+            if kind.is_symlink() {
+                return Err(format_err(
+                    &p,
+                    "is a symbolic link: a world's files lie in its own directory",
+                ));
+            }
+            if kind.is_dir() {
                 stack.push(p);
             } else {
                 files.push(p);

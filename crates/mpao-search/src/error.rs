@@ -36,14 +36,6 @@ pub enum DatasetError {
         /// What to do about it.
         advice: String,
     },
-    /// Another run holds the dataset directory.
-    #[error("{path}: {reason}")]
-    Busy {
-        /// The lock file.
-        path: PathBuf,
-        /// Who holds it and what to do.
-        reason: String,
-    },
 }
 
 /// An I/O error on `path`.

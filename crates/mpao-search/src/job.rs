@@ -123,10 +123,15 @@ impl<'w> LabelJob<'w> {
             objects,
             settings.substeps,
         );
+        manifest.early_rejection = settings.early_rejection;
         let manifest_path = out.join("manifest.json");
         if manifest_path.exists() {
             let mut existing = Manifest::read(out)?;
             existing.world_dir = None;
+            // Θ is identified by its arms (its hash); the provenance is a note.
+            if existing.theta.hash() == manifest.theta.hash() {
+                existing.theta.provenance = manifest.theta.provenance.clone();
+            }
             if existing != manifest {
                 return Err(format_err(
                     &manifest_path,
@@ -230,6 +235,17 @@ fn manifest_differences(existing: &Manifest, now: &Manifest) -> Vec<String> {
             "with another Θ (theta hash {} vs {})",
             existing.theta.hash(),
             now.theta.hash()
+        ));
+    }
+    if existing.early_rejection != now.early_rejection {
+        out.push(format!(
+            "with early rejection {} (this run: {}; the failure reasons differ)",
+            if existing.early_rejection {
+                "on"
+            } else {
+                "off"
+            },
+            if now.early_rejection { "on" } else { "off" }
         ));
     }
     if existing.seqik_substeps != now.seqik_substeps {

@@ -153,7 +153,8 @@ fn object_labels_round_trip_through_safetensors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("object id"), "{e}");
-    assert!(!dir.join("../escape.safetensors").exists());
+    assert!(!dir.join("escape.safetensors").exists());
+    assert!(!dir.join("objects/../escape.safetensors").exists());
     for (a, b) in labels.iter().zip(&back) {
         assert_eq!(a.reason, b.reason);
         assert_eq!(

@@ -95,9 +95,10 @@ pub fn pieces() -> Vec<ArticulatedObject> {
         0.06,
     );
     let hinge_edge = safe.face.point(-0.2, 0.0);
+    // Down: seen from above, turning about −z swings the handle (on the right) out toward −x.
     safe.axis = Some(Axis {
         point: hinge_edge - safe.face.normal * 0.05,
-        direction: Vector3::z(),
+        direction: -Vector3::z(),
     });
     let mut sliding_door = piece(
         "sliding_door",

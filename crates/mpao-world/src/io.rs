@@ -59,19 +59,32 @@ struct SceneFile {
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
+    use std::io::Write;
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| WorldError::io(dir, e))?;
     }
-    // A name of this process and call alone: two runs writing the same file never share a
-    // temporary, and whichever renames last leaves a whole file.
+    // A name of this process, call and moment alone, created exclusively: two writers of the same
+    // file (two runs, or pods whose process ids coincide) never share a temporary, and whichever
+    // renames last leaves a whole file.
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
     let tmp = path.with_extension(format!(
-        "{}.{}-{call}.tmp",
+        "{}.{}-{call}-{nanos:x}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or(""),
         std::process::id()
     ));
-    std::fs::write(&tmp, contents).map_err(|e| WorldError::io(&tmp, e))?;
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(|e| WorldError::io(&tmp, e))?;
+    file.write_all(contents)
+        .and_then(|()| file.sync_data())
+        .map_err(|e| WorldError::io(&tmp, e))?;
+    drop(file);
     std::fs::rename(&tmp, path).map_err(|e| WorldError::io(path, e))
 }
 

@@ -94,6 +94,20 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
             ))
         }
     };
+    // Every record takes at least one byte of the body: a count beyond that is a lie that would
+    // loop (or allocate) for nothing.
+    let body = bytes.len() - header_end;
+    for (name, count, props) in &elements {
+        if *count > 0 && (props.is_empty() || *count > body) {
+            return Err(err(
+                path,
+                format!(
+                    "element {name}: {count} records with {} properties in a body of {body} bytes",
+                    props.len()
+                ),
+            ));
+        }
+    }
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     let mut tokens = std::str::from_utf8(&bytes[header_end..])

@@ -190,6 +190,17 @@ fn validate_hinge(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(),
             ),
         ));
     }
+    // Positive angles open: the handle starts out toward the face normal, not into the part.
+    let lever = o.handle.position - axis.point;
+    if axis.direction.cross(&lever).dot(&o.face.normal) <= 0.0 {
+        return Err(bad(
+            "axis.direction",
+            format!(
+                "{:?} turns the handle into the part: positive angles must open it (reverse the direction)",
+                axis.direction.as_slice()
+            ),
+        ));
+    }
     let vertical = axis.direction.z.abs();
     let tilt = if o.articulation == ArticulationType::VerticalHinge {
         vertical.clamp(0.0, 1.0).acos().to_degrees()

@@ -119,7 +119,9 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
     let theta = match &args.model {
-        Some(dir) if dir.join("model.json").exists() => theta_for_model(&args.world, dir)?,
+        Some(dir) if dir.join("model.json").exists() || dir.join("theta.json").exists() => {
+            theta_for_model(&args.world, dir)?
+        }
         _ => load_or_select_theta(&world, &args.world)?,
     };
     let needs_model = methods
