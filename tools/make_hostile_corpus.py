@@ -57,6 +57,11 @@ def main():
     nodes = [{"children": [i + 1]} for i in range(199)] + [{"mesh": 0}]
     gltf, positions = triangle_gltf(nodes, [0])
     glb(OUT / "deep.glb", gltf, positions)
+    # The fuzz target glb_scans' finding: one byte of deep.glb flipped (byte 138 ^= 1) renames the
+    # "accessors" key, so the primitive's POSITION accessor 0 does not exist: gltf-json panicked on it.
+    broken = bytearray((OUT / "deep.glb").read_bytes())
+    broken[138] ^= 1
+    (OUT / "position_accessor_missing.glb").write_bytes(bytes(broken))
     # Depth images of a 32 x 24 camera: 8-bit grey and 8-bit RGB are not millimetres.
     png(OUT / "depth_8bit.png", 32, 24, 8, 0, [bytes([120] * 32)] * 24)
     png(OUT / "depth_rgb.png", 32, 24, 8, 2, [bytes([200, 100, 50] * 32)] * 24)

@@ -91,7 +91,8 @@ fn edits() -> impl Strategy<Value = Vec<Edit>> {
 fn seed_world() -> &'static Path {
     static DIR: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-seed-world");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("fuzz-seed-world-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let mut world =
             mpao_world::generate::generate_world(mpao_world::generate::Preset::Small, 1);
@@ -114,9 +115,10 @@ fn corpus(name: &str) -> Vec<u8> {
     .unwrap()
 }
 
-/// A scratch directory per target and thread.
+/// A scratch directory per target and process (long runs start several processes).
 fn scratch(target: &str) -> std::path::PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{target}"));
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("fuzz-{target}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -78,6 +78,17 @@ fn files_under(dir: &Path, out: &mut Vec<(PathBuf, u64, std::time::SystemTime)>)
     }
 }
 
+/// The real binary with `args`, its three streams piped.
+fn spawn(args: &[String]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// Runs one case in its own nested directory: `root/a/b/c/d/e/f/{world,out,files}`, so that a
 /// path climbing out of `out` with up to six `..` still lands under `root`, where it is found.
 fn run_case(class: &str, case: &Case) -> Result<(), String> {
@@ -117,13 +128,7 @@ fn run_case(class: &str, case: &Case) -> Result<(), String> {
             .replace("{files}", files.to_str().unwrap())
     };
     let args: Vec<String> = case.args.iter().map(|a| expand(a)).collect();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mpao"))
-        .args(&args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&args);
     {
         use std::io::Write;
         let mut stdin = child.stdin.take().unwrap();
@@ -246,13 +251,7 @@ fn issue_21_broken_pipes_end_quietly() {
             String::new(),
         ),
     ] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_mpao"))
-            .args(&args)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = spawn(&args);
         drop(child.stdout.take());
         {
             use std::io::Write;

@@ -78,6 +78,38 @@ pub const MAX_GLB_NODE_VISITS: usize = 100_000;
 /// Most triangles a scan may have (about 0.5 GB as f64 triangles).
 pub const MAX_TRIANGLES: usize = 8_000_000;
 
+/// Refuses a primitive whose POSITION attribute names an accessor that does not exist:
+/// gltf-json 1.4's validation indexes the accessors with it unchecked and panics (found by the
+/// fuzz target `glb_scans`), so this is checked before the file is handed to it.
+fn check_position_accessors(bytes: &[u8], path: &Path) -> Result<(), WorldError> {
+    use gltf::json::mesh::Semantic;
+    use gltf::json::validation::Checked;
+    let bad = |reason: String| WorldError::Mesh {
+        path: path.to_path_buf(),
+        reason: format!("not a readable glTF/GLB: {reason}"),
+    };
+    let glb = gltf::Glb::from_slice(bytes).map_err(|e| bad(e.to_string()))?;
+    let root: gltf::json::Root =
+        serde_json::from_slice(&glb.json).map_err(|e| bad(e.to_string()))?;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions))
+            {
+                if index.value() >= root.accessors.len() {
+                    return Err(bad(format!(
+                        "mesh {m}, primitive {p}: POSITION is accessor {}, but the file has {}",
+                        index.value(),
+                        root.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Triangles of a binary glTF (GLB, as HM3D ships), every mesh placed by its node transforms.
 /// Buffers must be embedded (the GLB's BIN chunk); coordinates are taken as metres.
 pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
@@ -85,6 +117,7 @@ pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, Wor
         path: path.to_path_buf(),
         reason,
     };
+    check_position_accessors(bytes, path)?;
     let gltf =
         gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF/GLB: {e}")))?;
     let blob = gltf.blob.as_deref();
