@@ -36,7 +36,7 @@ cleanup() {
     for _ in $(seq 50); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.2; done
   fi
   for pid in $(pgrep -f "slurmstepd" 2>/dev/null); do
-    if tr '\0' ' ' < "/proc/$pid/environ" 2>/dev/null | grep -q "SLURM_CONF=$work/"; then kill -9 "$pid" 2>/dev/null || true; fi
+    if { tr '\0' ' ' < "/proc/$pid/environ"; } 2>/dev/null | grep -q "SLURM_CONF=$work/"; then kill -9 "$pid" 2>/dev/null || true; fi
   done
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do
@@ -61,7 +61,7 @@ pids+=($!)
 port=$(( 20000 + RANDOM % 20000 ))
 cat > "$work/slurm.conf" <<CONF
 ClusterName=mpaotest
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$port
 SlurmdPort=$((port + 1))
 SlurmUser=root
@@ -85,7 +85,7 @@ SelectTypeParameters=CR_CPU
 ReturnToService=2
 MpiDefault=none
 MinJobAge=600
-NodeName=$host CPUs=$cpus State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 NodeHostname=$host CPUs=$cpus State=UNKNOWN
 PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$work/slurm.conf"
