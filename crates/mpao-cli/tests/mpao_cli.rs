@@ -196,7 +196,8 @@ fn label_train_plan_eval_on_the_small_world() {
     ])))
     .unwrap();
     let curves = curves.as_array().unwrap();
-    assert_eq!(curves.len(), 5 * 4, "5 methods × 4 types");
+    // The paper's four types and the utility room's sliding panels.
+    assert_eq!(curves.len(), 5 * 5, "5 methods × 5 types");
     let full: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
     for c in curves {

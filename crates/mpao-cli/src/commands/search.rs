@@ -130,14 +130,12 @@ pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
     let dof = mpao_robot::panda::DOF;
     let world_theta_path = world_dir.join("theta.json");
     // A directory of priors only (`mpao train --priors-only`) has the Θ but no model.json.
-    let model_theta = if model_dir.join("model.json").exists() {
+    let theta_path = model_dir.join(mpao_rank::store::THETA_FILE);
+    let model_theta = if !model_dir.join("model.json").exists() && theta_path.exists() {
+        Some(ThetaSet::read(&theta_path, dof)?)
+    } else {
         let info = mpao_rank::store::read_info(model_dir)?;
         mpao_rank::store::read_theta(model_dir, &info, dof)?
-    } else {
-        Some(ThetaSet::read(
-            &model_dir.join(mpao_rank::store::THETA_FILE),
-            dof,
-        )?)
     };
     match model_theta {
         Some(theta) => {
