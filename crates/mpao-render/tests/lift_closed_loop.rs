@@ -5,6 +5,7 @@ use mpao_render::lift::{lift, Annotation};
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_world::generate::{generate_world, Preset};
+use mpao_world::ArticulatedObject;
 use mpao_world::{ArticulationType, Category};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -81,7 +82,13 @@ fn lifted_objects_match_the_ground_truth() {
             handle.push((lifted.handle.position - gt.handle.position).norm());
             if gt.articulation != ArticulationType::Prismatic {
                 axes += 1;
-                let (a, b) = (lifted.hinge_axis().unwrap(), gt.hinge_axis().unwrap());
+                // An annotation shows the face, not the hinge's pin: lifting puts the axis on the
+                // annotated edge, so it is compared with the ground truth's edge.
+                let gt_edge = ArticulatedObject {
+                    hinge_offset: None,
+                    ..gt.clone()
+                };
+                let (a, b) = (lifted.hinge_axis().unwrap(), gt_edge.hinge_axis().unwrap());
                 let angle = a
                     .direction
                     .normalize()

@@ -395,8 +395,9 @@ impl LabelSet {
 /// renames its temporaries within milliseconds of creating them.
 const STALE_TEMPORARY: std::time::Duration = std::time::Duration::from_secs(600);
 
-/// Removes temporary files a killed run left behind (older than ten minutes, so that the
-/// temporaries of a run writing into the same directory right now are left alone).
+/// Removes temporary files a killed run left behind: those of a process of this host that no
+/// longer runs, and any older than ten minutes (a writer on another host that shares the
+/// directory renames its temporaries within milliseconds, so they are left alone until then).
 pub fn remove_stale_temporaries(dir: &Path) -> Result<(), DatasetError> {
     let objects = dir.join("objects");
     if !objects.exists() {
@@ -404,11 +405,17 @@ pub fn remove_stale_temporaries(dir: &Path) -> Result<(), DatasetError> {
     }
     for e in std::fs::read_dir(&objects).map_err(|e| io(&objects, e))? {
         let p = e.map_err(|e| io(&objects, e))?.path();
-        let stale = std::fs::metadata(&p)
+        let old = std::fs::metadata(&p)
             .and_then(|m| m.modified())
             .ok()
             .and_then(|t| t.elapsed().ok())
             .is_some_and(|age| age > STALE_TEMPORARY);
+        let dead_here = mpao_world::io::temporary_writer(&p).is_some_and(|(host, pid)| {
+            host == mpao_world::io::host_tag()
+                && Path::new("/proc/self").exists()
+                && !Path::new(&format!("/proc/{pid}")).exists()
+        });
+        let stale = old || dead_here;
         if p.extension().is_some_and(|x| x == "tmp") && stale {
             // Another cleaner may have removed it first: that is fine.
             match std::fs::remove_file(&p) {

@@ -63,17 +63,18 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| WorldError::io(dir, e))?;
     }
-    // A name of this process, call and moment alone, created exclusively: two writers of the same
-    // file (two runs, or pods whose process ids coincide) never share a temporary, and whichever
-    // renames last leaves a whole file.
+    // A name of this host, process, call and moment alone, created exclusively: two writers of the
+    // same file (two runs, or pods whose process ids coincide) never share a temporary, and
+    // whichever renames last leaves a whole file.
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
     let tmp = path.with_extension(format!(
-        "{}.{}-{call}-{nanos:x}.tmp",
+        "{}.{}-{}-{call}-{nanos:x}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or(""),
+        host_tag(),
         std::process::id()
     ));
     let mut file = std::fs::OpenOptions::new()
@@ -86,6 +87,28 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), WorldError> {
         .map_err(|e| WorldError::io(&tmp, e))?;
     drop(file);
     std::fs::rename(&tmp, path).map_err(|e| WorldError::io(path, e))
+}
+
+/// A short tag of this machine's host name (FNV-1a 32 of `/proc/sys/kernel/hostname`, `h0` where
+/// there is none), which temporaries carry so a later run can tell its host's dead writers.
+pub fn host_tag() -> String {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    let mut h: u32 = 0x811c_9dc5;
+    for b in name.trim().bytes() {
+        h ^= u32::from(b);
+        h = h.wrapping_mul(0x0100_0193);
+    }
+    format!("h{h:08x}")
+}
+
+/// The host tag and process id a temporary of [`write_atomic`] was written by, from its name.
+pub fn temporary_writer(path: &Path) -> Option<(String, u32)> {
+    let name = path.file_name()?.to_str()?.strip_suffix(".tmp")?;
+    let owner = name.rsplit('.').next()?;
+    let mut parts = owner.split('-');
+    let host = parts.next()?.to_string();
+    let pid = parts.next()?.parse().ok()?;
+    Some((host, pid))
 }
 
 /// Saves `world` under `dir` (created if needed).
@@ -298,4 +321,34 @@ fn check_mesh_matches(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_name_their_host_and_process() {
+        let name = format!(
+            "o1.safetensors.{}-{}-3-1a2b.tmp",
+            host_tag(),
+            std::process::id()
+        );
+        let (host, pid) = temporary_writer(Path::new(&name)).unwrap();
+        assert_eq!((host, pid), (host_tag(), std::process::id()));
+        assert_eq!(temporary_writer(Path::new("o1.safetensors")), None);
+        let dir = std::env::temp_dir().join(format!("mpao_atomic_{}", std::process::id()));
+        write_atomic(&dir.join("a.json"), b"{}").unwrap();
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(
+            names,
+            vec![std::ffi::OsString::from("a.json")],
+            "no temporary is left"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
