@@ -98,7 +98,7 @@ fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_re
         assert_eq!(verdict["feasible"], true, "{id}: {verdict}");
         // Independently of the checker: every state's hand on the real handle's path.
         let scene_from_base = candidate.scene_from_base();
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut end): (f64, Option<Vector3<f64>>) = (0.0, None);
         for q in verdict["trajectory"].as_array().unwrap() {
             let q: Vec<f64> = q
                 .as_array()
@@ -109,24 +109,14 @@ fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_re
             chain.forward_kinematics(&mut data, &q);
             let tcp = (scene_from_base * data.tip()).translation.vector;
             worst = worst.max(distance_to_handle_path(object, &tcp));
+            end = Some(tcp);
         }
         assert!(
             worst <= 0.01,
             "{id}: the hand leaves the handle's path by {worst:.4} m"
         );
         // And the plan ends where the real part's full range puts the handle.
-        let last: Vec<f64> = verdict["trajectory"]
-            .as_array()
-            .unwrap()
-            .last()
-            .unwrap()
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
-        chain.forward_kinematics(&mut data, &last);
-        let end = (scene_from_base * data.tip()).translation.vector;
+        let end = end.expect("a feasible plan has states");
         let goal = object
             .part_motion(object.range)
             .transform_point(&object.handle.position.into())

@@ -6,21 +6,16 @@ use rand::Rng;
 
 use super::builder::{uniform, HandlePlace, RunFrame, SceneBuilder};
 use super::kitchen::add_doors;
-use super::room::{add_room_shell, RoomBox};
+use super::room::{add_room_shell, room_record, RoomBox};
 use crate::category::Category;
 use crate::object::{ArticulationType::Prismatic, Face};
-use crate::scene::{ElementKind, OrientedBox, Room, RoomKind};
+use crate::scene::{ElementKind, OrientedBox, RoomKind};
 
 /// Adds a bathroom occupying `room` to the scene.
 pub fn add_bathroom<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
     add_room_shell(b, &room, "tile");
-    b.rooms.push(Room {
-        kind: RoomKind::Bathroom,
-        min: [room.min.x, room.min.y],
-        max: [room.max.x, room.max.y],
-        height: room.height,
-        layout: "bathroom".into(),
-    });
+    b.rooms
+        .push(room_record(RoomKind::Bathroom, &room, "bathroom".into()));
     let w = room.max.x - room.min.x;
     // Along the back wall: vanity from the left, toilet after a gap.
     let back = RunFrame {

@@ -5,10 +5,10 @@ use nalgebra::Vector2;
 use rand::Rng;
 
 use super::builder::{split_run, uniform, HandlePlace, RunFrame, SceneBuilder};
-use super::room::{add_room_shell, RoomBox};
+use super::room::{add_room_shell, room_record, RoomBox};
 use crate::category::Category;
 use crate::object::ArticulationType::{DownHinge, Prismatic, UpHinge, VerticalHinge};
-use crate::scene::{ElementKind, OrientedBox, Room, RoomKind};
+use crate::scene::{ElementKind, OrientedBox, RoomKind};
 
 /// Shared heights of one kitchen.
 struct KitchenStyle {
@@ -46,17 +46,13 @@ pub fn add_kitchen<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
     };
     let (w, d) = (room.max.x - room.min.x, room.max.y - room.min.y);
     let island = w > 4.2 && d > 4.0 && rng.random_bool(0.7);
-    b.rooms.push(Room {
-        kind: RoomKind::Kitchen,
-        min: [room.min.x, room.min.y],
-        max: [room.max.x, room.max.y],
-        height: room.height,
-        layout: if island {
-            format!("{layout}+island")
-        } else {
-            layout.to_string()
-        },
-    });
+    let layout_name = if island {
+        format!("{layout}+island")
+    } else {
+        layout.to_string()
+    };
+    b.rooms
+        .push(room_record(RoomKind::Kitchen, &room, layout_name));
     // Runs along the back wall (y = max), then the left (x = min) and right (x = max) walls.
     let back = RunFrame {
         origin: Vector2::new(room.min.x, room.max.y),

@@ -3,7 +3,7 @@
 use nalgebra::{Vector2, Vector3};
 
 use super::builder::SceneBuilder;
-use crate::scene::{ElementKind, OrientedBox};
+use crate::scene::{ElementKind, OrientedBox, Room, RoomKind};
 
 /// Wall thickness (m).
 pub const WALL: f64 = 0.1;
@@ -17,6 +17,17 @@ pub struct RoomBox {
     pub max: Vector2<f64>,
     /// Ceiling height (m).
     pub height: f64,
+}
+
+/// The scene's record of `room`: its kind, floor rectangle, height and layout name.
+pub fn room_record(kind: RoomKind, room: &RoomBox, layout: String) -> Room {
+    Room {
+        kind,
+        min: [room.min.x, room.min.y],
+        max: [room.max.x, room.max.y],
+        height: room.height,
+        layout,
+    }
 }
 
 /// Adds the four walls of `room` (outside its floor rectangle).

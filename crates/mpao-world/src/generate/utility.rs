@@ -6,21 +6,16 @@ use nalgebra::{Vector2, Vector3};
 use rand::Rng;
 
 use super::builder::{uniform, RunFrame, SceneBuilder};
-use super::room::{add_room_shell, RoomBox};
+use super::room::{add_room_shell, room_record, RoomBox};
 use crate::category::Category;
 use crate::object::{ArticulatedObject, ArticulationType, Face, Handle, PartShape};
-use crate::scene::{ElementKind, Room, RoomKind};
+use crate::scene::{ElementKind, RoomKind};
 
 /// Adds the utility room occupying `room`.
 pub fn add_utility_room<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
     add_room_shell(b, &room, "plaster");
-    b.rooms.push(Room {
-        kind: RoomKind::Kitchen,
-        min: [room.min.x, room.min.y],
-        max: [room.max.x, room.max.y],
-        height: room.height,
-        layout: "utility".into(),
-    });
+    b.rooms
+        .push(room_record(RoomKind::Kitchen, &room, "utility".into()));
     let back = RunFrame {
         origin: Vector2::new(room.min.x, room.max.y),
         along: Vector2::x(),
