@@ -231,7 +231,7 @@ mod seqik_cli {
 }
 
 #[test]
-fn demo_decodes_both_builtin_problems_and_searches_the_small_world() {
+fn demo_decodes_both_builtin_problems_searches_the_small_world_and_ranks_at_paper_scale() {
     let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-demo");
     let _ = std::fs::remove_dir_all(&out_dir);
     let out = mpao(
@@ -301,4 +301,73 @@ fn demo_decodes_both_builtin_problems_and_searches_the_small_world() {
     ] {
         assert!(out_dir.join("report").join(f).exists(), "{f}");
     }
+    // The paper-scale part: the shipped model ranks doors better than its ablation without the
+    // network, within 1 and 10 tries, on 20 test doors.
+    let paper = &doc["paper_scale"];
+    assert_eq!(paper["objects"], 80);
+    let at = |method: &str, k: usize| -> f64 {
+        let c = paper["curves"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["method"] == method && c["articulation"] == "vertical_hinge")
+            .unwrap_or_else(|| panic!("{method}: no door curve"));
+        c["success_percent"][k - 1].as_f64().unwrap()
+    };
+    for k in [1, 10] {
+        assert!(
+            at("mpao", k) > at("no_network", k),
+            "doors within {k}: {paper}"
+        );
+    }
+    let door = paper["pictured_object"]
+        .as_str()
+        .expect("a door MPAO opened, drawn");
+    assert!(door.starts_with('s'));
+    for f in [
+        "README.md",
+        "eval/fig6.md",
+        "door/plan_states.png",
+        "door/ranking_heatmap.png",
+    ] {
+        assert!(out_dir.join("paper").join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn plan_without_a_model_ranks_with_the_shipped_one_on_a_fresh_paper_world() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao-shipped-plan");
+    let _ = std::fs::remove_dir_all(&dir);
+    let world = dir.join("world");
+    let w = world.to_str().unwrap();
+    let out = mpao(
+        &[
+            "world", "generate", "--preset", "paper", "--seed", "0", "--out", w,
+        ],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A test-split door the demo draws; the world has no theta.json, the model brings its Θ.
+    let out = mpao(
+        &["plan", "--world", w, "--object", "s082_o020", "--json"],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(plan["object"], "s082_o020");
+    assert_eq!(plan["full_check_feasible"], true, "{plan}");
+    assert!(plan["tries"].as_u64().unwrap() >= 1);
+    assert!(
+        !world.join("theta.json").exists(),
+        "plan writes nothing into the world"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

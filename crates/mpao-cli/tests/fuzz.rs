@@ -231,9 +231,8 @@ proptest! {
         let _ = mpao_rank::store::read_info(&dir);
         let weights = dir.join("model.safetensors");
         std::fs::write(&weights, mutate(&corpus("nan_model/model.safetensors"), &e)).unwrap();
-        let _ = mpao_rank::store::check_finite_weights(&weights);
+        let _ = mpao_rank::store::check_finite_weights(&std::fs::read(&weights).unwrap(), &weights);
         std::fs::write(dir.join("theta.json"), mutate(&corpus("nan_model/theta.json"), &e)).unwrap();
-        let info: mpao_rank::store::ModelInfo = serde_json::from_slice(&corpus("nan_model/model.json")).unwrap();
-        let _ = mpao_rank::store::read_theta(&dir, &info, 7);
+        let _ = mpao_rank::model_dir::ModelDir::at(&dir).theta(7);
     }
 }

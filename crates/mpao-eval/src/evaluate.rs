@@ -8,7 +8,7 @@ use std::time::Instant;
 use mpao_check::task::scene_task_path;
 use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
-use mpao_rank::data::{input_of_view, map_objects, view_seed};
+use mpao_rank::data::{input_of_view, map_objects_in, objects_of, view_seed};
 use mpao_rank::imitation::{waypoint_features, WAYPOINTS};
 use mpao_rank::imitation_train::Imitator;
 use mpao_rank::metrics::ranking;
@@ -105,6 +105,33 @@ pub struct EvalSettings {
     /// Whether the internal check assumes the base support under seen horizontal surfaces
     /// (`mpao_render::support`; false: the paper's check, unseen space free everywhere).
     pub base_support: bool,
+    /// Evaluate an even sample of at most this many objects per articulation type
+    /// ([`sample_per_type`]); `None`: every object of the split.
+    pub per_type: Option<usize>,
+}
+
+/// At most `n` objects of each articulation type of `split`, spread evenly over the type's
+/// objects in world order (all of them where a type has `n` or fewer); in world order.
+pub fn sample_per_type(world: &World, split: Split, n: usize) -> Vec<(usize, usize)> {
+    let all = objects_of(world, split);
+    let mut keep = vec![false; all.len()];
+    for articulation in ArticulationType::ALL {
+        let of_type: Vec<usize> = (0..all.len())
+            .filter(|&k| {
+                let (si, oi) = all[k];
+                world.scenes[si].objects[oi].articulation == articulation
+            })
+            .collect();
+        let m = of_type.len();
+        for j in 0..n.min(m) {
+            // The middle of the j-th of n equal stretches.
+            keep[of_type[(2 * j + 1) * m / (2 * n.min(m))]] = true;
+        }
+    }
+    all.into_iter()
+        .zip(keep)
+        .filter_map(|(o, k)| k.then_some(o))
+        .collect()
 }
 
 /// The full-information search's verdict for one object (all of Θ in the fixed order).
@@ -165,7 +192,11 @@ pub fn evaluate_split(
     progress: &(dyn Fn() + Sync),
 ) -> (Vec<QueryResult>, Vec<FullSearch>) {
     // Views (rendered in parallel); the network then scores them one image at a time, as a query would.
-    let views: Vec<Option<View>> = map_objects(world, split, &|scene, render_scene, i| {
+    let objects = match settings.per_type {
+        Some(n) => sample_per_type(world, split, n),
+        None => objects_of(world, split),
+    };
+    let views: Vec<Option<View>> = map_objects_in(world, &objects, &|scene, render_scene, i| {
         sample_views(
             scene,
             render_scene,
@@ -177,7 +208,6 @@ pub fn evaluate_split(
         .into_iter()
         .next()
     });
-    let objects = objects_of(world, split);
     let image_only_runs = settings.methods.contains(&Method::MpaoImageOnly);
     let rankings: Vec<Option<Rankings>> = views
         .iter()
@@ -420,16 +450,6 @@ fn ik_initialization(
 type Proposals = (Vec<(Candidate, Vec<f64>)>, f64);
 
 /// Every (scene index, object index) of `split`, in world order.
-fn objects_of(world: &World, split: Split) -> Vec<(usize, usize)> {
-    world
-        .scenes
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.split == split)
-        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
-        .collect()
-}
-
 /// The first of `plans` that passes the observation's check at `tolerances`, checking at most
 /// `max_tries`; plans whose base column the observation refuses are skipped and not counted, as
 /// the query skips such candidates before decoding.

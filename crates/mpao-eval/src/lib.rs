@@ -9,4 +9,6 @@ pub mod evaluate;
 pub mod ik_init;
 pub mod report;
 
-pub use evaluate::{evaluate_split, EvalInputs, EvalSettings, Method, QueryResult};
+pub use evaluate::{
+    evaluate_split, sample_per_type, EvalInputs, EvalSettings, Method, QueryResult,
+};

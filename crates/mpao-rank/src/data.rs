@@ -64,13 +64,41 @@ pub fn map_objects<T: Send>(
     split: Split,
     f: &(dyn Fn(&Scene, &RenderScene, usize) -> T + Sync),
 ) -> Vec<T> {
-    let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
-    scenes
+    map_objects_in(world, &objects_of(world, split), f)
+}
+
+/// The (scene index, object index) of every object of `split`, in world order.
+pub fn objects_of(world: &World, split: Split) -> Vec<(usize, usize)> {
+    world
+        .scenes
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.split == split)
+        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
+        .collect()
+}
+
+/// Calls `f(scene, object index)` for each of `objects` (scene index, object index), scenes in
+/// parallel, each scene's renderer built once; results in the order of `objects`.
+pub fn map_objects_in<T: Send>(
+    world: &World,
+    objects: &[(usize, usize)],
+    f: &(dyn Fn(&Scene, &RenderScene, usize) -> T + Sync),
+) -> Vec<T> {
+    let mut by_scene: Vec<(usize, Vec<usize>)> = Vec::new();
+    for &(si, oi) in objects {
+        match by_scene.last_mut() {
+            Some((s, list)) if *s == si => list.push(oi),
+            _ => by_scene.push((si, vec![oi])),
+        }
+    }
+    by_scene
         .par_iter()
-        .flat_map_iter(|scene| {
+        .flat_map_iter(|(si, list)| {
+            let scene = &world.scenes[*si];
             let render_scene = RenderScene::new(scene);
-            (0..scene.objects.len())
-                .map(|i| f(scene, &render_scene, i))
+            list.iter()
+                .map(|&i| f(scene, &render_scene, i))
                 .collect::<Vec<_>>()
         })
         .collect()

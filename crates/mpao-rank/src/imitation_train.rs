@@ -337,10 +337,11 @@ impl Imitator {
         }
         let device = Device::flex();
         let weights = dir.join("model.safetensors");
-        crate::store::check_finite_weights(&weights)?;
+        let bytes = std::fs::read(&weights).map_err(|e| record_err(&weights, e))?;
+        crate::store::check_finite_weights(&bytes, &weights)?;
         let mut net = ImitationNet::new(&info.config, &device);
         let result = net
-            .load_from(&mut SafetensorsStore::from_file(&weights))
+            .load_from(&mut SafetensorsStore::from_bytes(Some(bytes)))
             .map_err(|e| record_err(&weights, e))?;
         if !result.missing.is_empty() {
             return Err(record_err(&weights, "tensors missing for this network"));

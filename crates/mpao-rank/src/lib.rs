@@ -8,6 +8,8 @@
 //! - [`options`]: a training run's options and per-epoch metrics, as model files record them;
 //! - [`train`]: the training loop, validation metrics, checkpoints and resume;
 //! - [`store`]: model files (safetensors weights + JSON);
+//! - [`model_dir`]: a model directory on disk or shipped — its network, Θ and priors, checked;
+//! - [`shipped`]: the model trained on the `paper` preset that ships inside mpao;
 //! - [`metrics`]: average precision and success@k of a ranking;
 //! - [`imitation`], [`imitation_train`]: the imitation-learning baseline (K plans, Hungarian
 //!   matching, an error head to sort them);
@@ -23,9 +25,11 @@ pub mod imitation_train;
 pub mod input;
 pub mod metrics;
 pub mod model;
+pub mod model_dir;
 pub mod options;
 pub mod query;
 pub mod ranker;
+pub mod shipped;
 pub mod store;
 pub mod task_prior;
 pub mod train;

@@ -8,8 +8,9 @@ use burn::tensor::Device;
 
 use crate::input::{image_tensor, InputImage};
 use crate::model::{RankNet, RankNetConfig};
-use crate::store::{load_model, ModelInfo};
-use crate::task_prior::{TaskPrior, FILE as TASK_PRIOR_FILE};
+use crate::model_dir::ModelDir;
+use crate::store::ModelInfo;
+use crate::task_prior::TaskPrior;
 use crate::RankError;
 
 /// A loaded ranking network.
@@ -22,22 +23,21 @@ pub struct Ranker {
 
 impl Ranker {
     /// Loads `dir/model.json` and `dir/model.safetensors` for inference on the CPU, and
-    /// `dir/task_prior.json` if the model has one (models trained before it was written have not:
-    /// `mpao train --priors-only` adds it).
+    /// `dir/task_prior.json` if the model has one.
     pub fn load(dir: &Path) -> Result<Self, RankError> {
+        Self::open(&ModelDir::at(dir))
+    }
+
+    /// Loads the network of `dir` (on disk or shipped) for inference on the CPU, with its task
+    /// prior if it has one.
+    pub fn open(dir: &ModelDir) -> Result<Self, RankError> {
         let device = Device::flex();
-        let (model, info) = load_model(dir, &device)?;
-        let prior_path = dir.join(TASK_PRIOR_FILE);
-        let task_prior = if prior_path.exists() {
-            Some(TaskPrior::read(&prior_path)?)
-        } else {
-            None
-        };
+        let (model, info) = dir.network(&device)?;
         Ok(Self {
             model: model.valid(),
             info,
             device,
-            task_prior,
+            task_prior: dir.task_prior()?,
         })
     }
 

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use burn::store::{ModuleSnapshot, SafetensorsStore};
-use burn::tensor::Device;
+use burn::store::{FloatCastAdapter, HalfPrecisionAdapter, ModuleSnapshot, SafetensorsStore};
+use burn::tensor::DType;
 use serde::{Deserialize, Serialize};
 
 use mpao_search::theta::ThetaSet;
@@ -52,16 +52,29 @@ pub fn save_model(dir: &Path, model: &RankNet, info: &ModelInfo) -> Result<(), R
 /// Loads weights from a safetensors file into `model`. With `partial`, tensors missing from the
 /// file keep their values (e.g. pretrained backbone weights without the head); otherwise every
 /// tensor must be present with the right shape.
-pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<RankNet, RankError> {
+pub fn load_weights(model: RankNet, path: &Path, partial: bool) -> Result<RankNet, RankError> {
     if !path.exists() {
         return Err(err(path, "file not found"));
     }
+    let bytes = std::fs::read(path).map_err(|e| err(path, e))?;
+    load_weights_from_bytes(model, bytes, path, partial)
+}
+
+/// [`load_weights`] from the bytes of a safetensors file; `path` names it in errors. Half-precision
+/// tensors (the shipped model's) are widened to f32.
+pub fn load_weights_from_bytes(
+    mut model: RankNet,
+    bytes: Vec<u8>,
+    path: &Path,
+    partial: bool,
+) -> Result<RankNet, RankError> {
+    check_finite_weights(&bytes, path)?;
     // Files written before the backbone became its own module name its tensors `stem.…`,
     // `blocks.…`: map them to `backbone.…`.
-    let mut store = SafetensorsStore::from_file(path)
+    let mut store = SafetensorsStore::from_bytes(Some(bytes))
         .allow_partial(partial)
+        .with_from_adapter(FloatCastAdapter::to(DType::F32))
         .with_key_remapping(r"^(stem|stem_bn|pool|blocks)\.", "backbone.$1.");
-    check_finite_weights(path)?;
     let result = model.load_from(&mut store).map_err(|e| {
         let detail: String = e.to_string().chars().take(300).collect();
         err(
@@ -82,12 +95,20 @@ pub fn load_weights(mut model: RankNet, path: &Path, partial: bool) -> Result<Ra
     Ok(model)
 }
 
+/// Writes `model`'s weights as `path` in half precision (batch-norm statistics stay f32, which
+/// would underflow), atomically: how the shipped model is stored at half the size.
+pub fn save_weights_f16(model: &RankNet, path: &Path) -> Result<(), RankError> {
+    let mut store = SafetensorsStore::from_bytes(None).with_to_adapter(HalfPrecisionAdapter::new());
+    model.save_into(&mut store).map_err(|e| err(path, e))?;
+    let bytes = store.get_bytes().map_err(|e| err(path, e))?;
+    mpao_world::io::write_atomic(path, &bytes).map_err(|e| err(path, e))
+}
+
 /// Refuses a weights file with a NaN or infinite value: such a network ranks nothing, and a
-/// query with it would report "no plan found" as if it had searched.
-pub fn check_finite_weights(path: &Path) -> Result<(), RankError> {
+/// query with it would report "no plan found" as if it had searched; `path` names the file in errors.
+pub fn check_finite_weights(bytes: &[u8], path: &Path) -> Result<(), RankError> {
     use safetensors::tensor::Dtype;
-    let bytes = std::fs::read(path).map_err(|e| err(path, e))?;
-    let tensors = safetensors::SafeTensors::deserialize(&bytes)
+    let tensors = safetensors::SafeTensors::deserialize(bytes)
         .map_err(|e| err(path, format!("not a safetensors file: {e}")))?;
     for (name, view) in tensors.tensors() {
         let data = view.data();
@@ -117,25 +138,19 @@ pub fn check_finite_weights(path: &Path) -> Result<(), RankError> {
     Ok(())
 }
 
-/// Loads a trained model directory (`model.json` + `model.safetensors`) onto `device`.
-pub fn load_model(dir: &Path, device: &Device) -> Result<(RankNet, ModelInfo), RankError> {
-    let info = read_info(dir)?;
-    let model = load_weights(
-        info.config.init(device),
-        &dir.join("model.safetensors"),
-        false,
-    )?;
-    Ok((model, info))
-}
-
 /// Reads and checks a model directory's `model.json` (without loading the weights).
 pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
     let json_path = dir.join("model.json");
     let text = std::fs::read_to_string(&json_path).map_err(|e| err(&json_path, e))?;
-    let info: ModelInfo = serde_json::from_str(&text).map_err(|e| err(&json_path, e))?;
+    parse_info(&text, &json_path)
+}
+
+/// Parses and checks the text of a `model.json`; `json_path` names it in errors.
+pub fn parse_info(text: &str, json_path: &Path) -> Result<ModelInfo, RankError> {
+    let info: ModelInfo = serde_json::from_str(text).map_err(|e| err(json_path, e))?;
     if info.format != "mpao-ranknet" {
         return Err(err(
-            &json_path,
+            json_path,
             format!(
                 "field `format`: expected \"mpao-ranknet\", got {:?}",
                 info.format
@@ -143,11 +158,11 @@ pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
         ));
     }
     if let Some(problem) = info.config.problem() {
-        return Err(err(&json_path, format!("field {problem}")));
+        return Err(err(json_path, format!("field {problem}")));
     }
     if !mpao_decode::SUBSTEPS_RANGE.contains(&info.options.seqik_substeps) {
         return Err(err(
-            &json_path,
+            json_path,
             format!(
                 "field `options.seqik_substeps`: {} is not in {:?}",
                 info.options.seqik_substeps,
@@ -164,33 +179,6 @@ pub const THETA_FILE: &str = "theta.json";
 /// Writes the Θ a model ranks into its directory (beside `model.json`).
 pub fn write_theta(dir: &Path, theta: &ThetaSet) -> Result<(), RankError> {
     Ok(theta.write(&dir.join(THETA_FILE))?)
-}
-
-/// The Θ a model directory holds, checked against the hash `model.json` records; `None` for a
-/// model trained before models carried their Θ.
-pub fn read_theta(dir: &Path, info: &ModelInfo, dof: usize) -> Result<Option<ThetaSet>, RankError> {
-    let path = dir.join(THETA_FILE);
-    if !path.exists() {
-        return match &info.options.theta_hash {
-            None => Ok(None),
-            Some(h) => Err(err(
-                &path,
-                format!("missing: model.json records Θ {h}, but its theta.json is not beside it"),
-            )),
-        };
-    }
-    let theta = ThetaSet::read(&path, dof)?;
-    match &info.options.theta_hash {
-        Some(h) if *h != theta.hash() => Err(mpao_search::DatasetError::Mismatch {
-            path,
-            what: "a Θ that is not the one model.json records".into(),
-            recorded: h.clone(),
-            expected: theta.hash(),
-            advice: "restore the theta.json the model was trained with, or retrain".into(),
-        }
-        .into()),
-        _ => Ok(Some(theta)),
-    }
 }
 
 #[cfg(test)]

@@ -265,6 +265,25 @@ pub fn success_vs_threshold(
         .collect()
 }
 
+/// `mpao theta select`'s defaults: random arm configurations drawn, training objects sampled,
+/// seed. What a world's Θ is unless a user asks for another.
+pub const THETA_SELECTION: ThetaSelection = ThetaSelection {
+    pool: 20,
+    sample_objects: 60,
+    seed: 0,
+};
+
+/// How Θ's arm configurations are chosen ([`select_theta`]'s settings).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ThetaSelection {
+    /// Random arm configurations to choose from.
+    pub pool: usize,
+    /// Training objects (an even sample) to count successes on.
+    pub sample_objects: usize,
+    /// Seed of the random configurations.
+    pub seed: u64,
+}
+
 /// Chooses Θ's arm configurations as the paper does: draw `pool` random configurations, count
 /// each one's feasible candidates over every base position and height for a deterministic sample
 /// of `sample_objects` training objects, keep the `ARMS` best (ties by draw order).

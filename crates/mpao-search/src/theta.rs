@@ -104,10 +104,15 @@ impl ThetaSet {
     /// Reads and checks a Θ file (`theta.json`, from `mpao theta select`): [`ARMS`] arm
     /// configurations of `dof` finite joint values each.
     pub fn read(path: &std::path::Path, dof: usize) -> Result<Self, DatasetError> {
-        let bad = |reason: String| crate::error::format(path, reason);
         let text = std::fs::read_to_string(path).map_err(|e| crate::error::io(path, e))?;
+        Self::parse(&text, path, dof)
+    }
+
+    /// Parses and checks the text of a Θ file; `path` names it in errors.
+    pub fn parse(text: &str, path: &std::path::Path, dof: usize) -> Result<Self, DatasetError> {
+        let bad = |reason: String| crate::error::format(path, reason);
         let theta: Self =
-            serde_json::from_str(&text).map_err(|e| bad(format!("not a Θ file: {e}")))?;
+            serde_json::from_str(text).map_err(|e| bad(format!("not a Θ file: {e}")))?;
         if theta.arms.len() != ARMS
             || theta
                 .arms

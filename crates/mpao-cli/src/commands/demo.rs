@@ -40,6 +40,12 @@ pub struct DemoArgs {
     /// Training views per object.
     #[arg(long, default_value_t = 6, value_parser = super::count_in(1, 64))]
     train_views: usize,
+    /// Only the built-in problems and the `small` world (no paper-scale part).
+    #[arg(long)]
+    quick: bool,
+    /// Test objects per articulation type in the paper-scale part.
+    #[arg(long, default_value_t = 20, value_parser = super::count_in(1, 10_000))]
+    per_type: usize,
 }
 
 #[derive(Serialize)]
@@ -87,12 +93,17 @@ pub fn run(args: DemoArgs) -> Result<()> {
         let l = learn(&args, &w)?;
         (Some(w), Some(l))
     };
+    let paper = if args.builtin_only || args.quick {
+        None
+    } else {
+        Some(super::demo_paper::paper_scale(&args.out, args.per_type)?)
+    };
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({ "problems": results, "world": world_part, "mpao": learned })
-            )?
+            serde_json::to_string_pretty(&serde_json::json!({
+                "problems": results, "world": world_part, "mpao": learned, "paper_scale": paper
+            }))?
         );
         return Ok(());
     }
@@ -130,6 +141,22 @@ pub fn run(args: DemoArgs) -> Result<()> {
             println!("  {line}");
         }
         println!("\nreport (Table II, Fig. 5, Fig. 6, training curves, ranking heat map, a returned plan): {}/README.md", l.report_dir);
+    }
+    if let Some(p) = &paper {
+        println!("\nThe shipped model at paper scale: the `paper` preset (seed 0) in {}, {} test objects ({} per type), MPAO against its ablation and a random order ({:.0} s):\n", p.world_dir, p.objects, p.per_type, p.eval_seconds);
+        for line in summary(&p.curves).lines() {
+            println!("  {line}");
+        }
+        match &p.pictured_object {
+            Some(id) => println!(
+                "\nreport (Fig. 6 at paper scale, one door query {id} drawn): {}/README.md",
+                p.report_dir
+            ),
+            None => println!(
+                "\nreport (Fig. 6 at paper scale): {}/README.md",
+                p.report_dir
+            ),
+        }
     }
     if results.iter().any(|r| !r.builtin_theta0.success) {
         anyhow::bail!("a built-in problem did not decode into a passing plan");
@@ -287,6 +314,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         out: eval_dir,
         json: false,
         no_base_support: false,
+        per_type: None,
     })?;
     // Picture one returned plan: the first test object MPAO solved.
     let world = mpao_world::io::load_world(&world_dir)?;
@@ -304,13 +332,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             &theta,
             &ranker,
             id,
-            super::plan::QuerySettings {
-                view_files: None,
-                view: 0,
-                seed: 0,
-                max_tries: 100,
-                base_support: true,
-            },
+            super::plan::QuerySettings::default(),
         )?;
         super::plan::write_pictures(&run, &world, &plan_dir)?;
     }
@@ -343,8 +365,22 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         md.push_str(&format!("\n## One MPAO query: {id}\n\nThe view the network saw (red marker on the handle), its ranking over the base grid (paper Fig. 7b), the returned plan at four states (Fig. 7c–e; the robot drawn as its collision spheres) and what the robot knew when it checked the plans (the depth image's voxels in grey, the base support under surfaces seen from above in amber, the returned base column in blue):\n\n![view](plan/view_rgb.png) ![heat map](plan/ranking_heatmap.png)\n\n![plan](plan/plan_states.png)\n\n![observation](plan/observation.png)\n"));
     }
     mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
-    let summary: String = report
-        .curves
+    let summary = summary(&report.curves);
+    Ok(LearnedPart {
+        labelled_objects: w.objects,
+        model_dir: model_dir.display().to_string(),
+        report_dir: report_dir.display().to_string(),
+        train_seconds,
+        eval_seconds: report.seconds,
+        curves: report.curves,
+        pictured_object: pictured,
+        summary,
+    })
+}
+
+/// One line per method and type: success within 1, 10 and 100 tries.
+fn summary(curves: &[mpao_eval::report::Curve]) -> String {
+    curves
         .iter()
         .map(|c| {
             format!(
@@ -356,15 +392,5 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
                 mpao_eval::report::at(c, 100)
             )
         })
-        .collect();
-    Ok(LearnedPart {
-        labelled_objects: w.objects,
-        model_dir: model_dir.display().to_string(),
-        report_dir: report_dir.display().to_string(),
-        train_seconds,
-        eval_seconds: report.seconds,
-        curves: report.curves,
-        pictured_object: pictured,
-        summary,
-    })
+        .collect()
 }

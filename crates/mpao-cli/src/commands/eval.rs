@@ -8,8 +8,8 @@ use clap::Args;
 use mpao_check::SphereModel;
 use mpao_eval::report::{csv, curves, markdown, plots};
 use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
+use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
-use mpao_rank::store::read_info;
 use mpao_robot::panda;
 use mpao_world::io::load_world;
 
@@ -25,7 +25,8 @@ pub struct EvalArgs {
     /// Split to evaluate.
     #[arg(long, default_value = "test")]
     pub(crate) split: String,
-    /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)".
+    /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)". Without
+    /// it, methods that need a model use the one that ships with mpao (`paper` preset, seed 0).
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
     /// Methods, comma-separated: mpao, mpao-image (f's logits without the task prior), no-nn,
@@ -45,6 +46,10 @@ pub struct EvalArgs {
     /// Where the report goes (fig6.md, fig6.csv, fig6_<type>.png, eval.json).
     #[arg(long, default_value = "mpao-eval")]
     pub(crate) out: PathBuf,
+    /// Evaluate an even sample of at most N objects per articulation type of the split (spread
+    /// over each type's objects in world order) instead of all of them.
+    #[arg(long, value_name = "N", value_parser = super::count_in(1, 1_000_000))]
+    pub(crate) per_type: Option<usize>,
     /// Print the curves as JSON.
     #[arg(long)]
     pub(crate) json: bool,
@@ -118,37 +123,39 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     };
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let theta = match &args.model {
-        Some(dir) if dir.join("model.json").exists() || dir.join("theta.json").exists() => {
-            theta_for_model(&args.world, dir)?
-        }
-        _ => load_or_select_theta(&world, &args.world)?,
-    };
     let needs_model = methods
         .iter()
         .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly | Method::NoNetwork));
     let needs_ranker = methods
         .iter()
         .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly));
-    let ranker = match (&args.model, needs_ranker) {
-        (Some(dir), true) => Some(Ranker::load(dir)?),
-        (None, _) if needs_model => {
-            bail!("methods mpao, mpao-image and no-nn need --model MODEL (from mpao train)")
-        }
+    // Without --model, methods that rank use the shipped model; the others rank nothing and
+    // take Θ from the world.
+    let model_dir = match (&args.model, needs_model) {
+        (Some(dir), _) => Some(ModelDir::at(dir)),
+        (None, true) => Some(ModelDir::shipped()),
+        (None, false) => None,
+    };
+    let ranker = match (&model_dir, needs_ranker) {
+        (Some(dir), true) => Some(Ranker::open(dir)?),
         _ => None,
     };
-    let prior: Option<Vec<f64>> = match (&args.model, methods.contains(&Method::NoNetwork)) {
-        (Some(dir), true) => Some(read_prior(&dir.join("prior.json"))?),
+    let theta = match &model_dir {
+        Some(dir) if dir.has("model.json") || dir.has(mpao_rank::store::THETA_FILE) => {
+            theta_for_model(&args.world, dir)?
+        }
+        _ => load_or_select_theta(&world, &args.world)?,
+    };
+    let prior: Option<Vec<f64>> = match (&model_dir, methods.contains(&Method::NoNetwork)) {
+        (Some(dir), true) => Some(dir.prior()?),
         _ => None,
     };
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
-    let n: usize = world
-        .scenes
-        .iter()
-        .filter(|s| s.split == split)
-        .map(|s| s.objects.len())
-        .sum();
+    let n = match args.per_type {
+        Some(k) => mpao_eval::sample_per_type(&world, split, k).len(),
+        None => mpao_rank::data::objects_of(&world, split).len(),
+    };
     let pb = bar(n as u64, "evaluating");
     let start = Instant::now();
     let inputs = EvalInputs {
@@ -159,14 +166,10 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         prior: prior.as_deref(),
         imitator: imitator.as_ref(),
     };
-    // Every method decodes with the SeqIK the model's labels were made with (a directory with only
-    // the priors, from `mpao train --priors-only`, has no model.json: the default decoder).
-    let substeps = match (&ranker, &args.model) {
-        (Some(r), _) => r.info().options.seqik_substeps,
-        (None, Some(dir)) if dir.join("model.json").exists() => {
-            read_info(dir)?.options.seqik_substeps
-        }
-        _ => mpao_decode::DEFAULT_SUBSTEPS,
+    // Every method decodes with the SeqIK the model's labels were made with.
+    let substeps = match &model_dir {
+        Some(dir) => dir.substeps()?,
+        None => mpao_decode::DEFAULT_SUBSTEPS,
     };
     let settings = EvalSettings {
         max_tries: args.max_tries,
@@ -174,6 +177,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         methods: methods.clone(),
         substeps,
         base_support: !args.no_base_support,
+        per_type: args.per_type,
     };
     let (results, full) = evaluate_split(&world, split, &inputs, &settings, &|| pb.inc(1));
     pb.finish_and_clear();
@@ -182,7 +186,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let command = format!(
-        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}",
+        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}",
         args.world.display(),
         args.split,
         args.model
@@ -196,6 +200,9 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         method_list,
         args.max_tries,
         args.seed,
+        args.per_type
+            .map(|k| format!(" --per-type {k}"))
+            .unwrap_or_default(),
         if args.no_base_support {
             " --no-base-support"
         } else {
@@ -224,22 +231,6 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         results,
         seconds,
     })
-}
-
-/// Reads a model's `prior.json` (7040 training-split success counts).
-pub fn read_prior(path: &std::path::Path) -> Result<Vec<f64>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let prior: Vec<f64> = serde_json::from_str(&text)
-        .with_context(|| format!("{}: expected an array of 7040 numbers", path.display()))?;
-    if prior.len() != mpao_search::theta::SIZE || prior.iter().any(|v| !v.is_finite()) {
-        bail!(
-            "{}: expected 7040 finite numbers, got {}",
-            path.display(),
-            prior.len()
-        );
-    }
-    Ok(prior)
 }
 
 /// Runs `mpao eval`.

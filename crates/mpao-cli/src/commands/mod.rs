@@ -4,6 +4,7 @@ pub mod annotate;
 pub mod baseline;
 pub mod check;
 pub mod demo;
+mod demo_paper;
 pub mod eval;
 pub mod label;
 pub mod plan;

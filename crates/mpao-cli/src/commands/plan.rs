@@ -10,6 +10,7 @@ use mpao_check::{FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_rank::data::{input_of_view, view_seed};
 use mpao_rank::metrics::ranking;
+use mpao_rank::model_dir::ModelDir;
 use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
 use mpao_render::rgbd::{RenderScene, OBJECT_ID_BASE};
@@ -41,9 +42,10 @@ pub struct PlanArgs {
     /// Without ids, the target's pixels are those within 2 cm of its annotated closed geometry.
     #[arg(long, value_name = "PREFIX", conflicts_with = "view")]
     pub(crate) rgbd: Option<PathBuf>,
-    /// Trained model directory (from `mpao train`).
+    /// Trained model directory (from `mpao train`); without it, the model that ships with mpao
+    /// (trained on the `paper` preset, seed 0).
     #[arg(long)]
-    pub(crate) model: PathBuf,
+    pub(crate) model: Option<PathBuf>,
     /// Tries before giving up.
     #[arg(long, default_value_t = 100, value_parser = super::count_in(1, mpao_search::theta::SIZE))]
     pub(crate) max_tries: usize,
@@ -76,6 +78,19 @@ pub struct QuerySettings<'a> {
     pub max_tries: usize,
     /// Whether the internal check assumes the base support (`mpao_render::support`).
     pub base_support: bool,
+}
+
+impl Default for QuerySettings<'_> {
+    /// `mpao plan`'s defaults: the first rendered view of seed 0, 100 tries, the base support.
+    fn default() -> Self {
+        Self {
+            view: 0,
+            view_files: None,
+            seed: 0,
+            max_tries: 100,
+            base_support: true,
+        }
+    }
 }
 
 /// Timings of one query (s).
@@ -350,8 +365,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     }
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let theta = theta_for_model(&args.world, &args.model)?;
-    let ranker = Ranker::load(&args.model)?;
+    let model_dir = ModelDir::or_shipped(args.model.as_deref());
+    let ranker = Ranker::open(&model_dir)?;
+    let theta = theta_for_model(&args.world, &model_dir)?;
     let run = query_object(
         &world,
         &theta,

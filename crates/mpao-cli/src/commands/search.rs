@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::SphereModel;
+use mpao_rank::model_dir::ModelDir;
 use mpao_robot::panda;
 use mpao_search::search::{
     fixed_order, search_split, select_theta, success_vs_threshold, table_two, ObjectSearch,
-    TableTwoRow,
+    TableTwoRow, THETA_SELECTION,
 };
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
@@ -31,13 +32,13 @@ pub struct SelectArgs {
     #[arg(long)]
     world: PathBuf,
     /// Random arm configurations to choose from.
-    #[arg(long, default_value_t = 20, value_parser = super::count_in(mpao_search::theta::ARMS, 10_000))]
+    #[arg(long, default_value_t = THETA_SELECTION.pool, value_parser = super::count_in(mpao_search::theta::ARMS, 10_000))]
     pool: usize,
     /// Training objects (an even sample) to count successes on.
-    #[arg(long, default_value_t = 60, value_parser = super::count_in(1, 1_000_000))]
+    #[arg(long, default_value_t = THETA_SELECTION.sample_objects, value_parser = super::count_in(1, 1_000_000))]
     objects: usize,
     /// Seed of the random configurations.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = THETA_SELECTION.seed)]
     seed: u64,
 }
 
@@ -117,7 +118,8 @@ pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
             "{} not found: selecting Θ's arm configurations first (mpao theta select)",
             path.display()
         );
-        return select_and_save(world, dir, 20, 60, 0);
+        let d = THETA_SELECTION;
+        return select_and_save(world, dir, d.pool, d.sample_objects, d.seed);
     }
     Ok(ThetaSet::read(&path, 7)?)
 }
@@ -126,18 +128,10 @@ pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
 /// named in a warning, and not used). A model trained before models carried their Θ ranks the
 /// world's `theta.json`, which must then exist: a freshly selected Θ would give the network's
 /// channels other arm configurations.
-pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
+pub fn theta_for_model(world_dir: &Path, model_dir: &ModelDir) -> Result<ThetaSet> {
     let dof = mpao_robot::panda::DOF;
     let world_theta_path = world_dir.join("theta.json");
-    // A directory of priors only (`mpao train --priors-only`) has the Θ but no model.json.
-    let theta_path = model_dir.join(mpao_rank::store::THETA_FILE);
-    let model_theta = if !model_dir.join("model.json").exists() && theta_path.exists() {
-        Some(ThetaSet::read(&theta_path, dof)?)
-    } else {
-        let info = mpao_rank::store::read_info(model_dir)?;
-        mpao_rank::store::read_theta(model_dir, &info, dof)?
-    };
-    match model_theta {
+    match model_dir.theta(dof)? {
         Some(theta) => {
             if world_theta_path.exists() {
                 let world_theta = ThetaSet::read(&world_theta_path, dof)?;
@@ -146,7 +140,7 @@ pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
                         "warning: {} (Θ {}) is not the Θ the model ranks; using the model's, {} (Θ {})",
                         world_theta_path.display(),
                         world_theta.hash(),
-                        model_dir.join(mpao_rank::store::THETA_FILE).display(),
+                        model_dir.file(mpao_rank::store::THETA_FILE).display(),
                         theta.hash()
                     );
                 }
@@ -156,7 +150,7 @@ pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
         None if world_theta_path.exists() => {
             eprintln!(
                 "warning: {} records no Θ (trained before models carried it); ranking {}",
-                model_dir.display(),
+                model_dir.describe(),
                 world_theta_path.display()
             );
             Ok(ThetaSet::read(&world_theta_path, dof)?)
@@ -164,7 +158,7 @@ pub fn theta_for_model(world_dir: &Path, model_dir: &Path) -> Result<ThetaSet> {
         None => bail!(
             "{} records no Θ and {} has no theta.json: copy the training world's theta.json \
              into the model directory (or the world), or retrain the model",
-            model_dir.display(),
+            model_dir.describe(),
             world_dir.display()
         ),
     }
