@@ -6,9 +6,9 @@ use burn::module::Module;
 use burn::tensor::Device;
 use criterion::{criterion_group, criterion_main, Criterion};
 use mpao_check::SphereModel;
+use mpao_query::observation::{first_passing_plan, Observation};
 use mpao_rank::data::input_of_view;
 use mpao_rank::model::RankNetConfig;
-use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::train::evaluate;
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, ViewSettings};
@@ -81,7 +81,7 @@ fn bench_query(c: &mut Criterion) {
         0,
         ViewSettings::default(),
     )[0];
-    let points = mpao_rank::query::query_points(scene, 1, drawer_view);
+    let points = mpao_query::observation::query_points(scene, 1, drawer_view);
     let support_boxes = points.base_support().len();
     group.bench_function("base_support", |b| {
         b.iter(|| black_box(points.base_support().len()))

@@ -13,9 +13,9 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use mpao_check::SphereModel;
+use mpao_query::observation::Observation;
 use mpao_rank::data::{input_of_view, map_objects, view_seed};
 use mpao_rank::metrics::ranking;
-use mpao_rank::query::Observation;
 use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_robot::panda;

@@ -6,13 +6,14 @@
 use std::time::Instant;
 
 use mpao_check::task::scene_task_path;
-use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
+use mpao_check::{Candidate, SphereModel};
 use mpao_decode::PlanTolerances;
+use mpao_query::judge::judge;
+use mpao_query::observation::{first_passing_plan, Observation};
 use mpao_rank::data::{input_of_view, map_objects_in, objects_of, view_seed};
 use mpao_rank::imitation::{waypoint_features, WAYPOINTS};
 use mpao_rank::imitation_train::Imitator;
 use mpao_rank::metrics::ranking;
-use mpao_rank::query::{first_passing_plan, Observation};
 use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
@@ -345,15 +346,14 @@ pub fn evaluate_split(
                     };
                     let (tries, success, t_dev, r_dev) = match returned {
                         Some((spent, candidate, trajectory)) => {
-                            let mut judge = FeasibilityChecker::new(
+                            let verdict = judge(
                                 inputs.chain,
                                 inputs.model,
-                                &target.collider,
-                                &target.scene,
-                                object,
+                                &target,
+                                &candidate,
+                                &trajectory,
                                 judge_tolerances,
                             );
-                            let verdict = judge.check_trajectory(&candidate, &trajectory);
                             let e = verdict.evaluation;
                             (
                                 Some(spent),

@@ -15,8 +15,6 @@
 //!   matching, an error head to sort them);
 //! - [`ranker`]: a trained model scoring one image at query time;
 //! - [`task_prior`]: training success rates per task, which shift f's logits at query time;
-//! - [`query`]: the MPAO loop — rank, decode in order, return the first plan the partial
-//!   observation accepts.
 
 pub mod backbone;
 pub mod data;
@@ -27,7 +25,6 @@ pub mod metrics;
 pub mod model;
 pub mod model_dir;
 pub mod options;
-pub mod query;
 pub mod ranker;
 pub mod shipped;
 pub mod store;

@@ -327,12 +327,12 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         .map(|r| r.object.clone());
     let plan_dir = report_dir.join("plan");
     if let Some(id) = &pictured {
-        let run = super::plan::query_object(
+        let run = mpao_query::run_query(
             &world,
             &theta,
             &ranker,
             id,
-            super::plan::QuerySettings::default(),
+            mpao_query::QuerySettings::default(),
         )?;
         super::plan::write_pictures(&run, &world, &plan_dir)?;
     }

@@ -81,12 +81,12 @@ fn draw_query(world: &mpao_world::World, world_dir: &Path, id: &str, dir: &Path)
     let shipped = ModelDir::shipped();
     let theta = super::search::theta_for_model(world_dir, &shipped)?;
     let ranker = Ranker::open(&shipped)?;
-    let run = super::plan::query_object(
+    let run = mpao_query::run_query(
         world,
         &theta,
         &ranker,
         id,
-        super::plan::QuerySettings::default(),
+        mpao_query::QuerySettings::default(),
     )?;
     super::plan::write_pictures(&run, world, dir)
 }

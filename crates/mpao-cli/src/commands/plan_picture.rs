@@ -8,7 +8,7 @@ use image::{ImageBuffer, Rgb};
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
 use mpao_check::{BaseBox, Candidate, SphereModel};
-use mpao_rank::query::Observation;
+use mpao_query::observation::Observation;
 use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};

@@ -1,5 +1,5 @@
-//! The MPAO query (paper §IV-B): rank Θ, decode candidates in ranking order with SeqIK, check
-//! each plan against the partial observation of the view, and return the first that passes.
+//! The partial observation a query checks plans against (paper §IV-B): the scene as one view
+//! shows it, and the loop that decodes candidates in ranking order until one passes.
 
 use mpao_check::{CandidateOutcome, SceneCollider, SphereModel};
 use mpao_render::observation::{observed_points, voxel_scene, ObservedPoints, Region};

@@ -1,0 +1,50 @@
+//! One MPAO query (paper §IV-B), between the learned ranking and the evaluation: a view of the
+//! target, f's ranking of Θ, the partial observation the depth image gives, decoding in ranking
+//! order until a plan passes it, and the returned plan judged in the full scene.
+//!
+//! - [`observation`]: the scene as one view shows it, and the decode-in-order loop;
+//! - [`query`]: [`query::run_query`] — settings in, [`query::QueryRun`] out (tries, times, plan);
+//! - [`judge`]: the full-scene check every returned plan gets.
+
+pub mod judge;
+pub mod observation;
+pub mod query;
+
+pub use observation::{first_passing_plan, Observation, QueryPlan};
+pub use query::{run_query, PlanOutput, QueryRun, QuerySettings, QueryTimes};
+
+use std::path::PathBuf;
+
+/// Why a query could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum QueryError {
+    /// The world has no object of this id.
+    #[error("object {0:?}: no such object in the world")]
+    NoSuchObject(String),
+    /// The view index is beyond the object's valid views.
+    #[error("view {view}: object {object} has fewer valid views")]
+    TooFewViews {
+        /// The view asked for.
+        view: usize,
+        /// The object.
+        object: String,
+    },
+    /// A view-files prefix without a file stem.
+    #[error("{0}: no file stem (expected DIR/STEM, e.g. p/view)")]
+    NoStem(PathBuf),
+    /// The view's files could not be read.
+    #[error("reading the view files {prefix}_*", prefix = prefix.display())]
+    ViewFiles {
+        /// `DIR/STEM`.
+        prefix: PathBuf,
+        /// What failed, naming the file.
+        #[source]
+        source: mpao_render::view_files::ViewFileError,
+    },
+    /// The robot model could not be built.
+    #[error("the robot model")]
+    Robot(#[from] mpao_robot::RobotError),
+    /// The collision model could not be built.
+    #[error("the collision model")]
+    Check(#[from] mpao_check::CheckError),
+}

@@ -1,0 +1,274 @@
+//! One MPAO query on one object: the view (rendered, or read from a camera's files), f's ranking
+//! of Θ, the partial observation, decoding in ranking order until a plan passes it, and that plan
+//! judged in the full scene. What `mpao plan` prints and the Python API returns.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use mpao_check::{Candidate, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_rank::data::{input_of_view, view_seed};
+use mpao_rank::metrics::ranking;
+use mpao_rank::ranker::Ranker;
+use mpao_render::rgbd::{RenderScene, OBJECT_ID_BASE};
+use mpao_render::view_files::{mark_pixels_near, read_view};
+use mpao_render::views::{sample_views, View, ViewSettings};
+use mpao_robot::panda;
+use mpao_search::search::TargetScene;
+use mpao_search::theta::ThetaSet;
+use mpao_world::{ArticulatedObject, Scene, World};
+use serde::Serialize;
+
+use crate::judge::judge;
+use crate::observation::{first_passing_plan, Observation};
+use crate::QueryError;
+
+/// How one query runs: which view, and how it checks plans.
+#[derive(Clone, Copy, Debug)]
+pub struct QuerySettings<'a> {
+    /// View index (views are drawn deterministically from `seed` and the object's split).
+    pub view: usize,
+    /// Read the view from these files instead (`DIR/STEM`: `STEM_camera.json`, `_rgb.png`,
+    /// `_depth.png`, optional `_ids.png`).
+    pub view_files: Option<&'a Path>,
+    /// Seed of the views.
+    pub seed: u64,
+    /// Tries before giving up.
+    pub max_tries: usize,
+    /// Whether the internal check assumes the base support (`mpao_render::support`).
+    pub base_support: bool,
+}
+
+impl Default for QuerySettings<'_> {
+    /// `mpao plan`'s defaults: the first rendered view of seed 0, 100 tries, the base support.
+    fn default() -> Self {
+        Self {
+            view: 0,
+            view_files: None,
+            seed: 0,
+            max_tries: 100,
+            base_support: true,
+        }
+    }
+}
+
+/// Timings of one query (s).
+#[derive(Clone, Debug, Serialize)]
+pub struct QueryTimes {
+    /// Network forward pass.
+    pub rank: f64,
+    /// Partial observation from the depth image.
+    pub observe: f64,
+    /// Decoding and checking candidates.
+    pub decode: f64,
+    /// All of it.
+    pub total: f64,
+}
+
+/// A query's outcome (the JSON of `mpao plan --json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanOutput {
+    /// Object id.
+    pub object: String,
+    /// View index.
+    pub view: usize,
+    /// The view's files, when it was read from files (`--rgbd`).
+    pub view_files: Option<String>,
+    /// Whether the target's pixels came from its annotated geometry (view files without ids).
+    pub target_from_annotation: bool,
+    /// Whether a plan passed the internal check within the tries.
+    pub found: bool,
+    /// Candidates decoded (the query's tries).
+    pub tries: usize,
+    /// Candidates looked at, counting those ruled out before decoding (a waypoint out of the
+    /// arm's reach, a base column the observation refuses).
+    pub examined: usize,
+    /// Index into Θ of the returned plan's θ0.
+    pub candidate_index: Option<usize>,
+    /// Base of the returned plan: x, y, height (m), heading (rad).
+    pub base: Option<[f64; 4]>,
+    /// Its initial arm configuration θ0.
+    pub arm: Option<Vec<f64>>,
+    /// The plan: one 7-joint configuration per SeqIK target (the waypoints and the substeps
+    /// between them).
+    pub trajectory: Vec<Vec<f64>>,
+    /// SeqIK's IK solves per interval between waypoints: every `substeps`-th state of
+    /// `trajectory` sits at a waypoint.
+    pub substeps: usize,
+    /// Whether the internal check assumed the base support.
+    pub base_support: bool,
+    /// Whether the returned plan is feasible in the full simulator.
+    pub full_check_feasible: Option<bool>,
+    /// The full check's first failure, if any.
+    pub full_check_failure: Option<serde_json::Value>,
+    /// Max translational deviation of the plan in the full check (m).
+    pub max_translation_deviation: Option<f64>,
+    /// Max rotational deviation (rad).
+    pub max_rotation_deviation: Option<f64>,
+    /// Timings.
+    pub seconds: QueryTimes,
+}
+
+/// One query's result with what pictures of it need.
+pub struct QueryRun {
+    /// The outcome.
+    pub output: PlanOutput,
+    /// The view the query saw.
+    pub view: View,
+    /// The network's logits, shifted by the task prior (candidate order).
+    pub scores: Vec<f32>,
+    /// The returned plan's candidate.
+    pub candidate: Option<Candidate>,
+    /// The partial observation the plans were checked against.
+    pub observation: Observation,
+}
+
+/// Runs one MPAO query on `object_id` of `world` as `settings` say, ranking `theta` with
+/// `ranker` and decoding with the SeqIK its labels were made with, and judges the returned plan
+/// in the full scene.
+pub fn run_query(
+    world: &World,
+    theta: &ThetaSet,
+    ranker: &Ranker,
+    object_id: &str,
+    settings: QuerySettings<'_>,
+) -> Result<QueryRun, QueryError> {
+    let (scene, object) = world
+        .object(object_id)
+        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    let index = scene
+        .objects
+        .iter()
+        .position(|o| o.id == object.id)
+        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    let (view, target_from_annotation) = acquire_view(scene, index, object, &settings)?;
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = SphereModel::panda(&chain)?;
+    let start = Instant::now();
+    let (scores, rank) = ranker.query_scores(&input_of_view(&view, ranker.config()), object);
+    let order = ranking(&scores);
+    let t = Instant::now();
+    let observation = Observation::from_view_with(scene, index, &view, settings.base_support);
+    let observe = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let substeps = ranker.info().options.seqik_substeps;
+    let mut labeler = observation.labeler(&chain, &model, index, theta);
+    labeler.substeps = substeps;
+    let (plan, tries) = first_passing_plan(&labeler, &order, settings.max_tries);
+    let decode = t.elapsed().as_secs_f64();
+    let mut output = PlanOutput {
+        object: object.id.clone(),
+        view: settings.view,
+        view_files: settings.view_files.map(|p| p.display().to_string()),
+        target_from_annotation,
+        found: plan.is_some(),
+        tries: tries.decoded,
+        examined: tries.examined,
+        candidate_index: None,
+        base: None,
+        arm: None,
+        trajectory: Vec::new(),
+        substeps,
+        base_support: settings.base_support,
+        full_check_feasible: None,
+        full_check_failure: None,
+        max_translation_deviation: None,
+        max_rotation_deviation: None,
+        seconds: QueryTimes {
+            rank,
+            observe,
+            decode,
+            total: start.elapsed().as_secs_f64(),
+        },
+    };
+    let mut candidate = None;
+    if let Some(p) = &plan {
+        let c = theta.candidate(object, p.candidate);
+        let target = TargetScene::new(scene, index);
+        let trajectory = &p.outcome.trajectory;
+        let verdict = judge(
+            &chain,
+            &model,
+            &target,
+            &c,
+            trajectory,
+            PlanTolerances::default(),
+        );
+        output.candidate_index = Some(p.candidate);
+        output.base = Some([c.x, c.y, c.height, c.yaw]);
+        output.trajectory = trajectory
+            .chunks(chain.dof())
+            .map(<[f64]>::to_vec)
+            .collect();
+        output.arm = Some(c.arm.clone());
+        output.full_check_feasible = Some(verdict.failure.is_none());
+        output.full_check_failure = verdict
+            .failure
+            .map(|f| serde_json::to_value(f).unwrap_or_default());
+        output.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
+        output.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+        candidate = Some(c);
+    }
+    Ok(QueryRun {
+        output,
+        view,
+        scores,
+        candidate,
+        observation,
+    })
+}
+
+/// The query's view of object `index`: read from `settings.view_files` (the target's pixels,
+/// without an ids file, are those within 2 cm of its annotated closed geometry: then `true`), or
+/// rendered.
+fn acquire_view(
+    scene: &Scene,
+    index: usize,
+    object: &ArticulatedObject,
+    settings: &QuerySettings<'_>,
+) -> Result<(View, bool), QueryError> {
+    if let Some(prefix) = settings.view_files {
+        let (dir, stem) = split_prefix(prefix)?;
+        let read = read_view(dir, stem, &object.handle.position).map_err(|source| {
+            QueryError::ViewFiles {
+                prefix: prefix.to_path_buf(),
+                source,
+            }
+        })?;
+        let mut view = read.view;
+        if !read.has_ids {
+            let id = OBJECT_ID_BASE + index as u16;
+            mark_pixels_near(&mut view, &object.closed_boxes(), 0.02, id);
+        }
+        return Ok((view, !read.has_ids));
+    }
+    let views = sample_views(
+        scene,
+        &RenderScene::new(scene),
+        index,
+        settings.view + 1,
+        view_seed(settings.seed, scene.split),
+        ViewSettings::default(),
+    );
+    let view = views
+        .into_iter()
+        .nth(settings.view)
+        .ok_or_else(|| QueryError::TooFewViews {
+            view: settings.view,
+            object: object.id.clone(),
+        })?;
+    Ok((view, false))
+}
+
+/// `DIR/STEM` as its directory (`.` when none) and file stem.
+pub fn split_prefix(prefix: &Path) -> Result<(&Path, &str), QueryError> {
+    let stem = prefix
+        .file_name()
+        .and_then(|s| s.to_str())
+        .ok_or_else(|| QueryError::NoStem(PathBuf::from(prefix)))?;
+    let dir = prefix
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    Ok((dir, stem))
+}
