@@ -6,19 +6,21 @@
 //! - [`scene_collider`]: the static scene as exact boxes behind a clearance grid;
 //! - [`moving_part`]: the articulated part placed at an articulation value;
 //! - [`base`]: the mobile base (a box from the floor to the mount height) and candidate poses;
-//! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions.
+//! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions;
+//! - [`report`]: failures as the JSON the front ends print.
 
 pub mod base;
 mod error;
 pub mod feasibility;
 pub mod moving_part;
 pub mod posed_spheres;
+pub mod report;
 pub mod scene_collider;
 pub mod sphere_model;
 pub mod task;
 
 pub use base::{BaseBox, Candidate};
 pub use error::CheckError;
-pub use feasibility::{CandidateOutcome, FeasibilityChecker};
+pub use feasibility::{CandidateFailure, CandidateOutcome, FeasibilityChecker};
 pub use scene_collider::SceneCollider;
 pub use sphere_model::SphereModel;

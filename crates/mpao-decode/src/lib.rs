@@ -6,12 +6,14 @@
 //!   from the previous solution;
 //! - [`densify`]: interpolation to ≤ 0.01 rad joint steps;
 //! - [`task_path`]: the continuous end-effector path (line or arc) a part imposes;
-//! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions.
+//! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions;
+//! - [`problem`]: one SeqIK problem decoded and checked (no collisions).
 
 pub mod builtin;
 pub mod densify;
 pub mod ik;
 pub mod plan_check;
+pub mod problem;
 pub mod seqik;
 pub mod task_path;
 
@@ -20,6 +22,7 @@ pub use plan_check::{
     CheckMode, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     StateValidator, StateViolation,
 };
+pub use problem::{Decoded, SeqikProblem};
 pub use seqik::{
     paper_substeps, seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS,
     SUBSTEPS_RANGE,

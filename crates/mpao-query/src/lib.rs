@@ -11,7 +11,7 @@ pub mod observation;
 pub mod query;
 
 pub use observation::{first_passing_plan, Observation, QueryPlan};
-pub use query::{run_query, PlanOutput, QueryRun, QuerySettings, QueryTimes};
+pub use query::{run_query, run_query_on_view, PlanOutput, QueryRun, QuerySettings, QueryTimes};
 
 use std::path::PathBuf;
 

@@ -142,6 +142,57 @@ pub fn run_query(
         .position(|o| o.id == object.id)
         .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
     let (view, target_from_annotation) = acquire_view(scene, index, object, &settings)?;
+    query_view(
+        world,
+        theta,
+        ranker,
+        object_id,
+        view,
+        target_from_annotation,
+        settings,
+    )
+}
+
+/// [`run_query`] on a given view (a camera frame posed in the world's frame): its `ids` mark the
+/// target's pixels, or, with `has_ids` false, the pixels within 2 cm of the target's annotated
+/// closed geometry are taken as the target's.
+pub fn run_query_on_view(
+    world: &World,
+    theta: &ThetaSet,
+    ranker: &Ranker,
+    object_id: &str,
+    mut view: View,
+    has_ids: bool,
+    settings: QuerySettings<'_>,
+) -> Result<QueryRun, QueryError> {
+    let (scene, index) = world
+        .object_index(object_id)
+        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    if !has_ids {
+        mark_target(&mut view, index, &scene.objects[index]);
+    }
+    query_view(world, theta, ranker, object_id, view, !has_ids, settings)
+}
+
+/// Gives the target's id to the pixels within 2 cm of its annotated closed geometry.
+fn mark_target(view: &mut View, index: usize, object: &ArticulatedObject) {
+    let id = OBJECT_ID_BASE + index as u16;
+    mark_pixels_near(view, &object.closed_boxes(), 0.02, id);
+}
+
+fn query_view(
+    world: &World,
+    theta: &ThetaSet,
+    ranker: &Ranker,
+    object_id: &str,
+    view: View,
+    target_from_annotation: bool,
+    settings: QuerySettings<'_>,
+) -> Result<QueryRun, QueryError> {
+    let (scene, index) = world
+        .object_index(object_id)
+        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    let object = &scene.objects[index];
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let start = Instant::now();
@@ -237,8 +288,7 @@ fn acquire_view(
         })?;
         let mut view = read.view;
         if !read.has_ids {
-            let id = OBJECT_ID_BASE + index as u16;
-            mark_pixels_near(&mut view, &object.closed_boxes(), 0.02, id);
+            mark_target(&mut view, index, object);
         }
         return Ok((view, !read.has_ids));
     }

@@ -125,30 +125,8 @@ pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
             format!("width × height {w} × {h} is not an image size in 1…{MAX_IMAGE_SIDE}"),
         ));
     }
-    let (lo, hi) = (0.05 * f64::from(w), 100.0 * f64::from(w));
-    for (field, v) in [("fx", file.fx), ("fy", file.fy)] {
-        if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(err(
-                path,
-                format!(
-                    "{field}: {v} is not a focal length of a {w}-pixel-wide camera: expected \
-                     {lo}…{hi} pixels (0.05–100 × the width)"
-                ),
-            ));
-        }
-    }
-    for (field, v, side) in [("cx", file.cx, w), ("cy", file.cy, h)] {
-        let side = f64::from(side);
-        if !(v.is_finite() && (-side..=2.0 * side).contains(&v)) {
-            return Err(err(
-                path,
-                format!(
-                    "{field}: {v} is not a principal point of this image (−{side}…{} pixels)",
-                    2.0 * side
-                ),
-            ));
-        }
-    }
+    intrinsics_problem(w, h, [file.fx, file.fy, file.cx, file.cy])
+        .map_or(Ok(()), |p| Err(err(path, p)))?;
     let pose = &file.scene_from_camera;
     if pose
         .translation
@@ -181,6 +159,64 @@ pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
         scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
     };
     Ok(camera)
+}
+
+/// What is wrong with the intrinsics `[fx, fy, cx, cy]` of a `w` × `h` camera, if anything: focal
+/// lengths must lie within 0.05–100 × the width, the principal point within an image size of
+/// the image.
+pub fn intrinsics_problem(w: u32, h: u32, [fx, fy, cx, cy]: [f64; 4]) -> Option<String> {
+    let (lo, hi) = (0.05 * f64::from(w), 100.0 * f64::from(w));
+    for (field, v) in [("fx", fx), ("fy", fy)] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Some(format!(
+                "{field}: {v} is not a focal length of a {w}-pixel-wide camera: expected \
+                 {lo}…{hi} pixels (0.05–100 × the width)"
+            ));
+        }
+    }
+    for (field, v, side) in [("cx", cx, w), ("cy", cy, h)] {
+        let side = f64::from(side);
+        if !(v.is_finite() && (-side..=2.0 * side).contains(&v)) {
+            return Some(format!(
+                "{field}: {v} is not a principal point of this image (−{side}…{} pixels)",
+                2.0 * side
+            ));
+        }
+    }
+    None
+}
+
+/// A camera frame as a view: the marker where `handle` projects (it must project inside the
+/// image); without `ids` every pixel reads [`crate::rgbd::NO_HIT`]. The reason when the handle
+/// does not project into the image.
+pub fn frame_view(
+    camera: Camera,
+    rgb: Vec<[u8; 3]>,
+    depth: Vec<f32>,
+    ids: Option<Vec<u16>>,
+    handle: &Vector3<f64>,
+) -> Result<View, String> {
+    let (w, h) = (camera.width, camera.height);
+    let Some((u, v, _)) = camera.project(handle) else {
+        return Err("the handle is behind the camera".into());
+    };
+    if !(0.0..f64::from(w)).contains(&u) || !(0.0..f64::from(h)).contains(&v) {
+        return Err(format!(
+            "the handle projects outside the image, at pixel ({u:.1}, {v:.1})"
+        ));
+    }
+    let ids = ids.unwrap_or_else(|| vec![crate::rgbd::NO_HIT; w as usize * h as usize]);
+    Ok(View {
+        camera,
+        handle_pixel: [u, v],
+        image: RgbdImage {
+            width: w,
+            height: h,
+            rgb,
+            depth,
+            ids,
+        },
+    })
 }
 
 /// Reads a 16-bit depth PNG in millimetres (0 = no depth, read as +∞) of a `w` × `h` camera, in
@@ -283,33 +319,12 @@ pub fn read_view(
     let ids_path = dir.join(format!("{stem}_ids.png"));
     let has_ids = ids_path.exists();
     let ids = if has_ids {
-        sixteen_bit(&ids_path)?
+        Some(sixteen_bit(&ids_path)?)
     } else {
-        vec![crate::rgbd::NO_HIT; w as usize * h as usize]
+        None
     };
-    let Some((u, v, _)) = camera.project(handle) else {
-        return Err(err(&path, "the handle is behind the camera".into()));
-    };
-    if !(0.0..f64::from(w)).contains(&u) || !(0.0..f64::from(h)).contains(&v) {
-        return Err(err(
-            &path,
-            format!("the handle projects outside the image, at pixel ({u:.1}, {v:.1})"),
-        ));
-    }
-    Ok(ViewFromFiles {
-        view: View {
-            camera,
-            handle_pixel: [u, v],
-            image: RgbdImage {
-                width: w,
-                height: h,
-                rgb,
-                depth,
-                ids,
-            },
-        },
-        has_ids,
-    })
+    let view = frame_view(camera, rgb, depth, ids, handle).map_err(|reason| err(&path, reason))?;
+    Ok(ViewFromFiles { view, has_ids })
 }
 
 /// Gives `id` to every pixel of `view` whose seen point lies within `margin` of one of `boxes`

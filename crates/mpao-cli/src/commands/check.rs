@@ -4,15 +4,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::feasibility::CandidateFailure;
+use mpao_check::report::candidate_failure_json;
 use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
 use mpao_decode::PlanTolerances;
 use mpao_robot::panda;
 use mpao_search::search::TargetScene;
 use mpao_world::io::load_world;
 use serde::Serialize;
-
-use super::seqik::plan_failure_json;
 
 /// Arguments of `mpao check`.
 #[derive(Args, Debug)]
@@ -118,14 +116,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let outcome = checker.check(&candidate);
     let micros = start.elapsed().as_secs_f64() * 1e6;
-    let failure = outcome.failure.map(|f| match f {
-        CandidateFailure::BasePlacement => serde_json::json!({"stage": "base_placement"}),
-        CandidateFailure::Seqik(e) => serde_json::json!({
-            "stage": "seqik", "waypoint": e.waypoint, "reason": e.reason.as_str(),
-            "position_error_m": e.position_error, "rotation_error_rad": e.rotation_error,
-        }),
-        CandidateFailure::Plan(p) => plan_failure_json(p),
-    });
+    let failure = outcome.failure.map(candidate_failure_json);
     let eval = outcome.evaluation;
     let finite = |v: f64| v.is_finite().then_some(v);
     let out = CheckOutput {

@@ -11,7 +11,9 @@ use mpao_robot::panda;
 use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
-use super::seqik::{decode_and_check, SeqikOutput, SeqikProblem};
+use mpao_decode::SeqikProblem;
+
+use super::seqik::{decode_and_check, SeqikOutput};
 
 /// Arguments of `mpao demo`.
 #[derive(Args, Debug)]

@@ -16,11 +16,10 @@ use std::io::Read;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use mpao_check::report::{plan_failure_json, seqik_failure_json};
 use mpao_decode::{
-    seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure,
-    PlanTolerances, SeqIkFailure, SeqIkParams, TaskPath,
+    PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem, TaskPath,
 };
-use mpao_robot::pose::Pose;
 use mpao_robot::SerialChain;
 use nalgebra::{Unit, Vector3};
 use serde::Serialize;
@@ -33,20 +32,6 @@ use crate::robot_arg::RobotArgs;
 pub struct SeqikArgs {
     #[command(flatten)]
     robot: RobotArgs,
-}
-
-/// A parsed SeqIK problem.
-pub struct SeqikProblem {
-    /// Initial configuration.
-    pub theta0: Vec<f64>,
-    /// Task path in the base frame.
-    pub path: TaskPath,
-    /// Waypoints in the base frame.
-    pub waypoints: Vec<Pose>,
-    /// Metric thresholds.
-    pub tolerances: PlanTolerances,
-    /// IK solves per interval between waypoints ([`SeqIkParams::substeps`]).
-    pub substeps: usize,
 }
 
 /// The JSON written by `mpao seqik` (also used by `mpao demo --json`).
@@ -95,38 +80,15 @@ pub fn run(args: SeqikArgs) -> Result<()> {
 
 /// Decodes a problem with SeqIK and runs the world-free metric on the result.
 pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOutput {
-    let start = std::time::Instant::now();
-    let mut solver = IkSolver::new(chain, IkParams::default());
-    let mut trajectory = Vec::new();
-    let params = SeqIkParams {
-        substeps: problem.substeps,
-        ..SeqIkParams::default()
-    };
-    let decoded = seqik(
-        &mut solver,
-        &params,
-        &problem.theta0,
-        &problem.waypoints,
-        &mut trajectory,
-    );
-    let eval = match decoded {
-        Ok(()) => Some(PlanChecker::new(chain, problem.tolerances).check(
-            &trajectory,
-            &problem.path,
-            &mut NoCollisions,
-            CheckMode::Exhaustive,
-        )),
-        Err(_) => None,
-    };
-    let micros = start.elapsed().as_secs_f64() * 1e6;
+    let decoded = problem.decode_and_check(chain);
     output_of(
         chain.dof(),
         problem.waypoints.len(),
         problem.substeps,
-        trajectory,
-        decoded.err(),
-        eval,
-        micros,
+        decoded.trajectory,
+        decoded.seqik_failure,
+        decoded.evaluation,
+        decoded.micros,
     )
 }
 
@@ -140,13 +102,7 @@ fn output_of(
     micros: f64,
 ) -> SeqikOutput {
     let failure = match (&seqik_failure, &eval) {
-        (Some(f), _) => Some(serde_json::json!({
-            "stage": "seqik",
-            "waypoint": f.waypoint,
-            "reason": f.reason.as_str(),
-            "position_error_m": f.position_error,
-            "rotation_error_rad": f.rotation_error,
-        })),
+        (Some(f), _) => Some(seqik_failure_json(f)),
         (None, Some(e)) => e.failure.map(plan_failure_json),
         (None, None) => None,
     };
@@ -163,29 +119,6 @@ fn output_of(
         goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
         failure,
         micros,
-    }
-}
-
-/// The JSON of a metric failure, with `"stage"` naming which check failed.
-pub fn plan_failure_json(failure: PlanFailure) -> serde_json::Value {
-    match failure {
-        PlanFailure::PathDeviation {
-            state,
-            translation,
-            rotation,
-        } => serde_json::json!({
-            "stage": "path_deviation", "state": state,
-            "translation_m": translation, "rotation_rad": rotation,
-        }),
-        PlanFailure::InvalidState { state, violation } => serde_json::json!({
-            "stage": "collision", "state": state, "reason": violation.as_str(),
-        }),
-        PlanFailure::GoalNotReached {
-            translation,
-            rotation,
-        } => serde_json::json!({
-            "stage": "goal", "translation_m": translation, "rotation_rad": rotation,
-        }),
     }
 }
 

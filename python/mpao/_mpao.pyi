@@ -1,0 +1,140 @@
+"""Type stubs of mpao's native module (re-exported by ``mpao``)."""
+
+from os import PathLike
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+F64 = npt.NDArray[np.float64]
+
+class Error(Exception):
+    """Every error mpao raises (besides ValueError for bad arrays)."""
+
+class RobotError(Error):
+    """A robot could not be built or solved for (URDF, link, joints)."""
+
+class WorldError(Error):
+    """A world could not be generated, read or queried (ids, files)."""
+
+class ModelError(Error):
+    """A model directory could not be read or does not fit."""
+
+class QueryError(Error):
+    """A query could not run (object, view, view files)."""
+
+class Robot:
+    """A robot arm as a serial chain from its URDF's root link to a tip link."""
+
+    @staticmethod
+    def panda(tip_link: str = "panda_hand_tcp") -> "Robot":
+        """The built-in Franka Panda."""
+    @staticmethod
+    def from_urdf(path: Union[str, PathLike[str]], tip_link: str) -> "Robot":
+        """A robot read from a URDF file, the chain from its root link to ``tip_link``."""
+    @property
+    def dof(self) -> int:
+        """Number of moving joints."""
+    @property
+    def tip_link(self) -> str:
+        """The link FK reports and IK solves for."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The moving joints' names, root to tip."""
+    @property
+    def lower_limits(self) -> F64:
+        """Lower joint limits ``(dof,)``."""
+    @property
+    def upper_limits(self) -> F64:
+        """Upper joint limits ``(dof,)``."""
+    def fk(self, q: ArrayLike) -> F64:
+        """Tip pose: ``(dof,)`` → ``(4, 4)``; ``(n, dof)`` → ``(n, 4, 4)``."""
+    def jacobian(self, q: ArrayLike) -> F64:
+        """Geometric Jacobian (linear rows first): ``(dof,)`` → ``(6, dof)``; ``(n, dof)`` → ``(n, 6, dof)``."""
+    def ik(
+        self,
+        target: ArrayLike,
+        seed: Optional[ArrayLike] = None,
+        restarts: int = 100,
+        rng_seed: int = 0,
+        position_tolerance: float = 1e-5,
+        rotation_tolerance: float = 1e-5,
+        max_iterations: int = 60,
+    ) -> dict[str, Any]:
+        """IK for the tip at ``target`` (4 × 4): ``q`` (None unless converged), ``converged``,
+        ``position_error_m``, ``rotation_error_rad``, ``iterations``, ``restarts``, ``failure``."""
+
+class TaskPath:
+    """An end-effector task path (line for drawers, arc for hinges) in the robot's base frame."""
+
+    @staticmethod
+    def line(start: ArrayLike, direction: ArrayLike, length: float) -> "TaskPath":
+        """The grasp translating from ``start`` along ``direction`` by ``length`` metres."""
+    @staticmethod
+    def arc(start: ArrayLike, axis_point: ArrayLike, axis_direction: ArrayLike, angle: float) -> "TaskPath":
+        """The grasp turning from ``start`` by ``angle`` radians about an axis, right-handed."""
+    def waypoints(self, n: int = 10) -> F64:
+        """``n`` evenly spaced poses from closed to open, ``(n, 4, 4)``."""
+
+def seqik(
+    robot: Robot,
+    theta0: ArrayLike,
+    path: TaskPath,
+    waypoints: Optional[ArrayLike] = None,
+    substeps: int = 3,
+) -> dict[str, Any]:
+    """SeqIK from ``theta0`` along the path's 10 waypoints (or ``waypoints`` ``(n, 4, 4)``), checked
+    with the paper's metric; ``mpao seqik``'s fields, ``trajectory`` ``(states, dof)``."""
+
+class World:
+    """An ArtObjSim world: scenes of static boxes with articulated objects."""
+
+    @staticmethod
+    def generate(preset: str = "small", seed: int = 0) -> "World":
+        """A procedurally generated world (``"paper"`` or ``"small"``)."""
+    @staticmethod
+    def load(path: Union[str, PathLike[str]]) -> "World":
+        """A world directory (from ``mpao world generate`` or ``mpao world import``)."""
+    @property
+    def objects(self) -> list[dict[str, Any]]:
+        """``id``, ``scene``, ``split``, ``type``, ``category``, ``range``, ``waypoints`` ``(10, 4, 4)``."""
+    def render(self, object_id: str, view: int = 0, seed: int = 0) -> dict[str, Any]:
+        """``rgb`` ``(H, W, 3)`` uint8 (with the target marker), ``depth`` ``(H, W)`` float32 m,
+        ``ids`` uint16, ``intrinsics`` 3 × 3, ``scene_from_camera`` 4 × 4, ``handle_pixel``."""
+
+def check(
+    world: World,
+    object_id: str,
+    base: ArrayLike,
+    arm: ArrayLike,
+    yaw: Optional[float] = None,
+    substeps: int = 3,
+) -> dict[str, Any]:
+    """The paper's feasibility check of one θ0 (base ``(x, y, height)``, arm ``(7,)``): ``mpao check``'s fields."""
+
+def search(world: World, object_id: str, order_seed: int = 0) -> dict[str, Any]:
+    """Full-information search over Θ until the first feasible plan (releases the GIL)."""
+
+class Model:
+    """A trained MPAO ranking network with the Θ it ranks."""
+
+    @staticmethod
+    def load(path: Optional[Union[str, PathLike[str]]] = None) -> "Model":
+        """A model directory (from ``mpao train``), or the shipped model when None."""
+    def rank(self, rgb: npt.NDArray[np.uint8], handle_pixel: ArrayLike) -> F64:
+        """f's scores of the 7040 candidates, ``(40, 11, 16)`` (arm × 4 + height, grid row, column)."""
+    def plan(
+        self,
+        world: World,
+        object_id: str,
+        view: int = 0,
+        seed: int = 0,
+        rgb: Optional[npt.NDArray[np.uint8]] = None,
+        depth: Optional[ArrayLike] = None,
+        camera: Optional[dict[str, ArrayLike]] = None,
+        max_tries: int = 100,
+        base_support: bool = True,
+    ) -> dict[str, Any]:
+        """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, 7)``,
+        ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw."""

@@ -1,0 +1,69 @@
+//! Python bindings of mpao (`import mpao`): the robot's kinematics, SeqIK, ArtObjSim worlds and
+//! their views, the feasibility check, the full-information search and MPAO's query, with numpy
+//! arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
+
+mod arrays;
+mod model;
+mod robot;
+mod world;
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+
+create_exception!(
+    _mpao,
+    Error,
+    PyException,
+    "Every error mpao raises (besides ValueError for bad arrays)."
+);
+create_exception!(
+    _mpao,
+    RobotError,
+    Error,
+    "A robot could not be built or solved for (URDF, link, joints)."
+);
+create_exception!(
+    _mpao,
+    WorldError,
+    Error,
+    "A world could not be generated, read or queried (ids, files)."
+);
+create_exception!(
+    _mpao,
+    ModelError,
+    Error,
+    "A model directory could not be read or does not fit."
+);
+create_exception!(
+    _mpao,
+    QueryError,
+    Error,
+    "A query could not run (object, view, view files)."
+);
+
+/// An error and every cause under it, as `anyhow` prints them: `outer: cause: root cause`.
+pub(crate) fn chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
+}
+
+#[pymodule]
+fn _mpao(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("Error", py.get_type::<Error>())?;
+    m.add("RobotError", py.get_type::<RobotError>())?;
+    m.add("WorldError", py.get_type::<WorldError>())?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("QueryError", py.get_type::<QueryError>())?;
+    robot::register(m)?;
+    world::register(m)?;
+    model::register(m)?;
+    Ok(())
+}

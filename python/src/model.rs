@@ -1,0 +1,283 @@
+//! `mpao.Model`: a trained ranking network (the shipped one by default) that ranks Θ from an RGB
+//! image and plans for an object from a rendered view or a camera frame.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use mpao_query::{run_query, run_query_on_view, QueryRun, QuerySettings};
+use mpao_rank::input::InputImage;
+use mpao_rank::model_dir::ModelDir;
+use mpao_rank::ranker::Ranker;
+use mpao_render::camera::Camera;
+use mpao_render::view_files::{frame_view, intrinsics_problem, MAX_IMAGE_SIDE};
+use mpao_robot::panda;
+use mpao_search::theta::{ThetaSet, COLS, ROWS, SIZE};
+use numpy::ndarray::{Array3, Axis};
+use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::{f64_array, json_to_py, matrix_array, pose, vector};
+use crate::world::{view_dict, World};
+use crate::{chain, ModelError, QueryError};
+
+/// A trained MPAO ranking network with the Θ it ranks.
+#[pyclass(module = "mpao", frozen)]
+pub struct Model {
+    /// The network (burn's CPU modules are not `Sync`: one call at a time).
+    ranker: Mutex<Ranker>,
+    theta: ThetaSet,
+    origin: String,
+}
+
+fn model_error(e: mpao_rank::RankError) -> PyErr {
+    ModelError::new_err(chain(&e))
+}
+
+impl Model {
+    fn ranker(&self) -> std::sync::MutexGuard<'_, Ranker> {
+        self.ranker
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
+
+/// `rgb` as an `(H, W, 3)` uint8 image.
+fn rgb_image(rgb: &Bound<'_, PyAny>) -> PyResult<(Vec<[u8; 3]>, usize, usize)> {
+    let array: PyReadonlyArray3<u8> = rgb
+        .extract()
+        .map_err(|_| PyValueError::new_err("rgb: expected a uint8 array of shape (H, W, 3)"))?;
+    let shape = array.shape().to_vec();
+    let (h, w) = (shape[0], shape[1]);
+    if shape[2] != 3
+        || w == 0
+        || h == 0
+        || w > MAX_IMAGE_SIDE as usize
+        || h > MAX_IMAGE_SIDE as usize
+    {
+        return Err(PyValueError::new_err(format!(
+            "rgb: expected shape (H, W, 3) with H, W in 1..={MAX_IMAGE_SIDE}, got {shape:?}"
+        )));
+    }
+    let a = array.as_array();
+    let pixels = a
+        .lanes(Axis(2))
+        .into_iter()
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    Ok((pixels, w, h))
+}
+
+/// The query's outcome as a dict (`mpao plan --json`'s fields), its `trajectory` an array
+/// `(states, 7)`, with the `view` it saw and the `scores` `(40, 11, 16)`.
+fn run_dict<'py>(py: Python<'py>, run: &QueryRun) -> PyResult<Bound<'py, PyDict>> {
+    let json = serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
+    let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
+    let flat: Vec<f64> = run.output.trajectory.iter().flatten().copied().collect();
+    out.set_item("trajectory", matrix_array(py, flat, panda::DOF))?;
+    out.set_item("scores", scores_array(py, &run.scores))?;
+    out.set_item("view_images", view_dict(py, &run.view)?)?;
+    Ok(out)
+}
+
+fn scores_array<'py>(py: Python<'py>, scores: &[f32]) -> Bound<'py, PyArrayDyn<f64>> {
+    let values: Vec<f64> = scores.iter().map(|&s| f64::from(s)).collect();
+    Array3::from_shape_vec((SIZE / (ROWS * COLS), ROWS, COLS), values)
+        .expect("7040 = 40 × 11 × 16")
+        .into_dyn()
+        .into_pyarray(py)
+}
+
+#[pymethods]
+impl Model {
+    /// The model in directory `path` (from `mpao train`), or the model that ships with mpao
+    /// (trained on the `paper` preset, seed 0) when `path` is None.
+    #[staticmethod]
+    #[pyo3(signature = (path = None))]
+    fn load(py: Python<'_>, path: Option<PathBuf>) -> PyResult<Self> {
+        let dir = ModelDir::or_shipped(path.as_deref());
+        let (ranker, theta) = py
+            .detach(|| -> Result<_, mpao_rank::RankError> {
+                let ranker = Ranker::open(&dir)?;
+                Ok((ranker, dir.theta(panda::DOF)?))
+            })
+            .map_err(model_error)?;
+        let theta = theta.ok_or_else(|| {
+            ModelError::new_err(format!(
+                "{}: the model records no Θ (retrain it)",
+                dir.describe()
+            ))
+        })?;
+        Ok(Self {
+            ranker: Mutex::new(ranker),
+            theta,
+            origin: dir.describe(),
+        })
+    }
+
+    /// f's scores (logits) of the 7040 candidates for one RGB image `(H, W, 3)` uint8 with the
+    /// red target marker drawn at `handle_pixel` `(u, v)`, as `(40, 11, 16)`: channel = arm ×
+    /// 4 + height, then the base grid's rows and columns (index order of Θ).
+    #[pyo3(signature = (rgb, handle_pixel))]
+    fn rank<'py>(
+        &self,
+        py: Python<'py>,
+        rgb: &Bound<'py, PyAny>,
+        handle_pixel: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (pixels, w, h) = rgb_image(rgb)?;
+        let marker = vector(handle_pixel, "handle_pixel", 2)?;
+        let scores = py.detach(|| {
+            let ranker = self.ranker();
+            let c = ranker.config();
+            let image = InputImage::from_rgb(
+                &pixels,
+                w,
+                h,
+                [marker[0], marker[1]],
+                c.input_width,
+                c.input_height,
+            );
+            ranker.scores(&image).0
+        });
+        Ok(scores_array(py, &scores))
+    }
+
+    /// One MPAO query on `object_id`: rank Θ from the view, decode in ranking order until a
+    /// plan passes the check against what the depth image shows, and judge it in the full scene.
+    /// The view is rendered (`view`, `seed`, as `mpao plan`), or given as a camera frame posed
+    /// in the world's frame: `rgb` `(H, W, 3)` uint8 (without the marker: it is drawn), `depth`
+    /// `(H, W)` metres (0 where nothing is seen), `camera` a dict with `intrinsics` 3 × 3 and
+    /// `scene_from_camera` 4 × 4 (x right, y down, z forward). Returns a dict with `mpao plan
+    /// --json`'s fields.
+    #[pyo3(signature = (world, object_id, view = 0, seed = 0, rgb = None, depth = None, camera = None, max_tries = 100, base_support = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        world: &World,
+        object_id: &str,
+        view: usize,
+        seed: u64,
+        rgb: Option<&Bound<'py, PyAny>>,
+        depth: Option<&Bound<'py, PyAny>>,
+        camera: Option<&Bound<'py, PyDict>>,
+        max_tries: usize,
+        base_support: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if !(1..=SIZE).contains(&max_tries) {
+            return Err(PyValueError::new_err(format!(
+                "max_tries: {max_tries} is not in 1..={SIZE}"
+            )));
+        }
+        let (scene, index) = world.locate(object_id)?;
+        let settings = QuerySettings {
+            view,
+            view_files: None,
+            seed,
+            max_tries,
+            base_support,
+        };
+        let given = match (rgb, depth, camera) {
+            (None, None, None) => None,
+            (Some(rgb), Some(depth), Some(camera)) => {
+                let handle = scene.objects[index].handle.position;
+                Some(camera_frame(rgb, depth, camera, &handle)?)
+            }
+            _ => {
+                return Err(PyValueError::new_err(
+                    "rgb, depth and camera: give all three or none",
+                ))
+            }
+        };
+        let inner = &world.inner;
+        let run = py
+            .detach(|| {
+                let ranker = self.ranker();
+                match given {
+                    Some(v) => run_query_on_view(
+                        inner,
+                        &self.theta,
+                        &ranker,
+                        object_id,
+                        v,
+                        false,
+                        settings,
+                    ),
+                    None => run_query(inner, &self.theta, &ranker, object_id, settings),
+                }
+            })
+            .map_err(|e| QueryError::new_err(chain(&e)))?;
+        run_dict(py, &run)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Model({})", self.origin)
+    }
+}
+
+/// A camera frame from arrays, checked as `mpao plan --rgbd` checks its files.
+fn camera_frame(
+    rgb: &Bound<'_, PyAny>,
+    depth: &Bound<'_, PyAny>,
+    camera: &Bound<'_, PyDict>,
+    handle: &nalgebra::Vector3<f64>,
+) -> PyResult<mpao_render::views::View> {
+    let (pixels, w, h) = rgb_image(rgb)?;
+    let d = f64_array(depth, "depth")?;
+    if d.shape() != [h, w] {
+        return Err(crate::arrays::shape_error(
+            "depth",
+            &format!("({h}, {w}) as rgb"),
+            d.shape(),
+        ));
+    }
+    if let Some(v) = d.iter().find(|v| !(0.0..=100.0).contains(*v)) {
+        return Err(PyValueError::new_err(format!(
+            "depth: {v} is not a depth in 0…100 m (0: nothing seen)"
+        )));
+    }
+    let item = |key: &str| {
+        camera.get_item(key)?.ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "camera: no `{key}` (expected intrinsics 3 × 3, scene_from_camera 4 × 4)"
+            ))
+        })
+    };
+    let k = f64_array(&item("intrinsics")?, "camera['intrinsics']")?;
+    if k.shape() != [3, 3] {
+        return Err(crate::arrays::shape_error(
+            "camera['intrinsics']",
+            "(3, 3)",
+            k.shape(),
+        ));
+    }
+    let (fx, fy, cx, cy) = (k[[0, 0]], k[[1, 1]], k[[0, 2]], k[[1, 2]]);
+    if let Some(problem) = intrinsics_problem(w as u32, h as u32, [fx, fy, cx, cy]) {
+        return Err(PyValueError::new_err(format!(
+            "camera['intrinsics']: {problem}"
+        )));
+    }
+    let camera = Camera {
+        width: w as u32,
+        height: h as u32,
+        fx,
+        fy,
+        cx,
+        cy,
+        scene_from_camera: pose(&item("scene_from_camera")?, "camera['scene_from_camera']")?,
+    };
+    let depth: Vec<f32> = d
+        .iter()
+        .map(|&v| if v > 0.0 { v as f32 } else { f32::INFINITY })
+        .collect();
+    frame_view(camera, pixels, depth, None, handle)
+        .map_err(|r| PyValueError::new_err(format!("camera: {r}")))
+}
+
+/// Adds the model API to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Model>()?;
+    Ok(())
+}

@@ -1,0 +1,341 @@
+//! `mpao.World` (generate, load, objects, render), `mpao.check` and `mpao.search`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use mpao_check::report::candidate_failure_json;
+use mpao_check::task::scene_task_path;
+use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
+use mpao_decode::PlanTolerances;
+use mpao_rank::data::view_seed;
+use mpao_rank::model_dir::ModelDir;
+use mpao_render::rgbd::RenderScene;
+use mpao_render::views::{sample_views, View, ViewSettings};
+use mpao_robot::panda;
+use mpao_search::search::{fixed_order, TargetScene};
+use mpao_search::theta::ThetaSet;
+use mpao_world::generate::{generate_world, Preset};
+use mpao_world::io::load_world;
+use mpao_world::{Scene, World as Inner};
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::IntoPyArray;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::arrays::{json_to_py, matrix, matrix_array, pose_array, set_evaluation, vector};
+use crate::{chain, ModelError, RobotError, WorldError};
+
+/// An ArtObjSim world: scenes of static boxes with articulated objects.
+#[pyclass(module = "mpao", frozen)]
+pub struct World {
+    pub(crate) inner: Arc<Inner>,
+    /// The directory it was loaded from (its `theta.json`, if any, is Θ for `search`).
+    pub(crate) dir: Option<PathBuf>,
+}
+
+impl World {
+    /// Scene and index of object `id`, or a `WorldError` naming it.
+    pub(crate) fn locate(&self, id: &str) -> PyResult<(&Scene, usize)> {
+        self.inner.object_index(id).ok_or_else(|| {
+            WorldError::new_err(format!("object_id {id:?}: no such object in the world"))
+        })
+    }
+
+    /// Θ for the search: the world directory's `theta.json`, else the shipped model's.
+    fn theta(&self) -> PyResult<ThetaSet> {
+        if let Some(path) = self
+            .dir
+            .as_ref()
+            .map(|d| d.join("theta.json"))
+            .filter(|p| p.exists())
+        {
+            return ThetaSet::read(&path, panda::DOF).map_err(|e| WorldError::new_err(chain(&e)));
+        }
+        ModelDir::shipped()
+            .theta(panda::DOF)
+            .map_err(|e| ModelError::new_err(chain(&e)))?
+            .ok_or_else(|| ModelError::new_err("the shipped model records no Θ"))
+    }
+}
+
+/// One rendered view as numpy arrays.
+pub(crate) fn view_dict<'py>(py: Python<'py>, view: &View) -> PyResult<Bound<'py, PyDict>> {
+    let (w, h) = (view.image.width as usize, view.image.height as usize);
+    let out = PyDict::new(py);
+    let rgb: Vec<u8> = view.rgb_with_marker().iter().flatten().copied().collect();
+    out.set_item(
+        "rgb",
+        Array3::from_shape_vec((h, w, 3), rgb)
+            .expect("w × h × 3")
+            .into_pyarray(py),
+    )?;
+    let depth: Vec<f32> = view
+        .image
+        .depth
+        .iter()
+        .map(|&d| if d.is_finite() { d } else { 0.0 })
+        .collect();
+    out.set_item(
+        "depth",
+        Array2::from_shape_vec((h, w), depth)
+            .expect("w × h")
+            .into_pyarray(py),
+    )?;
+    out.set_item(
+        "ids",
+        Array2::from_shape_vec((h, w), view.image.ids.clone())
+            .expect("w × h")
+            .into_pyarray(py),
+    )?;
+    let c = &view.camera;
+    let k = vec![c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0];
+    out.set_item(
+        "intrinsics",
+        Array2::from_shape_vec((3, 3), k)
+            .expect("3 × 3")
+            .into_pyarray(py),
+    )?;
+    let pose =
+        Array2::from_shape_vec((4, 4), matrix(&c.scene_from_camera).to_vec()).expect("4 × 4");
+    out.set_item("scene_from_camera", pose.into_pyarray(py))?;
+    out.set_item(
+        "handle_pixel",
+        Array1::from(view.handle_pixel.to_vec()).into_pyarray(py),
+    )?;
+    Ok(out)
+}
+
+#[pymethods]
+impl World {
+    /// A procedurally generated world: `preset` is `"paper"` (97 scenes, 3758 objects) or
+    /// `"small"`; the same seed gives the same world.
+    #[staticmethod]
+    #[pyo3(signature = (preset = "small", seed = 0))]
+    fn generate(py: Python<'_>, preset: &str, seed: u64) -> PyResult<Self> {
+        let preset = Preset::parse(preset).ok_or_else(|| {
+            PyValueError::new_err(format!("preset: {preset:?} is not \"paper\" or \"small\""))
+        })?;
+        let inner = py.detach(|| generate_world(preset, seed));
+        Ok(Self {
+            inner: Arc::new(inner),
+            dir: None,
+        })
+    }
+
+    /// The world in directory `path` (from `mpao world generate` or `mpao world import`).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py
+            .detach(|| load_world(&path))
+            .map_err(|e| WorldError::new_err(chain(&e)))?;
+        Ok(Self {
+            inner: Arc::new(inner),
+            dir: Some(path),
+        })
+    }
+
+    /// Every object: a list of dicts with `id`, `scene`, `split`, `type` (articulation),
+    /// `category`, `range` (m or rad) and `waypoints` `(10, 4, 4)` in the scene frame.
+    #[getter]
+    fn objects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for scene in &self.inner.scenes {
+            for object in &scene.objects {
+                let d = PyDict::new(py);
+                d.set_item("id", &object.id)?;
+                d.set_item("scene", &scene.id)?;
+                d.set_item("split", scene.split.as_str())?;
+                d.set_item("type", object.articulation.as_str())?;
+                d.set_item("category", object.category.as_str())?;
+                d.set_item("range", object.range)?;
+                d.set_item(
+                    "waypoints",
+                    pose_array(py, &scene_task_path(object).waypoints(10)),
+                )?;
+                list.append(d)?;
+            }
+        }
+        Ok(list)
+    }
+
+    /// View `view` of object `object_id` (views are drawn from `seed` and the object's split, as
+    /// `mpao plan` draws them): a dict with `rgb` `(H, W, 3)` uint8 with the red target marker,
+    /// `depth` `(H, W)` float32 metres (0 where nothing is seen), `ids` `(H, W)` uint16,
+    /// `intrinsics` 3 × 3, `scene_from_camera` 4 × 4 (x right, y down, z forward) and
+    /// `handle_pixel`.
+    #[pyo3(signature = (object_id, view = 0, seed = 0))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        object_id: &str,
+        view: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (scene, index) = self.locate(object_id)?;
+        if view >= 64 {
+            return Err(PyValueError::new_err(format!(
+                "view: {view} is not in 0..64"
+            )));
+        }
+        let views = py.detach(|| {
+            sample_views(
+                scene,
+                &RenderScene::new(scene),
+                index,
+                view + 1,
+                view_seed(seed, scene.split),
+                ViewSettings::default(),
+            )
+        });
+        let v = views.get(view).ok_or_else(|| {
+            WorldError::new_err(format!(
+                "view {view}: object {object_id} has only {} valid views",
+                views.len()
+            ))
+        })?;
+        view_dict(py, v)
+    }
+
+    fn __repr__(&self) -> String {
+        let objects: usize = self.inner.scenes.iter().map(|s| s.objects.len()).sum();
+        format!(
+            "World(scenes={}, objects={objects})",
+            self.inner.scenes.len()
+        )
+    }
+}
+
+/// The paper's feasibility check of one candidate θ0 on `object_id`: the base at `base`
+/// `(x, y, height)` facing the handle (or turned to `yaw`), the arm starting at `arm` `(7,)`.
+/// Returns a dict as `mpao check --json` prints, its `trajectory` an array `(states, 7)`.
+#[pyfunction]
+#[pyo3(signature = (world, object_id, base, arm, yaw = None, substeps = mpao_decode::DEFAULT_SUBSTEPS))]
+pub fn check<'py>(
+    py: Python<'py>,
+    world: &World,
+    object_id: &str,
+    base: &Bound<'py, PyAny>,
+    arm: &Bound<'py, PyAny>,
+    yaw: Option<f64>,
+    substeps: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (scene, index) = world.locate(object_id)?;
+    let object = &scene.objects[index];
+    let b = vector(base, "base", 3)?;
+    let mut candidate =
+        Candidate::facing(object, b[0], b[1], b[2], vector(arm, "arm", panda::DOF)?);
+    if let Some(yaw) = yaw {
+        if !yaw.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "yaw: {yaw} is not a finite number"
+            )));
+        }
+        candidate.yaw = yaw;
+    }
+    if !mpao_decode::SUBSTEPS_RANGE.contains(&substeps) {
+        return Err(PyValueError::new_err(format!(
+            "substeps: {substeps} is not in {:?}",
+            mpao_decode::SUBSTEPS_RANGE
+        )));
+    }
+    candidate
+        .validate(panda::DOF)
+        .map_err(|e| PyValueError::new_err(chain(&e)))?;
+    let chain_ = panda::chain(panda::TCP_LINK).map_err(|e| RobotError::new_err(chain(&e)))?;
+    let model = SphereModel::panda(&chain_).map_err(|e| RobotError::new_err(chain(&e)))?;
+    let (outcome, micros) = py.detach(|| {
+        let target = TargetScene::new(scene, index);
+        let mut checker = FeasibilityChecker::new(
+            &chain_,
+            &model,
+            &target.collider,
+            &target.scene,
+            object,
+            PlanTolerances::default(),
+        );
+        checker.set_substeps(substeps);
+        checker.set_exhaustive(true);
+        let start = std::time::Instant::now();
+        let outcome = checker.check(&candidate);
+        (outcome, start.elapsed().as_secs_f64() * 1e6)
+    });
+    let out = PyDict::new(py);
+    out.set_item("object", &object.id)?;
+    out.set_item("feasible", outcome.is_feasible())?;
+    out.set_item("base", vec![candidate.x, candidate.y, candidate.height])?;
+    out.set_item("yaw", candidate.yaw)?;
+    out.set_item("arm", candidate.arm.clone())?;
+    let failure = outcome
+        .failure
+        .map(candidate_failure_json)
+        .unwrap_or_default();
+    out.set_item("failure", json_to_py(py, &failure)?)?;
+    set_evaluation(&out, outcome.evaluation)?;
+    out.set_item(
+        "trajectory",
+        matrix_array(py, outcome.trajectory, panda::DOF),
+    )?;
+    out.set_item("substeps", substeps)?;
+    out.set_item("micros", micros)?;
+    Ok(out)
+}
+
+/// Full-information search on `object_id`: Θ's 7040 candidates in the fixed order of
+/// `order_seed` (as `mpao search`) until the first feasible plan. Θ is the world directory's
+/// `theta.json`, or the shipped model's. Returns a dict: `feasible`, `tries` (candidates looked
+/// at), `candidate_index`, `base` `[x, y, height, yaw]`, `arm`, `trajectory` `(states, 7)`,
+/// `seconds`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (world, object_id, order_seed = 0))]
+pub fn search<'py>(
+    py: Python<'py>,
+    world: &World,
+    object_id: &str,
+    order_seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (scene, index) = world.locate(object_id)?;
+    let object = &scene.objects[index];
+    let theta = world.theta()?;
+    let chain_ = panda::chain(panda::TCP_LINK).map_err(|e| RobotError::new_err(chain(&e)))?;
+    let model = SphereModel::panda(&chain_).map_err(|e| RobotError::new_err(chain(&e)))?;
+    let (found, tries, seconds) = py.detach(|| {
+        let start = std::time::Instant::now();
+        let target = TargetScene::new(scene, index);
+        let (found, tries) = target
+            .labeler(&chain_, &model, &theta)
+            .first_feasible(&fixed_order(order_seed));
+        (found, tries, start.elapsed().as_secs_f64())
+    });
+    let out = PyDict::new(py);
+    out.set_item("object", &object.id)?;
+    out.set_item("feasible", found.is_some())?;
+    out.set_item("tries", tries)?;
+    match found {
+        Some((i, outcome)) => {
+            let c = theta.candidate(object, i);
+            out.set_item("candidate_index", i)?;
+            out.set_item("base", vec![c.x, c.y, c.height, c.yaw])?;
+            out.set_item("arm", c.arm)?;
+            out.set_item(
+                "trajectory",
+                matrix_array(py, outcome.trajectory, panda::DOF),
+            )?;
+        }
+        None => {
+            for key in ["candidate_index", "base", "arm", "trajectory"] {
+                out.set_item(key, py.None())?;
+            }
+        }
+    }
+    out.set_item("seconds", seconds)?;
+    Ok(out)
+}
+
+/// Adds the world API to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<World>()?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(search, m)?)?;
+    Ok(())
+}

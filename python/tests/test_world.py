@@ -1,0 +1,125 @@
+"""Worlds, the feasibility check, the search and MPAO's query against the CLI on the `small`
+preset; the GIL released while the search runs."""
+
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import mpao
+
+
+@pytest.fixture(scope="module")
+def world(small_world_dir):
+    return mpao.World.load(small_world_dir)
+
+
+def test_generated_and_loaded_worlds_hold_the_same_objects(world):
+    generated = mpao.World.generate("small", 0)
+    a, b = world.objects, generated.objects
+    assert [o["id"] for o in a] == [o["id"] for o in b]
+    assert len(a) == 44
+    for x, y in zip(a, b):
+        assert x["type"] == y["type"] and x["category"] == y["category"]
+        assert x["waypoints"].shape == (10, 4, 4)
+        np.testing.assert_allclose(x["waypoints"], y["waypoints"], atol=1e-9)
+    assert {o["type"] for o in a} == {"prismatic", "vertical_hinge", "down_hinge", "up_hinge", "sliding"}
+
+
+def test_a_rendered_view_has_the_documented_arrays(world):
+    drawer = next(o for o in world.objects if o["type"] == "prismatic")
+    v = world.render(drawer["id"])
+    h, w = v["depth"].shape
+    assert v["rgb"].shape == (h, w, 3) and v["rgb"].dtype == np.uint8
+    assert v["depth"].dtype == np.float32 and v["ids"].dtype == np.uint16
+    assert v["intrinsics"].shape == (3, 3) and v["scene_from_camera"].shape == (4, 4)
+    # The target marker is red at the handle pixel.
+    u, vv = (int(round(c)) for c in v["handle_pixel"])
+    assert tuple(v["rgb"][vv, u]) == (230, 20, 20)
+    # A seen pixel's depth back-projects to a point in front of the camera.
+    assert (v["depth"] > 0).mean() > 0.9
+
+
+def test_check_matches_the_cli(world, small_world_dir, cli):
+    found = None
+    for o in world.objects:
+        if o["split"] == "test" and o["type"] == "prismatic":
+            found = mpao.search(world, o["id"])
+            if found["feasible"]:
+                break
+    assert found and found["feasible"]
+    base, arm = found["base"], found["arm"]
+    ours = mpao.check(world, found["object"], base[:3], arm, yaw=base[3])
+    out = json.loads(
+        cli([
+            "check", "--world", str(small_world_dir), "--object", found["object"],
+            "--base", ",".join(map(repr, base[:3])), "--yaw", repr(base[3]),
+            "--arm", ",".join(map(repr, arm)), "--json",
+        ])
+    )
+    assert ours["feasible"] is out["feasible"] is True
+    assert ours["densified_states"] == out["densified_states"]
+    np.testing.assert_allclose(ours["trajectory"], out["trajectory"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours["trajectory"], found["trajectory"], rtol=0, atol=1e-12)
+
+
+def test_a_plan_with_the_shipped_model_matches_the_cli(world, small_world_dir, cli):
+    model = mpao.Model.load()
+    test_ids = [o["id"] for o in world.objects if o["split"] == "test"]
+    compared = 0
+    for object_id in test_ids[:4]:
+        ours = model.plan(world, object_id)
+        out = json.loads(cli(["plan", "--world", str(small_world_dir), "--object", object_id, "--json"]))
+        for key in ["found", "tries", "examined", "candidate_index", "full_check_feasible", "substeps"]:
+            assert ours[key] == out[key], key
+        np.testing.assert_allclose(ours["trajectory"].reshape(-1), np.ravel(out["trajectory"]), rtol=0, atol=1e-12)
+        assert ours["scores"].shape == (40, 11, 16)
+        compared += ours["found"]
+    assert compared >= 1, "at least one of the test objects gets a plan"
+
+
+def test_a_plan_from_a_camera_frame_equals_the_rendered_views(world):
+    model = mpao.Model.load()
+    object_id = next(o["id"] for o in world.objects if o["split"] == "test")
+    rendered = model.plan(world, object_id)
+    view = world.render(object_id)
+    # The frame as a camera gives it: no ids (the target's pixels come from its annotation), no
+    # marker (drawn at the handle's projection).
+    frame = model.plan(
+        world, object_id, rgb=view["rgb"], depth=view["depth"],
+        camera={"intrinsics": view["intrinsics"], "scene_from_camera": view["scene_from_camera"]},
+    )
+    assert frame["target_from_annotation"] is True
+    # The same image with the marker at the same pixel: the same ranking.
+    np.testing.assert_array_equal(frame["scores"], rendered["scores"])
+    np.testing.assert_array_equal(frame["view_images"]["rgb"], view["rgb"])
+
+
+def test_rank_scores_the_7040_candidates(world):
+    model = mpao.Model.load()
+    object_id = world.objects[0]["id"]
+    v = world.render(object_id)
+    scores = model.rank(v["rgb"], v["handle_pixel"])
+    assert scores.shape == (40, 11, 16) and np.isfinite(scores).all()
+    np.testing.assert_array_equal(scores, model.rank(v["rgb"], v["handle_pixel"]))
+
+
+def test_search_releases_the_gil(world):
+    object_id = next(o["id"] for o in world.objects if o["type"] == "vertical_hinge")
+    done = threading.Event()
+    result = {}
+
+    def run():
+        result.update(mpao.search(world, object_id))
+        done.set()
+
+    ticks = 0
+    t = threading.Thread(target=run)
+    t.start()
+    while not done.is_set():
+        ticks += 1
+    t.join()
+    # With the GIL held for the whole search, this thread could not have counted while it ran.
+    assert result["seconds"] > 0.01
+    assert ticks > 1000, ticks
