@@ -16,8 +16,10 @@ from ._mpao import (
     World,
     WorldError,
     check,
+    label,
     search,
     seqik,
+    train,
 )
 
 __all__ = [
@@ -31,7 +33,9 @@ __all__ = [
     "World",
     "WorldError",
     "check",
+    "label",
     "search",
     "seqik",
+    "train",
 ]
 __version__ = "0.1.0"

@@ -1,7 +1,7 @@
 """Type stubs of mpao's native module (re-exported by ``mpao``)."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -138,3 +138,30 @@ class Model:
     ) -> dict[str, Any]:
         """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, 7)``,
         ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw."""
+
+def label(
+    world_dir: Union[str, PathLike[str]],
+    out: Union[str, PathLike[str]],
+    shard: str = "0/1",
+    substeps: int = 3,
+    early_rejection: bool = True,
+    progress: Optional[Callable[[dict[str, Any]], None]] = None,
+) -> dict[str, int]:
+    """Labels every candidate of every object as ``mpao label`` does (resumable, shardable);
+    ``progress`` gets ``{"event": "start"|"labelled", …}``. Returns ``labelled`` and ``in_shard``."""
+
+def train(
+    data: Union[str, PathLike[str]],
+    out: Union[str, PathLike[str]],
+    world_dir: Optional[Union[str, PathLike[str]]] = None,
+    epochs: int = 12,
+    batch_size: int = 32,
+    learning_rate: float = 1e-3,
+    views: int = 2,
+    seed: int = 0,
+    listwise_weight: float = 0.05,
+    arch: str = "resnet18-w16",
+    progress: Optional[Callable[[dict[str, Any]], None]] = None,
+) -> list[dict[str, Any]]:
+    """Trains the ranking network as ``mpao train`` does (resumable); ``progress`` gets
+    ``{"event": "start"|"step"|"epoch"|"message", …}``. Returns the per-epoch metrics."""

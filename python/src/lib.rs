@@ -1,8 +1,9 @@
 //! Python bindings of mpao (`import mpao`): the robot's kinematics, SeqIK, ArtObjSim worlds and
-//! their views, the feasibility check, the full-information search and MPAO's query, with numpy
-//! arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
+//! their views, the feasibility check, the full-information search, labelling, training and
+//! MPAO's query, with numpy arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
 
 mod arrays;
+mod jobs;
 mod model;
 mod robot;
 mod world;
@@ -65,5 +66,6 @@ fn _mpao(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robot::register(m)?;
     world::register(m)?;
     model::register(m)?;
+    jobs::register(m)?;
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! - [`data`]: training samples from the world's views and the label dataset;
 //! - [`options`]: a training run's options and per-epoch metrics, as model files record them;
 //! - [`train`]: the training loop, validation metrics, checkpoints and resume;
+//! - [`train_job`]: a whole training run, label dataset in, model directory out (priors, Θ, curves);
 //! - [`store`]: model files (safetensors weights + JSON);
 //! - [`model_dir`]: a model directory on disk or shipped — its network, Θ and priors, checked;
 //! - [`shipped`]: the model trained on the `paper` preset that ships inside mpao;
@@ -30,6 +31,7 @@ pub mod shipped;
 pub mod store;
 pub mod task_prior;
 pub mod train;
+pub mod train_job;
 
 use std::path::PathBuf;
 

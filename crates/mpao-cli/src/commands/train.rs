@@ -2,15 +2,17 @@
 //! val split after every epoch; resumable; writes weights, metrics, a loss curve and the
 //! training-split prior the "No NN" baseline ranks by.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_rank::data::{build_samples, world_of_labels};
-use mpao_rank::model::{prior_logits, RankNetConfig};
-use mpao_rank::task_prior::TaskPrior;
-use mpao_rank::train::{train, EpochMetrics, TrainEvent, TrainInit, TrainOptions};
-use mpao_search::dataset::{LabelSet, Manifest};
+use mpao_rank::data::world_of_labels;
+use mpao_rank::model::RankNetConfig;
+use mpao_rank::train::{TrainEvent, TrainOptions};
+use mpao_rank::train_job::{
+    labels_substeps, train_ranking, write_priors, JobEvent, RankingSettings,
+};
+use mpao_search::dataset::LabelSet;
 use mpao_world::io::load_world;
 use mpao_world::{Split, World};
 
@@ -67,23 +69,6 @@ pub struct TrainArgs {
     pub(crate) priors_only: bool,
 }
 
-/// Writes the training-split priors of `data` into `out`: `prior.json` (each candidate's successes,
-/// the "No NN" ranking) and `task_prior.json` (the same per task, which the query conditions on).
-fn write_priors(world: &World, labels: &LabelSet, out: &Path) -> Result<TaskPrior> {
-    let prior = TaskPrior::from_labels(world, labels)?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    mpao_rank::store::write_theta(out, &labels.manifest().theta)?;
-    mpao_search::dataset::write_atomic(
-        &out.join("prior.json"),
-        serde_json::to_string(&prior.successes)?.as_bytes(),
-    )?;
-    mpao_search::dataset::write_atomic(
-        &out.join(mpao_rank::task_prior::FILE),
-        serde_json::to_string(&prior)?.as_bytes(),
-    )?;
-    Ok(prior)
-}
-
 /// Runs `mpao train`.
 pub fn run(args: TrainArgs) -> Result<()> {
     let config = RankNetConfig::by_name(&args.arch).with_context(|| {
@@ -119,7 +104,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     // Before any work: labels of this world, and which SeqIK they are for (the model records it
     // for its queries).
     let labels = LabelSet::open(&args.data, &world_dir)?;
-    let substeps = labels_substeps(labels.manifest(), &args.data)?;
+    let substeps = labels_substeps(&labels, &args.data)?;
     let count = |split| {
         world
             .scenes
@@ -143,85 +128,38 @@ pub fn run(args: TrainArgs) -> Result<()> {
         bail!("--kind {:?}: expected ranking or imitation", args.kind);
     }
     let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
-    let tick = || pb.inc(1);
-    let train_samples = build_samples(
+    let settings = RankingSettings {
+        config,
+        options: TrainOptions {
+            epochs: args.epochs,
+            batch_size: args.batch_size,
+            learning_rate: args.learning_rate,
+            seed: args.seed,
+            listwise_weight: args.listwise_weight,
+            ..TrainOptions::default()
+        },
+        views: args.views,
+        init_weights: args.init_weights.clone(),
+    };
+    let mut bar_now: Option<indicatif::ProgressBar> = None;
+    let metrics = train_ranking(
         &world,
         &labels,
-        Split::Train,
-        args.views,
-        args.seed,
-        &config,
-        &tick,
-    )?;
-    let val_samples = build_samples(&world, &labels, Split::Val, 1, args.seed, &config, &tick)?;
-    pb.finish_and_clear();
-    eprintln!(
-        "{} training images ({} views per object), {} validation images, {}×{} input, {}",
-        train_samples.len(),
-        args.views,
-        val_samples.len(),
-        config.input_width,
-        config.input_height,
-        args.arch
-    );
-    let prior = write_priors(&world, &labels, &args.out)?.successes;
-    let train_objects = count(Split::Train) as usize;
-    let options = TrainOptions {
-        epochs: args.epochs,
-        batch_size: args.batch_size,
-        learning_rate: args.learning_rate,
-        seed: args.seed,
-        listwise_weight: args.listwise_weight,
-        seqik_substeps: substeps,
-        theta_hash: Some(labels.manifest().theta.hash()),
-        labels_world_hash: Some(labels.manifest().world_hash.clone()),
-        ..TrainOptions::default()
-    };
-    let mut pb: Option<indicatif::ProgressBar> = None;
-    let mut report = |e: TrainEvent<'_>| match e {
-        TrainEvent::Start {
-            epoch,
-            epochs,
-            steps,
-        } => {
-            let b = bar(((epochs + 1 - epoch) * steps) as u64, "training");
-            pb = Some(b);
-        }
-        TrainEvent::Step(loss) => {
-            if let Some(b) = &pb {
-                b.set_message(format!("training (loss {loss:.4})"));
-                b.inc(1);
-            }
-        }
-        TrainEvent::Message(line) => match &pb {
-            Some(b) => b.suspend(|| eprintln!("{line}")),
-            None => eprintln!("{line}"),
-        },
-        TrainEvent::Epoch(m) => {
-            let line = format!(
-                "epoch {:>3}: train loss {:.4}, val loss {:.4}, val AP {:.3}, val success@1 {:.1} %, @10 {:.1} % (ceiling {:.1} %), {:.0} s",
-                m.epoch, m.train_loss, m.val_loss, m.val_average_precision, m.val_success_at_1,
-                m.val_success_at_10, m.val_any_feasible, m.seconds
-            );
-            match &pb {
-                Some(b) => b.suspend(|| eprintln!("{line}")),
-                None => eprintln!("{line}"),
-            }
-        }
-    };
-    let metrics = train(
+        &args.data,
         &args.out,
-        config,
-        &options,
-        &train_samples,
-        &val_samples,
-        &TrainInit {
-            prior_logits: Some(&prior_logits(&prior, train_objects)),
-            weights: args.init_weights.as_deref(),
+        &settings,
+        &|| pb.inc(1),
+        &mut |e| match e {
+            JobEvent::Samples { train, val } => {
+                pb.finish_and_clear();
+                eprintln!(
+                    "{train} training images ({} views per object), {val} validation images, {}×{} input, {}",
+                    args.views, config.input_width, config.input_height, args.arch
+                );
+            }
+            JobEvent::Train(e) => show_train_event(&mut bar_now, e),
         },
-        &mut report,
     )?;
-    write_curves(&args.out, &metrics)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&metrics)?);
     } else {
@@ -233,72 +171,36 @@ pub fn run(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// The SeqIK substeps a label dataset was made with (its manifest's `seqik_substeps`), checked.
-fn labels_substeps(manifest: &Manifest, data: &Path) -> Result<usize> {
-    if !mpao_decode::SUBSTEPS_RANGE.contains(&manifest.seqik_substeps) {
-        bail!(
-            "{}: field `seqik_substeps`: {} is not in {:?}",
-            data.join("manifest.json").display(),
-            manifest.seqik_substeps,
-            mpao_decode::SUBSTEPS_RANGE
-        );
-    }
-    Ok(manifest.seqik_substeps)
-}
-
-fn write_curves(dir: &Path, metrics: &[EpochMetrics]) -> Result<()> {
-    let mut csv = String::from(
-        "epoch,train_loss,val_loss,val_average_precision,val_success_at_1,val_success_at_10,val_any_feasible,seconds\n",
-    );
-    for m in metrics {
-        csv.push_str(&format!(
-            "{},{:.6},{:.6},{:.5},{:.3},{:.3},{:.3},{:.2}\n",
-            m.epoch,
-            m.train_loss,
-            m.val_loss,
-            m.val_average_precision,
-            m.val_success_at_1,
-            m.val_success_at_10,
-            m.val_any_feasible,
-            m.seconds
-        ));
-    }
-    mpao_search::dataset::write_atomic(&dir.join("metrics.csv"), csv.as_bytes())?;
-    let points = |f: &dyn Fn(&EpochMetrics) -> f64| -> Vec<(f64, f64)> {
-        metrics.iter().map(|m| (m.epoch as f64, f(m))).collect()
+/// Shows one event of the training loop on the progress bar (a new bar per (re)start).
+fn show_train_event(pb: &mut Option<indicatif::ProgressBar>, e: TrainEvent<'_>) {
+    let say = |pb: &Option<indicatif::ProgressBar>, line: &str| match pb {
+        Some(b) => b.suspend(|| eprintln!("{line}")),
+        None => eprintln!("{line}"),
     };
-    mpao_render::plot::line_chart_fitted(
-        &dir.join("loss.png"),
-        "Training of the ranking network",
-        "epoch",
-        "binary cross-entropy",
-        &[
-            ("train".into(), points(&|m| m.train_loss)),
-            ("validation".into(), points(&|m| m.val_loss)),
-        ],
-    )?;
-    mpao_render::plot::line_chart(
-        &dir.join("val_success.png"),
-        "Validation ranking quality",
-        "epoch",
-        "%",
-        &[
-            ("success@1".into(), points(&|m| m.val_success_at_1)),
-            ("success@10".into(), points(&|m| m.val_success_at_10)),
-            (
-                "ceiling (any feasible)".into(),
-                points(&|m| m.val_any_feasible),
+    match e {
+        TrainEvent::Start {
+            epoch,
+            epochs,
+            steps,
+        } => *pb = Some(bar(((epochs + 1 - epoch) * steps) as u64, "training")),
+        TrainEvent::Step(loss) => {
+            if let Some(b) = pb {
+                b.set_message(format!("training (loss {loss:.4})"));
+                b.inc(1);
+            }
+        }
+        TrainEvent::Message(line) => say(pb, &line),
+        TrainEvent::Epoch(m) => say(
+            pb,
+            &format!(
+                "epoch {:>3}: train loss {:.4}, val loss {:.4}, val AP {:.3}, val success@1 {:.1} %, @10 {:.1} % (ceiling {:.1} %), {:.0} s",
+                m.epoch, m.train_loss, m.val_loss, m.val_average_precision, m.val_success_at_1,
+                m.val_success_at_10, m.val_any_feasible, m.seconds
             ),
-            (
-                "AP × 100".into(),
-                points(&|m| 100.0 * m.val_average_precision),
-            ),
-        ],
-    )?;
-    Ok(())
+        ),
+    }
 }
 
-/// `mpao train --kind imitation`.
 fn train_imitation_cli(
     args: &TrainArgs,
     config: RankNetConfig,
@@ -356,35 +258,9 @@ fn train_imitation_cli(
         ..TrainOptions::default()
     };
     let mut pb: Option<indicatif::ProgressBar> = None;
-    let metrics = train_imitation(
-        &args.out,
-        config,
-        &options,
-        &train_set,
-        &val,
-        &mut |e| match e {
-            TrainEvent::Start {
-                epoch,
-                epochs,
-                steps,
-            } => {
-                pb = Some(bar(
-                    ((epochs + 1 - epoch) * steps) as u64,
-                    "training (imitation)",
-                ));
-            }
-            TrainEvent::Step(_) => {
-                if let Some(b) = &pb {
-                    b.inc(1);
-                }
-            }
-            TrainEvent::Message(line) => match &pb {
-                Some(b) => b.suspend(|| eprintln!("{line}")),
-                None => eprintln!("{line}"),
-            },
-            TrainEvent::Epoch(_) => {}
-        },
-    )?;
+    let metrics = train_imitation(&args.out, config, &options, &train_set, &val, &mut |e| {
+        show_train_event(&mut pb, e)
+    })?;
     let points: Vec<(f64, f64)> = metrics
         .iter()
         .map(|m| (m.epoch as f64, m.train_loss))

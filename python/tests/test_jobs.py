@@ -1,0 +1,51 @@
+"""Labelling and training from Python write what the CLI writes, byte for byte, and report their
+progress to a callback."""
+
+import filecmp
+import json
+import struct
+
+import mpao
+
+
+def tensors(path):
+    """A safetensors file's tensor entries (name → dtype, shape, offsets) and its data bytes."""
+    raw = path.read_bytes()
+    n = struct.unpack("<Q", raw[:8])[0]
+    header = json.loads(raw[8 : 8 + n])
+    header.pop("__metadata__", None)
+    return header, raw[8 + n :]
+
+
+def test_label_and_train_equal_the_cli(small_world_dir, cli, tmp_path):
+    events = []
+    ours = tmp_path / "labels_py"
+    done = mpao.label(small_world_dir, ours, progress=events.append)
+    assert done == {"labelled": 44, "in_shard": 44}
+    assert events[0] == {"event": "start", "todo": 44, "in_shard": 44}
+    assert sum(e["event"] == "labelled" for e in events) == 44
+    theirs = tmp_path / "labels_cli"
+    cli(["label", "--world", str(small_world_dir), "--out", str(theirs)])
+    objects = sorted(p.name for p in (ours / "objects").iterdir())
+    assert objects == sorted(p.name for p in (theirs / "objects").iterdir()) and len(objects) == 44
+    match, mismatch, errors = filecmp.cmpfiles(ours / "objects", theirs / "objects", objects, shallow=False)
+    assert mismatch == [] and errors == [] and len(match) == 44
+    # A rerun resumes: nothing left to label.
+    assert mpao.label(small_world_dir, ours)["labelled"] == 0
+
+    steps = []
+    model_py = tmp_path / "model_py"
+    metrics = mpao.train(ours, model_py, world_dir=small_world_dir, epochs=1, views=1, progress=steps.append)
+    assert len(metrics) == 1 and metrics[0]["epoch"] == 1
+    assert [e["event"] for e in steps][0] == "start" and steps[-1]["event"] == "epoch"
+    assert any(e["event"] == "step" and e["loss"] > 0 for e in steps)
+    model_cli = tmp_path / "model_cli"
+    cli(["train", "--data", str(theirs), "--world", str(small_world_dir), "--out", str(model_cli), "--epochs", "1", "--views", "1"])
+    for name in ["prior.json", "task_prior.json", "theta.json"]:
+        assert filecmp.cmp(model_py / name, model_cli / name, shallow=False), name
+    # The same tensors, bit for bit (burn writes the header's metadata keys in no fixed order).
+    assert tensors(model_py / "model.safetensors") == tensors(model_cli / "model.safetensors")
+    # The model trained from Python plans.
+    world = mpao.World.load(small_world_dir)
+    result = mpao.Model.load(model_py).plan(world, world.objects[0]["id"])
+    assert result["tries"] >= 1
