@@ -6,10 +6,10 @@
 use std::time::Instant;
 
 use mpao_check::task::scene_task_path;
-use mpao_check::{Candidate, SphereModel};
+use mpao_check::SphereModel;
 use mpao_decode::PlanTolerances;
 use mpao_query::judge::judge;
-use mpao_query::observation::{first_passing_plan, Observation};
+use mpao_query::observation::Observation;
 use mpao_rank::data::{input_of_view, map_objects_in, objects_of, view_seed};
 use mpao_rank::imitation::{waypoint_features, WAYPOINTS};
 use mpao_rank::imitation_train::Imitator;
@@ -17,16 +17,13 @@ use mpao_rank::metrics::ranking;
 use mpao_rank::ranker::Ranker;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::SerialChain;
-use mpao_search::label::Tries;
 use mpao_search::search::TargetScene;
-use mpao_search::theta::{ThetaSet, SIZE};
+use mpao_search::theta::ThetaSet;
 use mpao_world::{ArticulationType, Split, World};
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::ik_init::MobileIk;
+use crate::proposers::{proposers, ObjectQuery, Proposals, Rankings};
 
 /// A way of choosing the candidates to decode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -173,16 +170,6 @@ pub fn loose_tolerances() -> PlanTolerances {
     }
 }
 
-fn object_seed(seed: u64, id: &str) -> u64 {
-    id.bytes().fold(seed ^ 0xA076_1D64_78BD_642F, |h, b| {
-        h.wrapping_mul(0x100_0000_01B3).wrapping_add(u64::from(b))
-    })
-}
-
-/// One object's orders from the network: MPAO's (with the task prior), f's own (empty unless
-/// [`Method::MpaoImageOnly`] runs), and the forward pass's seconds.
-type Rankings = (Vec<usize>, Vec<usize>, f64);
-
 /// Runs every method on one view of every object of `split`; results in world order, then method
 /// order, identical for any thread count. `progress` is called once per object.
 pub fn evaluate_split(
@@ -252,6 +239,12 @@ pub fn evaluate_split(
         let scores: Vec<f32> = p.iter().map(|&v| v as f32).collect();
         ranking(&scores)
     });
+    let proposers = proposers(
+        &settings.methods,
+        &rankings,
+        prior_order.as_deref(),
+        &proposals,
+    );
     let per_object: Vec<(Vec<QueryResult>, FullSearch)> = objects
         .par_iter()
         .enumerate()
@@ -271,80 +264,20 @@ pub fn evaluate_split(
                 let observation =
                     Observation::from_view_with(scene, oi, view, settings.base_support);
                 let observe_seconds = t0.elapsed().as_secs_f64();
-                for &method in &settings.methods {
+                let query = ObjectQuery {
+                    inputs,
+                    settings,
+                    observation: &observation,
+                    index: oi,
+                    object,
+                    position: k,
+                };
+                for proposer in &proposers {
                     let t = Instant::now();
-                    let mut rank_seconds = 0.0;
-                    let returned: Option<(Tries, Candidate, Vec<f64>)> = match method {
-                        Method::Mpao
-                        | Method::MpaoImageOnly
-                        | Method::NoNetwork
-                        | Method::RandomOrder => {
-                            let order: Vec<usize> = match method {
-                                Method::Mpao | Method::MpaoImageOnly => match &rankings[k] {
-                                    Some((conditioned, image_only, s)) => {
-                                        rank_seconds = *s;
-                                        if method == Method::Mpao {
-                                            conditioned.clone()
-                                        } else {
-                                            image_only.clone()
-                                        }
-                                    }
-                                    None => continue,
-                                },
-                                Method::NoNetwork => match &prior_order {
-                                    Some(o) => o.clone(),
-                                    None => continue,
-                                },
-                                _ => {
-                                    let mut o: Vec<usize> = (0..SIZE).collect();
-                                    o.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(
-                                        object_seed(settings.seed, &object.id),
-                                    ));
-                                    o
-                                }
-                            };
-                            let mut labeler =
-                                observation.labeler(inputs.chain, inputs.model, oi, inputs.theta);
-                            labeler.substeps = settings.substeps;
-                            let (plan, tries) =
-                                first_passing_plan(&labeler, &order, settings.max_tries);
-                            plan.map(|p| {
-                                (
-                                    tries,
-                                    inputs.theta.candidate(object, p.candidate),
-                                    p.outcome.trajectory,
-                                )
-                            })
-                        }
-                        Method::IkInitialization => {
-                            ik_initialization(inputs, &observation, oi, settings, &object.id)
-                        }
-                        Method::ImitationLearning | Method::ImitationLearningLoose => {
-                            let Some((plans, seconds)) = &proposals[k] else {
-                                continue;
-                            };
-                            rank_seconds = *seconds;
-                            let tolerances = if method == Method::ImitationLearning {
-                                PlanTolerances::default()
-                            } else {
-                                loose_tolerances()
-                            };
-                            first_passing_trajectory(
-                                inputs,
-                                &observation,
-                                oi,
-                                plans,
-                                settings.max_tries,
-                                tolerances,
-                            )
-                        }
+                    let Some(attempt) = proposer.attempt(&query) else {
+                        continue;
                     };
-                    let judge_tolerances = if method == Method::ImitationLearningLoose {
-                        loose_tolerances()
-                    } else {
-                        PlanTolerances::default()
-                    };
-                    let (tries, success, t_dev, r_dev) = match returned {
+                    let (tries, success, t_dev, r_dev) = match attempt.returned {
                         Some((spent, candidate, trajectory)) => {
                             let verdict = judge(
                                 inputs.chain,
@@ -352,7 +285,7 @@ pub fn evaluate_split(
                                 &target,
                                 &candidate,
                                 &trajectory,
-                                judge_tolerances,
+                                proposer.judge_tolerances(),
                             );
                             let e = verdict.evaluation;
                             (
@@ -367,14 +300,14 @@ pub fn evaluate_split(
                     results.push(QueryResult {
                         object: object.id.clone(),
                         articulation: object.articulation,
-                        method,
+                        method: proposer.method(),
                         tries: tries.map(|t| t.decoded),
                         examined: tries.map(|t| t.examined),
                         success,
                         translation_deviation: t_dev,
                         rotation_deviation: r_dev,
-                        seconds: observe_seconds + rank_seconds + t.elapsed().as_secs_f64(),
-                        rank_seconds,
+                        seconds: observe_seconds + attempt.rank_seconds + t.elapsed().as_secs_f64(),
+                        rank_seconds: attempt.rank_seconds,
                     });
                 }
             }
@@ -413,149 +346,4 @@ pub fn evaluate_split(
         full.push(f);
     }
     (results, full)
-}
-
-/// IK initialization: up to `max_tries` IK solves for base + arm, each decoded with SeqIK and
-/// checked against the observation; the first that passes.
-fn ik_initialization(
-    inputs: &EvalInputs<'_>,
-    observation: &Observation,
-    index: usize,
-    settings: &EvalSettings,
-    id: &str,
-) -> Option<(Tries, Candidate, Vec<f64>)> {
-    let object = &observation.scene.objects[index];
-    let mut checker =
-        observation.checker(inputs.chain, inputs.model, index, PlanTolerances::default());
-    checker.set_substeps(settings.substeps);
-    let ik = MobileIk::new(object, &checker.scene_waypoints()[0]).ok()?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, id));
-    for tries in 1..=settings.max_tries {
-        let Some(candidate) = ik.propose(&mut rng) else {
-            continue;
-        };
-        let out = checker.check(&candidate);
-        if out.is_feasible() {
-            let tries = Tries {
-                decoded: tries,
-                examined: tries,
-            };
-            return Some((tries, candidate, out.trajectory));
-        }
-    }
-    None
-}
-
-/// Regressed plans of one view (sorted) and the seconds the network took.
-type Proposals = (Vec<(Candidate, Vec<f64>)>, f64);
-
-/// Every (scene index, object index) of `split`, in world order.
-/// The first of `plans` that passes the observation's check at `tolerances`, checking at most
-/// `max_tries`; plans whose base column the observation refuses are skipped and not counted, as
-/// the query skips such candidates before decoding.
-fn first_passing_trajectory(
-    inputs: &EvalInputs<'_>,
-    observation: &Observation,
-    index: usize,
-    plans: &[(Candidate, Vec<f64>)],
-    max_tries: usize,
-    tolerances: PlanTolerances,
-) -> Option<(Tries, Candidate, Vec<f64>)> {
-    let (found, tries) = Tries::walk(
-        &mut observation.checker(inputs.chain, inputs.model, index, tolerances),
-        plans,
-        max_tries,
-        |checker, (c, _)| checker.base_refused(c),
-        |checker, (c, t)| {
-            let passes = checker.check_trajectory(c, t).is_feasible();
-            passes.then(|| (c.clone(), t.clone()))
-        },
-    );
-    found.map(|(c, t)| (tries, c, t))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use mpao_render::rgbd::RenderScene;
-    use mpao_robot::panda;
-    use mpao_search::search::fixed_order;
-    use mpao_search::theta::random_arm_pool;
-    use mpao_world::generate::{generate_world, Preset};
-
-    /// Regressed plans are walked as the query walks Θ: a plan whose base column the observation
-    /// refuses is looked at but not tried, and the budget counts the plans checked.
-    #[test]
-    fn plans_with_a_refused_base_are_skipped_without_a_try() {
-        let chain = panda::chain(panda::TCP_LINK).unwrap();
-        let model = SphereModel::panda(&chain).unwrap();
-        let theta = ThetaSet {
-            arms: random_arm_pool(&chain, 10, 3),
-            provenance: "test".into(),
-        };
-        let inputs = EvalInputs {
-            chain: &chain,
-            model: &model,
-            theta: &theta,
-            ranker: None,
-            prior: None,
-            imitator: None,
-        };
-        let world = generate_world(Preset::Small, 2);
-        let order = fixed_order(0);
-        let mut checked = 0;
-        for scene in &world.scenes {
-            let render_scene = RenderScene::new(scene);
-            for i in 0..scene.objects.len() {
-                let Some(view) =
-                    sample_views(scene, &render_scene, i, 1, 0, ViewSettings::default()).pop()
-                else {
-                    continue;
-                };
-                let observation = Observation::from_view(scene, i, &view);
-                let object = &observation.scene.objects[i];
-                let labeler = observation.labeler(&chain, &model, i, &theta);
-                let (Some((good, outcome)), _) = labeler.first_feasible_decoding(&order, 7040)
-                else {
-                    continue;
-                };
-                let checker = observation.checker(&chain, &model, i, PlanTolerances::default());
-                let Some(refused) = order
-                    .iter()
-                    .map(|&c| theta.candidate(object, c))
-                    .find(|c| checker.base_refused(c))
-                else {
-                    continue;
-                };
-                let good = theta.candidate(object, good);
-                let plans = vec![
-                    (refused.clone(), outcome.trajectory.clone()),
-                    (good.clone(), outcome.trajectory.clone()),
-                ];
-                let tolerances = PlanTolerances::default();
-                let found =
-                    first_passing_trajectory(&inputs, &observation, i, &plans, 1, tolerances);
-                let (tries, returned, _) = found.expect("the second plan passes");
-                assert_eq!(
-                    tries,
-                    Tries {
-                        decoded: 1,
-                        examined: 2
-                    }
-                );
-                assert_eq!(returned, good);
-                // The refused plan alone is never tried, whatever the budget.
-                let alone = &plans[..1];
-                assert!(
-                    first_passing_trajectory(&inputs, &observation, i, alone, 5, tolerances)
-                        .is_none()
-                );
-                checked += 1;
-                if checked == 3 {
-                    return;
-                }
-            }
-        }
-        panic!("only {checked} objects had both a refused base and a feasible plan");
-    }
 }

@@ -3,10 +3,12 @@
 //!
 //! - [`evaluate`]: the query loop for every method, judged in the full simulator;
 //! - [`ik_init`]: the IK-initialization baseline (IK over base and arm, then SeqIK);
+//! - [`proposers`]: each method as a [`proposers::Proposer`] of what to decode, try by try;
 //! - [`report`]: curves, the markdown table, CSV and the Fig. 6 plots.
 
 pub mod evaluate;
 pub mod ik_init;
+pub mod proposers;
 pub mod report;
 
 pub use evaluate::{
