@@ -272,37 +272,37 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     let report_dir = PathBuf::from(&w.report_dir);
     let labels_dir = args.out.join("labels");
     let model_dir = args.out.join("model");
-    super::label::run(super::label::LabelArgs {
-        command: None,
-        run: super::label::LabelRunArgs {
-            world: Some(world_dir.clone()),
-            out: Some(labels_dir.clone()),
-            shard: mpao_search::job::Shard::ALL,
-            threads: None,
-            no_early_rejection: false,
-            seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
-        },
-    })?;
+    let world = mpao_world::io::load_world(&world_dir)?;
+    label_world(&world, &world_dir, &labels_dir)?;
     let t = std::time::Instant::now();
-    super::train::run(super::train::TrainArgs {
-        data: labels_dir,
-        world: Some(world_dir.clone()),
-        out: model_dir.clone(),
-        kind: "ranking".into(),
-        arch: "resnet18-w16".into(),
-        epochs: args.epochs,
-        batch_size: 32,
-        learning_rate: 1e-3,
+    let labels = mpao_search::dataset::LabelSet::open(&labels_dir, &world_dir)?;
+    let settings = mpao_rank::train_job::RankingSettings {
+        config: mpao_rank::model::RankNetConfig::cpu_default(),
+        options: mpao_rank::train::TrainOptions {
+            epochs: args.epochs,
+            // BCE alone: on the small preset's 20 training objects the listwise term pulls the
+            // ranking away from the prior faster than the images can justify (drawers within
+            // 10 tries: 1/3 with it, 3/3 without).
+            listwise_weight: 0.0,
+            ..mpao_rank::train::TrainOptions::default()
+        },
         views: args.train_views,
-        // BCE alone: on the small preset's 20 training objects the listwise term pulls the
-        // ranking away from the prior faster than the images can justify (drawers within 10
-        // tries: 1/3 with it, 3/3 without).
-        listwise_weight: 0.0,
-        seed: 0,
         init_weights: None,
-        json: false,
-        priors_only: false,
-    })?;
+    };
+    let mut pb = None;
+    mpao_rank::train_job::train_ranking(
+        &world,
+        &labels,
+        &labels_dir,
+        &model_dir,
+        &settings,
+        &|| {},
+        &mut |e| {
+            if let mpao_rank::train_job::JobEvent::Train(e) = e {
+                super::train::show_train_event(&mut pb, e);
+            }
+        },
+    )?;
     let train_seconds = t.elapsed().as_secs_f64();
     let eval_dir = report_dir.join("eval");
     let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
@@ -319,7 +319,6 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         per_type: None,
     })?;
     // Picture one returned plan: the first test object MPAO solved.
-    let world = mpao_world::io::load_world(&world_dir)?;
     let theta = super::search::load_or_select_theta(&world, &world_dir)?;
     let ranker = mpao_rank::ranker::Ranker::load(&model_dir)?;
     let pictured = report
@@ -395,4 +394,29 @@ fn summary(curves: &[mpao_eval::report::Curve]) -> String {
             )
         })
         .collect()
+}
+
+/// Labels every candidate of every object of `world` (in `world_dir`, with its `theta.json`) into
+/// `labels_dir`, with a progress bar.
+fn label_world(
+    world: &mpao_world::World,
+    world_dir: &std::path::Path,
+    labels_dir: &std::path::Path,
+) -> Result<()> {
+    use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
+    let theta = mpao_search::theta::ThetaSet::read(&world_dir.join("theta.json"), panda::DOF)?;
+    let settings = LabelSettings {
+        substeps: mpao_decode::DEFAULT_SUBSTEPS,
+        early_rejection: true,
+    };
+    let job = LabelJob::prepare(world, world_dir, &theta, labels_dir, Shard::ALL, settings)?;
+    let chain = panda::chain(panda::TCP_LINK)?;
+    let model = mpao_check::SphereModel::panda(&chain)?;
+    let mut pb = None;
+    job.run(&chain, &model, |event| match event {
+        LabelEvent::Start { todo, .. } => pb = Some(super::progress::bar(todo as u64, "label")),
+        _ => pb.iter().for_each(|b| b.inc(1)),
+    })?;
+    pb.iter().for_each(|b| b.finish_and_clear());
+    Ok(())
 }

@@ -172,7 +172,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
 }
 
 /// Shows one event of the training loop on the progress bar (a new bar per (re)start).
-fn show_train_event(pb: &mut Option<indicatif::ProgressBar>, e: TrainEvent<'_>) {
+pub(crate) fn show_train_event(pb: &mut Option<indicatif::ProgressBar>, e: TrainEvent<'_>) {
     let say = |pb: &Option<indicatif::ProgressBar>, line: &str| match pb {
         Some(b) => b.suspend(|| eprintln!("{line}")),
         None => eprintln!("{line}"),
