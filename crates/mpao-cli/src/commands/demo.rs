@@ -307,7 +307,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     let eval_dir = report_dir.join("eval");
     let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
         world: world_dir.clone(),
-        split: "test".into(),
+        split: super::eval::SplitArg::Test,
         model: Some(model_dir.clone()),
         methods: None,
         imitation: None,

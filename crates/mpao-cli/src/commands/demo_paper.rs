@@ -35,9 +35,13 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
         .with_context(|| format!("writing {}", world_dir.display()))?;
     let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
         world: world_dir.clone(),
-        split: "test".into(),
+        split: super::eval::SplitArg::Test,
         model: None,
-        methods: Some("mpao,no-nn,random".into()),
+        methods: Some(vec![
+            super::eval::MethodArg::Mpao,
+            super::eval::MethodArg::NoNn,
+            super::eval::MethodArg::Random,
+        ]),
         imitation: None,
         max_tries: 100,
         seed: 0,

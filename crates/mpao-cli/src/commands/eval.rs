@@ -23,8 +23,8 @@ pub struct EvalArgs {
     #[arg(long)]
     pub(crate) world: PathBuf,
     /// Split to evaluate.
-    #[arg(long, default_value = "test")]
-    pub(crate) split: String,
+    #[arg(long, value_enum, default_value_t = SplitArg::Test)]
+    pub(crate) split: SplitArg,
     /// Trained model directory (from `mpao train`); its prior.json ranks "MPAO (No NN)". Without
     /// it, methods that need a model use the one that ships with mpao (`paper` preset, seed 0).
     #[arg(long)]
@@ -32,8 +32,8 @@ pub struct EvalArgs {
     /// Methods, comma-separated: mpao, mpao-image (f's logits without the task prior), no-nn,
     /// random, ik-init, il, il-loose (default: mpao, no-nn, random, ik-init, plus il and il-loose
     /// with --imitation).
-    #[arg(long)]
-    pub(crate) methods: Option<String>,
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub(crate) methods: Option<Vec<MethodArg>>,
     /// Trained imitation-learning model (from `mpao train --kind imitation`).
     #[arg(long)]
     pub(crate) imitation: Option<PathBuf>,
@@ -59,21 +59,67 @@ pub struct EvalArgs {
     pub(crate) no_base_support: bool,
 }
 
-fn parse_methods(s: &str) -> Result<Vec<Method>> {
-    s.split(',')
-        .map(|m| match m.trim() {
-            "mpao" => Ok(Method::Mpao),
-            "mpao-image" => Ok(Method::MpaoImageOnly),
-            "no-nn" => Ok(Method::NoNetwork),
-            "random" => Ok(Method::RandomOrder),
-            "ik-init" => Ok(Method::IkInitialization),
-            "il" => Ok(Method::ImitationLearning),
-            "il-loose" => Ok(Method::ImitationLearningLoose),
-            other => bail!(
-                "--methods: unknown method {other:?} (mpao, mpao-image, no-nn, random, ik-init, il, il-loose)"
-            ),
-        })
-        .collect()
+/// `--methods` values: each a Fig. 6 method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// MPAO: f's logits shifted by the task prior.
+    Mpao,
+    /// f's logits alone.
+    MpaoImage,
+    /// Θ ranked by training-split success.
+    NoNn,
+    /// Θ in a random order per object.
+    Random,
+    /// IK for base and arm, then SeqIK.
+    IkInit,
+    /// Imitation learning.
+    Il,
+    /// Imitation learning judged at 0.10 m / 0.10 rad.
+    IlLoose,
+}
+
+impl MethodArg {
+    /// The method it names.
+    fn method(self) -> Method {
+        match self {
+            Self::Mpao => Method::Mpao,
+            Self::MpaoImage => Method::MpaoImageOnly,
+            Self::NoNn => Method::NoNetwork,
+            Self::Random => Method::RandomOrder,
+            Self::IkInit => Method::IkInitialization,
+            Self::Il => Method::ImitationLearning,
+            Self::IlLoose => Method::ImitationLearningLoose,
+        }
+    }
+
+    /// Its name on the command line.
+    fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self)
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default()
+    }
+}
+
+/// `--split` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SplitArg {
+    /// The training split.
+    Train,
+    /// The validation split.
+    Val,
+    /// The test split.
+    Test,
+}
+
+impl SplitArg {
+    /// The split it names.
+    pub fn split(self) -> mpao_world::Split {
+        match self {
+            Self::Train => mpao_world::Split::Train,
+            Self::Val => mpao_world::Split::Val,
+            Self::Test => mpao_world::Split::Test,
+        }
+    }
 }
 
 /// What an evaluation produced.
@@ -92,14 +138,16 @@ pub struct EvalReport {
 
 /// Evaluates `args.methods` and writes the report under `args.out`.
 pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
-    let method_list = args.methods.clone().unwrap_or_else(|| {
-        if args.imitation.is_some() {
-            "mpao,no-nn,random,ik-init,il,il-loose".into()
-        } else {
-            "mpao,no-nn,random,ik-init".into()
+    let method_args = args.methods.clone().unwrap_or_else(|| {
+        use MethodArg::*;
+        match args.imitation {
+            Some(_) => vec![Mpao, NoNn, Random, IkInit, Il, IlLoose],
+            None => vec![Mpao, NoNn, Random, IkInit],
         }
     });
-    let methods = parse_methods(&method_list)?;
+    let method_list: Vec<String> = method_args.iter().map(|m| m.name()).collect();
+    let method_list = method_list.join(",");
+    let methods: Vec<Method> = method_args.iter().map(|m| m.method()).collect();
     let imitator = match (
         &args.imitation,
         methods.iter().any(|m| {
@@ -118,9 +166,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     if args.max_tries == 0 {
         bail!("--max-tries must be at least 1");
     }
-    let Some(split) = mpao_world::Split::parse(&args.split) else {
-        bail!("--split {:?}: expected train, val or test", args.split);
-    };
+    let split = args.split.split();
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
     let needs_model = methods
@@ -188,7 +234,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let command = format!(
         "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}",
         args.world.display(),
-        args.split,
+        split.as_str(),
         args.model
             .as_ref()
             .map(|m| format!("--model {} ", m.display()))

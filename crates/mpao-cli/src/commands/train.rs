@@ -32,11 +32,11 @@ pub struct TrainArgs {
     pub(crate) out: PathBuf,
     /// What to train: `ranking` (MPAO's network f) or `imitation` (the imitation-learning
     /// baseline: K = 100 plans per image, Hungarian-matched to the ground-truth plans).
-    #[arg(long, default_value = "ranking")]
-    pub(crate) kind: String,
+    #[arg(long, value_enum, default_value_t = KindArg::Ranking)]
+    pub(crate) kind: KindArg,
     /// Architecture: resnet18-w16 (CPU default), resnet34-w16, resnet18, resnet34 (the paper's).
-    #[arg(long, default_value = "resnet18-w16")]
-    pub(crate) arch: String,
+    #[arg(long, value_enum, default_value_t = ArchArg::Resnet18W16)]
+    pub(crate) arch: ArchArg,
     /// Epochs.
     #[arg(long, default_value_t = 12, value_parser = super::count_in(1, 10_000))]
     pub(crate) epochs: usize,
@@ -69,14 +69,47 @@ pub struct TrainArgs {
     pub(crate) priors_only: bool,
 }
 
+/// `--kind` values: which network to train.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum KindArg {
+    /// MPAO's ranking network f.
+    Ranking,
+    /// The imitation-learning baseline.
+    Imitation,
+}
+
+/// `--arch` values: the ranking network's trunk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ArchArg {
+    /// ResNet-18 at width 16 (the default, sized for CPU training).
+    #[value(name = "resnet18-w16")]
+    Resnet18W16,
+    /// ResNet-34 at width 16.
+    #[value(name = "resnet34-w16")]
+    Resnet34W16,
+    /// Full-width ResNet-18.
+    Resnet18,
+    /// Full-width ResNet-34.
+    Resnet34,
+}
+
+impl ArchArg {
+    /// Its name on the command line.
+    pub fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self)
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default()
+    }
+
+    /// The network configuration it names.
+    pub fn config(self) -> RankNetConfig {
+        RankNetConfig::by_name(&self.name()).unwrap_or_else(RankNetConfig::cpu_default)
+    }
+}
+
 /// Runs `mpao train`.
 pub fn run(args: TrainArgs) -> Result<()> {
-    let config = RankNetConfig::by_name(&args.arch).with_context(|| {
-        format!(
-            "--arch {:?}: expected resnet18-w16, resnet34-w16, resnet18 or resnet34",
-            args.arch
-        )
-    })?;
+    let config = args.arch.config();
     if args.epochs == 0 || args.batch_size == 0 || args.views == 0 {
         bail!("--epochs, --batch-size and --views must be at least 1");
     }
@@ -122,10 +155,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
         );
         return Ok(());
     }
-    if args.kind == "imitation" {
+    if args.kind == KindArg::Imitation {
         return train_imitation_cli(&args, config, &world, &labels, substeps);
-    } else if args.kind != "ranking" {
-        bail!("--kind {:?}: expected ranking or imitation", args.kind);
     }
     let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
     let settings = RankingSettings {
@@ -154,7 +185,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 pb.finish_and_clear();
                 eprintln!(
                     "{train} training images ({} views per object), {val} validation images, {}×{} input, {}",
-                    args.views, config.input_width, config.input_height, args.arch
+                    args.views, config.input_width, config.input_height, args.arch.name()
                 );
             }
             JobEvent::Train(e) => show_train_event(&mut bar_now, e),
