@@ -133,24 +133,25 @@ pub fn run_query(
     object_id: &str,
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
-    let (scene, object) = world
-        .object(object_id)
-        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
-    let index = scene
-        .objects
-        .iter()
-        .position(|o| o.id == object.id)
-        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    let (scene, index) = locate(world, object_id)?;
+    let object = &scene.objects[index];
     let (view, target_from_annotation) = acquire_view(scene, index, object, &settings)?;
     query_view(
-        world,
+        scene,
+        index,
         theta,
         ranker,
-        object_id,
         view,
         target_from_annotation,
         settings,
     )
+}
+
+/// The scene holding object `object_id` and its index there.
+fn locate<'w>(world: &'w World, object_id: &str) -> Result<(&'w Scene, usize), QueryError> {
+    world
+        .object_index(object_id)
+        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))
 }
 
 /// [`run_query`] on a given view (a camera frame posed in the world's frame): its `ids` mark the
@@ -165,13 +166,11 @@ pub fn run_query_on_view(
     has_ids: bool,
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
-    let (scene, index) = world
-        .object_index(object_id)
-        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
+    let (scene, index) = locate(world, object_id)?;
     if !has_ids {
         mark_target(&mut view, index, &scene.objects[index]);
     }
-    query_view(world, theta, ranker, object_id, view, !has_ids, settings)
+    query_view(scene, index, theta, ranker, view, !has_ids, settings)
 }
 
 /// Gives the target's id to the pixels within 2 cm of its annotated closed geometry.
@@ -180,18 +179,16 @@ fn mark_target(view: &mut View, index: usize, object: &ArticulatedObject) {
     mark_pixels_near(view, &object.closed_boxes(), 0.02, id);
 }
 
+/// The query of object `index` of `scene` from `view`, judged in the full scene.
 fn query_view(
-    world: &World,
+    scene: &Scene,
+    index: usize,
     theta: &ThetaSet,
     ranker: &Ranker,
-    object_id: &str,
     view: View,
     target_from_annotation: bool,
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
-    let (scene, index) = world
-        .object_index(object_id)
-        .ok_or_else(|| QueryError::NoSuchObject(object_id.to_string()))?;
     let object = &scene.objects[index];
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
