@@ -65,6 +65,8 @@ enum Command {
         #[command(subcommand)]
         command: commands::baseline::BaselineCommand,
     },
+    /// Serve an output directory's 3D plan view (plan.html) on 127.0.0.1 and print its URL.
+    View(commands::view::ViewArgs),
     /// Run the main job on the built-in problems and print the result.
     Demo(commands::demo::DemoArgs),
 }
@@ -121,6 +123,7 @@ fn main() -> ExitCode {
         Command::Train(args) => commands::train::run(args),
         Command::Plan(args) => commands::plan::run(args),
         Command::Eval(args) => commands::eval::run(args),
+        Command::View(args) => commands::view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

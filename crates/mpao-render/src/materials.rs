@@ -149,8 +149,13 @@ fn noise(x: i64, y: i64, z: i64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// The albedo of `material` at scene point `p` on a face with normal `n`.
-fn albedo(palette: &Palette, material: Material, p: &Vector3<f64>, n: &Vector3<f64>) -> [f64; 3] {
+/// The albedo of `material` at scene point `p` on a face with normal `n` (linear RGB, 0–1).
+pub fn albedo(
+    palette: &Palette,
+    material: Material,
+    p: &Vector3<f64>,
+    n: &Vector3<f64>,
+) -> [f64; 3] {
     // In-plane coordinates of the face: the two axes other than its dominant normal axis.
     let (a, b) = if n.z.abs() > 0.7 {
         (p.x, p.y)

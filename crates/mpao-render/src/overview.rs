@@ -40,7 +40,8 @@ fn element_color(kind: ElementKind) -> [u8; 3] {
     }
 }
 
-fn type_color(t: ArticulationType) -> [u8; 3] {
+/// The colour of a front in the overview, by articulation type (sRGB).
+pub fn type_color(t: ArticulationType) -> [u8; 3] {
     match t {
         ArticulationType::Prismatic => [60, 170, 80],
         ArticulationType::VerticalHinge => [60, 110, 210],

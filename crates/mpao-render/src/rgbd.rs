@@ -120,6 +120,20 @@ fn object_tris(o: &ArticulatedObject, value: f64, id: u16, out: &mut Vec<Triangl
     }
 }
 
+/// The triangles of an object's moving part and handle bar at articulation `value` (scene frame).
+pub fn part_triangles(o: &ArticulatedObject, value: f64, id: u16) -> Vec<Triangle> {
+    let mut out = Vec::new();
+    object_tris(o, value, id, &mut out);
+    out
+}
+
+/// The triangles of a box (scene frame), twelve of them, wound outward.
+pub fn box_triangles(b: &OrientedBox, id: u16, material: Material) -> Vec<Triangle> {
+    let mut out = Vec::new();
+    box_tris(b, id, material, &mut out);
+    out
+}
+
 impl RenderScene {
     /// A scene with every object closed.
     pub fn new(scene: &Scene) -> Self {

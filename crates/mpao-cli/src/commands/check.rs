@@ -37,6 +37,10 @@ pub struct CheckArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Write the decoded trajectory's 3D view here (`plan.glb`, `plan.html`; see it with `mpao
+    /// view DIR`), feasible or not, when SeqIK decoded one.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -139,6 +143,23 @@ pub fn run(args: CheckArgs) -> Result<()> {
         substeps: checker.substeps(),
         micros,
     };
+    if let (Some(dir), false) = (&args.out, out.trajectory.is_empty()) {
+        let verdict = if out.feasible {
+            "feasible"
+        } else {
+            "infeasible"
+        };
+        let title = format!("mpao check: {} from θ0 ({verdict})", out.object);
+        super::view::write_plan_view(
+            dir,
+            scene,
+            index,
+            &candidate,
+            &out.trajectory,
+            Some(out.feasible),
+            title,
+        )?;
+    }
     if args.json {
         println!("{}", serde_json::to_string(&out)?);
     } else {

@@ -15,6 +15,7 @@ pub mod robot;
 pub mod search;
 pub mod seqik;
 pub mod train;
+pub mod view;
 pub mod world;
 
 /// Parses `--seqik-substeps`: SeqIK's IK solves per interval between waypoints, within

@@ -44,7 +44,8 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 0)]
     pub(crate) seed: u64,
     /// Also write the view (RGB with marker, depth, ids, camera), the ranking heat map, the
-    /// observation and the plan's states here.
+    /// observation and the plan's states here, and, when a plan is found, its 3D view
+    /// (`plan.glb`, `plan.html`: see it with `mpao view DIR`).
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Print JSON.
@@ -88,6 +89,23 @@ pub fn write_pictures(
         run.candidate.as_ref(),
         &dir.join("observation.png"),
     )?;
+    if let (Some(c), false) = (&run.candidate, run.output.trajectory.is_empty()) {
+        let (scene, index) = world
+            .object_index(&run.output.object)
+            .context("the planned object is in the world")?;
+        super::view::write_plan_view(
+            dir,
+            scene,
+            index,
+            c,
+            &run.output.trajectory,
+            run.output.full_check_feasible,
+            format!(
+                "mpao plan: {} after {} tries",
+                run.output.object, run.output.tries
+            ),
+        )?;
+    }
     if let Some(c) = &run.candidate {
         super::plan_picture::draw_plan_states(
             world,
