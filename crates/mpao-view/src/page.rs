@@ -142,23 +142,29 @@ const TEMPLATE: &str = r#"<!doctype html>
     document.body.dataset.state = String(k);
   }
   function seek(k) { viewer.pause(); viewer.currentTime = k * dt; show(k); }
+  let previous = 0;
+  function finish() {
+    seek(last);
+    play.textContent = 'Play';
+    document.body.dataset.ended = 'true';
+  }
   function tick() {
     if (!viewer.paused) {
-      const k = Math.min(last, Math.round(viewer.currentTime / dt));
-      show(k);
-      if (viewer.currentTime >= summary.duration_s - dt / 2) {
-        seek(last);
-        play.textContent = 'Play';
-        document.body.dataset.ended = 'true';
-      }
+      const t = viewer.currentTime;
+      // A slow frame may step past the end and wrap: that is the end too.
+      if (t >= summary.duration_s - dt / 2 || t < previous - dt) finish();
+      else show(Math.min(last, Math.round(t / dt)));
+      previous = t;
     }
     requestAnimationFrame(tick);
   }
+  viewer.addEventListener('finished', finish);
   play.addEventListener('click', () => {
     if (viewer.paused) {
       if (Number(slider.value) >= last) viewer.currentTime = 0;
       document.body.dataset.ended = 'false';
-      viewer.play();
+      previous = viewer.currentTime;
+      viewer.play({ repetitions: 1 });
       play.textContent = 'Pause';
     } else {
       viewer.pause();

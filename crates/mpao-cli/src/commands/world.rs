@@ -79,9 +79,13 @@ pub struct ShowArgs {
     /// Scene id (e.g. `s000`).
     #[arg(long)]
     scene: String,
-    /// Output PNG.
+    /// Output PNG (the overview picture).
+    #[arg(long, required_unless_present = "glb")]
+    out: Option<PathBuf>,
+    /// Also (or only) write the scene as a glTF binary: every object closed, fronts coloured by
+    /// articulation type, hinge axes, handles and opening directions as in the PNG.
     #[arg(long)]
-    out: PathBuf,
+    glb: Option<PathBuf>,
     /// Picture width in pixels.
     #[arg(long, default_value_t = 1600, value_parser = super::pixels_in(64, 8192))]
     width: u32,
@@ -185,13 +189,20 @@ pub fn run(command: WorldCommand) -> Result<()> {
                     ids.last().unwrap_or(&"")
                 );
             };
-            mpao_render::render_overview(scene, &a.out, a.width, a.height)?;
-            eprintln!(
-                "wrote {} ({} objects, {} static elements)",
-                a.out.display(),
-                scene.objects.len(),
-                scene.static_elements.len()
-            );
+            for path in a.out.iter().chain(&a.glb) {
+                if Some(path) == a.out.as_ref() {
+                    mpao_render::render_overview(scene, path, a.width, a.height)?;
+                } else {
+                    let glb = mpao_view::world_view::scene_glb(scene)?;
+                    mpao_view::write_atomically(path, &glb)?;
+                }
+                eprintln!(
+                    "wrote {} ({} objects, {} static elements)",
+                    path.display(),
+                    scene.objects.len(),
+                    scene.static_elements.len()
+                );
+            }
             Ok(())
         }
     }
