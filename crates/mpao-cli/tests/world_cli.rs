@@ -114,6 +114,110 @@ fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// `dir` holds a plan view: a GLB whose JSON chunk names the robot's links and one animation,
+/// and a page that inlines the viewer and asks for nothing over the network.
+fn assert_3d_view(dir: &Path) {
+    let glb = std::fs::read(dir.join("plan.glb")).expect("plan.glb written");
+    assert_eq!(&glb[..4], b"glTF");
+    assert_eq!(
+        u32::from_le_bytes(glb[8..12].try_into().unwrap()) as usize,
+        glb.len()
+    );
+    let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    let names: Vec<&str> = doc["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n["name"].as_str())
+        .collect();
+    assert!(
+        names.contains(&"panda_link4") && names.contains(&"base column"),
+        "{names:?}"
+    );
+    assert_eq!(doc["animations"].as_array().map(Vec::len), Some(1));
+    let html = std::fs::read_to_string(dir.join("plan.html")).expect("plan.html written");
+    assert!(html.contains("<model-viewer id=\"viewer\""));
+    assert!(
+        !html.contains("src=\"http"),
+        "the page loads nothing over the network"
+    );
+}
+
+#[test]
+fn view_serves_the_page_on_loopback_and_refuses_a_directory_without_one() {
+    use std::io::{BufRead, Read, Write};
+    let dir = temp("view");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = mpao(&["view", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no plan.html"));
+    std::fs::write(dir.join("plan.html"), "<p>the plan</p>").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(["view", dir.to_str().unwrap(), "--port", "0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let address = line
+        .trim()
+        .strip_prefix("http://")
+        .and_then(|rest| rest.strip_suffix("/plan.html"))
+        .unwrap_or_else(|| panic!("not a loopback URL: {line:?}"));
+    assert!(address.starts_with("127.0.0.1:"), "{address}");
+    let mut stream = std::net::TcpStream::connect(address).unwrap();
+    write!(stream, "GET /plan.html HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+    let mut reply = String::new();
+    stream.read_to_string(&mut reply).unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        reply.starts_with("HTTP/1.1 200") && reply.ends_with("<p>the plan</p>"),
+        "{reply}"
+    );
+}
+
+#[test]
+fn show_writes_a_scene_glb() {
+    let dir = temp("show-glb");
+    generate("small", "3", &dir);
+    let glb = dir.join("s000.glb");
+    let out = mpao(&[
+        "world",
+        "show",
+        dir.to_str().unwrap(),
+        "--scene",
+        "s000",
+        "--glb",
+        glb.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&glb).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    for o in &world.scenes[0].objects {
+        assert!(
+            doc["nodes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|n| n["name"] == o.id.as_str()),
+            "{}",
+            o.id
+        );
+    }
+}
+
 #[test]
 fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     let dir = temp("check");
@@ -159,6 +263,14 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
         &arm,
         "--json",
     ];
+    let view_dir = dir.join("check-view");
+    let out = mpao(&[&args[..], &["--out", view_dir.to_str().unwrap()]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_3d_view(&view_dir);
     let out = mpao(&args);
     assert!(
         out.status.success(),

@@ -52,13 +52,22 @@ pub fn static_meshes(scene: &Scene, keep: impl Fn(&StaticElement) -> bool) -> St
         if !keep(e) {
             continue;
         }
-        let triangles = box_triangles(&e.shape, 1 + i as u16, Material::of_element(e));
+        let material = Material::of_element(e);
+        let triangles = box_triangles(&e.shape, 1 + i as u16, material);
         let target = if e.kind == ElementKind::Wall {
             &mut out.walls
         } else {
             &mut out.solid
         };
-        push_triangles(target, &triangles, &palette);
+        if material == Material::Clutter {
+            // Clutter's colour varies with position: one colour per box, from its centre.
+            let color = linear(albedo(&palette, material, &e.shape.center, &Vector3::z()));
+            for t in &triangles {
+                target.push_triangle(t.vertices, color);
+            }
+        } else {
+            push_triangles(target, &triangles, &palette);
+        }
     }
     out
 }

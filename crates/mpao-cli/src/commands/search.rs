@@ -5,12 +5,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
+use mpao_check::feasibility::FeasibilityChecker;
 use mpao_check::SphereModel;
+use mpao_decode::plan_check::PlanTolerances;
 use mpao_rank::model_dir::ModelDir;
 use mpao_robot::panda;
 use mpao_search::search::{
     fixed_order, search_split, select_theta, success_vs_threshold, table_two, ObjectSearch,
-    TableTwoRow, THETA_SELECTION,
+    TableTwoRow, TargetScene, THETA_SELECTION,
 };
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
@@ -54,6 +56,10 @@ pub struct SearchArgs {
     /// Write Table II (markdown + JSON) and Fig. 5 (PNG + CSV) into this directory.
     #[arg(long)]
     report: Option<PathBuf>,
+    /// With `--report`: the 3D views (`plans/OBJECT/plan.glb`, `plan.html`, about 3 MB each)
+    /// of the first N found plans in world order (0: none).
+    #[arg(long, default_value_t = 20, value_parser = super::count_in(0, 1_000_000))]
+    report_views: usize,
     /// Print JSON (Table II and per-object results) instead of markdown.
     #[arg(long)]
     json: bool,
@@ -228,6 +234,14 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
             dir.display()
         );
         write_report(dir, split, &rows, &results, &command)?;
+        let views = ReportViews {
+            world: &world,
+            theta: &theta,
+            chain: &chain,
+            model: &model,
+            substeps: a.seqik_substeps,
+        };
+        views.write(&dir.join("plans"), &results, a.report_views)?;
     }
     if a.json {
         println!(
@@ -297,4 +311,77 @@ pub fn write_report(
     )?;
     eprintln!("wrote Table II and Fig. 5 to {}", dir.display());
     Ok(())
+}
+
+/// The 3D views of a search's found plans.
+struct ReportViews<'a> {
+    world: &'a mpao_world::World,
+    theta: &'a ThetaSet,
+    chain: &'a mpao_robot::SerialChain,
+    model: &'a SphereModel,
+    substeps: usize,
+}
+
+impl ReportViews<'_> {
+    /// Decodes the first `limit` found plans again and writes their views under `dir/OBJECT/`,
+    /// with `dir/index.md` linking them.
+    fn write(&self, dir: &Path, results: &[ObjectSearch], limit: usize) -> Result<()> {
+        let found: Vec<(&ObjectSearch, usize)> = results
+            .iter()
+            .filter_map(|r| r.found.map(|i| (r, i)))
+            .take(limit)
+            .collect();
+        if found.is_empty() {
+            return Ok(());
+        }
+        let mut index = String::from("# 3D views of the found plans\n\nOpen a page from disk, or serve it with `mpao view DIR`.\n\n");
+        for (r, i) in found {
+            let (scene, k) = self
+                .world
+                .object_index(&r.object)
+                .context("a searched object is in the world")?;
+            let object = &scene.objects[k];
+            let candidate = self.theta.candidate(object, i);
+            let target = TargetScene::new(scene, k);
+            let mut checker = FeasibilityChecker::new(
+                self.chain,
+                self.model,
+                &target.collider,
+                &target.scene,
+                object,
+                PlanTolerances::default(),
+            );
+            checker.set_substeps(self.substeps);
+            let outcome = checker.check(&candidate);
+            let trajectory: Vec<Vec<f64>> = outcome
+                .trajectory
+                .chunks(self.chain.dof())
+                .map(<[f64]>::to_vec)
+                .collect();
+            if trajectory.is_empty() {
+                continue;
+            }
+            let title = format!(
+                "mpao search: {} with candidate {i} after {} tries",
+                r.object, r.tries
+            );
+            super::view::write_plan_view(
+                &dir.join(&r.object),
+                scene,
+                k,
+                &candidate,
+                &trajectory,
+                Some(outcome.is_feasible()),
+                title,
+            )?;
+            index += &format!(
+                "- [{}]({}/plan.html) ({}, candidate {i})\n",
+                r.object,
+                r.object,
+                r.articulation.as_str()
+            );
+        }
+        mpao_world::io::write_atomic(&dir.join("index.md"), index.as_bytes())?;
+        Ok(())
+    }
 }
