@@ -56,6 +56,7 @@ pub fn write_plan_view(
     title: String,
 ) -> Result<PlanSummary> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let start = std::time::Instant::now();
     let chain = panda::chain(panda::TCP_LINK)?;
     let spheres = SphereModel::panda(&chain)?;
     let shape = RobotShape::panda(&chain)?;
@@ -75,10 +76,11 @@ pub fn write_plan_view(
     )
     .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
     eprintln!(
-        "wrote {} and plan.html ({} states, {:.1} s; see it with `mpao view {}`)",
+        "wrote {} and plan.html ({} states, {:.1} s of motion) in {:.0} ms; see it with `mpao view {}`",
         dir.join("plan.glb").display(),
         summary.states.len(),
         summary.duration_s,
+        start.elapsed().as_secs_f64() * 1e3,
         dir.display()
     );
     Ok(summary)
