@@ -125,8 +125,7 @@ impl SphereModel {
         srdf: &str,
         grasping: &[&str],
     ) -> Result<Self, CheckError> {
-        let file: SphereFile =
-            serde_json::from_str(json).map_err(|e| CheckError::SphereModel(e.to_string()))?;
+        let file: SphereFile = serde_json::from_str(json).map_err(CheckError::SphereFile)?;
         let mut links = Vec::new();
         for l in file.links {
             let frame = chain.frame_index(&l.frame).ok_or_else(|| {

@@ -11,8 +11,8 @@ use mpao_world::ArticulatedObject;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 
-use crate::evaluate::{loose_tolerances, EvalInputs, EvalSettings, Method};
 use crate::ik_init::MobileIk;
+use crate::method::{loose_tolerances, EvalInputs, EvalSettings, Method};
 
 /// One object's orders from the network: MPAO's (with the task prior), f's own (empty unless
 /// [`Method::MpaoImageOnly`] runs), and the forward pass's seconds.
@@ -266,7 +266,7 @@ pub fn proposers<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::evaluate::EvalSettings;
+    use crate::method::EvalSettings;
     use mpao_check::SphereModel;
     use mpao_render::rgbd::RenderScene;
     use mpao_render::views::{sample_views, ViewSettings};

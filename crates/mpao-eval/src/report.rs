@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use mpao_render::plot::{line_chart, PlotError};
+use mpao_search::search::TableTwoRow;
 use mpao_world::ArticulationType;
 use serde::Serialize;
 
@@ -104,8 +105,15 @@ fn value_at(percent: &[f64], k: usize) -> f64 {
 
 /// The markdown report: success at 1 … 100 tries per type and method, beside full search.
 pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String {
+    markdown_at(curves, full, command, 1)
+}
+
+/// [`markdown`] as a section of a larger report: its title at heading `level` (1: `#`), its
+/// subsections one deeper.
+pub fn markdown_at(curves: &[Curve], full: &[FullSearch], command: &str, level: usize) -> String {
+    let (h, sub) = ("#".repeat(level.max(1)), "#".repeat(level.max(1) + 1));
     let mut s = String::new();
-    let _ = writeln!(s, "# Success vs number of tries (paper Fig. 6)\n");
+    let _ = writeln!(s, "{h} Success vs number of tries (paper Fig. 6)\n");
     let _ = writeln!(s, "Made by `{command}`.\n");
     let _ = writeln!(
         s,
@@ -124,7 +132,7 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
         }
         let _ = writeln!(
             s,
-            "## {} ({} objects, full search {:.1} %)\n",
+            "{sub} {} ({} objects, full search {:.1} %)\n",
             t.as_str(),
             of[0].queries,
             full_search_percent(full, t)
@@ -151,7 +159,7 @@ pub fn markdown(curves: &[Curve], full: &[FullSearch], command: &str) -> String 
     }
     let _ = writeln!(
         s,
-        "## Counting every candidate looked at as a try\n\n\
+        "{sub} Counting every candidate looked at as a try\n\n\
          Success (%) within k candidates looked at, those ruled out before decoding included \
          (how sessions before 10 counted tries).\n"
     );
@@ -232,6 +240,25 @@ pub fn plots(curves: &[Curve], full: &[FullSearch], dir: &Path) -> Result<(), Pl
         )?;
     }
     Ok(())
+}
+
+/// Table II (full-information search per articulation type) as a markdown table.
+pub fn table_two_markdown(rows: &[TableTwoRow]) -> String {
+    let mut out = String::from("| Articulation type | Objects | Success rate (%) | Translational deviation (m) | Rotational deviation (rad) | Median # initializations | Time per object (s) |\n|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.1} | {:.4} | {:.4} | {} | {:.3} |",
+            r.articulation.as_str(),
+            r.objects,
+            r.success_rate_percent,
+            r.mean_translation_deviation_m,
+            r.mean_rotation_deviation_rad,
+            r.median_initializations,
+            r.mean_seconds
+        );
+    }
+    out
 }
 
 #[cfg(test)]

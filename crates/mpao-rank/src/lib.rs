@@ -57,7 +57,30 @@ pub enum RankError {
         /// What failed.
         reason: String,
     },
+    /// A model or checkpoint file could not be written or read; the cause is the source.
+    #[error("{path}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What failed (I/O, JSON, safetensors, burn's recorder).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
+    /// A training curve could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] mpao_render::plot::PlotError),
     /// A split has no samples.
     #[error("no {0} samples (no object of that split has a valid view)")]
     NoSamples(String),
+}
+
+/// A [`RankError::File`] on `path` caused by `source`.
+pub(crate) fn file_error(
+    path: &std::path::Path,
+    source: impl Into<Box<dyn std::error::Error + Send + Sync + 'static>>,
+) -> RankError {
+    RankError::File {
+        path: path.to_path_buf(),
+        source: source.into(),
+    }
 }

@@ -89,7 +89,7 @@ impl ModelDir {
                 }
                 std::fs::read(&path)
                     .map(|b| Some(Cow::Owned(b)))
-                    .map_err(|e| self.error(name, e))
+                    .map_err(|e| crate::file_error(&self.file(name), e))
             }
             Source::Shipped => Ok(crate::shipped::file(name).map(Cow::Borrowed)),
         }

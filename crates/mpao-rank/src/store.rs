@@ -36,17 +36,19 @@ fn err(path: &Path, reason: impl std::fmt::Display) -> RankError {
 
 /// Writes `model.safetensors` and `model.json` into `dir` (each atomically).
 pub fn save_model(dir: &Path, model: &RankNet, info: &ModelInfo) -> Result<(), RankError> {
-    std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| crate::file_error(dir, e))?;
     let weights = dir.join("model.safetensors");
     let tmp = dir.join("model.safetensors.tmp");
     let mut store = SafetensorsStore::from_file(&tmp);
-    model.save_into(&mut store).map_err(|e| err(&weights, e))?;
-    std::fs::rename(&tmp, &weights).map_err(|e| err(&weights, e))?;
+    model
+        .save_into(&mut store)
+        .map_err(|e| crate::file_error(&weights, e))?;
+    std::fs::rename(&tmp, &weights).map_err(|e| crate::file_error(&weights, e))?;
     let json_path = dir.join("model.json");
-    let json = serde_json::to_vec_pretty(info).map_err(|e| err(&json_path, e))?;
+    let json = serde_json::to_vec_pretty(info).map_err(|e| crate::file_error(&json_path, e))?;
     let tmp = dir.join("model.json.tmp");
-    std::fs::write(&tmp, json).map_err(|e| err(&json_path, e))?;
-    std::fs::rename(&tmp, &json_path).map_err(|e| err(&json_path, e))
+    std::fs::write(&tmp, json).map_err(|e| crate::file_error(&json_path, e))?;
+    std::fs::rename(&tmp, &json_path).map_err(|e| crate::file_error(&json_path, e))
 }
 
 /// Loads weights from a safetensors file into `model`. With `partial`, tensors missing from the
@@ -56,7 +58,7 @@ pub fn load_weights(model: RankNet, path: &Path, partial: bool) -> Result<RankNe
     if !path.exists() {
         return Err(err(path, "file not found"));
     }
-    let bytes = std::fs::read(path).map_err(|e| err(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::file_error(path, e))?;
     load_weights_from_bytes(model, bytes, path, partial)
 }
 
@@ -99,17 +101,19 @@ pub fn load_weights_from_bytes(
 /// would underflow), atomically: how the shipped model is stored at half the size.
 pub fn save_weights_f16(model: &RankNet, path: &Path) -> Result<(), RankError> {
     let mut store = SafetensorsStore::from_bytes(None).with_to_adapter(HalfPrecisionAdapter::new());
-    model.save_into(&mut store).map_err(|e| err(path, e))?;
-    let bytes = store.get_bytes().map_err(|e| err(path, e))?;
-    mpao_world::io::write_atomic(path, &bytes).map_err(|e| err(path, e))
+    model
+        .save_into(&mut store)
+        .map_err(|e| crate::file_error(path, e))?;
+    let bytes = store.get_bytes().map_err(|e| crate::file_error(path, e))?;
+    mpao_world::io::write_atomic(path, &bytes).map_err(|e| crate::file_error(path, e))
 }
 
 /// Refuses a weights file with a NaN or infinite value: such a network ranks nothing, and a
 /// query with it would report "no plan found" as if it had searched; `path` names the file in errors.
 pub fn check_finite_weights(bytes: &[u8], path: &Path) -> Result<(), RankError> {
     use safetensors::tensor::Dtype;
-    let tensors = safetensors::SafeTensors::deserialize(bytes)
-        .map_err(|e| err(path, format!("not a safetensors file: {e}")))?;
+    let tensors =
+        safetensors::SafeTensors::deserialize(bytes).map_err(|e| crate::file_error(path, e))?;
     for (name, view) in tensors.tensors() {
         let data = view.data();
         let finite = match view.dtype() {
@@ -141,13 +145,14 @@ pub fn check_finite_weights(bytes: &[u8], path: &Path) -> Result<(), RankError> 
 /// Reads and checks a model directory's `model.json` (without loading the weights).
 pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
     let json_path = dir.join("model.json");
-    let text = std::fs::read_to_string(&json_path).map_err(|e| err(&json_path, e))?;
+    let text = std::fs::read_to_string(&json_path).map_err(|e| crate::file_error(&json_path, e))?;
     parse_info(&text, &json_path)
 }
 
 /// Parses and checks the text of a `model.json`; `json_path` names it in errors.
 pub fn parse_info(text: &str, json_path: &Path) -> Result<ModelInfo, RankError> {
-    let info: ModelInfo = serde_json::from_str(text).map_err(|e| err(json_path, e))?;
+    let info: ModelInfo =
+        serde_json::from_str(text).map_err(|e| crate::file_error(json_path, e))?;
     if info.format != "mpao-ranknet" {
         return Err(err(
             json_path,

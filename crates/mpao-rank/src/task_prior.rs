@@ -115,10 +115,7 @@ impl TaskPrior {
     /// Reads and checks `path` (counts finite, non-negative, at most the object counts; 7040 per
     /// list).
     pub fn read(path: &Path) -> Result<Self, RankError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RankError::Model {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|e| crate::file_error(path, e))?;
         Self::parse(&text, path)
     }
 
@@ -128,7 +125,7 @@ impl TaskPrior {
             path: path.to_path_buf(),
             reason,
         };
-        let prior: Self = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let prior: Self = serde_json::from_str(text).map_err(|e| crate::file_error(path, e))?;
         let check = |name: &str, n: f64, counts: &[f64]| -> Result<(), RankError> {
             if !(n.is_finite() && n >= 0.0) {
                 return Err(bad(format!("{name}: object count {n} is not a number ≥ 0")));

@@ -83,9 +83,10 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
     if !state_path.exists() {
         return Ok((model, optim, 0, Vec::new()));
     }
-    let text = std::fs::read_to_string(&state_path).map_err(|e| record_err(&state_path, e))?;
+    let text =
+        std::fs::read_to_string(&state_path).map_err(|e| crate::file_error(&state_path, e))?;
     let state: CheckpointState<T> =
-        serde_json::from_str(&text).map_err(|e| record_err(&state_path, e))?;
+        serde_json::from_str(&text).map_err(|e| crate::file_error(&state_path, e))?;
     if state.config != *config || state.train_samples != train_samples {
         return Err(record_err(
             &state_path,
@@ -102,11 +103,11 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
         ));
     }
     let (m, o) = epoch_files(dir, state.epochs_done);
-    let record = ModuleRecord::load(&m).map_err(|e| record_err(&m, e))?;
+    let record = ModuleRecord::load(&m).map_err(|e| crate::file_error(&m, e))?;
     let model = model
         .try_load_record(record)
-        .map_err(|e| record_err(&m, e))?;
-    let optim = optim.load(&o).map_err(|e| record_err(&o, e))?;
+        .map_err(|e| crate::file_error(&m, e))?;
+    let optim = optim.load(&o).map_err(|e| crate::file_error(&o, e))?;
     Ok((model, optim, state.epochs_done, state.metrics))
 }
 
@@ -361,16 +362,16 @@ pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
     let epoch = metrics.len();
     let (m, o) = epoch_files(dir, epoch);
     let c = checkpoint_dir(dir);
-    std::fs::create_dir_all(&c).map_err(|e| record_err(&c, e))?;
+    std::fs::create_dir_all(&c).map_err(|e| crate::file_error(&c, e))?;
     let tmp = |p: &Path| p.with_extension("tmp");
     model
         .clone()
         .into_record()
         .save(tmp(&m))
-        .map_err(|e| record_err(&m, e))?;
-    std::fs::rename(tmp(&m), &m).map_err(|e| record_err(&m, e))?;
-    optim.save(tmp(&o)).map_err(|e| record_err(&o, e))?;
-    std::fs::rename(tmp(&o), &o).map_err(|e| record_err(&o, e))?;
+        .map_err(|e| crate::file_error(&m, e))?;
+    std::fs::rename(tmp(&m), &m).map_err(|e| crate::file_error(&m, e))?;
+    optim.save(tmp(&o)).map_err(|e| crate::file_error(&o, e))?;
+    std::fs::rename(tmp(&o), &o).map_err(|e| crate::file_error(&o, e))?;
     let state = CheckpointState {
         config: *config,
         options: options.clone(),
@@ -379,9 +380,10 @@ pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
         metrics: metrics.to_vec(),
     };
     let state_path = c.join("state.json");
-    let json = serde_json::to_vec_pretty(&state).map_err(|e| record_err(&state_path, e))?;
-    std::fs::write(tmp(&state_path), json).map_err(|e| record_err(&state_path, e))?;
-    std::fs::rename(tmp(&state_path), &state_path).map_err(|e| record_err(&state_path, e))?;
+    let json = serde_json::to_vec_pretty(&state).map_err(|e| crate::file_error(&state_path, e))?;
+    std::fs::write(tmp(&state_path), json).map_err(|e| crate::file_error(&state_path, e))?;
+    std::fs::rename(tmp(&state_path), &state_path)
+        .map_err(|e| crate::file_error(&state_path, e))?;
     if epoch > 1 {
         let (pm, po) = epoch_files(dir, epoch - 1);
         let _ = std::fs::remove_file(pm);

@@ -54,11 +54,12 @@ fn model_err(path: &Path, reason: impl std::fmt::Display) -> RankError {
 /// query conditions on).
 pub fn write_priors(world: &World, labels: &LabelSet, out: &Path) -> Result<TaskPrior, RankError> {
     let prior = TaskPrior::from_labels(world, labels)?;
-    std::fs::create_dir_all(out).map_err(|e| model_err(out, e))?;
+    std::fs::create_dir_all(out).map_err(|e| crate::file_error(out, e))?;
     crate::store::write_theta(out, &labels.manifest().theta)?;
-    let successes = serde_json::to_string(&prior.successes).map_err(|e| model_err(out, e))?;
+    let successes =
+        serde_json::to_string(&prior.successes).map_err(|e| crate::file_error(out, e))?;
     write_atomic(&out.join(PRIOR_FILE), successes.as_bytes())?;
-    let per_task = serde_json::to_string(&prior).map_err(|e| model_err(out, e))?;
+    let per_task = serde_json::to_string(&prior).map_err(|e| crate::file_error(out, e))?;
     write_atomic(&out.join(TASK_PRIOR_FILE), per_task.as_bytes())?;
     Ok(prior)
 }
@@ -153,7 +154,7 @@ pub fn write_curves(dir: &Path, metrics: &[EpochMetrics]) -> Result<(), RankErro
     let points = |f: &dyn Fn(&EpochMetrics) -> f64| -> Vec<(f64, f64)> {
         metrics.iter().map(|m| (m.epoch as f64, f(m))).collect()
     };
-    let plot_err = |e: mpao_render::plot::PlotError| model_err(Path::new(&e.path), e.reason);
+    let plot_err = RankError::Plot;
     mpao_render::plot::line_chart_fitted(
         &dir.join("loss.png"),
         "Training of the ranking network",

@@ -19,12 +19,13 @@ use crate::raster::{Canvas, OrthoCamera};
 #[derive(Debug, thiserror::Error)]
 pub enum OverviewError {
     /// The PNG could not be written.
-    #[error("{path}: cannot write PNG: {reason}")]
+    #[error("{path}: cannot write PNG")]
     Write {
         /// Output file.
         path: String,
-        /// Encoder or I/O message.
-        reason: String,
+        /// The encoder's or the file system's error.
+        #[source]
+        source: image::ImageError,
     },
 }
 
@@ -179,8 +180,11 @@ pub fn render_overview(
         .map(|(k, (_, name))| (10 + 18 * k as i32, *name))
         .collect();
     crate::plot::draw_labels(&mut canvas.image, 28, &labels);
-    canvas.image.save(out).map_err(|e| OverviewError::Write {
-        path: out.display().to_string(),
-        reason: e.to_string(),
-    })
+    canvas
+        .image
+        .save(out)
+        .map_err(|source| OverviewError::Write {
+            path: out.display().to_string(),
+            source,
+        })
 }

@@ -18,19 +18,31 @@ pub struct ViewFileError {
     pub path: String,
     /// What failed.
     pub reason: String,
+    /// The I/O, JSON or image error behind it, if any.
+    #[source]
+    pub source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
+}
+
+/// A [`ViewFileError`] on `p` caused by `source`.
+fn caused(
+    p: &Path,
+    reason: &str,
+    source: impl Into<Box<dyn std::error::Error + Send + Sync + 'static>>,
+) -> ViewFileError {
+    ViewFileError {
+        path: p.display().to_string(),
+        reason: reason.to_string(),
+        source: Some(source.into()),
+    }
 }
 
 /// Writes `view` as `<stem>_rgb.png` (with the red target marker), `<stem>_depth.png` (16-bit,
 /// millimetres, 0 where nothing is seen or beyond 65.535 m), `<stem>_ids.png` (16-bit instance
 /// ids) and `<stem>_camera.json` into `dir`.
 pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileError> {
-    let err = |p: &Path, e: &dyn std::fmt::Display| ViewFileError {
-        path: p.display().to_string(),
-        reason: e.to_string(),
-    };
     // The stem becomes file names in `dir`: nothing may lead out of it.
-    mpao_world::id::check_id(stem).map_err(|r| err(dir, &format!("file stem: {r}")))?;
-    std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
+    mpao_world::id::check_id(stem).map_err(|r| file_error(dir, format!("file stem: {r}")))?;
+    std::fs::create_dir_all(dir).map_err(|e| caused(dir, "cannot create the directory", e))?;
     let img = &view.image;
     let (w, h) = (img.width, img.height);
     let marked = view.rgb_with_marker();
@@ -53,7 +65,7 @@ pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileErr
         ),
         ("ids.png", ids.save(dir.join(format!("{stem}_ids.png")))),
     ] {
-        result.map_err(|e| err(&dir.join(format!("{stem}_{suffix}")), &e))?;
+        result.map_err(|e| caused(&dir.join(format!("{stem}_{suffix}")), "cannot write", e))?;
     }
     let cam = &view.camera;
     let pose = &cam.scene_from_camera;
@@ -68,7 +80,7 @@ pub fn write_view(view: &View, dir: &Path, stem: &str) -> Result<(), ViewFileErr
         &path,
         serde_json::to_string_pretty(&json).expect("serialises"),
     )
-    .map_err(|e| err(&path, &e))
+    .map_err(|e| caused(&path, "cannot write", e))
 }
 
 /// What `<stem>_camera.json` holds (as [`write_view`] writes it).
@@ -107,6 +119,7 @@ fn file_error(p: &Path, reason: String) -> ViewFileError {
     ViewFileError {
         path: p.display().to_string(),
         reason,
+        source: None,
     }
 }
 
@@ -116,8 +129,9 @@ fn file_error(p: &Path, reason: String) -> ViewFileError {
 /// principal point within an image size of the image, and a proper rotation.
 pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
     let err = file_error;
-    let text = std::fs::read_to_string(path).map_err(|e| err(path, e.to_string()))?;
-    let file: CameraFile = serde_json::from_str(&text).map_err(|e| err(path, e.to_string()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| caused(path, "cannot read", e))?;
+    let file: CameraFile =
+        serde_json::from_str(&text).map_err(|e| caused(path, "not a camera file", e))?;
     let (w, h) = (file.width, file.height);
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(err(
@@ -222,7 +236,7 @@ pub fn frame_view(
 /// Reads a 16-bit depth PNG in millimetres (0 = no depth, read as +∞) of a `w` × `h` camera, in
 /// metres. 8-bit or colour images are refused: their values are not millimetres.
 pub fn read_depth_png(path: &Path, w: u32, h: u32) -> Result<Vec<f32>, ViewFileError> {
-    let img = image::open(path).map_err(|e| file_error(path, e.to_string()))?;
+    let img = image::open(path).map_err(|e| caused(path, "cannot read the image", e))?;
     if (img.width(), img.height()) != (w, h) {
         return Err(file_error(
             path,
@@ -275,15 +289,12 @@ pub fn read_view(
     stem: &str,
     handle: &Vector3<f64>,
 ) -> Result<ViewFromFiles, ViewFileError> {
-    let err = |p: &Path, reason: String| ViewFileError {
-        path: p.display().to_string(),
-        reason,
-    };
+    let err = file_error;
     let path = dir.join(format!("{stem}_camera.json"));
     let camera = read_camera(&path)?;
     let (w, h) = (camera.width, camera.height);
     let open = |p: &Path| -> Result<image::DynamicImage, ViewFileError> {
-        let img = image::open(p).map_err(|e| err(p, e.to_string()))?;
+        let img = image::open(p).map_err(|e| caused(p, "cannot read the image", e))?;
         if (img.width(), img.height()) != (w, h) {
             return Err(err(
                 p,

@@ -5,13 +5,25 @@ use std::path::PathBuf;
 /// What can go wrong while building or querying a robot model.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
-    /// The URDF file could not be read or parsed.
+    /// The URDF file could not be read.
+    #[error("{path}: cannot read URDF")]
+    UrdfFile {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The URDF text could not be parsed.
     #[error("{path}: cannot read URDF: {reason}")]
     Urdf {
         /// File the URDF came from (`<string>` for in-memory text).
         path: PathBuf,
-        /// Parser or I/O message.
+        /// What is wrong, in words.
         reason: String,
+        /// The parser's error.
+        #[source]
+        source: urdf_rs::UrdfError,
     },
     /// A link named by the caller is not in the URDF.
     #[error("link `{name}` is not in robot `{robot}` (links: {available})")]

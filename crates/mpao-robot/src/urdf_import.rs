@@ -17,9 +17,9 @@ impl SerialChain {
         base_link: Option<&str>,
         tip_link: &str,
     ) -> Result<Self, RobotError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RobotError::Urdf {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::UrdfFile {
             path: path.to_path_buf(),
-            reason: e.to_string(),
+            source,
         })?;
         Self::from_urdf_str_at(&text, path, base_link, tip_link)
     }
@@ -43,11 +43,12 @@ impl SerialChain {
             path: PathBuf::from(path),
             reason: match text.rfind("</robot>") {
                 None => format!(
-                    "truncated or not a URDF: no closing </robot> tag in its {} lines ({e})",
+                    "truncated or not a URDF: no closing </robot> tag in its {} lines",
                     text.lines().count()
                 ),
-                Some(_) => e.to_string(),
+                Some(_) => "not valid URDF XML".to_string(),
             },
+            source: e,
         })?;
         chain_from_robot(&robot, base_link, tip_link)
     }

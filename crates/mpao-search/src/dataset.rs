@@ -70,7 +70,7 @@ impl Manifest {
         let path = dir.join("manifest.json");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
         serde_json::from_str(&text)
-            .map_err(|e| format_err(&path, format!("not a label manifest: {e}")))
+            .map_err(|e| crate::error::caused(&path, "not a label manifest", e))
     }
 
     /// Refuses labels made from another world than the one in `world_dir` (naming both hashes).
@@ -178,7 +178,8 @@ pub fn world_hash(dir: &Path) -> Result<String, DatasetError> {
 
 /// Writes `contents` to `path` atomically.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), DatasetError> {
-    mpao_world::io::write_atomic(path, contents).map_err(|e| format_err(path, e.to_string()))
+    mpao_world::io::write_atomic(path, contents)
+        .map_err(|e| crate::error::caused(path, "cannot write", e))
 }
 
 /// Format tag in an object file's metadata.
@@ -227,7 +228,8 @@ fn serialize(
     identity: BTreeMap<String, String>,
     path: &Path,
 ) -> Result<Vec<u8>, DatasetError> {
-    let identity = serde_json::to_string(&identity).map_err(|e| format_err(path, e.to_string()))?;
+    let identity = serde_json::to_string(&identity)
+        .map_err(|e| crate::error::caused(path, "cannot serialise the identity", e))?;
     let metadata = Some(HashMap::from([(IDENTITY_KEY.to_string(), identity)]));
     let shape = match rows {
         None => vec![SIZE],
@@ -239,11 +241,12 @@ fn serialize(
             Ok((
                 name.clone(),
                 TensorView::new(*dtype, shape.clone(), data)
-                    .map_err(|e| format_err(path, format!("{e:?}")))?,
+                    .map_err(|e| crate::error::caused(path, "cannot make a tensor", e))?,
             ))
         })
         .collect::<Result<_, DatasetError>>()?;
-    safetensors::serialize(views, &metadata).map_err(|e| format_err(path, format!("{e:?}")))
+    safetensors::serialize(views, &metadata)
+        .map_err(|e| crate::error::caused(path, "cannot serialise the labels", e))
 }
 
 /// Writes one object's labels atomically, with the dataset's identity in the file's metadata.
@@ -275,7 +278,7 @@ pub fn read_object_of(
     let bytes = std::fs::read(&path).map_err(|e| io(&path, e))?;
     let st = deserialize(&bytes, &path)?;
     let (_, metadata) = SafeTensors::read_metadata(&bytes)
-        .map_err(|e| format_err(&path, format!("not a safetensors file: {e:?}")))?;
+        .map_err(|e| crate::error::caused(&path, "not a safetensors file", e))?;
     let recorded: BTreeMap<String, String> = metadata
         .metadata()
         .as_ref()
@@ -306,7 +309,7 @@ pub fn read_object_of(
 
 fn deserialize<'a>(bytes: &'a [u8], path: &Path) -> Result<SafeTensors<'a>, DatasetError> {
     SafeTensors::deserialize(bytes)
-        .map_err(|e| format_err(path, format!("not a safetensors file: {e:?}")))
+        .map_err(|e| crate::error::caused(path, "not a safetensors file", e))
 }
 
 /// Reads one object file's labels without checking whose they are (for tools that inspect a

@@ -14,6 +14,18 @@ pub enum DatasetError {
         #[source]
         source: std::io::Error,
     },
+    /// A file could not be parsed or written; the cause (JSON, safetensors, the world's atomic
+    /// writer) is the source.
+    #[error("{path}: {what}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What was being done, e.g. "not a label manifest".
+        what: &'static str,
+        /// The cause.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// A file is not what the format says.
     #[error("{path}: {reason}")]
     Format {
@@ -51,5 +63,18 @@ pub(crate) fn format(path: &Path, reason: impl Into<String>) -> DatasetError {
     DatasetError::Format {
         path: path.to_path_buf(),
         reason: reason.into(),
+    }
+}
+
+/// A [`DatasetError::File`] on `path`: `what` failed because of `source`.
+pub(crate) fn caused(
+    path: &Path,
+    what: &'static str,
+    source: impl Into<Box<dyn std::error::Error + Send + Sync + 'static>>,
+) -> DatasetError {
+    DatasetError::File {
+        path: path.to_path_buf(),
+        what,
+        source: source.into(),
     }
 }

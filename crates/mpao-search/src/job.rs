@@ -143,8 +143,9 @@ impl<'w> LabelJob<'w> {
             }
         } else {
             manifest.world_dir = Some(world_dir.display().to_string());
-            let json = serde_json::to_string_pretty(&manifest)
-                .map_err(|e| format_err(&manifest_path, e.to_string()))?;
+            let json = serde_json::to_string_pretty(&manifest).map_err(|e| {
+                crate::error::caused(&manifest_path, "cannot serialise the manifest", e)
+            })?;
             dataset::write_atomic(&manifest_path, json.as_bytes())?;
         }
         dataset::remove_stale_temporaries(out)?;

@@ -111,8 +111,8 @@ impl ThetaSet {
     /// Parses and checks the text of a Θ file; `path` names it in errors.
     pub fn parse(text: &str, path: &std::path::Path, dof: usize) -> Result<Self, DatasetError> {
         let bad = |reason: String| crate::error::format(path, reason);
-        let theta: Self =
-            serde_json::from_str(text).map_err(|e| bad(format!("not a Θ file: {e}")))?;
+        let theta: Self = serde_json::from_str(text)
+            .map_err(|e| crate::error::caused(path, "not a Θ file", e))?;
         if theta.arms.len() != ARMS
             || theta
                 .arms
@@ -129,9 +129,9 @@ impl ThetaSet {
     /// Writes this Θ as `path` (pretty JSON, atomically).
     pub fn write(&self, path: &std::path::Path) -> Result<(), DatasetError> {
         let json = serde_json::to_string_pretty(self)
-            .map_err(|e| crate::error::format(path, e.to_string()))?;
+            .map_err(|e| crate::error::caused(path, "cannot serialise Θ", e))?;
         mpao_world::io::write_atomic(path, json.as_bytes())
-            .map_err(|e| crate::error::format(path, e.to_string()))
+            .map_err(|e| crate::error::caused(path, "cannot write", e))
     }
 
     /// The hash that identifies this Θ in label manifests and model files: over the arm

@@ -7,15 +7,17 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     /// A file could not be read or written.
-    #[error("{path}: {reason}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        reason: String,
+        #[source]
+        source: std::io::Error,
     },
-    /// A manifest is not valid JSON or has a field of the wrong type.
-    #[error("{path}: line {line}, column {column}: {reason}")]
+    /// A manifest is not valid JSON or has a field of the wrong type (serde's message, which
+    /// names the field and the position, is the source).
+    #[error("{path}")]
     Json {
         /// The manifest.
         path: PathBuf,
@@ -23,8 +25,9 @@ pub enum WorldError {
         line: usize,
         /// 1-based column of the problem.
         column: usize,
-        /// serde's description (names the field for missing fields and wrong types).
-        reason: String,
+        /// serde's error.
+        #[source]
+        source: serde_json::Error,
     },
     /// A value parses but makes no sense (NaN, wrong units, degenerate face, axis off the face…).
     #[error("{path}: field `{field}`: {reason}")]
@@ -35,6 +38,15 @@ pub enum WorldError {
         field: String,
         /// Why it is rejected.
         reason: String,
+    },
+    /// A mesh file's container cannot be parsed (the glTF or JSON parser's error is the source).
+    #[error("{path}: not a readable glTF/GLB")]
+    MeshFormat {
+        /// The mesh file.
+        path: PathBuf,
+        /// The parser's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
     },
     /// A mesh file is malformed or does not match the manifest.
     #[error("{path}: {reason}")]
@@ -48,20 +60,20 @@ pub enum WorldError {
 
 impl WorldError {
     /// An I/O error on `path`.
-    pub fn io(path: impl Into<PathBuf>, err: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Self::Io {
             path: path.into(),
-            reason: err.to_string(),
+            source,
         }
     }
 
     /// A JSON error on `path`.
-    pub fn json(path: impl Into<PathBuf>, err: &serde_json::Error) -> Self {
+    pub fn json(path: impl Into<PathBuf>, source: serde_json::Error) -> Self {
         Self::Json {
             path: path.into(),
-            line: err.line(),
-            column: err.column(),
-            reason: err.to_string(),
+            line: source.line(),
+            column: source.column(),
+            source,
         }
     }
 

@@ -88,9 +88,13 @@ fn check_position_accessors(bytes: &[u8], path: &Path) -> Result<(), WorldError>
         path: path.to_path_buf(),
         reason: format!("not a readable glTF/GLB: {reason}"),
     };
-    let glb = gltf::Glb::from_slice(bytes).map_err(|e| bad(e.to_string()))?;
+    let unreadable = |e: Box<dyn std::error::Error + Send + Sync>| WorldError::MeshFormat {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    let glb = gltf::Glb::from_slice(bytes).map_err(|e| unreadable(e.into()))?;
     let root: gltf::json::Root =
-        serde_json::from_slice(&glb.json).map_err(|e| bad(e.to_string()))?;
+        serde_json::from_slice(&glb.json).map_err(|e| unreadable(e.into()))?;
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
             if let Some(index) = primitive
@@ -118,8 +122,10 @@ pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, Wor
         reason,
     };
     check_position_accessors(bytes, path)?;
-    let gltf =
-        gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF/GLB: {e}")))?;
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| WorldError::MeshFormat {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })?;
     let blob = gltf.blob.as_deref();
     let mut out = Vec::new();
     let mut stack: Vec<(gltf::Node<'_>, nalgebra::Matrix4<f64>, usize)> = gltf

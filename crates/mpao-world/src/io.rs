@@ -167,7 +167,7 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
     let index_path = dir.join("world.json");
     let text = read(&index_path)?;
     let index: WorldFile =
-        serde_json::from_str(&text).map_err(|e| WorldError::json(&index_path, &e))?;
+        serde_json::from_str(&text).map_err(|e| WorldError::json(&index_path, e))?;
     if index.format != FORMAT {
         return Err(WorldError::invalid(
             &index_path,
@@ -260,7 +260,7 @@ fn check_units(units: &str, path: &Path) -> Result<(), WorldError> {
 /// Loads and validates one scene manifest and its mesh.
 pub fn load_scene(path: &Path) -> Result<Scene, WorldError> {
     let text = read(path)?;
-    let file: SceneFile = serde_json::from_str(&text).map_err(|e| WorldError::json(path, &e))?;
+    let file: SceneFile = serde_json::from_str(&text).map_err(|e| WorldError::json(path, e))?;
     check_units(&file.units, path)?;
     let scene = Scene {
         id: file.id,

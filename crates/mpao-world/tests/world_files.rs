@@ -88,9 +88,18 @@ fn load_error_after(name: &str, corrupt: impl Fn(&str) -> String) -> String {
     let manifest = dir.join("scenes/s000/scene.json");
     let text = std::fs::read_to_string(&manifest).unwrap();
     std::fs::write(&manifest, corrupt(&text)).unwrap();
-    load_world(&dir)
-        .expect_err("corrupt world must not load")
-        .to_string()
+    chain(&load_world(&dir).expect_err("corrupt world must not load"))
+}
+
+/// An error and its causes, as `anyhow` prints them.
+fn chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text += &format!(": {cause}");
+        source = cause.source();
+    }
+    text
 }
 
 #[test]

@@ -246,7 +246,7 @@ fn world_search(args: &DemoArgs) -> Result<WorldPart> {
         objects: stats.total.objects,
         test_objects: results.len(),
         search_seconds,
-        table_markdown: super::search::table_two_markdown(&rows),
+        table_markdown: mpao_eval::report::table_two_markdown(&rows),
         table_ii: rows,
     })
 }
@@ -337,7 +337,6 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         )?;
         super::plan::write_pictures(&run, &world, &plan_dir)?;
     }
-    let table_md = std::fs::read_to_string(report_dir.join("table_ii.md")).unwrap_or_default();
     let mut md = String::from("# mpao demo report\n\n");
     md.push_str(&format!(
         "Made by `mpao demo --out {} --world-seed {} --epochs {} --train-views {}` on the `small` ArtObjSim preset.\n\n",
@@ -346,19 +345,16 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     md.push_str(
         "![test scene](test_scene.png)\n\n## Full-information search (Table II, Fig. 5)\n\n",
     );
-    md.push_str(&table_md.replacen("# Table II", "### Table II", 1));
+    md.push_str("### Table II on split `test`\n\n");
+    md.push_str(&w.table_markdown);
     md.push_str("\n\n![Fig. 5](fig5.png)\n\n## Training of the ranking network\n\n");
     md.push_str("![loss](../model/loss.png)\n\n![validation](../model/val_success.png)\n\n");
-    md.push_str(
-        &report
-            .markdown
-            .replacen(
-                "# Success vs number of tries (paper Fig. 6)",
-                "## Success vs number of tries (paper Fig. 6)",
-                1,
-            )
-            .replace("\n## ", "\n### "),
-    );
+    md.push_str(&mpao_eval::report::markdown_at(
+        &report.curves,
+        &report.full,
+        &report.command,
+        2,
+    ));
     for t in mpao_world::ArticulationType::reported(report.curves.iter().map(|c| c.articulation)) {
         md.push_str(&format!("![{0}](eval/fig6_{0}.png)\n", t.as_str()));
     }

@@ -62,12 +62,8 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
     if let Some(id) = &pictured {
         draw_query(&world, &world_dir, id, &report_dir.join("door"))?;
     }
-    let md = readme(
-        &report.markdown,
-        pictured.as_deref(),
-        per_type,
-        &report.curves,
-    );
+    let fig6 = mpao_eval::report::markdown_at(&report.curves, &report.full, &report.command, 2);
+    let md = readme(&fig6, pictured.as_deref(), per_type, &report.curves);
     mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
     Ok(PaperPart {
         world_dir: world_dir.display().to_string(),
@@ -102,15 +98,7 @@ fn readme(fig6: &str, pictured: Option<&str>, per_type: usize, curves: &[Curve])
          the model that ships with mpao (`crates/mpao-rank/shipped/`, trained on this world's \
          training split).\n\n"
     );
-    md.push_str(
-        &fig6
-            .replacen(
-                "# Success vs number of tries",
-                "## Success vs number of tries",
-                1,
-            )
-            .replace("\n## ", "\n### "),
-    );
+    md.push_str(fig6);
     for t in ArticulationType::reported(curves.iter().map(|c| c.articulation)) {
         md.push_str(&format!("![{0}](eval/fig6_{0}.png)\n", t.as_str()));
     }

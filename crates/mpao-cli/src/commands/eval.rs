@@ -130,6 +130,10 @@ pub struct EvalReport {
     pub markdown: String,
     /// Every query's outcome.
     pub results: Vec<mpao_eval::QueryResult>,
+    /// The full-information search's verdict per object.
+    pub full: Vec<mpao_eval::evaluate::FullSearch>,
+    /// The command line the report names.
+    pub command: String,
     /// Number of queries.
     pub queries: usize,
     /// Wall time (s).
@@ -275,6 +279,8 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         markdown: md,
         queries: results.len(),
         results,
+        full,
+        command,
         seconds,
     })
 }

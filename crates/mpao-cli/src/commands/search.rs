@@ -170,24 +170,6 @@ pub fn theta_for_model(world_dir: &Path, model_dir: &ModelDir) -> Result<ThetaSe
     }
 }
 
-/// Table II as markdown.
-pub fn table_two_markdown(rows: &[TableTwoRow]) -> String {
-    let mut out = String::from("| Articulation type | Objects | Success rate (%) | Translational deviation (m) | Rotational deviation (rad) | Median # initializations | Time per object (s) |\n|---|---|---|---|---|---|---|\n");
-    for r in rows {
-        out += &format!(
-            "| {} | {} | {:.1} | {:.4} | {:.4} | {} | {:.3} |\n",
-            r.articulation.as_str(),
-            r.objects,
-            r.success_rate_percent,
-            r.mean_translation_deviation_m,
-            r.mean_rotation_deviation_rad,
-            r.median_initializations,
-            r.mean_seconds
-        );
-    }
-    out
-}
-
 /// Runs `mpao search`.
 pub fn run_search(a: SearchArgs) -> Result<()> {
     let Some(split) = Split::parse(&a.split) else {
@@ -251,7 +233,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
             )?
         );
     } else {
-        print!("{}", table_two_markdown(&rows));
+        print!("{}", mpao_eval::report::table_two_markdown(&rows));
     }
     Ok(())
 }
@@ -268,7 +250,7 @@ pub fn write_report(
     let md = format!(
         "# Table II on split `{}`\n\nMade by `{command}`.\n\n{}",
         split.as_str(),
-        table_two_markdown(rows)
+        mpao_eval::report::table_two_markdown(rows)
     );
     mpao_world::io::write_atomic(&dir.join("table_ii.md"), md.as_bytes())?;
     mpao_world::io::write_atomic(

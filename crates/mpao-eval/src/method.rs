@@ -1,0 +1,92 @@
+//! What an evaluation runs: the methods of Fig. 6, their settings and the models and robot they
+//! use; shared by the query loop (`evaluate`) and the methods' proposers (`proposers`).
+
+use mpao_check::SphereModel;
+use mpao_decode::PlanTolerances;
+use mpao_rank::imitation_train::Imitator;
+use mpao_rank::ranker::Ranker;
+use mpao_robot::SerialChain;
+use mpao_search::theta::ThetaSet;
+use serde::Serialize;
+
+/// A way of choosing the candidates to decode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The learned ranking (MPAO): f's logits shifted by the task prior when the model has one.
+    Mpao,
+    /// f's logits alone, as the paper ranks (no task prior).
+    MpaoImageOnly,
+    /// Θ ranked by training-split success, the same for every object ("MPAO (No NN)").
+    NoNetwork,
+    /// Θ in a random order per object.
+    RandomOrder,
+    /// IK for base and arm at the first waypoint, then SeqIK with the base fixed.
+    IkInitialization,
+    /// Imitation learning: 100 regressed plans, sorted by their predicted error.
+    ImitationLearning,
+    /// The same plans judged at the loose 0.10 m / 0.10 rad criterion the paper also reports.
+    ImitationLearningLoose,
+}
+
+impl Method {
+    /// Display name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Mpao => "MPAO",
+            Self::MpaoImageOnly => "MPAO (image only)",
+            Self::NoNetwork => "MPAO (No NN)",
+            Self::RandomOrder => "Random Order",
+            Self::IkInitialization => "IK initialization",
+            Self::ImitationLearning => "Imitation Learning",
+            Self::ImitationLearningLoose => "Imitation Learning (0.10 m / 0.10 rad)",
+        }
+    }
+}
+
+/// Evaluation settings.
+#[derive(Clone, Debug)]
+pub struct EvalSettings {
+    /// Tries per query.
+    pub max_tries: usize,
+    /// Seed of views, random orders and IK seeds.
+    pub seed: u64,
+    /// Methods to run.
+    pub methods: Vec<Method>,
+    /// SeqIK's substeps for every method that decodes with SeqIK, and for the full search: the
+    /// decoder the model was trained for (`TrainOptions::seqik_substeps`; 0 counts as 1).
+    pub substeps: usize,
+    /// Whether the internal check assumes the base support under seen horizontal surfaces
+    /// (`mpao_render::support`; false: the paper's check, unseen space free everywhere).
+    pub base_support: bool,
+    /// Evaluate an even sample of at most this many objects per articulation type
+    /// ([`crate::evaluate::sample_per_type`]); `None`: every object of the split.
+    pub per_type: Option<usize>,
+}
+
+/// Everything the evaluation needs besides the world.
+pub struct EvalInputs<'a> {
+    /// The robot.
+    pub chain: &'a SerialChain,
+    /// Its spheres.
+    pub model: &'a SphereModel,
+    /// The candidate set.
+    pub theta: &'a ThetaSet,
+    /// The trained network (for [`Method::Mpao`]).
+    pub ranker: Option<&'a Ranker>,
+    /// Training-split success counts per candidate (for [`Method::NoNetwork`]).
+    pub prior: Option<&'a [f64]>,
+    /// The imitation network (for the imitation methods).
+    pub imitator: Option<&'a Imitator>,
+}
+
+/// The loose criterion the paper also reports imitation learning at.
+pub fn loose_tolerances() -> PlanTolerances {
+    PlanTolerances {
+        path_translation: 0.10,
+        path_rotation: 0.10,
+        goal_translation: 0.10,
+        goal_rotation: 0.10,
+        ..PlanTolerances::default()
+    }
+}
