@@ -45,14 +45,7 @@ create_exception!(
 
 /// An error and every cause under it, as `anyhow` prints them: `outer: cause: root cause`.
 pub(crate) fn chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        text.push_str(": ");
-        text.push_str(&cause.to_string());
-        source = cause.source();
-    }
-    text
+    mpao_world::error::with_causes(error)
 }
 
 #[pymodule]

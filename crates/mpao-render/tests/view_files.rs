@@ -4,6 +4,7 @@
 use mpao_render::rgbd::RenderScene;
 use mpao_render::view_files::{mark_pixels_near, read_view, write_view};
 use mpao_render::views::{sample_views, View, ViewSettings};
+use mpao_world::error::with_causes;
 use mpao_world::generate::{generate_world, Preset};
 use mpao_world::Scene;
 
@@ -76,17 +77,6 @@ fn a_written_view_reads_back() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// An error and its causes, as `anyhow` prints them.
-fn chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        text += &format!(": {cause}");
-        source = cause.source();
-    }
-    text
-}
-
 #[test]
 fn malformed_view_files_are_refused_by_name() {
     let (_, scene, dir) = written_view("malformed");
@@ -97,7 +87,7 @@ fn malformed_view_files_are_refused_by_name() {
         let mut json: serde_json::Value = serde_json::from_str(&original).unwrap();
         f(&mut json);
         std::fs::write(&camera_path, json.to_string()).unwrap();
-        chain(&read_view(&dir, "v", &handle).unwrap_err())
+        with_causes(&read_view(&dir, "v", &handle).unwrap_err())
     };
     let e = edit(&|j| j["fy"] = 0.0.into());
     assert!(e.contains("v_camera.json") && e.contains("fy"), "{e}");
@@ -112,10 +102,10 @@ fn malformed_view_files_are_refused_by_name() {
     std::fs::write(&camera_path, &original).unwrap();
     // The RGB image where the depth image belongs: not 16-bit.
     std::fs::copy(dir.join("v_rgb.png"), dir.join("v_depth.png")).unwrap();
-    let e = chain(&read_view(&dir, "v", &handle).unwrap_err());
+    let e = with_causes(&read_view(&dir, "v", &handle).unwrap_err());
     assert!(e.contains("v_depth.png") && e.contains("16-bit"), "{e}");
     std::fs::remove_file(dir.join("v_depth.png")).unwrap();
-    let e = chain(&read_view(&dir, "v", &handle).unwrap_err());
+    let e = with_causes(&read_view(&dir, "v", &handle).unwrap_err());
     assert!(e.contains("v_depth.png"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -90,3 +90,16 @@ impl WorldError {
         }
     }
 }
+
+/// An error and every cause under it, as `anyhow` prints them: `outer: cause: root cause`
+/// (errors here keep their causes as sources rather than in their own message).
+pub fn with_causes(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
+}

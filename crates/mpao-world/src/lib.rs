@@ -19,7 +19,7 @@
 pub mod articulation;
 pub mod category;
 pub mod closed;
-mod error;
+pub mod error;
 pub mod furniture;
 pub mod generate;
 pub mod id;

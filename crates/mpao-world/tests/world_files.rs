@@ -1,5 +1,6 @@
 //! Generated worlds: Table I counts, determinism, save/load round trips and malformed files.
 
+use mpao_world::error::with_causes;
 use mpao_world::generate::{generate_world, Preset};
 use mpao_world::io::{load_world, save_world};
 use mpao_world::stats::world_stats;
@@ -88,18 +89,7 @@ fn load_error_after(name: &str, corrupt: impl Fn(&str) -> String) -> String {
     let manifest = dir.join("scenes/s000/scene.json");
     let text = std::fs::read_to_string(&manifest).unwrap();
     std::fs::write(&manifest, corrupt(&text)).unwrap();
-    chain(&load_world(&dir).expect_err("corrupt world must not load"))
-}
-
-/// An error and its causes, as `anyhow` prints them.
-fn chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        text += &format!(": {cause}");
-        source = cause.source();
-    }
-    text
+    with_causes(&load_world(&dir).expect_err("corrupt world must not load"))
 }
 
 #[test]
