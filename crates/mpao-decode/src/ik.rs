@@ -103,6 +103,10 @@ pub struct IkSolver<'a> {
     trial: Vec<f64>,
     best: Vec<f64>,
     pinned: Vec<bool>,
+    /// Per joint, the inverse of its weight in the step's norm (1: the plain damped least squares).
+    inverse_weights: Vec<f64>,
+    /// Per joint, the interval it is kept in: the chain's limits unless narrowed for one solve.
+    bounds: Vec<(f64, f64)>,
 }
 
 /// Outcome of one attempt from one seed.
@@ -128,6 +132,39 @@ impl<'a> IkSolver<'a> {
             trial: vec![0.0; n],
             best: vec![0.0; n],
             pinned: vec![false; n],
+            inverse_weights: vec![1.0; n],
+            bounds: chain.joints().iter().map(|j| (j.lower, j.upper)).collect(),
+        }
+    }
+
+    /// Weights each joint's motion in the step: the step minimises `Σ wᵢ Δqᵢ²` among those that
+    /// reduce the pose error (weighted least norm), so a joint of weight 100 moves only where the
+    /// others cannot do the job at a tenth of its motion. `weights` has one positive finite value
+    /// per joint; all ones (the default) is the plain damped least squares, bit for bit.
+    pub fn set_joint_weights(&mut self, weights: &[f64]) {
+        debug_assert_eq!(weights.len(), self.inverse_weights.len());
+        for (iw, w) in self.inverse_weights.iter_mut().zip(weights) {
+            *iw = if w.is_finite() && *w > 0.0 {
+                1.0 / w
+            } else {
+                1.0
+            };
+        }
+    }
+
+    /// Keeps joint `i` within `lo..=hi` (intersected with its limits) until
+    /// [`IkSolver::reset_bounds`]: a per-step bound on how far it may move.
+    pub fn narrow_bounds(&mut self, i: usize, lo: f64, hi: f64) {
+        let joint = &self.chain.joints()[i];
+        let lo = lo.max(joint.lower);
+        let hi = hi.min(joint.upper).max(lo);
+        self.bounds[i] = (lo, hi);
+    }
+
+    /// Restores every joint's interval to its limits.
+    pub fn reset_bounds(&mut self) {
+        for (b, j) in self.bounds.iter_mut().zip(self.chain.joints()) {
+            *b = (j.lower, j.upper);
         }
     }
 
@@ -171,7 +208,9 @@ impl<'a> IkSolver<'a> {
             };
         }
         self.q.copy_from_slice(seed);
-        self.chain.clamp_to_limits(&mut self.q);
+        for (v, (lo, hi)) in self.q.iter_mut().zip(&self.bounds) {
+            *v = v.clamp(*lo, *hi);
+        }
         self.run_attempts(base_from_target, rng)
     }
 
@@ -276,26 +315,32 @@ impl<'a> IkSolver<'a> {
             let mut any_pinned = false;
             // Solve, pin joints the step pushes past a limit, re-solve once without them.
             for pass in 0..2 {
-                let Some(y) = solve_damped(self.data.jacobian(), &self.pinned, lambda, &e) else {
+                let Some(y) = solve_damped(
+                    self.data.jacobian(),
+                    &self.pinned,
+                    &self.inverse_weights,
+                    lambda,
+                    &e,
+                ) else {
                     // Not positive definite: treat as a rejected step (more damping next time).
                     stalled_singular = true;
                     self.trial.copy_from_slice(&self.q);
                     break;
                 };
                 let mut newly_pinned = false;
-                for (i, joint) in chain.joints().iter().enumerate() {
+                for (i, &(lower, upper)) in self.bounds.iter().enumerate() {
                     let dq = if self.pinned[i] {
                         0.0
                     } else {
-                        self.data.jacobian().column(i).dot(&y)
+                        self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
                     };
                     let v = self.q[i] + dq;
-                    if v < joint.lower || v > joint.upper {
+                    if v < lower || v > upper {
                         if pass == 0 && !self.pinned[i] {
                             self.pinned[i] = true;
                             newly_pinned = true;
                         }
-                        self.trial[i] = v.clamp(joint.lower, joint.upper);
+                        self.trial[i] = v.clamp(lower, upper);
                     } else {
                         self.trial[i] = v;
                     }
@@ -392,11 +437,13 @@ fn within_tolerance(e: &Vector6<f64>, p: &IkParams) -> bool {
         && e.fixed_rows::<3>(3).norm_squared() <= p.rotation_tolerance * p.rotation_tolerance
 }
 
-/// Solves `(J_free J_freeᵀ + λ I) y = e`, skipping pinned columns; `None` if not positive definite.
+/// Solves `(J_free W⁻¹ J_freeᵀ + λ I) y = e`, skipping pinned columns (the step is then
+/// `Δqᵢ = wᵢ⁻¹ Jᵢ · y`); `None` if not positive definite.
 #[inline]
 fn solve_damped(
     jacobian: &nalgebra::Matrix6xX<f64>,
     pinned: &[bool],
+    inverse_weights: &[f64],
     lambda: f64,
     e: &Vector6<f64>,
 ) -> Option<Vector6<f64>> {
@@ -405,8 +452,10 @@ fn solve_damped(
         if pinned[i] {
             continue;
         }
+        let iw = inverse_weights[i];
         for c in 0..6 {
-            let jc = column[c];
+            // `x * 1.0 == x` exactly: unit weights leave the plain solve unchanged.
+            let jc = column[c] * iw;
             for r in c..6 {
                 a[(r, c)] += column[r] * jc;
             }

@@ -7,7 +7,8 @@
 //! - [`densify`]: interpolation to ≤ 0.01 rad joint steps;
 //! - [`task_path`]: the continuous end-effector path (line or arc) a part imposes;
 //! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions;
-//! - [`problem`]: one SeqIK problem decoded and checked (no collisions).
+//! - [`problem`]: one SeqIK problem decoded and checked (no collisions);
+//! - [`whole_body`]: SeqIK over the base's planar motion and the arm together.
 
 pub mod builtin;
 pub mod densify;
@@ -16,6 +17,7 @@ pub mod plan_check;
 pub mod problem;
 pub mod seqik;
 pub mod task_path;
+pub mod whole_body;
 
 pub use ik::{IkFailure, IkParams, IkReport, IkSolver};
 pub use plan_check::{
@@ -24,7 +26,8 @@ pub use plan_check::{
 };
 pub use problem::{Decoded, SeqikProblem};
 pub use seqik::{
-    paper_substeps, seqik, waypoint_states, SeqIkFailure, SeqIkParams, DEFAULT_SUBSTEPS,
-    SUBSTEPS_RANGE,
+    paper_substeps, seqik, seqik_with, waypoint_states, SeqIkFailure, SeqIkParams,
+    DEFAULT_SUBSTEPS, SUBSTEPS_RANGE,
 };
 pub use task_path::{PathDeviation, TaskPath};
+pub use whole_body::BaseMotion;

@@ -73,6 +73,28 @@ pub fn seqik(
     base_from_waypoints: &[Pose],
     trajectory: &mut Vec<f64>,
 ) -> Result<(), SeqIkFailure> {
+    seqik_with(
+        solver,
+        params,
+        theta0,
+        base_from_waypoints,
+        trajectory,
+        &mut |_, _| {},
+    )
+}
+
+/// [`seqik`] with `before_target(solver, start)` called before every IK solve, `start` the
+/// state it starts from (θ0 for the first waypoint, else `None`: the solver's last solution):
+/// where a caller narrows the solver's bounds per step (the whole-body decoder's base speed
+/// bounds). The solver's bounds are reset when it returns.
+pub fn seqik_with(
+    solver: &mut IkSolver<'_>,
+    params: &SeqIkParams,
+    theta0: &[f64],
+    base_from_waypoints: &[Pose],
+    trajectory: &mut Vec<f64>,
+    before_target: &mut dyn FnMut(&mut IkSolver<'_>, Option<&[f64]>),
+) -> Result<(), SeqIkFailure> {
     trajectory.clear();
     let saved = *solver.params();
     // Restarts are off, so the generator is never drawn from; it only satisfies the signature.
@@ -104,6 +126,7 @@ pub fn seqik(
             return Ok(());
         };
         solver.set_params(first);
+        before_target(solver, Some(theta0));
         let report = solver.solve(first_waypoint, theta0, &mut rng);
         keep(report, 0, solver, trajectory)?;
         solver.set_params(warm);
@@ -111,6 +134,7 @@ pub fn seqik(
             // The screw from the previous waypoint, set up once for this interval's substeps.
             let screw = (substeps > 1).then(|| ScrewMotion::between(&pair[0], &pair[1]));
             for step in 1..=substeps {
+                before_target(solver, None);
                 let report = match &screw {
                     Some(screw) if step < substeps => {
                         solver.solve_from_last(&screw.at(step as f64 / substeps as f64), &mut rng)
@@ -124,6 +148,7 @@ pub fn seqik(
     };
     let result = decode();
     solver.set_params(saved);
+    solver.reset_bounds();
     result
 }
 

@@ -17,33 +17,23 @@ use rand::Rng;
 pub const BASE_RANGE: f64 = 1.5;
 
 /// The Panda's URDF with a planar mobile base (x, y, heading) mounted at `height`.
+// The heading limit is the URDF's 3.14159265 that the baseline's results were made with, not π.
+#[allow(clippy::approx_constant)]
 pub fn mobile_panda_urdf(height: f64) -> String {
-    let base = format!(
-        r#"<robot name="panda">
-  <link name="mobile_world"/>
-  <link name="mobile_x"/>
-  <link name="mobile_y"/>
-  <link name="mobile_heading"/>
-  <joint name="mobile_joint_x" type="prismatic">
-    <parent link="mobile_world"/><child link="mobile_x"/><axis xyz="1 0 0"/>
-    <limit lower="{lo}" upper="{hi}" effort="100" velocity="1"/>
-  </joint>
-  <joint name="mobile_joint_y" type="prismatic">
-    <parent link="mobile_x"/><child link="mobile_y"/><axis xyz="0 1 0"/>
-    <limit lower="{lo}" upper="{hi}" effort="100" velocity="1"/>
-  </joint>
-  <joint name="mobile_joint_heading" type="revolute">
-    <parent link="mobile_y"/><child link="mobile_heading"/><axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="1"/>
-  </joint>
-  <joint name="mobile_mount" type="fixed">
-    <parent link="mobile_heading"/><child link="panda_link0"/><origin xyz="0 0 {height}" rpy="0 0 0"/>
-  </joint>
-"#,
-        lo = -BASE_RANGE,
-        hi = BASE_RANGE,
-    );
-    panda::URDF.replacen("<robot name=\"panda\">\n", &base, 1)
+    mpao_robot::mobile::with_planar_base(
+        panda::URDF,
+        "panda_link0",
+        mpao_robot::mobile::BaseNames {
+            root: "mobile_world",
+            prefix: "mobile",
+        },
+        mpao_robot::mobile::BaseRange {
+            translation: BASE_RANGE,
+            heading: 3.14159265,
+            mount_height: height,
+        },
+    )
+    .expect("the built-in Panda URDF has a <robot> element")
 }
 
 /// IK over base and arm for one object.

@@ -18,6 +18,7 @@ mod chain;
 mod error;
 mod fast_trig;
 mod kinematics;
+pub mod mobile;
 pub mod panda;
 pub mod pose;
 mod urdf_import;
