@@ -27,6 +27,29 @@ impl Default for BaseBox {
     }
 }
 
+/// What the base is checked as.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseModel {
+    /// The base column ([`BaseBox`]) stands on the floor under the arm: it must stand clear of
+    /// the scene and of the part's sweep, and the arm must not hit it.
+    #[default]
+    Column,
+    /// The arm floats at its mount height with no base body (what the paper's Table II appears
+    /// to assume): only the arm is checked.
+    Floating,
+}
+
+impl BaseModel {
+    /// The name files and command lines use.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Column => "column",
+            Self::Floating => "floating",
+        }
+    }
+}
+
 /// One strategy θ0: where the base stands, how high the arm is mounted, the initial arm configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -102,6 +125,20 @@ impl Candidate {
             half_extents: Vector3::new(base.length / 2.0, base.width / 2.0, self.height / 2.0),
             yaw: self.yaw,
         }
+    }
+
+    /// Where the arm's base and the column are after the base moved by `start_from_base` (a
+    /// planar move in θ0's base frame, as the whole-body decoder's base joints give it).
+    pub fn moved(&self, start_from_base: &Pose, base: &BaseBox) -> (Pose, OrientedBox) {
+        let scene_from_base = self.scene_from_base() * start_from_base;
+        let t = scene_from_base.translation.vector;
+        let turn = start_from_base.rotation.matrix();
+        let column = OrientedBox {
+            center: Vector3::new(t.x, t.y, self.height / 2.0),
+            half_extents: Vector3::new(base.length / 2.0, base.width / 2.0, self.height / 2.0),
+            yaw: self.yaw + turn[(1, 0)].atan2(turn[(0, 0)]),
+        };
+        (scene_from_base, column)
     }
 }
 

@@ -2,6 +2,7 @@
 //! densification to ≤ 0.01 rad, deviation from the task path, goal error, and self, scene,
 //! base and moving-part collision at every densified state (the grasp's contact allowed).
 
+use mpao_decode::whole_body::seqik_whole_body;
 use mpao_decode::{
     seqik, CheckMode, IkParams, IkSolver, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     SeqIkFailure, SeqIkParams, StateValidator, StateViolation, TaskPath,
@@ -12,7 +13,8 @@ use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
+use crate::base::{upright_boxes_overlap, BaseBox, BaseModel, Candidate};
+use crate::moving_base::MovingBaseValidator;
 use crate::moving_part::PartCollider;
 use crate::posed_spheres::{moved_at_most, Placement, PosedSpheres};
 use crate::scene_collider::{PreparedBox, SceneCollider};
@@ -39,7 +41,8 @@ pub struct CandidateOutcome {
     /// The metric's measurements (absent if SeqIK or the base placement failed).
     pub evaluation: Option<PlanEvaluation>,
     /// The decoded joint trajectory (row-major, one state per reached IK target: the waypoints
-    /// and the SeqIK substeps between them).
+    /// and the SeqIK substeps between them); with base motion each state is the whole body's,
+    /// `[dx, dy, dheading, arm…]` (`mpao_decode::whole_body`).
     pub trajectory: Vec<f64>,
 }
 
@@ -61,6 +64,7 @@ pub struct FeasibilityChecker<'a> {
     scene_path: TaskPath,
     scene_waypoints: Vec<Pose>,
     base_obstacles: Vec<OrientedBox>,
+    tolerances: PlanTolerances,
     solver: IkSolver<'a>,
     plan: PlanChecker<'a>,
     collisions: CollisionValidator<'a>,
@@ -68,6 +72,17 @@ pub struct FeasibilityChecker<'a> {
     trajectory: Vec<f64>,
     /// Workspace and base-frame task path of [`FeasibilityChecker::configuration_is_free`].
     single: Option<(KinematicsData, TaskPath)>,
+    /// What the base is checked as.
+    base_model: BaseModel,
+    /// The whole-body decoder, when the base moves during execution.
+    whole_body: Option<WholeBody<'a>>,
+}
+
+/// The whole-body chain with its solver, metric and the arm's workspace.
+struct WholeBody<'a> {
+    solver: IkSolver<'a>,
+    plan: PlanChecker<'a>,
+    arm_data: KinematicsData,
 }
 
 impl<'a> FeasibilityChecker<'a> {
@@ -104,7 +119,40 @@ impl<'a> FeasibilityChecker<'a> {
             base_waypoints: Vec::new(),
             trajectory: Vec::new(),
             single: None,
+            base_model: BaseModel::Column,
+            whole_body: None,
+            tolerances,
         }
+    }
+
+    /// Decodes with the base moving during execution along `whole_body` (a
+    /// `mpao_decode::whole_body::whole_body_chain` of this checker's arm), or fixed (`None`).
+    pub fn set_whole_body(&mut self, whole_body: Option<&'a SerialChain>) {
+        self.whole_body = whole_body.map(|chain| WholeBody {
+            solver: IkSolver::new(chain, IkParams::default()),
+            plan: PlanChecker::new(chain, self.tolerances),
+            arm_data: KinematicsData::new(self.chain),
+        });
+    }
+
+    /// Checks the base as a column (the default) or not at all (`Floating`).
+    pub fn set_base_model(&mut self, base_model: BaseModel) {
+        self.base_model = base_model;
+        self.collisions.set_column(base_model == BaseModel::Column);
+    }
+
+    /// Values per state of the trajectories this checker decodes: the arm's joints, plus the
+    /// base's three with base motion.
+    pub fn state_dof(&self) -> usize {
+        match &self.whole_body {
+            Some(w) => w.solver.chain().dof(),
+            None => self.chain.dof(),
+        }
+    }
+
+    /// Whether the base moves during execution.
+    pub fn base_moves(&self) -> bool {
+        self.whole_body.is_some()
     }
 
     /// Adds boxes that the base column may not overlap but the arm may pass through (a partial
@@ -145,9 +193,11 @@ impl<'a> FeasibilityChecker<'a> {
     }
 
     fn base_box_refused(&self, base_box: &OrientedBox) -> bool {
-        self.base_obstacles
-            .iter()
-            .any(|o| upright_boxes_overlap(base_box, o))
+        self.base_model == BaseModel::Column
+            && self
+                .base_obstacles
+                .iter()
+                .any(|o| upright_boxes_overlap(base_box, o))
     }
 
     /// Runs the full check on one candidate (call [`Candidate::validate`] on user input first).
@@ -165,13 +215,23 @@ impl<'a> FeasibilityChecker<'a> {
         self.base_waypoints.clear();
         self.base_waypoints
             .extend(self.scene_waypoints.iter().map(|w| base_from_scene * w));
-        if let Err(e) = seqik(
-            &mut self.solver,
-            &self.seqik_params,
-            &candidate.arm,
-            &self.base_waypoints,
-            &mut self.trajectory,
-        ) {
+        let decoded = match &mut self.whole_body {
+            Some(w) => seqik_whole_body(
+                &mut w.solver,
+                &self.seqik_params,
+                &candidate.arm,
+                &self.base_waypoints,
+                &mut self.trajectory,
+            ),
+            None => seqik(
+                &mut self.solver,
+                &self.seqik_params,
+                &candidate.arm,
+                &self.base_waypoints,
+                &mut self.trajectory,
+            ),
+        };
+        if let Err(e) = decoded {
             return CandidateOutcome {
                 failure: Some(CandidateFailure::Seqik(e)),
                 evaluation: None,
@@ -179,9 +239,44 @@ impl<'a> FeasibilityChecker<'a> {
             };
         }
         let trajectory = std::mem::take(&mut self.trajectory);
-        let outcome = self.check_plan_from(scene_from_base, base_box, &trajectory);
+        let outcome = if self.whole_body.is_some() {
+            self.check_whole_body_plan(candidate, &trajectory)
+        } else {
+            self.check_plan_from(scene_from_base, base_box, &trajectory)
+        };
         self.trajectory = trajectory;
         outcome
+    }
+
+    /// The metric and the collision checks of a whole-body trajectory from `candidate`.
+    fn check_whole_body_plan(
+        &mut self,
+        candidate: &Candidate,
+        trajectory: &[f64],
+    ) -> CandidateOutcome {
+        let scene_from_base = candidate.scene_from_base();
+        let path = self.scene_path.transformed(&scene_from_base.inverse());
+        let whole_body = self.whole_body.as_mut().expect("called with base motion");
+        let column_obstacles: &[OrientedBox] = match self.base_model {
+            BaseModel::Column => &self.base_obstacles,
+            BaseModel::Floating => &[],
+        };
+        let mut validator = MovingBaseValidator {
+            arm_check: &mut self.collisions,
+            arm: self.chain,
+            arm_data: &mut whole_body.arm_data,
+            start: candidate,
+            base: self.base,
+            column_obstacles,
+        };
+        let evaluation = whole_body
+            .plan
+            .check(trajectory, &path, &mut validator, self.mode);
+        CandidateOutcome {
+            failure: evaluation.failure.map(CandidateFailure::Plan),
+            evaluation: Some(evaluation),
+            trajectory: trajectory.to_vec(),
+        }
     }
 
     /// Checks a given joint trajectory (row-major, any number of states from the first waypoint
@@ -198,6 +293,9 @@ impl<'a> FeasibilityChecker<'a> {
                 evaluation: None,
                 trajectory: trajectory.to_vec(),
             };
+        }
+        if self.whole_body.is_some() {
+            return self.check_whole_body_plan(candidate, trajectory);
         }
         self.check_plan_from(candidate.scene_from_base(), base_box, trajectory)
     }
@@ -224,11 +322,7 @@ impl<'a> FeasibilityChecker<'a> {
     /// the base itself cannot stand there.
     pub fn prepare_configuration_checks(&mut self, candidate: &Candidate) -> bool {
         let base_box = candidate.base_box(&self.base);
-        if self
-            .base_obstacles
-            .iter()
-            .any(|o| upright_boxes_overlap(&base_box, o))
-        {
+        if self.base_box_refused(&base_box) {
             return false;
         }
         let scene_from_base = candidate.scene_from_base();
@@ -279,6 +373,8 @@ pub struct CollisionValidator<'a> {
     part_may_hit_base: bool,
     /// The base column with its heading's sine and cosine, computed once per candidate.
     base_prepared: PreparedBox,
+    /// Whether the base column is a body (false: the arm floats, `BaseModel::Floating`).
+    column: bool,
     /// Per link: the base-from-joint placement at which its spheres were last measured against
     /// everything fixed in the base frame (scene, base column, the part's swept bound), and that
     /// clearance (m); reset per candidate.
@@ -335,6 +431,7 @@ impl<'a> CollisionValidator<'a> {
                 yaw: 0.0,
             },
             base_adjacent,
+            column: true,
             part_may_hit_base: true,
             base_prepared: PreparedBox::new(&OrientedBox {
                 center: Default::default(),
@@ -347,12 +444,17 @@ impl<'a> CollisionValidator<'a> {
         }
     }
 
+    /// Checks the base column as a body (the default) or not at all.
+    pub fn set_column(&mut self, column: bool) {
+        self.column = column;
+    }
+
     /// Sets where the arm's base is and the base column's box.
     pub fn place(&mut self, scene_from_base: Pose, base_box: OrientedBox) {
         self.scene_from_base = scene_from_base;
         self.base_box = base_box;
         let (c, r) = self.part.swept_bound();
-        self.part_may_hit_base = PreparedBox::new(&base_box).sphere_collides(&c, r);
+        self.part_may_hit_base = self.column && PreparedBox::new(&base_box).sphere_collides(&c, r);
         self.base_prepared = PreparedBox::new(&base_box);
         self.static_reference.fill(None);
         self.posed.forget_clearances();
@@ -375,7 +477,7 @@ impl<'a> CollisionValidator<'a> {
                     .ok_or(StateViolation::SceneCollision)?
             }
         };
-        if !self.base_adjacent[i] {
+        if self.column && !self.base_adjacent[i] {
             let bound_gap = base.distance_sq(&bc).sqrt() - br;
             let gap = if bound_gap >= 0.0 {
                 bound_gap

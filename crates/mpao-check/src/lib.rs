@@ -12,6 +12,7 @@
 pub mod base;
 mod error;
 pub mod feasibility;
+pub mod moving_base;
 pub mod moving_part;
 pub mod posed_spheres;
 pub mod report;
@@ -19,7 +20,7 @@ pub mod scene_collider;
 pub mod sphere_model;
 pub mod task;
 
-pub use base::{BaseBox, Candidate};
+pub use base::{BaseBox, BaseModel, Candidate};
 pub use error::CheckError;
 pub use feasibility::{CandidateFailure, CandidateOutcome, FeasibilityChecker};
 pub use scene_collider::SceneCollider;

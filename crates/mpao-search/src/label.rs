@@ -2,7 +2,7 @@
 //! rejections that never change a label.
 
 use mpao_check::feasibility::CandidateFailure;
-use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_check::{BaseModel, Candidate, FeasibilityChecker, SceneCollider, SphereModel};
 use mpao_decode::{IkFailure, PlanFailure, PlanTolerances, StateViolation};
 use mpao_robot::{JointKind, SerialChain};
 use mpao_world::{ArticulatedObject, OrientedBox, Scene};
@@ -222,6 +222,10 @@ pub struct ObjectLabeler<'a> {
     /// Boxes that block the base column but not the arm (see
     /// `FeasibilityChecker::add_base_obstacles`); none by default.
     pub base_obstacles: &'a [OrientedBox],
+    /// The whole-body chain when the base moves during execution (`None`: fixed, the paper).
+    pub whole_body: Option<&'a SerialChain>,
+    /// What the base is checked as.
+    pub base_model: BaseModel,
 }
 
 impl<'a> ObjectLabeler<'a> {
@@ -245,6 +249,8 @@ impl<'a> ObjectLabeler<'a> {
             early_rejection: true,
             substeps: mpao_decode::DEFAULT_SUBSTEPS,
             base_obstacles: &[],
+            whole_body: None,
+            base_model: BaseModel::Column,
         }
     }
 
@@ -259,12 +265,16 @@ impl<'a> ObjectLabeler<'a> {
         );
         checker.set_substeps(self.substeps);
         checker.add_base_obstacles(self.base_obstacles);
+        checker.set_whole_body(self.whole_body);
+        checker.set_base_model(self.base_model);
         checker
     }
 
     /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base.
+    /// Never with base motion: the base may carry the arm toward a far waypoint.
     fn out_of_reach(&self, checker: &FeasibilityChecker<'a>, candidate: &Candidate) -> bool {
-        waypoint_out_of_reach(&self.reach, checker.scene_waypoints(), candidate)
+        !checker.base_moves()
+            && waypoint_out_of_reach(&self.reach, checker.scene_waypoints(), candidate)
     }
 
     /// Labels one candidate with a checker made by [`ObjectLabeler::checker`].

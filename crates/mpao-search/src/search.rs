@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use mpao_check::{SceneCollider, SphereModel};
+use mpao_check::{BaseModel, SceneCollider, SphereModel};
 use mpao_robot::SerialChain;
 use mpao_world::{ArticulationType, OrientedBox, Scene, Split, World};
 use rand::seq::SliceRandom;
@@ -112,7 +112,30 @@ pub struct ObjectSearch {
     pub seconds: f64,
 }
 
-/// Searches every object of `split` in the candidate `order`, decoding with SeqIK at `substeps`,
+/// How plans are decoded and checked: SeqIK's substeps, whether the base moves during execution,
+/// what the base is checked as.
+#[derive(Clone, Copy, Debug)]
+pub struct Decoding<'a> {
+    /// SeqIK's IK solves per interval between waypoints.
+    pub substeps: usize,
+    /// The whole-body chain when the base moves (`mpao_decode::whole_body`); `None`: fixed.
+    pub whole_body: Option<&'a SerialChain>,
+    /// The base as a column or not at all.
+    pub base_model: BaseModel,
+}
+
+impl Decoding<'_> {
+    /// The default decoder (`substeps` per interval, fixed base, the column).
+    pub fn fixed(substeps: usize) -> Self {
+        Self {
+            substeps,
+            whole_body: None,
+            base_model: BaseModel::Column,
+        }
+    }
+}
+
+/// Searches every object of `split` in the candidate `order`, decoding as `decoding` says,
 /// objects in parallel (results in world order, identical for any thread count); `progress` is
 /// called once per finished object.
 #[allow(clippy::too_many_arguments)]
@@ -123,7 +146,7 @@ pub fn search_split(
     split: Split,
     theta: &ThetaSet,
     order: &[usize],
-    substeps: usize,
+    decoding: &Decoding,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<ObjectSearch> {
     let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
@@ -138,7 +161,9 @@ pub fn search_split(
                     let target = TargetScene::new(scene, index);
                     let start = Instant::now();
                     let mut labeler = target.labeler(chain, model, theta);
-                    labeler.substeps = substeps;
+                    labeler.substeps = decoding.substeps;
+                    labeler.whole_body = decoding.whole_body;
+                    labeler.base_model = decoding.base_model;
                     let (found, tries) = labeler.first_feasible(order);
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);

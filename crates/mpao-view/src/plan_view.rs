@@ -7,6 +7,7 @@ use mpao_check::task::scene_task_path;
 use mpao_check::{BaseBox, Candidate, SphereModel};
 use mpao_decode::densify::densify_joint_path;
 use mpao_decode::plan_check::PlanTolerances;
+use mpao_decode::whole_body::{start_from_base, BASE_DOF};
 use mpao_render::materials::{Material, Palette};
 use mpao_render::rgbd::{box_triangles, part_triangles};
 use mpao_robot::{KinematicsData, Pose, SerialChain};
@@ -36,8 +37,11 @@ pub struct PlanViewInput<'a> {
     pub index: usize,
     /// The plan's start: base pose and θ0.
     pub candidate: &'a Candidate,
-    /// The plan: SeqIK's states (one joint vector each), densified here for the animation.
+    /// The plan: SeqIK's states (one joint vector each), densified here for the animation;
+    /// with `base_moves` each state is `[dx, dy, dheading, arm…]` (`mpao_decode::whole_body`).
     pub trajectory: &'a [Vec<f64>],
+    /// Whether the base moves during the plan.
+    pub base_moves: bool,
     /// The arm.
     pub chain: &'a SerialChain,
     /// Its collision spheres (for the clearance).
@@ -126,10 +130,32 @@ pub struct PlanView {
     pub summary: PlanSummary,
 }
 
+/// Densified states, each the arm's joints or the whole body's.
+struct StateRows<'a> {
+    values: &'a [f64],
+    dof: usize,
+    base_moves: bool,
+}
+
+impl StateRows<'_> {
+    /// Each state as (where the base moved in θ0's base frame, the arm's joints).
+    fn iter(&self) -> impl Iterator<Item = (Pose, &[f64])> + '_ {
+        self.values.chunks_exact(self.dof).map(|q| {
+            if self.base_moves {
+                (start_from_base(q), &q[BASE_DOF..])
+            } else {
+                (Pose::identity(), q)
+            }
+        })
+    }
+}
+
 /// Poses of everything that moves, per densified state.
 struct Motion {
     links: Vec<Vec<Pose>>,
     part: Vec<Pose>,
+    /// The arm's base (and the column under it).
+    base: Vec<Pose>,
     states: Vec<StateInfo>,
     closest: Option<ClosestApproach>,
 }
@@ -142,7 +168,7 @@ pub fn plan_view(input: &PlanViewInput) -> Result<PlanView, ViewError> {
             input.index, input.scene.id
         )));
     };
-    let dof = input.chain.dof();
+    let dof = input.chain.dof() + if input.base_moves { BASE_DOF } else { 0 };
     if input.trajectory.is_empty() {
         return Err(ViewError::Plan("the trajectory is empty".into()));
     }
@@ -159,6 +185,11 @@ pub fn plan_view(input: &PlanViewInput) -> Result<PlanView, ViewError> {
     }
     let flat: Vec<f64> = input.trajectory.iter().flatten().copied().collect();
     let densified = densify_joint_path(&flat, dof, PlanTolerances::default().max_joint_step);
+    let densified = StateRows {
+        values: &densified,
+        dof,
+        base_moves: input.base_moves,
+    };
     let planned = input.scene.for_target(input.index);
     let near = |b: &OrientedBox| b.horizontal_distance(&object.handle.position) <= PLAN_REACH;
     let obstacles: Vec<(&str, OrientedBox)> = planned
@@ -187,19 +218,26 @@ pub fn plan_view(input: &PlanViewInput) -> Result<PlanView, ViewError> {
 }
 
 /// FK of every densified state: link and part poses, deviation, clearance.
-fn follow(input: &PlanViewInput, densified: &[f64], obstacles: &[(&str, OrientedBox)]) -> Motion {
+fn follow(
+    input: &PlanViewInput,
+    densified: &StateRows,
+    obstacles: &[(&str, OrientedBox)],
+) -> Motion {
     let object = &input.scene.objects[input.index];
     let task = scene_task_path(object);
-    let scene_from_base = input.candidate.scene_from_base();
+    let scene_from_start = input.candidate.scene_from_base();
     let mut data = KinematicsData::new(input.chain);
     let mut posed = PosedSpheres::new(input.spheres);
     let mut motion = Motion {
         links: vec![Vec::new(); input.shape.links.len()],
         part: Vec::new(),
+        base: Vec::new(),
         states: Vec::new(),
         closest: None,
     };
-    for (k, q) in densified.chunks_exact(input.chain.dof()).enumerate() {
+    for (k, (start_from_base, q)) in densified.iter().enumerate() {
+        let scene_from_base = scene_from_start * start_from_base;
+        motion.base.push(scene_from_base);
         input.chain.forward_kinematics(&mut data, q);
         let tip = scene_from_base * data.tip();
         let deviation = task.deviation(&tip);
@@ -378,15 +416,23 @@ fn write_glb(
         track(&mut b, node, poses)?;
     }
 
+    // The column in the arm's base frame (from the floor up to the mount), moved with the base.
     let mut base = MeshData::default();
-    let column_box = input.candidate.base_box(&BaseBox::default());
+    let footprint = BaseBox::default();
+    let h = input.candidate.height;
+    let column_box = OrientedBox {
+        center: Vector3::new(0.0, 0.0, -h / 2.0),
+        half_extents: Vector3::new(footprint.length / 2.0, footprint.width / 2.0, h / 2.0),
+        yaw: 0.0,
+    };
     push_triangles(
         &mut base,
         &box_triangles(&column_box, 0, Material::RobotBase),
         &palette,
     );
     let mesh = b.mesh("base column", &[(&base, column, Mode::Triangles)]);
-    b.node(mesh_node("base column", mesh), Some(root));
+    let node = b.node(mesh_node("base column", mesh), Some(root));
+    track(&mut b, node, &motion.base)?;
 
     let task = scene_task_path(object);
     let mut waypoints = MeshData::default();

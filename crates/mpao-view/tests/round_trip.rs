@@ -44,6 +44,7 @@ fn fixture() -> Fixture {
         index: 0,
         candidate: &candidate,
         trajectory: &trajectory,
+        base_moves: false,
         chain: &chain,
         spheres: &spheres,
         shape: &shape,

@@ -37,6 +37,13 @@ pub struct CheckArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Whether the base moves during execution (holonomic: whole-body SeqIK; the trajectory's
+    /// states are then `[dx, dy, dheading, q1…q7]`, the base's move in θ0's base frame).
+    #[arg(long, value_enum, default_value_t)]
+    base_motion: super::BaseMotionArg,
+    /// What the base is checked as: the column, or nothing (floating).
+    #[arg(long, value_enum, default_value_t)]
+    base_model: super::BaseModelArg,
     /// Write the decoded trajectory's 3D view here (`plan.glb`, `plan.html`; see it with `mpao
     /// view DIR`), feasible or not, when SeqIK decoded one.
     #[arg(long)]
@@ -58,6 +65,10 @@ struct CheckOutput {
     goal_rotation_error_rad: Option<f64>,
     trajectory: Vec<Vec<f64>>,
     substeps: usize,
+    /// `fixed` or `holonomic`: with base motion each state is `[dx, dy, dheading, q1…q7]`.
+    base_motion: &'static str,
+    /// `column` or `floating`.
+    base_model: &'static str,
     micros: f64,
 }
 
@@ -103,6 +114,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
     }
     candidate.validate(chain.dof()).context("the candidate")?;
     let model = SphereModel::panda(&chain)?;
+    let whole_body = super::whole_body_chain(args.base_motion)?;
     let start = std::time::Instant::now();
     // The other objects stay closed and solid while this one is articulated.
     let target = TargetScene::new(scene, index);
@@ -117,6 +129,8 @@ pub fn run(args: CheckArgs) -> Result<()> {
     );
     checker.set_substeps(args.seqik_substeps);
     checker.set_exhaustive(true);
+    checker.set_whole_body(whole_body.as_ref());
+    checker.set_base_model(args.base_model.model());
     let start = std::time::Instant::now();
     let outcome = checker.check(&candidate);
     let micros = start.elapsed().as_secs_f64() * 1e6;
@@ -137,10 +151,16 @@ pub fn run(args: CheckArgs) -> Result<()> {
         goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
         trajectory: outcome
             .trajectory
-            .chunks(chain.dof())
+            .chunks(checker.state_dof())
             .map(<[f64]>::to_vec)
             .collect(),
         substeps: checker.substeps(),
+        base_motion: if checker.base_moves() {
+            "holonomic"
+        } else {
+            "fixed"
+        },
+        base_model: args.base_model.model().as_str(),
         micros,
     };
     if let (Some(dir), false) = (&args.out, out.trajectory.is_empty()) {
@@ -154,10 +174,13 @@ pub fn run(args: CheckArgs) -> Result<()> {
             dir,
             scene,
             index,
-            &candidate,
-            &out.trajectory,
-            Some(out.feasible),
-            title,
+            super::view::PlanToDraw {
+                candidate: &candidate,
+                trajectory: &out.trajectory,
+                base_moves: checker.base_moves(),
+                feasible: Some(out.feasible),
+                title,
+            },
         )?;
     }
     if args.json {

@@ -214,7 +214,7 @@ fn world_search(args: &DemoArgs) -> Result<WorldPart> {
         mpao_world::Split::Test,
         &theta,
         &fixed_order(0),
-        mpao_decode::DEFAULT_SUBSTEPS,
+        &mpao_search::search::Decoding::fixed(mpao_decode::DEFAULT_SUBSTEPS),
         &|| {},
     );
     let search_seconds = start.elapsed().as_secs_f64();

@@ -66,3 +66,47 @@ pub(crate) fn pixels_in(
         )),
     }
 }
+
+/// `--base-motion`: whether the base moves during execution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum BaseMotionArg {
+    /// The base stands still at θ0 (the paper).
+    #[default]
+    Fixed,
+    /// Whole-body SeqIK: the base translates and turns in the plane with the arm.
+    Holonomic,
+}
+
+/// `--base-model`: what the base is checked as.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum BaseModelArg {
+    /// A 0.6 m × 0.6 m column from the floor to the mount height.
+    #[default]
+    Column,
+    /// No base body: the arm floats at its mount height (the paper's Table II's assumption).
+    Floating,
+}
+
+impl BaseModelArg {
+    /// The library's base model.
+    pub fn model(self) -> mpao_check::BaseModel {
+        match self {
+            Self::Column => mpao_check::BaseModel::Column,
+            Self::Floating => mpao_check::BaseModel::Floating,
+        }
+    }
+}
+
+/// The whole-body chain of the built-in Panda, when `motion` asks for one.
+pub(crate) fn whole_body_chain(
+    motion: BaseMotionArg,
+) -> anyhow::Result<Option<mpao_robot::SerialChain>> {
+    Ok(match motion {
+        BaseMotionArg::Fixed => None,
+        BaseMotionArg::Holonomic => Some(mpao_decode::whole_body::whole_body_chain(
+            mpao_robot::panda::URDF,
+            "panda_link0",
+            mpao_robot::panda::TCP_LINK,
+        )?),
+    })
+}

@@ -97,13 +97,16 @@ pub fn write_pictures(
             dir,
             scene,
             index,
-            c,
-            &run.output.trajectory,
-            run.output.full_check_feasible,
-            format!(
-                "mpao plan: {} after {} tries",
-                run.output.object, run.output.tries
-            ),
+            super::view::PlanToDraw {
+                candidate: c,
+                trajectory: &run.output.trajectory,
+                base_moves: false,
+                feasible: run.output.full_check_feasible,
+                title: format!(
+                    "mpao plan: {} after {} tries",
+                    run.output.object, run.output.tries
+                ),
+            },
         )?;
     }
     if let Some(c) = &run.candidate {

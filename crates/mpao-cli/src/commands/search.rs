@@ -11,8 +11,8 @@ use mpao_decode::plan_check::PlanTolerances;
 use mpao_rank::model_dir::ModelDir;
 use mpao_robot::panda;
 use mpao_search::search::{
-    fixed_order, search_split, select_theta, success_vs_threshold, table_two, ObjectSearch,
-    TableTwoRow, TargetScene, THETA_SELECTION,
+    fixed_order, search_split, select_theta, success_vs_threshold, table_two, Decoding,
+    ObjectSearch, TableTwoRow, TargetScene, THETA_SELECTION,
 };
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
@@ -69,6 +69,12 @@ pub struct SearchArgs {
     /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK), as in `mpao label`.
     #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
     seqik_substeps: usize,
+    /// Whether the base moves during execution (holonomic: whole-body SeqIK).
+    #[arg(long, value_enum, default_value_t)]
+    base_motion: super::BaseMotionArg,
+    /// What the base is checked as: the column, or nothing (floating).
+    #[arg(long, value_enum, default_value_t)]
+    base_model: super::BaseModelArg,
 }
 
 /// Runs `mpao theta …`.
@@ -189,6 +195,12 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         .sum();
     let pb = bar(n as u64, "search");
     let start = std::time::Instant::now();
+    let whole_body = super::whole_body_chain(a.base_motion)?;
+    let decoding = Decoding {
+        substeps: a.seqik_substeps,
+        whole_body: whole_body.as_ref(),
+        base_model: a.base_model.model(),
+    };
     let results = search_split(
         &chain,
         &model,
@@ -196,7 +208,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         split,
         &theta,
         &order,
-        a.seqik_substeps,
+        &decoding,
         &|| pb.inc(1),
     );
     pb.finish_and_clear();
@@ -208,11 +220,13 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     );
     if let Some(dir) = &a.report {
         let command = format!(
-            "mpao search --world {} --split {} --order-seed {} --seqik-substeps {} --report {}",
+            "mpao search --world {} --split {} --order-seed {} --seqik-substeps {} --base-motion {} --base-model {} --report {}",
             a.world.display(),
             a.split,
             a.order_seed,
             a.seqik_substeps,
+            if whole_body.is_some() { "holonomic" } else { "fixed" },
+            decoding.base_model.as_str(),
             dir.display()
         );
         write_report(dir, split, &rows, &results, &command)?;
@@ -221,7 +235,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
             theta: &theta,
             chain: &chain,
             model: &model,
-            substeps: a.seqik_substeps,
+            decoding,
         };
         views.write(&dir.join("plans"), &results, a.report_views)?;
     }
@@ -301,7 +315,7 @@ struct ReportViews<'a> {
     theta: &'a ThetaSet,
     chain: &'a mpao_robot::SerialChain,
     model: &'a SphereModel,
-    substeps: usize,
+    decoding: Decoding<'a>,
 }
 
 impl ReportViews<'_> {
@@ -333,11 +347,13 @@ impl ReportViews<'_> {
                 object,
                 PlanTolerances::default(),
             );
-            checker.set_substeps(self.substeps);
+            checker.set_substeps(self.decoding.substeps);
+            checker.set_whole_body(self.decoding.whole_body);
+            checker.set_base_model(self.decoding.base_model);
             let outcome = checker.check(&candidate);
             let trajectory: Vec<Vec<f64>> = outcome
                 .trajectory
-                .chunks(self.chain.dof())
+                .chunks(checker.state_dof())
                 .map(<[f64]>::to_vec)
                 .collect();
             if trajectory.is_empty() {
@@ -351,10 +367,13 @@ impl ReportViews<'_> {
                 &dir.join(&r.object),
                 scene,
                 k,
-                &candidate,
-                &trajectory,
-                Some(outcome.is_feasible()),
-                title,
+                super::view::PlanToDraw {
+                    candidate: &candidate,
+                    trajectory: &trajectory,
+                    base_moves: checker.base_moves(),
+                    feasible: Some(outcome.is_feasible()),
+                    title,
+                },
             )?;
             index += &format!(
                 "- [{}]({}/plan.html) ({}, candidate {i})\n",

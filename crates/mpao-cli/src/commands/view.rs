@@ -44,16 +44,27 @@ pub fn run(args: ViewArgs) -> Result<()> {
     server.run()
 }
 
+/// A plan to draw: its start θ0, its states and what is known of it.
+pub struct PlanToDraw<'a> {
+    /// θ0.
+    pub candidate: &'a Candidate,
+    /// SeqIK's states (the whole body's when `base_moves`).
+    pub trajectory: &'a [Vec<f64>],
+    /// Whether the base moves during the plan.
+    pub base_moves: bool,
+    /// The full check's verdict, when known.
+    pub feasible: Option<bool>,
+    /// The page's title.
+    pub title: String,
+}
+
 /// Writes `plan.glb` and `plan.html` of the Panda's plan for object `index` of `scene` into
 /// `dir` (created if missing) and prints where.
 pub fn write_plan_view(
     dir: &Path,
     scene: &Scene,
     index: usize,
-    candidate: &Candidate,
-    trajectory: &[Vec<f64>],
-    feasible: Option<bool>,
-    title: String,
+    plan: PlanToDraw,
 ) -> Result<PlanSummary> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let start = std::time::Instant::now();
@@ -65,13 +76,14 @@ pub fn write_plan_view(
         &PlanViewInput {
             scene,
             index,
-            candidate,
-            trajectory,
+            candidate: plan.candidate,
+            trajectory: plan.trajectory,
+            base_moves: plan.base_moves,
             chain: &chain,
             spheres: &spheres,
             shape: &shape,
-            title,
-            feasible,
+            title: plan.title,
+            feasible: plan.feasible,
         },
     )
     .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
