@@ -285,6 +285,29 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
         rec["trajectory"].as_array().unwrap().len(),
         9 * mpao_decode::DEFAULT_SUBSTEPS + 1
     );
+    // Whole-body SeqIK on the same candidate: states carry the base's move first, within the
+    // per-step bounds of the start; the floating arm is checked without its column.
+    let moving = mpao(&[&args[..], &["--base-motion", "holonomic"]].concat());
+    assert!(
+        moving.status.success(),
+        "{}",
+        String::from_utf8_lossy(&moving.stderr)
+    );
+    let moving: serde_json::Value = serde_json::from_slice(&moving.stdout).unwrap();
+    assert_eq!(moving["base_motion"], "holonomic");
+    let first = moving["trajectory"][0].as_array().unwrap();
+    assert_eq!(first.len(), 10);
+    assert!(
+        first[..2]
+            .iter()
+            .all(|v| v.as_f64().unwrap().abs() <= 0.05 + 1e-12),
+        "{first:?}"
+    );
+    assert_eq!(moving["feasible"], true, "{moving}");
+    let floating = mpao(&[&args[..], &["--base-model", "floating"]].concat());
+    let floating: serde_json::Value = serde_json::from_slice(&floating.stdout).unwrap();
+    assert_eq!(floating["base_model"], "floating");
+    assert_eq!(floating["trajectory"][0].as_array().unwrap().len(), 7);
     // The paper's SeqIK: one state per waypoint.
     let paper = mpao(&[&args[..], &["--seqik-substeps", "1"]].concat());
     let paper: serde_json::Value = serde_json::from_slice(&paper.stdout).unwrap();
