@@ -199,7 +199,7 @@ pub fn plan_view(input: &PlanViewInput) -> Result<PlanView, ViewError> {
         .map(|e| (e.name.as_str(), e.shape))
         .collect();
     let motion = follow(input, &densified, &obstacles);
-    let camera = camera_hint(input.candidate, &object.handle.position);
+    let camera = camera_hint(&motion.base, &object.handle.position);
     let glb = write_glb(input, &motion, &|e| near(&e.shape))?;
     let duration_s = SECONDS_PER_STATE * (motion.states.len().saturating_sub(1)) as f64;
     Ok(PlanView {
@@ -313,11 +313,18 @@ fn closest_point(b: &OrientedBox, p: &Vector3<f64>) -> Vector3<f64> {
     b.center + r * clamped
 }
 
-/// A camera behind and beside the base, looking between the base and the handle.
-fn camera_hint(candidate: &Candidate, handle: &Vector3<f64>) -> CameraHint {
-    let base = Vector3::new(candidate.x, candidate.y, handle.z.max(0.6));
-    let middle = (base + handle) / 2.0;
-    let away = Vector3::new(base.x - handle.x, base.y - handle.y, 0.0);
+/// A camera behind and beside the base's start, looking at the middle of the handle and the
+/// base's path, far enough back to hold them all.
+fn camera_hint(bases: &[Pose], handle: &Vector3<f64>) -> CameraHint {
+    let at = |p: &Pose| Vector3::new(p.translation.x, p.translation.y, handle.z.max(0.6));
+    let start = bases.first().map_or(*handle, at);
+    let end = bases.last().map_or(*handle, at);
+    let middle = (start + end + handle * 2.0) / 4.0;
+    let spread = [start, end, *handle]
+        .iter()
+        .map(|p| (p - middle).norm())
+        .fold(0.0, f64::max);
+    let away = Vector3::new(start.x - handle.x, start.y - handle.y, 0.0);
     let away = away.try_normalize(1e-9).unwrap_or_else(Vector3::x);
     let turn = 35f64.to_radians();
     let (dx, dy) = (
@@ -329,7 +336,7 @@ fn camera_hint(candidate: &Candidate, handle: &Vector3<f64>) -> CameraHint {
         target: [middle.x, middle.z, -middle.y],
         theta_deg: dx.atan2(-dy).to_degrees(),
         phi_deg: 62.0,
-        radius_m: (2.0 * (base - handle).norm() + 1.6).max(2.4),
+        radius_m: (4.0 * spread + 1.6).max(2.4),
     }
 }
 
