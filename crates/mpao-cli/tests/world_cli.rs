@@ -170,7 +170,7 @@ fn view_serves_the_page_on_loopback_and_refuses_a_directory_without_one() {
         .unwrap_or_else(|| panic!("not a loopback URL: {line:?}"));
     assert!(address.starts_with("127.0.0.1:"), "{address}");
     let mut stream = std::net::TcpStream::connect(address).unwrap();
-    write!(stream, "GET /plan.html HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+    write!(stream, "GET /plan.html HTTP/1.1\r\nHost: {address}\r\n\r\n").unwrap();
     let mut reply = String::new();
     stream.read_to_string(&mut reply).unwrap();
     child.kill().unwrap();

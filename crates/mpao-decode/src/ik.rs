@@ -156,8 +156,9 @@ impl<'a> IkSolver<'a> {
     /// [`IkSolver::reset_bounds`]: a per-step bound on how far it may move.
     pub fn narrow_bounds(&mut self, i: usize, lo: f64, hi: f64) {
         let joint = &self.chain.joints()[i];
-        let lo = lo.max(joint.lower);
-        let hi = hi.min(joint.upper).max(lo);
+        // An interval beyond the limits shrinks to the nearest limit, never past it.
+        let lo = lo.clamp(joint.lower, joint.upper);
+        let hi = hi.clamp(joint.lower, joint.upper).max(lo);
         self.bounds[i] = (lo, hi);
     }
 
@@ -188,7 +189,8 @@ impl<'a> IkSolver<'a> {
         &self.best
     }
 
-    /// Solves for `base_from_target` starting from `seed` (clamped into the limits), then from
+    /// Solves for `base_from_target` starting from `seed` (clamped into the joints' bounds: their
+    /// limits, or what [`IkSolver::narrow_bounds`] set), then from
     /// random seeds drawn from `rng` for up to `params.restarts` more attempts.
     pub fn solve<R: Rng>(
         &mut self,
@@ -221,6 +223,9 @@ impl<'a> IkSolver<'a> {
             return self.solve(base_from_target, &seed, rng);
         }
         self.q.copy_from_slice(&self.best);
+        for (v, (lo, hi)) in self.q.iter_mut().zip(&self.bounds) {
+            *v = v.clamp(*lo, *hi);
+        }
         self.run_attempts(base_from_target, rng)
     }
 
@@ -235,9 +240,13 @@ impl<'a> IkSolver<'a> {
     }
 
     fn randomize_seed<R: Rng>(&mut self, rng: &mut R) {
-        for (v, joint) in self.q.iter_mut().zip(self.chain.joints()) {
+        for ((v, joint), (lower, upper)) in
+            self.q.iter_mut().zip(self.chain.joints()).zip(&self.bounds)
+        {
             let (lo, hi) = seed_range(joint);
-            *v = rng.random_range(lo..=hi);
+            // Within the joint's bounds too (the same interval while they are its limits).
+            let (lo, hi) = (lo.clamp(*lower, *upper), hi.clamp(*lower, *upper));
+            *v = rng.random_range(lo..=hi.max(lo));
         }
     }
 

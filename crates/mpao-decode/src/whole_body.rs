@@ -10,8 +10,8 @@
 //! the steps that reduce the pose error, with weight 1 per rad² for the arm's joints,
 //! [`BASE_TRANSLATION_WEIGHT`] per m² for the base's x and y and [`BASE_HEADING_WEIGHT`] per rad²
 //! for its heading. A base move of 1 cm then costs what a 0.1 rad arm move costs, so the arm does
-//! the work wherever it can, and the base moves when arm joints are pinned at their limits or the
-//! hand would leave the arm's reach. Why weights and not a second stage (arm first, base when the
+//! most of the work wherever it can (the base takes a small share of every step), and the base
+//! takes over when arm joints are pinned at their limits or the hand would leave the arm's reach. Why weights and not a second stage (arm first, base when the
 //! arm fails): the weighted step blends the two continuously, so the base never jumps and the
 //! arm never has to reach its limit before the base helps.
 //!

@@ -11,7 +11,8 @@ use crate::ViewError;
 /// the UMD build from the npm registry, its source-map comment removed. Licences in `vendor/`.
 pub const MODEL_VIEWER_JS: &str = include_str!("../vendor/model-viewer-umd.min.js");
 
-/// Text put inside a `<script>` element: no `</script` or `<!--` can end or confuse it.
+/// Text put inside a `<script>` element: no `<script` or `</script` may open or end one inside
+/// it (a `<!--` alone cannot then leave the script).
 fn script_safe(text: &str) -> Result<&str, ViewError> {
     let lower = text.to_ascii_lowercase();
     if lower.contains("</script") || lower.contains("<script") {
@@ -130,15 +131,22 @@ const TEMPLATE: &str = r#"<!doctype html>
   if (summary.feasible === false) { verdict.textContent = '— fails the full check'; verdict.className = 'bad'; }
   const mm = v => Number.isFinite(v) ? (v * 1000).toFixed(1) + ' mm' : '—';
   const closest = summary.closest;
+  // Text only (names come from the world's files): nothing here is parsed as HTML.
+  const line = document.createElement('div');
+  const clearance = document.createElement('span');
+  const approach = document.createElement('div');
+  readout.replaceChildren(line, approach);
+  if (closest) approach.textContent = `closest approach ${mm(closest.clearance_m)} at state ${closest.state}` +
+    ` (${closest.link} to ${closest.element}), marked red`;
   function show(k) {
     const s = states[k];
     slider.value = String(k);
-    readout.innerHTML =
+    clearance.textContent = mm(s.clearance_m);
+    clearance.className = s.clearance_m < 0 ? 'bad' : '';
+    line.replaceChildren(
       `state ${k} / ${last} · t ${s.t.toFixed(2)} s · articulation ${s.articulation.toFixed(3)}` +
       ` · deviation ${mm(s.translation_deviation_m)}, ${(s.rotation_deviation_rad * 1000).toFixed(1)} mrad` +
-      ` · clearance <span class="${s.clearance_m < 0 ? 'bad' : ''}">${mm(s.clearance_m)}</span>` +
-      (closest ? `<br>closest approach ${mm(closest.clearance_m)} at state ${closest.state}` +
-        ` (${closest.link} to ${closest.element}), marked red` : '');
+      ' · clearance ', clearance);
     document.body.dataset.state = String(k);
   }
   function seek(k) { viewer.pause(); viewer.currentTime = k * dt; show(k); }
@@ -186,3 +194,52 @@ const TEMPLATE: &str = r#"<!doctype html>
 </body>
 </html>
 "#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan_view::{CameraHint, ClosestApproach, PlanSummary, StateInfo};
+
+    #[test]
+    fn names_from_files_cannot_become_markup() {
+        let hostile = "</script><img src=x onerror=alert(1)>";
+        let summary = PlanSummary {
+            title: hostile.into(),
+            object: "o".into(),
+            feasible: Some(true),
+            seconds_per_state: 0.02,
+            duration_s: 0.0,
+            states: vec![StateInfo {
+                t: 0.0,
+                articulation: 0.0,
+                translation_deviation_m: 0.0,
+                rotation_deviation_rad: 0.0,
+                clearance_m: 0.1,
+            }],
+            closest: Some(ClosestApproach {
+                state: 0,
+                clearance_m: 0.1,
+                link: hostile.into(),
+                element: hostile.into(),
+                robot_point: [0.0; 3],
+                scene_point: [0.0; 3],
+            }),
+            camera: CameraHint {
+                target: [0.0; 3],
+                theta_deg: 0.0,
+                phi_deg: 60.0,
+                radius_m: 3.0,
+            },
+        };
+        let html = plan_page(b"glTF", &summary).unwrap();
+        assert!(!html.contains("<img"), "a name became markup");
+        assert_eq!(
+            html.matches("</script>").count(),
+            html.matches("<script").count()
+        );
+        assert!(
+            !TEMPLATE.contains("innerHTML"),
+            "the page writes text, never HTML"
+        );
+    }
+}

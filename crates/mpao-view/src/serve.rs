@@ -4,8 +4,10 @@
 //! directly in one directory, one connection at a time, on loopback only; an async runtime
 //! (hyper, axum) would be most of the binary's build for that, and the small blocking servers
 //! are unmaintained. Every request is hostile: the path is one file name of an allowed type,
-//! no `/`, `\`, `..`, `%` or control characters, the request line and headers are bounded, and
-//! a silent client times out.
+//! no `/`, `\`, `..`, `%` or control characters, the request line and headers are bounded, a
+//! client has [`CLIENT_DEADLINE`] for its whole request however slowly it sends, the `Host` must
+//! be this machine (a web page cannot rebind a name of its own to the server), and files larger
+//! than [`MAX_FILE`] are not served.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
@@ -18,6 +20,29 @@ use crate::ViewError;
 const MAX_HEAD: u64 = 16 * 1024;
 /// How long a client may stay silent.
 const CLIENT_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long a client may take over its whole request head.
+pub const CLIENT_DEADLINE: Duration = Duration::from_secs(10);
+/// Largest file served (bytes); the views are a few MB.
+pub const MAX_FILE: u64 = 512 * 1024 * 1024;
+
+/// A reader that fails once its deadline has passed (a per-read timeout alone lets a client
+/// trickle one byte at a time forever).
+struct Deadline<R> {
+    inner: R,
+    until: std::time::Instant,
+}
+
+impl<R: Read> Read for Deadline<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if std::time::Instant::now() > self.until {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                "request too slow",
+            ));
+        }
+        self.inner.read(buf)
+    }
+}
 
 /// A bound server for one directory.
 pub struct DirServer {
@@ -67,13 +92,32 @@ impl DirServer {
     fn answer(&self, mut stream: TcpStream) -> std::io::Result<()> {
         stream.set_read_timeout(Some(CLIENT_TIMEOUT))?;
         stream.set_write_timeout(Some(CLIENT_TIMEOUT))?;
-        let mut reader = BufReader::new((&stream).take(MAX_HEAD));
+        let deadline = Deadline {
+            inner: (&stream).take(MAX_HEAD),
+            until: std::time::Instant::now() + CLIENT_DEADLINE,
+        };
+        let mut reader = BufReader::new(deadline);
         let mut line = String::new();
         reader.read_line(&mut line)?;
-        // Drain the headers (bounded by MAX_HEAD).
+        // The headers (bounded by MAX_HEAD): only `Host` matters.
         let mut header = String::new();
+        let mut host_ok = true;
         while reader.read_line(&mut header)? > 2 {
+            if let Some((name, value)) = header.split_once(':') {
+                if name.trim().eq_ignore_ascii_case("host") {
+                    host_ok = is_loopback_host(value.trim());
+                }
+            }
             header.clear();
+        }
+        if !host_ok {
+            return respond(
+                &mut stream,
+                403,
+                "text/plain",
+                b"this server answers 127.0.0.1 and localhost only\n",
+                false,
+            );
         }
         let mut parts = line.split_whitespace();
         let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
@@ -89,6 +133,12 @@ impl DirServer {
         let Some((path, kind)) = self.resolve(target) else {
             return respond(&mut stream, 404, "text/plain", b"no such file\n", false);
         };
+        let size = std::fs::metadata(&path)
+            .map(|m| m.len())
+            .unwrap_or(u64::MAX);
+        if size > MAX_FILE {
+            return respond(&mut stream, 404, "text/plain", b"no such file\n", false);
+        }
         match std::fs::read(&path) {
             Ok(body) => respond(&mut stream, 200, kind, &body, method == "HEAD"),
             Err(_) => respond(&mut stream, 404, "text/plain", b"no such file\n", false),
@@ -115,6 +165,18 @@ impl DirServer {
     }
 }
 
+/// Whether a `Host` header names this machine's loopback (`127.0.0.1` or `localhost`, any port).
+fn is_loopback_host(host: &str) -> bool {
+    let name = host.rsplit_once(':').map_or(host, |(name, port)| {
+        if port.chars().all(|c| c.is_ascii_digit()) {
+            name
+        } else {
+            host
+        }
+    });
+    name == "127.0.0.1" || name.eq_ignore_ascii_case("localhost")
+}
+
 /// The content type of the files served, by extension.
 fn content_type(name: &str) -> Option<&'static str> {
     let ext = name.rsplit_once('.')?.1;
@@ -138,6 +200,7 @@ fn respond(
 ) -> std::io::Result<()> {
     let reason = match status {
         200 => "OK",
+        403 => "Forbidden",
         404 => "Not Found",
         _ => "Method Not Allowed",
     };
@@ -157,8 +220,17 @@ mod tests {
     use super::*;
 
     fn get(addr: SocketAddr, target: &str) -> String {
+        get_from(addr, target, "127.0.0.1")
+    }
+
+    fn get_from(addr: SocketAddr, target: &str, host: &str) -> String {
         let mut s = TcpStream::connect(addr).unwrap();
-        write!(s, "GET {target} HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+        write!(
+            s,
+            "GET {target} HTTP/1.1\r\nHost: {host}:{}\r\n\r\n",
+            addr.port()
+        )
+        .unwrap();
         let mut out = String::new();
         s.read_to_string(&mut out).unwrap();
         out
@@ -186,6 +258,9 @@ mod tests {
         ] {
             assert!(get(addr, bad).starts_with("HTTP/1.1 404"), "{bad}");
         }
+        assert!(get_from(addr, "/plan.html", "localhost").starts_with("HTTP/1.1 200"));
+        // A name that resolves to this machine through someone else's DNS: refused.
+        assert!(get_from(addr, "/plan.html", "attacker.example").starts_with("HTTP/1.1 403"));
         let mut s = TcpStream::connect(addr).unwrap();
         write!(s, "POST /plan.html HTTP/1.1\r\n\r\n").unwrap();
         let mut out = String::new();
