@@ -64,6 +64,7 @@ fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
     let dir = temp("show");
     generate("small", "3", &dir);
     let png = dir.join("s000.png");
+    let glb = dir.join("s000.glb");
     let out = mpao(&[
         "world",
         "show",
@@ -72,6 +73,8 @@ fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
         "s000",
         "--out",
         png.to_str().unwrap(),
+        "--glb",
+        glb.to_str().unwrap(),
     ]);
     assert!(
         out.status.success(),
@@ -80,6 +83,13 @@ fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
     );
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
+    // The scene as glTF: a node per object.
+    let doc = glb_document(&std::fs::read(&glb).unwrap());
+    let world = mpao_world::io::load_world(&dir).unwrap();
+    for o in &world.scenes[0].objects {
+        let nodes = doc["nodes"].as_array().unwrap();
+        assert!(nodes.iter().any(|n| n["name"] == o.id.as_str()), "{}", o.id);
+    }
     let out = mpao(&[
         "world",
         "show",
@@ -114,17 +124,21 @@ fn show_writes_a_png_and_bad_inputs_fail_cleanly() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// `dir` holds a plan view: a GLB whose JSON chunk names the robot's links and one animation,
-/// and a page that inlines the viewer and asks for nothing over the network.
-fn assert_3d_view(dir: &Path) {
-    let glb = std::fs::read(dir.join("plan.glb")).expect("plan.glb written");
+/// The JSON chunk of a glTF binary, after checking its header.
+fn glb_document(glb: &[u8]) -> serde_json::Value {
     assert_eq!(&glb[..4], b"glTF");
     assert_eq!(
         u32::from_le_bytes(glb[8..12].try_into().unwrap()) as usize,
         glb.len()
     );
     let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
-    let doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    serde_json::from_slice(&glb[20..20 + json_len]).unwrap()
+}
+
+/// `dir` holds a plan view: a GLB whose JSON chunk names the robot's links and one animation,
+/// and a page that inlines the viewer and asks for nothing over the network.
+fn assert_3d_view(dir: &Path) {
+    let doc = glb_document(&std::fs::read(dir.join("plan.glb")).expect("plan.glb written"));
     let names: Vec<&str> = doc["nodes"]
         .as_array()
         .unwrap()
@@ -179,43 +193,6 @@ fn view_serves_the_page_on_loopback_and_refuses_a_directory_without_one() {
         reply.starts_with("HTTP/1.1 200") && reply.ends_with("<p>the plan</p>"),
         "{reply}"
     );
-}
-
-#[test]
-fn show_writes_a_scene_glb() {
-    let dir = temp("show-glb");
-    generate("small", "3", &dir);
-    let glb = dir.join("s000.glb");
-    let out = mpao(&[
-        "world",
-        "show",
-        dir.to_str().unwrap(),
-        "--scene",
-        "s000",
-        "--glb",
-        glb.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bytes = std::fs::read(&glb).unwrap();
-    assert_eq!(&bytes[..4], b"glTF");
-    let world = mpao_world::io::load_world(&dir).unwrap();
-    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
-    for o in &world.scenes[0].objects {
-        assert!(
-            doc["nodes"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .any(|n| n["name"] == o.id.as_str()),
-            "{}",
-            o.id
-        );
-    }
 }
 
 #[test]
