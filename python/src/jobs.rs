@@ -67,9 +67,10 @@ fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
 /// Labels all 7040 candidates of every object of the world in `world_dir` into `out`, as
 /// `mpao label` does (same files, byte for byte): resumable, `shard` `"i/n"` of a sharded run.
 /// `progress`, if given, is called with a dict per event: `{"event": "start", "todo", "in_shard"}`
-/// and `{"event": "labelled", "object", "seconds"}`. Returns `{"labelled", "in_shard"}`.
+/// and `{"event": "labelled", "object", "seconds"}`. `base_motion` is `"fixed"` (the paper) or
+/// `"holonomic"` (whole-body SeqIK). Returns `{"labelled", "in_shard"}`.
 #[pyfunction]
-#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None))]
+#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None, base_motion = "fixed"))]
 pub fn label<'py>(
     py: Python<'py>,
     world_dir: PathBuf,
@@ -78,7 +79,18 @@ pub fn label<'py>(
     substeps: usize,
     early_rejection: bool,
     progress: Option<Py<PyAny>>,
+    base_motion: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use mpao_decode::whole_body::BaseMotion;
+    let base_motion = match base_motion {
+        "fixed" => BaseMotion::Fixed,
+        "holonomic" => BaseMotion::Holonomic,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "base_motion: {other:?} is not \"fixed\" or \"holonomic\""
+            )))
+        }
+    };
     let shard = Shard::parse(shard).map_err(|e| PyValueError::new_err(format!("shard: {e}")))?;
     if !mpao_decode::SUBSTEPS_RANGE.contains(&substeps) {
         return Err(PyValueError::new_err(format!(
@@ -92,6 +104,7 @@ pub fn label<'py>(
         let settings = LabelSettings {
             substeps,
             early_rejection,
+            base_motion,
         };
         let job = LabelJob::prepare(&world, &world_dir, &theta, &out, shard, settings)
             .map_err(|e| WorldError::new_err(chain(&e)))?;

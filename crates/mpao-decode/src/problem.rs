@@ -49,22 +49,43 @@ impl Decoded {
 impl SeqikProblem {
     /// Decodes θ0 along the waypoints with SeqIK on `chain` and checks the plan against the path.
     pub fn decode_and_check(&self, chain: &SerialChain) -> Decoded {
+        self.decode_and_check_with(chain, None)
+    }
+
+    /// [`SeqikProblem::decode_and_check`], or with `whole_body` (a [`crate::whole_body`] chain
+    /// of `chain`) whole-body SeqIK: the trajectory's states are then `[dx, dy, dheading, q…]`
+    /// and the metric densifies the base's values as it does the joints'.
+    pub fn decode_and_check_with(
+        &self,
+        chain: &SerialChain,
+        whole_body: Option<&SerialChain>,
+    ) -> Decoded {
         let start = Instant::now();
-        let mut solver = IkSolver::new(chain, IkParams::default());
+        let solved = whole_body.unwrap_or(chain);
+        let mut solver = IkSolver::new(solved, IkParams::default());
         let mut trajectory = Vec::new();
         let params = SeqIkParams {
             substeps: self.substeps,
             ..SeqIkParams::default()
         };
-        let decoded = seqik(
-            &mut solver,
-            &params,
-            &self.theta0,
-            &self.waypoints,
-            &mut trajectory,
-        );
+        let decoded = match whole_body {
+            None => seqik(
+                &mut solver,
+                &params,
+                &self.theta0,
+                &self.waypoints,
+                &mut trajectory,
+            ),
+            Some(_) => crate::whole_body::seqik_whole_body(
+                &mut solver,
+                &params,
+                &self.theta0,
+                &self.waypoints,
+                &mut trajectory,
+            ),
+        };
         let evaluation = decoded.is_ok().then(|| {
-            PlanChecker::new(chain, self.tolerances).check(
+            PlanChecker::new(solved, self.tolerances).check(
                 &trajectory,
                 &self.path,
                 &mut NoCollisions,

@@ -38,6 +38,12 @@ pub enum BaseMotion {
 }
 
 impl BaseMotion {
+    /// Whether this is the paper's fixed base (files omit the field then, so their bytes are
+    /// those of files made before base motion existed).
+    pub fn is_fixed(&self) -> bool {
+        *self == Self::Fixed
+    }
+
     /// The name files and command lines use.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -83,6 +89,19 @@ pub fn whole_body_chain(
         },
     )?;
     SerialChain::from_urdf_str(&urdf, Some(NAMES.root), tip_link)
+}
+
+/// The whole-body chain of the built-in Panda when `motion` moves the base (`None`: fixed).
+pub fn panda_chain(motion: BaseMotion) -> Result<Option<SerialChain>, RobotError> {
+    match motion {
+        BaseMotion::Fixed => Ok(None),
+        BaseMotion::Holonomic => whole_body_chain(
+            mpao_robot::panda::URDF,
+            "panda_link0",
+            mpao_robot::panda::TCP_LINK,
+        )
+        .map(Some),
+    }
 }
 
 /// The step weights of a whole-body chain with `arm_dof` arm joints.

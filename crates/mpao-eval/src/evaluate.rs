@@ -167,6 +167,7 @@ pub fn evaluate_split(
             let target = TargetScene::new(scene, oi);
             let mut full_labeler = target.labeler(inputs.chain, inputs.model, inputs.theta);
             full_labeler.substeps = settings.substeps;
+            full_labeler.whole_body = inputs.whole_body;
             let full = full_labeler
                 .first_feasible(&mpao_search::search::fixed_order(settings.seed))
                 .0
@@ -192,8 +193,12 @@ pub fn evaluate_split(
                     };
                     let (tries, success, t_dev, r_dev) = match attempt.returned {
                         Some((spent, candidate, trajectory)) => {
+                            let whole_body = inputs
+                                .whole_body
+                                .filter(|_| proposer.follows_base_motion());
                             let verdict = judge(
                                 inputs.chain,
+                                whole_body,
                                 inputs.model,
                                 &target,
                                 &candidate,

@@ -68,6 +68,10 @@ pub struct EvalSettings {
 pub struct EvalInputs<'a> {
     /// The robot.
     pub chain: &'a SerialChain,
+    /// Its whole-body chain when the base moves during execution (the model's labels'
+    /// `base_motion`): MPAO, its ablations, Random Order, IK initialization and the full search
+    /// decode with it; `None`: the base stays fixed (the paper).
+    pub whole_body: Option<&'a SerialChain>,
     /// Its spheres.
     pub model: &'a SphereModel,
     /// The candidate set.

@@ -58,6 +58,11 @@ pub trait Proposer: Sync {
     fn judge_tolerances(&self) -> PlanTolerances {
         PlanTolerances::default()
     }
+    /// Whether its plans move the base when the inputs have a whole-body chain (their states
+    /// are then whole-body states).
+    fn follows_base_motion(&self) -> bool {
+        true
+    }
 }
 
 /// Where an order over Θ comes from.
@@ -111,6 +116,7 @@ impl Proposer for ThetaOrder<'_> {
             .observation
             .labeler(inputs.chain, inputs.model, q.index, inputs.theta);
         labeler.substeps = q.settings.substeps;
+        labeler.whole_body = inputs.whole_body;
         let (plan, tries) = first_passing_plan(&labeler, &order, q.settings.max_tries);
         let returned = plan.map(|p| {
             (
@@ -152,6 +158,7 @@ fn ik_initialization(q: &ObjectQuery<'_>) -> Option<Returned> {
         PlanTolerances::default(),
     );
     checker.set_substeps(settings.substeps);
+    checker.set_whole_body(inputs.whole_body);
     let ik = MobileIk::new(q.object, &checker.scene_waypoints()[0]).ok()?;
     let mut rng =
         rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, &q.object.id));
@@ -201,6 +208,11 @@ impl Proposer for Imitation<'_> {
         } else {
             PlanTolerances::default()
         }
+    }
+
+    /// The network regresses arm trajectories: its base stays at θ0's.
+    fn follows_base_motion(&self) -> bool {
+        false
     }
 }
 

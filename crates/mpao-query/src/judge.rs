@@ -7,9 +7,12 @@ use mpao_robot::SerialChain;
 use mpao_search::search::TargetScene;
 
 /// Checks `trajectory` from `candidate`'s base against the full scene of `target` at
-/// `tolerances`: everything but SeqIK (the plan is judged as returned).
+/// `tolerances`: everything but SeqIK (the plan is judged as returned). With `whole_body`, the
+/// trajectory's states are whole-body (`[dx, dy, dheading, q…]`) and the base column is checked
+/// where the base moved.
 pub fn judge(
     chain: &SerialChain,
+    whole_body: Option<&SerialChain>,
     model: &SphereModel,
     target: &TargetScene,
     candidate: &Candidate,
@@ -17,13 +20,14 @@ pub fn judge(
     tolerances: PlanTolerances,
 ) -> CandidateOutcome {
     let object = &target.scene.objects[target.index];
-    FeasibilityChecker::new(
+    let mut checker = FeasibilityChecker::new(
         chain,
         model,
         &target.collider,
         &target.scene,
         object,
         tolerances,
-    )
-    .check_trajectory(candidate, trajectory)
+    );
+    checker.set_whole_body(whole_body);
+    checker.check_trajectory(candidate, trajectory)
 }

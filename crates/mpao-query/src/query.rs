@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use mpao_check::{Candidate, SphereModel};
+use mpao_decode::whole_body::{self, BaseMotion};
 use mpao_decode::PlanTolerances;
 use mpao_rank::data::{input_of_view, view_seed};
 use mpao_rank::metrics::ranking;
@@ -90,8 +91,11 @@ pub struct PlanOutput {
     /// Its initial arm configuration θ0.
     pub arm: Option<Vec<f64>>,
     /// The plan: one 7-joint configuration per SeqIK target (the waypoints and the substeps
-    /// between them).
+    /// between them); with base motion, one `[dx, dy, dheading, q1…q7]` state per target, the
+    /// base's move in θ0's base frame first.
     pub trajectory: Vec<Vec<f64>>,
+    /// `fixed` or `holonomic`: whether the base moves during the plan (the model's labels').
+    pub base_motion: BaseMotion,
     /// SeqIK's IK solves per interval between waypoints: every `substeps`-th state of
     /// `trajectory` sits at a waypoint.
     pub substeps: usize,
@@ -200,8 +204,11 @@ fn query_view(
     let observe = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let substeps = ranker.info().options.seqik_substeps;
+    let base_motion = ranker.info().options.base_motion;
+    let whole_body = whole_body::panda_chain(base_motion)?;
     let mut labeler = observation.labeler(&chain, &model, index, theta);
     labeler.substeps = substeps;
+    labeler.whole_body = whole_body.as_ref();
     let (plan, tries) = first_passing_plan(&labeler, &order, settings.max_tries);
     let decode = t.elapsed().as_secs_f64();
     let mut output = PlanOutput {
@@ -217,6 +224,7 @@ fn query_view(
         arm: None,
         trajectory: Vec::new(),
         substeps,
+        base_motion,
         base_support: settings.base_support,
         full_check_feasible: None,
         full_check_failure: None,
@@ -236,6 +244,7 @@ fn query_view(
         let trajectory = &p.outcome.trajectory;
         let verdict = judge(
             &chain,
+            whole_body.as_ref(),
             &model,
             &target,
             &c,
@@ -245,7 +254,7 @@ fn query_view(
         output.candidate_index = Some(p.candidate);
         output.base = Some([c.x, c.y, c.height, c.yaw]);
         output.trajectory = trajectory
-            .chunks(chain.dof())
+            .chunks(whole_body.as_ref().unwrap_or(&chain).dof())
             .map(<[f64]>::to_vec)
             .collect();
         output.arm = Some(c.arm.clone());

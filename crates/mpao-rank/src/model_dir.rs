@@ -149,6 +149,15 @@ impl ModelDir {
         }
     }
 
+    /// How the base moved in the model's labels (fixed for a directory of priors only).
+    pub fn base_motion(&self) -> Result<mpao_decode::whole_body::BaseMotion, RankError> {
+        if self.has("model.json") {
+            Ok(self.info()?.options.base_motion)
+        } else {
+            Ok(mpao_decode::whole_body::BaseMotion::Fixed)
+        }
+    }
+
     /// The Θ the model ranks, checked against the hash `model.json` records; `None` for a model
     /// trained before models carried their Θ. A directory of priors only has its `theta.json`
     /// without a `model.json`.

@@ -1,6 +1,7 @@
 //! What a training run is set to and what it measured: the options and per-epoch metrics that
 //! `model.json` and the checkpoints record.
 
+use mpao_decode::whole_body::BaseMotion;
 use serde::{Deserialize, Serialize};
 
 use crate::input::Augmentation;
@@ -25,6 +26,10 @@ pub struct TrainOptions {
     /// before it was recorded were trained on labels of the default decoder.
     #[serde(default = "default_substeps")]
     pub seqik_substeps: usize,
+    /// How the base moved in the labels trained on (their manifest's `base_motion`): queries
+    /// with this model decode with the same base motion. Absent: fixed, the paper's.
+    #[serde(default, skip_serializing_if = "BaseMotion::is_fixed")]
+    pub base_motion: BaseMotion,
     /// Hash of the Θ the labels were made with ([`mpao_search::theta::ThetaSet::hash`]); the
     /// model directory holds that Θ as `theta.json`, and queries rank it, never another.
     /// `None` for models trained before it was recorded.
@@ -48,6 +53,7 @@ impl Default for TrainOptions {
             seed: 0,
             listwise_weight: 0.0,
             seqik_substeps: mpao_decode::DEFAULT_SUBSTEPS,
+            base_motion: BaseMotion::Fixed,
             theta_hash: None,
             labels_world_hash: None,
             augmentation: Augmentation::default(),

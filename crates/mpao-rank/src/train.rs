@@ -102,6 +102,16 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
             ),
         ));
     }
+    if state.options.base_motion != options.base_motion {
+        return Err(record_err(
+            &state_path,
+            format!(
+                "checkpoint was trained on labels with base motion {}, these have {}; use a new --out",
+                state.options.base_motion.as_str(),
+                options.base_motion.as_str()
+            ),
+        ));
+    }
     let (m, o) = epoch_files(dir, state.epochs_done);
     let record = ModuleRecord::load(&m).map_err(|e| crate::file_error(&m, e))?;
     let model = model

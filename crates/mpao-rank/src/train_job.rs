@@ -111,6 +111,7 @@ pub fn train_ranking(
     let prior = write_priors(world, labels, out)?.successes;
     let options = TrainOptions {
         seqik_substeps: substeps,
+        base_motion: labels.manifest().base_motion,
         theta_hash: Some(labels.manifest().theta.hash()),
         labels_world_hash: Some(labels.manifest().world_hash.clone()),
         ..settings.options.clone()

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::error::DatasetError;
 use crate::error::{format as format_err, io};
 use crate::label::{CandidateLabel, Reason};
+use mpao_decode::whole_body::BaseMotion;
 use crate::theta::{ThetaSet, COLS, FIRST_ROW, HEIGHTS, ROWS, SIZE, SPACING};
 
 /// The dataset manifest.
@@ -53,6 +54,10 @@ pub struct Manifest {
     /// set is made one way only.
     #[serde(default = "early_rejection_default")]
     pub early_rejection: bool,
+    /// How the base moved during execution (`mpao label --base-motion`; absent: fixed, the
+    /// paper's, so a fixed-base label set has the bytes it had before the field existed).
+    #[serde(default, skip_serializing_if = "BaseMotion::is_fixed")]
+    pub base_motion: BaseMotion,
     /// Every object of the world, in order.
     pub objects: Vec<String>,
     /// The world directory the labels were made from, as given (not part of the identity check).
@@ -90,9 +95,10 @@ impl Manifest {
         })
     }
 
-    /// The identity one object file of this dataset must carry.
+    /// The identity one object file of this dataset must carry (`base_motion` only when the
+    /// base moved).
     fn object_identity(&self, object: &str) -> BTreeMap<String, String> {
-        BTreeMap::from([
+        let mut identity = BTreeMap::from([
             ("format".to_string(), OBJECT_FORMAT.to_string()),
             ("object".to_string(), object.to_string()),
             ("world_hash".to_string(), self.world_hash.clone()),
@@ -105,7 +111,16 @@ impl Manifest {
                 "early_rejection".to_string(),
                 self.early_rejection.to_string(),
             ),
-        ])
+        ]);
+        self.add_base_motion(&mut identity);
+        identity
+    }
+
+    /// Adds `base_motion` to a file identity when the base moved.
+    fn add_base_motion(&self, identity: &mut BTreeMap<String, String>) {
+        if !self.base_motion.is_fixed() {
+            identity.insert("base_motion".into(), self.base_motion.as_str().into());
+        }
     }
 
     /// A manifest for `objects` labelled against a world with hash `world_hash` by SeqIK with
@@ -129,6 +144,7 @@ impl Manifest {
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
             seqik_substeps,
             early_rejection: true,
+            base_motion: BaseMotion::Fixed,
             objects,
             world_dir: None,
         }
@@ -292,14 +308,16 @@ pub fn read_object_of(
         "world_hash",
         "theta_hash",
         "seqik_substeps",
+        "base_motion",
     ] {
-        let (got, want) = (recorded.get(key), &expected[key]);
-        if got != Some(want) {
+        let (got, want) = (recorded.get(key), expected.get(key));
+        if got != want {
+            let fixed = || "nothing (fixed base)".to_string();
             return Err(DatasetError::Mismatch {
                 path: path.clone(),
                 what: format!("an object file whose `{key}` is not this dataset's"),
-                recorded: got.cloned().unwrap_or_else(|| "nothing".into()),
-                expected: want.clone(),
+                recorded: got.cloned().unwrap_or_else(fixed),
+                expected: want.cloned().unwrap_or_else(fixed),
                 advice: "it was made for another world, Θ or SeqIK (or before files recorded it): delete it and rerun `mpao label`".into(),
             });
         }
@@ -455,7 +473,7 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
         all.extend(read_object_of(dir, &manifest, o)?);
     }
     let path = dir.join("labels.safetensors");
-    let identity = BTreeMap::from([
+    let mut identity = BTreeMap::from([
         ("format".to_string(), "mpao-labels".to_string()),
         ("world_hash".to_string(), manifest.world_hash.clone()),
         ("theta_hash".to_string(), manifest.theta.hash()),
@@ -464,6 +482,7 @@ pub fn merge(dir: &Path) -> Result<usize, DatasetError> {
             manifest.seqik_substeps.to_string(),
         ),
     ]);
+    manifest.add_base_motion(&mut identity);
     let bytes = serialize(Some(manifest.objects.len()), tensors(&all), identity, &path)?;
     write_atomic(&path, &bytes)?;
     Ok(manifest.objects.len())
@@ -494,5 +513,44 @@ mod tests {
         let older: Manifest = serde_json::from_value(older).unwrap();
         assert_eq!(older.seqik_substeps, 1);
         assert_ne!(older, manifest);
+    }
+
+    /// A fixed-base manifest and object file carry no `base_motion` (their bytes are those of
+    /// label sets made before base motion); a holonomic one records it, and its object files are
+    /// refused by a fixed-base dataset.
+    #[test]
+    fn base_motion_is_recorded_only_when_the_base_moves_and_never_mixed() {
+        let theta = ThetaSet {
+            arms: vec![vec![0.0; 7]],
+            provenance: "test".into(),
+        };
+        let fixed = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()], 3);
+        let text = serde_json::to_string(&fixed).unwrap();
+        assert!(!text.contains("base_motion"), "{text}");
+        let mut moving = fixed.clone();
+        moving.base_motion = BaseMotion::Holonomic;
+        let text = serde_json::to_string(&moving).unwrap();
+        assert!(text.contains("\"base_motion\":\"holonomic\""), "{text}");
+        assert_eq!(serde_json::from_str::<Manifest>(&text).unwrap(), moving);
+        assert!(!fixed.object_identity("s000_o000").contains_key("base_motion"));
+
+        let dir = std::env::temp_dir().join(format!("mpao_base_motion_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let labels = vec![
+            CandidateLabel {
+                reason: Reason::Feasible,
+                translation_deviation: 0.001,
+                rotation_deviation: 0.002,
+            };
+            SIZE
+        ];
+        write_object(&dir, &moving, "s000_o000", &labels).unwrap();
+        assert_eq!(read_object_of(&dir, &moving, "s000_o000").unwrap(), labels);
+        let refused = read_object_of(&dir, &fixed, "s000_o000").unwrap_err().to_string();
+        assert!(refused.contains("base_motion") && refused.contains("holonomic"), "{refused}");
+        write_object(&dir, &fixed, "s000_o000", &labels).unwrap();
+        let refused = read_object_of(&dir, &moving, "s000_o000").unwrap_err().to_string();
+        assert!(refused.contains("fixed base"), "{refused}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -15,6 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use mpao_check::SphereModel;
+use mpao_decode::whole_body::{self, BaseMotion};
 use mpao_robot::SerialChain;
 use mpao_world::World;
 
@@ -66,6 +67,8 @@ pub struct LabelSettings {
     /// Skip candidates that cannot pass before decoding them (the feasibility labels are
     /// identical either way; the failure reasons of rejected candidates differ).
     pub early_rejection: bool,
+    /// Whether the base moves during execution (whole-body SeqIK; recorded in the manifest).
+    pub base_motion: BaseMotion,
 }
 
 /// What a job reports as it goes.
@@ -124,6 +127,7 @@ impl<'w> LabelJob<'w> {
             settings.substeps,
         );
         manifest.early_rejection = settings.early_rejection;
+        manifest.base_motion = settings.base_motion;
         let manifest_path = out.join("manifest.json");
         if manifest_path.exists() {
             let mut existing = Manifest::read(out)?;
@@ -188,6 +192,9 @@ impl<'w> LabelJob<'w> {
         model: &SphereModel,
         mut report: impl FnMut(LabelEvent<'_>),
     ) -> Result<(), DatasetError> {
+        let whole_body = whole_body::panda_chain(self.settings.base_motion).map_err(|e| {
+            crate::error::caused(&self.out, "cannot build the whole-body chain", e)
+        })?;
         let shard = self.shard_objects();
         let todo: Vec<(usize, usize)> = shard
             .iter()
@@ -210,6 +217,7 @@ impl<'w> LabelJob<'w> {
             let mut labeler = target.labeler(chain, model, &self.manifest.theta);
             labeler.early_rejection = self.settings.early_rejection;
             labeler.substeps = self.settings.substeps;
+            labeler.whole_body = whole_body.as_ref();
             let labels = labeler.label_all();
             let seconds = start.elapsed().as_secs_f64();
             dataset::write_object(&self.out, &self.manifest, &object.id, &labels)?;
@@ -255,6 +263,13 @@ fn manifest_differences(existing: &Manifest, now: &Manifest) -> Vec<String> {
             existing.seqik_substeps, now.seqik_substeps
         ));
     }
+    if existing.base_motion != now.base_motion {
+        out.push(format!(
+            "with base motion {} (this run: {})",
+            existing.base_motion.as_str(),
+            now.base_motion.as_str()
+        ));
+    }
     if existing.code_version != now.code_version {
         out.push(format!(
             "by another mpao version (code_version {} vs {})",
@@ -290,5 +305,20 @@ mod tests {
         let s = Shard { index: 1, count: 3 };
         let held: Vec<usize> = (0..9).filter(|k| s.holds(*k)).collect();
         assert_eq!(held, vec![1, 4, 7]);
+    }
+
+    #[test]
+    fn a_directory_labelled_with_another_base_motion_is_named_as_such() {
+        let theta = ThetaSet {
+            arms: vec![vec![0.0; 7]],
+            provenance: "test".into(),
+        };
+        let fixed = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()], 3);
+        let mut moving = fixed.clone();
+        moving.base_motion = BaseMotion::Holonomic;
+        assert_eq!(
+            manifest_differences(&fixed, &moving),
+            vec!["with base motion fixed (this run: holonomic)".to_string()]
+        );
     }
 }

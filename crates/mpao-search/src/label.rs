@@ -3,6 +3,7 @@
 
 use mpao_check::feasibility::CandidateFailure;
 use mpao_check::{BaseModel, Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_decode::whole_body::{BASE_REACH, MAX_BASE_STEP, MAX_HEADING_STEP};
 use mpao_decode::{IkFailure, PlanFailure, PlanTolerances, StateViolation};
 use mpao_robot::{JointKind, SerialChain};
 use mpao_world::{ArticulatedObject, OrientedBox, Scene};
@@ -167,6 +168,32 @@ pub fn waypoint_out_of_reach(
         .any(|w| (w.translation.vector - anchor).norm_squared() > r_sq)
 }
 
+/// [`waypoint_out_of_reach`] when the base moves during execution (whole-body SeqIK with
+/// `substeps` per interval): by waypoint `k` SeqIK has solved `1 + k · substeps` IK targets, each
+/// moving the base at most [`MAX_BASE_STEP`] along x and y and [`MAX_HEADING_STEP`] in heading
+/// (hard joint bounds), so the reach sphere's centre has moved at most that many steps' travel —
+/// √2 · `MAX_BASE_STEP` each, plus the arc its offset from the heading axis sweeps — and the
+/// sphere grows by that much. A waypoint beyond it cannot be reached: the rejection never
+/// changes a label.
+pub fn waypoint_out_of_moving_reach(
+    reach: &(Vector3<f64>, f64),
+    waypoints: &[mpao_robot::pose::Pose],
+    candidate: &Candidate,
+    substeps: usize,
+) -> bool {
+    let anchor = candidate
+        .scene_from_base()
+        .transform_point(&reach.0.into())
+        .coords;
+    let lever = reach.0.xy().norm();
+    waypoints.iter().enumerate().any(|(k, w)| {
+        let targets = (1 + k * substeps) as f64;
+        let travel = (targets * MAX_BASE_STEP).min(BASE_REACH) * std::f64::consts::SQRT_2
+            + lever * (targets * MAX_HEADING_STEP).min(std::f64::consts::PI);
+        (w.translation.vector - anchor).norm() > reach.1 + travel
+    })
+}
+
 /// What a query spent: the candidates it decoded (its tries) and the ones it looked at.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct Tries {
@@ -270,11 +297,15 @@ impl<'a> ObjectLabeler<'a> {
         checker
     }
 
-    /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base.
-    /// Never with base motion: the base may carry the arm toward a far waypoint.
+    /// Whether some waypoint lies outside the arm's reach sphere from this candidate's base
+    /// (with base motion, from wherever the base can have gone by then).
     fn out_of_reach(&self, checker: &FeasibilityChecker<'a>, candidate: &Candidate) -> bool {
-        !checker.base_moves()
-            && waypoint_out_of_reach(&self.reach, checker.scene_waypoints(), candidate)
+        let waypoints = checker.scene_waypoints();
+        if checker.base_moves() {
+            waypoint_out_of_moving_reach(&self.reach, waypoints, candidate, self.substeps)
+        } else {
+            waypoint_out_of_reach(&self.reach, waypoints, candidate)
+        }
     }
 
     /// Labels one candidate with a checker made by [`ObjectLabeler::checker`].

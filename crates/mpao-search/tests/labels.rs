@@ -221,3 +221,78 @@ fn the_query_walk_skips_what_is_ruled_out_before_decoding() {
     assert!(skipped > 100, "only {skipped} candidates ruled out");
     assert!(found > 0, "no object had a feasible candidate");
 }
+
+/// With base motion, a tip reached after `t` IK targets — the base within `t` bounded steps of
+/// θ0's — lies inside the grown reach sphere that `waypoint_out_of_moving_reach` tests.
+#[test]
+fn the_moving_reach_bound_contains_every_tip_the_bounded_base_can_carry() {
+    use mpao_decode::whole_body::{self, MAX_BASE_STEP, MAX_HEADING_STEP};
+    use mpao_search::label::waypoint_out_of_moving_reach;
+    let arm = panda::chain(panda::TCP_LINK).unwrap();
+    let body = whole_body::panda_chain(whole_body::BaseMotion::Holonomic)
+        .unwrap()
+        .unwrap();
+    let reach = reach_bound(&arm);
+    let world = generate_world(Preset::Small, 2);
+    let object = &world.scenes[0].objects[0];
+    let candidate = mpao_check::Candidate::facing(object, 0.3, -0.2, 0.4, panda::READY.to_vec());
+    let mut data = KinematicsData::new(&body);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    let substeps = 3;
+    for _ in 0..5000 {
+        let k = rng.random_range(0..10usize);
+        let targets = (1 + k * substeps) as f64;
+        let t = targets * MAX_BASE_STEP;
+        let h = (targets * MAX_HEADING_STEP).min(std::f64::consts::PI);
+        let mut q = vec![
+            rng.random_range(-t..=t),
+            rng.random_range(-t..=t),
+            rng.random_range(-h..=h),
+        ];
+        q.extend(arm.joints().iter().map(|j| rng.random_range(j.lower..=j.upper)));
+        body.forward_kinematics(&mut data, &q);
+        let tip = candidate.scene_from_base() * data.tip();
+        // The tip as waypoint k of ten (the others at the base's anchor, always inside).
+        let anchor = candidate.scene_from_base() * mpao_robot::Pose::from_parts(
+            nalgebra::Translation3::from(reach.0),
+            nalgebra::Rotation3::identity(),
+        );
+        let mut waypoints = vec![anchor; 10];
+        waypoints[k] = tip;
+        assert!(
+            !waypoint_out_of_moving_reach(&reach, &waypoints, &candidate, substeps),
+            "waypoint {k} reached from base move {:?} is called out of reach",
+            &q[..3]
+        );
+    }
+}
+
+/// With base motion too, the early rejection never changes whether a candidate is feasible, and
+/// it still prunes.
+#[test]
+fn early_rejection_with_base_motion_never_changes_feasibility() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let model = SphereModel::panda(&chain).unwrap();
+    let body = mpao_decode::whole_body::panda_chain(mpao_decode::whole_body::BaseMotion::Holonomic)
+        .unwrap()
+        .unwrap();
+    let world = generate_world(Preset::Small, 2);
+    let theta = theta(&chain);
+    let scene = &world.scenes[0];
+    let (mut rejected, mut feasible) = (0, 0);
+    for index in 0..2 {
+        let target = TargetScene::new(scene, index);
+        let mut labeler = target.labeler(&chain, &model, &theta);
+        labeler.whole_body = Some(&body);
+        let fast = labeler.label_all();
+        labeler.early_rejection = false;
+        let slow = labeler.label_all();
+        for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
+            assert_eq!(a.feasible(), b.feasible(), "object {index} candidate {i}");
+        }
+        rejected += fast.iter().filter(|l| l.reason == Reason::OutOfReach).count();
+        feasible += fast.iter().filter(|l| l.feasible()).count();
+    }
+    assert!(rejected > 1000, "only {rejected} rejected early");
+    assert!(feasible > 0, "no feasible candidate to compare");
+}

@@ -317,6 +317,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         json: false,
         no_base_support: false,
         per_type: None,
+        base_motion: None,
     })?;
     // Picture one returned plan: the first test object MPAO solved.
     let theta = super::search::load_or_select_theta(&world, &world_dir)?;
@@ -404,6 +405,7 @@ fn label_world(
     let settings = LabelSettings {
         substeps: mpao_decode::DEFAULT_SUBSTEPS,
         early_rejection: true,
+        base_motion: mpao_decode::whole_body::BaseMotion::Fixed,
     };
     let job = LabelJob::prepare(world, world_dir, &theta, labels_dir, Shard::ALL, settings)?;
     let chain = panda::chain(panda::TCP_LINK)?;

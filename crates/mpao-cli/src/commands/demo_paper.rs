@@ -49,6 +49,7 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
         json: false,
         no_base_support: false,
         per_type: Some(per_type),
+        base_motion: None,
     })?;
     let pictured = report
         .results

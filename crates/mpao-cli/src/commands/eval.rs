@@ -57,6 +57,10 @@ pub struct EvalArgs {
     /// paper's internal check), without the base support under surfaces seen from above.
     #[arg(long)]
     pub(crate) no_base_support: bool,
+    /// Whether the base moves during execution: the model's labels decide (`mpao label
+    /// --base-motion`); given, it must agree with them. The imitation baseline's base stays fixed.
+    #[arg(long, value_enum)]
+    pub(crate) base_motion: Option<super::BaseMotionArg>,
 }
 
 /// `--methods` values: each a Fig. 6 method.
@@ -202,6 +206,8 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     };
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
+    let base_motion = super::model_base_motion(args.base_motion, model_dir.as_ref())?;
+    let whole_body = mpao_decode::whole_body::panda_chain(base_motion)?;
     let n = match args.per_type {
         Some(k) => mpao_eval::sample_per_type(&world, split, k).len(),
         None => mpao_rank::data::objects_of(&world, split).len(),
@@ -210,6 +216,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let start = Instant::now();
     let inputs = EvalInputs {
         chain: &chain,
+        whole_body: whole_body.as_ref(),
         model: &model,
         theta: &theta,
         ranker: ranker.as_ref(),
@@ -236,7 +243,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let command = format!(
-        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}",
+        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}{}",
         args.world.display(),
         split.as_str(),
         args.model
@@ -257,6 +264,11 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
             " --no-base-support"
         } else {
             ""
+        },
+        if base_motion.is_fixed() {
+            String::new()
+        } else {
+            format!(" --base-motion {}", base_motion.as_str())
         }
     );
     let md = markdown(&curves, &full, &command);
@@ -270,7 +282,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     write(
         "eval.json",
         &serde_json::to_string_pretty(&serde_json::json!({
-            "command": command, "seconds": seconds, "seqik_substeps": substeps, "base_support": settings.base_support, "curves": curves, "results": results, "full_search": full,
+            "command": command, "seconds": seconds, "seqik_substeps": substeps, "base_motion": base_motion, "base_support": settings.base_support, "curves": curves, "results": results, "full_search": full,
         }))?,
     )?;
     plots(&curves, &full, &args.out)?;

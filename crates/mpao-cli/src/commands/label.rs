@@ -79,6 +79,11 @@ pub struct LabelRunArgs {
     /// waypoint); recorded in the manifest.
     #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
     pub(crate) seqik_substeps: usize,
+    /// Whether the base moves during execution (holonomic: whole-body SeqIK, the base column
+    /// checked where it moves); recorded in the manifest, and models trained on the labels
+    /// decode with it.
+    #[arg(long, value_enum, default_value_t)]
+    pub(crate) base_motion: super::BaseMotionArg,
 }
 
 /// Runs `mpao label …`.
@@ -110,6 +115,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
     let settings = LabelSettings {
         substeps: a.seqik_substeps,
         early_rejection: !a.no_early_rejection,
+        base_motion: a.base_motion.motion(),
     };
     let job = LabelJob::prepare(&world, &world_dir, &theta, &out, a.shard, settings)?;
     let chain = panda::chain(panda::TCP_LINK)?;

@@ -97,16 +97,44 @@ impl BaseModelArg {
     }
 }
 
+impl BaseMotionArg {
+    /// The library's base motion.
+    pub fn motion(self) -> mpao_decode::whole_body::BaseMotion {
+        match self {
+            Self::Fixed => mpao_decode::whole_body::BaseMotion::Fixed,
+            Self::Holonomic => mpao_decode::whole_body::BaseMotion::Holonomic,
+        }
+    }
+}
+
+/// The base motion a command with a model decodes with: the one the model's labels were made
+/// with; `flag`, when given, must agree (a ranking learnt for one decoder is not mixed with
+/// another). Without a model, `flag` or fixed.
+pub(crate) fn model_base_motion(
+    flag: Option<BaseMotionArg>,
+    model: Option<&mpao_rank::model_dir::ModelDir>,
+) -> anyhow::Result<mpao_decode::whole_body::BaseMotion> {
+    let asked = flag.map(BaseMotionArg::motion);
+    let Some(dir) = model else {
+        return Ok(asked.unwrap_or_default());
+    };
+    let trained = dir.base_motion()?;
+    match asked {
+        Some(a) if a != trained => anyhow::bail!(
+            "--base-motion {}: the model in {} was trained on labels with base motion {}; use --base-motion {} or a model trained on `mpao label --base-motion {}` labels",
+            a.as_str(),
+            dir.describe(),
+            trained.as_str(),
+            trained.as_str(),
+            a.as_str()
+        ),
+        _ => Ok(trained),
+    }
+}
+
 /// The whole-body chain of the built-in Panda, when `motion` asks for one.
 pub(crate) fn whole_body_chain(
     motion: BaseMotionArg,
 ) -> anyhow::Result<Option<mpao_robot::SerialChain>> {
-    Ok(match motion {
-        BaseMotionArg::Fixed => None,
-        BaseMotionArg::Holonomic => Some(mpao_decode::whole_body::whole_body_chain(
-            mpao_robot::panda::URDF,
-            "panda_link0",
-            mpao_robot::panda::TCP_LINK,
-        )?),
-    })
+    Ok(mpao_decode::whole_body::panda_chain(motion.motion())?)
 }

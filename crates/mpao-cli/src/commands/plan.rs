@@ -55,6 +55,10 @@ pub struct PlanArgs {
     /// paper's internal check), without the base support under surfaces seen from above.
     #[arg(long)]
     pub(crate) no_base_support: bool,
+    /// Whether the base moves during execution: the model's labels decide (`mpao label
+    /// --base-motion`); given, it must agree with them.
+    #[arg(long, value_enum)]
+    pub(crate) base_motion: Option<super::BaseMotionArg>,
 }
 
 /// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
@@ -100,7 +104,7 @@ pub fn write_pictures(
             super::view::PlanToDraw {
                 candidate: c,
                 trajectory: &run.output.trajectory,
-                base_moves: false,
+                base_moves: !run.output.base_motion.is_fixed(),
                 feasible: run.output.full_check_feasible,
                 title: format!(
                     "mpao plan: {} after {} tries",
@@ -129,6 +133,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let world = load_world(&args.world)
         .with_context(|| format!("loading the world in {}", args.world.display()))?;
     let model_dir = ModelDir::or_shipped(args.model.as_deref());
+    super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
     let theta = theta_for_model(&args.world, &model_dir)?;
     let run = run_query(

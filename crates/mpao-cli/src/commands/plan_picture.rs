@@ -39,8 +39,6 @@ pub fn draw_plan_states(
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let task = scene_task_path(object);
-    let scene_from_base = candidate.scene_from_base();
-    let base_box = candidate.base_box(&BaseBox::default());
     let (w, hgt) = (480u32, 360u32);
     let camera = picture_camera(scene, object, Some(candidate), w, hgt);
     let n = trajectory.len();
@@ -56,7 +54,16 @@ pub fn draw_plan_states(
     let mut data = KinematicsData::new(&chain);
     let mut posed = PosedSpheres::new(&model);
     for (slot, &k) in picks.iter().enumerate() {
-        let q = &trajectory[k];
+        // A whole-body state is `[dx, dy, dheading, q…]`: the base's move, then the arm.
+        let state = &trajectory[k];
+        let (start_from_base, q) = match state.len().checked_sub(chain.dof()) {
+            Some(mpao_decode::whole_body::BASE_DOF) => (
+                mpao_decode::whole_body::start_from_base(state),
+                &state[mpao_decode::whole_body::BASE_DOF..],
+            ),
+            _ => (mpao_robot::Pose::identity(), &state[..]),
+        };
+        let (scene_from_base, base_box) = candidate.moved(&start_from_base, &BaseBox::default());
         chain.forward_kinematics(&mut data, q);
         let tip = scene_from_base * data.tip();
         let articulation = task.deviation(&tip).parameter;

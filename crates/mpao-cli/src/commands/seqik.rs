@@ -32,6 +32,11 @@ use crate::robot_arg::RobotArgs;
 pub struct SeqikArgs {
     #[command(flatten)]
     robot: RobotArgs,
+    /// Whether the base moves during execution (holonomic: whole-body SeqIK; each state of the
+    /// trajectory is then `[dx, dy, dheading, q1…qn]`, the base's move in θ0's base frame, and
+    /// the metric bounds the base's steps by 0.01 m / 0.01 rad as it bounds the joints').
+    #[arg(long, value_enum, default_value_t)]
+    base_motion: super::BaseMotionArg,
 }
 
 /// The JSON written by `mpao seqik` (also used by `mpao demo --json`).
@@ -61,6 +66,8 @@ pub struct SeqikOutput {
     pub failure: Option<serde_json::Value>,
     /// Wall time of decoding plus checking (µs).
     pub micros: f64,
+    /// `fixed` or `holonomic`.
+    pub base_motion: mpao_decode::whole_body::BaseMotion,
 }
 
 /// Runs `mpao seqik`.
@@ -73,23 +80,37 @@ pub fn run(args: SeqikArgs) -> Result<()> {
     let value: serde_json::Value =
         serde_json::from_str(&text).context("stdin: the problem is not valid JSON")?;
     let problem = parse_problem(&value, &chain)?;
-    let output = decode_and_check(&chain, &problem);
+    let whole_body = args.robot.load_whole_body(args.base_motion.motion(), &chain)?;
+    let output = decode_and_check_with(&chain, whole_body.as_ref(), &problem);
     println!("{}", serde_json::to_string(&output)?);
     Ok(())
 }
 
 /// Decodes a problem with SeqIK and runs the world-free metric on the result.
 pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOutput {
-    let decoded = problem.decode_and_check(chain);
-    output_of(
-        chain.dof(),
+    decode_and_check_with(chain, None, problem)
+}
+
+/// [`decode_and_check`], with whole-body SeqIK when `whole_body` is given.
+pub fn decode_and_check_with(
+    chain: &SerialChain,
+    whole_body: Option<&SerialChain>,
+    problem: &SeqikProblem,
+) -> SeqikOutput {
+    let decoded = problem.decode_and_check_with(chain, whole_body);
+    let mut output = output_of(
+        whole_body.unwrap_or(chain).dof(),
         problem.waypoints.len(),
         problem.substeps,
         decoded.trajectory,
         decoded.seqik_failure,
         decoded.evaluation,
         decoded.micros,
-    )
+    );
+    if whole_body.is_some() {
+        output.base_motion = mpao_decode::whole_body::BaseMotion::Holonomic;
+    }
+    output
 }
 
 fn output_of(
@@ -119,6 +140,7 @@ fn output_of(
         goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
         failure,
         micros,
+        base_motion: mpao_decode::whole_body::BaseMotion::Fixed,
     }
 }
 

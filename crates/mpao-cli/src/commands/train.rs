@@ -156,6 +156,14 @@ pub fn run(args: TrainArgs) -> Result<()> {
         return Ok(());
     }
     if args.kind == KindArg::Imitation {
+        let motion = labels.manifest().base_motion;
+        if !motion.is_fixed() {
+            bail!(
+                "--kind imitation: {} records base motion {}; the imitation baseline regresses arm trajectories of a fixed base (label with `--base-motion fixed`)",
+                args.data.join("manifest.json").display(),
+                motion.as_str()
+            );
+        }
         return train_imitation_cli(&args, config, &world, &labels, substeps);
     }
     let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
