@@ -146,9 +146,11 @@ def label(
     substeps: int = 3,
     early_rejection: bool = True,
     progress: Optional[Callable[[dict[str, Any]], None]] = None,
+    base_motion: str = "fixed",
 ) -> dict[str, int]:
     """Labels every candidate of every object as ``mpao label`` does (resumable, shardable);
-    ``progress`` gets ``{"event": "start"|"labelled", …}``. Returns ``labelled`` and ``in_shard``."""
+    ``progress`` gets ``{"event": "start"|"labelled", …}``; ``base_motion`` is ``"fixed"`` or
+    ``"holonomic"`` (``--base-motion``). Returns ``labelled`` and ``in_shard``."""
 
 def train(
     data: Union[str, PathLike[str]],

@@ -70,12 +70,18 @@ fn rgb_image(rgb: &Bound<'_, PyAny>) -> PyResult<(Vec<[u8; 3]>, usize, usize)> {
 }
 
 /// The query's outcome as a dict (`mpao plan --json`'s fields), its `trajectory` an array
-/// `(states, 7)`, with the `view` it saw and the `scores` `(40, 11, 16)`.
+/// `(states, 7)` (`(states, 10)`, the base's move first, for a model trained with base motion),
+/// with the `view` it saw and the `scores` `(40, 11, 16)`.
 fn run_dict<'py>(py: Python<'py>, run: &QueryRun) -> PyResult<Bound<'py, PyDict>> {
     let json = serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
     let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
     let flat: Vec<f64> = run.output.trajectory.iter().flatten().copied().collect();
-    out.set_item("trajectory", matrix_array(py, flat, panda::DOF))?;
+    let width = if run.output.base_motion.is_fixed() {
+        panda::DOF
+    } else {
+        panda::DOF + mpao_decode::whole_body::BASE_DOF
+    };
+    out.set_item("trajectory", matrix_array(py, flat, width))?;
     out.set_item("scores", scores_array(py, &run.scores))?;
     out.set_item("view_images", view_dict(py, &run.view)?)?;
     Ok(out)

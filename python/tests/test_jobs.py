@@ -5,6 +5,8 @@ import filecmp
 import json
 import struct
 
+import pytest
+
 import mpao
 
 
@@ -49,3 +51,21 @@ def test_label_and_train_equal_the_cli(small_world_dir, cli, tmp_path):
     world = mpao.World.load(small_world_dir)
     result = mpao.Model.load(model_py).plan(world, world.objects[0]["id"])
     assert result["tries"] >= 1
+
+
+def test_label_with_base_motion_writes_what_the_cli_writes(small_world_dir, cli, tmp_path):
+    ours = tmp_path / "moving_py"
+    done = mpao.label(small_world_dir, ours, shard="0/11", base_motion="holonomic")
+    assert done == {"labelled": 4, "in_shard": 4}
+    assert json.loads((ours / "manifest.json").read_text())["base_motion"] == "holonomic"
+    theirs = tmp_path / "moving_cli"
+    cli(["label", "--world", str(small_world_dir), "--out", str(theirs), "--shard", "0/11", "--base-motion", "holonomic"])
+    objects = sorted(p.name for p in (ours / "objects").iterdir())
+    match, mismatch, errors = filecmp.cmpfiles(ours / "objects", theirs / "objects", objects, shallow=False)
+    assert mismatch == [] and errors == [] and len(match) == 4
+
+
+def test_an_unknown_base_motion_is_refused_by_name(small_world_dir, tmp_path):
+    with pytest.raises(ValueError, match="base_motion.*sideways"):
+        mpao.label(small_world_dir, tmp_path / "never", base_motion="sideways")
+    assert not (tmp_path / "never").exists()

@@ -38,6 +38,8 @@ enum Command {
     },
     /// Render RGB-D views of one object (RGB with the target marker, depth, ids, camera JSON).
     Render(commands::render::RenderArgs),
+    /// The articulated part under a pixel of an RGB-D frame (`detect eval`: against a world).
+    Detect(commands::detect::DetectArgs),
     /// Annotations: lift a 2D annotation to a 3D articulated object with a view's depth.
     Annotate {
         #[command(subcommand)]
@@ -114,6 +116,7 @@ fn main() -> ExitCode {
         Command::World { command } => commands::world::run(command),
         Command::Render(args) => commands::render::run(args),
         Command::Annotate { command } => commands::annotate::run(command),
+        Command::Detect(args) => commands::detect::run(args),
         Command::Check(args) => commands::check::run(args),
         Command::Theta { command } => commands::search::run_theta(command),
         Command::Search(args) => commands::search::run_search(args),

@@ -30,14 +30,20 @@ impl RobotArgs {
         match (&self.robot, motion) {
             (_, BaseMotion::Fixed) => Ok(None),
             (None, _) if self.link == panda::TCP_LINK => Ok(panda_chain(motion)?),
-            (None, _) => Ok(Some(whole_body_chain(panda::URDF, "panda_link0", &self.link)?)),
+            (None, _) => Ok(Some(whole_body_chain(
+                panda::URDF,
+                "panda_link0",
+                &self.link,
+            )?)),
             (Some(path), _) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("--robot {}", path.display()))?;
                 let root = &arm.frames()[0].name;
-                Ok(Some(whole_body_chain(&text, root, &self.link).with_context(
-                    || format!("--robot {}: adding a planar base", path.display()),
-                )?))
+                Ok(Some(
+                    whole_body_chain(&text, root, &self.link).with_context(|| {
+                        format!("--robot {}: adding a planar base", path.display())
+                    })?,
+                ))
             }
         }
     }

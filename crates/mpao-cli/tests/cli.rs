@@ -207,6 +207,46 @@ mod seqik_cli {
         assert_eq!(rec["failure"]["stage"], "path_deviation", "{rec}");
     }
 
+    /// The hand at the ready pose turns 90° about a vertical hinge 0.8 m to its left: the grasp
+    /// ends 1.1 m out, beyond the Panda's reach, so only whole-body SeqIK opens it.
+    #[test]
+    fn a_door_beyond_the_arms_reach_opens_only_with_base_motion() {
+        use mpao_robot::{panda, KinematicsData};
+        let arm = panda::chain(panda::TCP_LINK).unwrap();
+        let mut data = KinematicsData::new(&arm);
+        arm.forward_kinematics(&mut data, &panda::READY);
+        let start = data.tip();
+        let t = start.translation.vector;
+        let r = start.rotation.matrix();
+        let rows: Vec<[f64; 3]> = (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect();
+        let doc = serde_json::json!({
+            "theta0": panda::READY.to_vec(),
+            "path": {"kind": "arc",
+                     "start": {"translation": [t.x, t.y, t.z], "rotation": rows},
+                     "axis_point": [t.x, t.y + 0.8, t.z], "axis_direction": [0, 0, 1],
+                     "angle": std::f64::consts::FRAC_PI_2}
+        })
+        .to_string();
+        let fixed = &json_lines(&mpao(&["seqik"], &doc))[0];
+        assert_eq!(fixed["success"], false, "{fixed}");
+        assert_eq!(fixed["base_motion"], "fixed");
+        let out = mpao(&["seqik", "--base-motion", "holonomic"], &doc);
+        let moving = &json_lines(&out)[0];
+        assert_eq!(moving["success"], true, "{moving}");
+        assert_eq!(moving["base_motion"], "holonomic");
+        let states = moving["trajectory"].as_array().unwrap();
+        assert_eq!(states.len(), 28);
+        // Each state is the base's move (x, y, heading) then the 7 joints; the base moved.
+        assert!(states.iter().all(|q| q.as_array().unwrap().len() == 10));
+        let last = states.last().unwrap().as_array().unwrap();
+        let moved = last[0].as_f64().unwrap().hypot(last[1].as_f64().unwrap());
+        assert!(moved > 0.1, "the base moved {moved} m");
+        assert!(moving["max_translation_deviation_m"].as_f64().unwrap() < 0.01);
+        let bad = mpao(&["seqik", "--base-motion", "sideways"], &doc);
+        assert_eq!(bad.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&bad.stderr).contains("holonomic"));
+    }
+
     #[test]
     fn malformed_problems_say_which_field() {
         for (doc, needle) in [

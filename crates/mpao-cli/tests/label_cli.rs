@@ -188,3 +188,46 @@ fn shards_merge_into_the_unsharded_dataset() {
         "{refusal}"
     );
 }
+
+/// Labels with base motion record it in the manifest and in every object file, and a run of the
+/// other decoder into the same directory is refused naming both.
+#[test]
+fn base_motion_labels_are_recorded_and_never_mixed() {
+    let world = world("world-base-motion");
+    let moving = temp("moving");
+    label(
+        &world,
+        &moving,
+        &["--shard", "0/8", "--base-motion", "holonomic"],
+    );
+    let manifest = std::fs::read_to_string(moving.join("manifest.json")).unwrap();
+    assert!(
+        manifest.contains("\"base_motion\": \"holonomic\""),
+        "{manifest}"
+    );
+    let objects: Vec<_> = std::fs::read_dir(moving.join("objects")).unwrap().collect();
+    assert!(!objects.is_empty());
+    for f in objects {
+        let bytes = std::fs::read(f.unwrap().path()).unwrap();
+        let header = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]).into_owned();
+        assert!(
+            header.contains("base_motion") && header.contains("holonomic"),
+            "{header}"
+        );
+    }
+    let other = label_output(&world, &moving, &["--shard", "1/8"]);
+    assert_eq!(other.status.code(), Some(2));
+    let refusal = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        refusal.contains("with base motion holonomic (this run: fixed)"),
+        "{refusal}"
+    );
+    // A fixed-base label set says nothing of base motion: its bytes are those it always had.
+    let fixed = temp("fixed-base");
+    label(&world, &fixed, &["--shard", "0/8"]);
+    let manifest = std::fs::read_to_string(fixed.join("manifest.json")).unwrap();
+    assert!(!manifest.contains("base_motion"), "{manifest}");
+    let bad = label_output(&world, &fixed, &["--base-motion", "diagonal"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("holonomic"));
+}

@@ -252,6 +252,65 @@ fn label_train_plan_eval_on_the_small_world() {
     // Both queries find a plan for this object (deterministic: seeded training and views).
     assert_eq!(paper["found"], true);
     assert_eq!(paper["trajectory"].as_array().unwrap().len(), 10);
+    // A model trained on labels with base motion (`mpao label --base-motion holonomic`): the
+    // query decodes whole-body states and judges them with the moving column.
+    info["options"]["seqik_substeps"] = default.into();
+    info["options"]["base_motion"] = "holonomic".into();
+    std::fs::write(&info_path, serde_json::to_string(&info).unwrap()).unwrap();
+    let moving = query(&["--out", s(&pictures)]);
+    assert_eq!(moving["base_motion"], "holonomic", "{moving}");
+    assert_eq!(moving["found"], true, "{moving}");
+    assert!(moving["full_check_feasible"].is_boolean());
+    let states = moving["trajectory"].as_array().unwrap();
+    assert!(states.iter().all(|q| q.as_array().unwrap().len() == 10));
+    assert!(pictures.join("plan.glb").exists() && pictures.join("plan_states.png").exists());
+    let refused = plan_of(&["--base-motion", "fixed"]);
+    assert_eq!(refused.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        e.contains("--base-motion fixed") && e.contains("holonomic"),
+        "{e}"
+    );
+    let eval = mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--model",
+        s(&model),
+        "--methods",
+        "mpao",
+        "--per-type",
+        "1",
+        "--max-tries",
+        "5",
+        "--out",
+        s(&report),
+        "--base-motion",
+        "fixed",
+    ]);
+    assert_eq!(eval.status.code(), Some(2));
+    ok(&mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--model",
+        s(&model),
+        "--methods",
+        "mpao,random",
+        "--per-type",
+        "1",
+        "--max-tries",
+        "5",
+        "--out",
+        s(&report),
+    ]));
+    let full: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
+    assert_eq!(full["base_motion"], "holonomic");
+    assert!(full["command"]
+        .as_str()
+        .unwrap()
+        .ends_with("--base-motion holonomic"));
     let _ = std::fs::remove_dir_all(&d);
 }
 

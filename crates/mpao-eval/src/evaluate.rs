@@ -193,9 +193,8 @@ pub fn evaluate_split(
                     };
                     let (tries, success, t_dev, r_dev) = match attempt.returned {
                         Some((spent, candidate, trajectory)) => {
-                            let whole_body = inputs
-                                .whole_body
-                                .filter(|_| proposer.follows_base_motion());
+                            let whole_body =
+                                inputs.whole_body.filter(|_| proposer.follows_base_motion());
                             let verdict = judge(
                                 inputs.chain,
                                 whole_body,

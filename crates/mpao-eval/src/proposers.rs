@@ -308,6 +308,7 @@ mod tests {
         };
         let inputs = EvalInputs {
             chain: &chain,
+            whole_body: None,
             model: &model,
             theta: &theta,
             ranker: None,

@@ -58,9 +58,30 @@ pub enum LiftError {
 
 /// A plane `n·p = d` with unit normal.
 #[derive(Clone, Copy, Debug)]
-struct Plane {
-    normal: Vector3<f64>,
-    offset: f64,
+pub struct Plane {
+    /// Unit normal `n`.
+    pub normal: Vector3<f64>,
+    /// Offset `d`.
+    pub offset: f64,
+}
+
+impl Plane {
+    /// Signed distance of `p` from the plane (positive on the normal's side).
+    pub fn height(&self, p: &Vector3<f64>) -> f64 {
+        self.normal.dot(p) - self.offset
+    }
+
+    /// The plane with its normal turned toward `eye` (a camera's position).
+    pub fn facing(self, eye: &Vector3<f64>) -> Self {
+        if self.height(eye) < 0.0 {
+            Self {
+                normal: -self.normal,
+                offset: -self.offset,
+            }
+        } else {
+            self
+        }
+    }
 }
 
 fn inside_polygon(poly: &[[f64; 2]], x: f64, y: f64) -> bool {
@@ -75,8 +96,9 @@ fn inside_polygon(poly: &[[f64; 2]], x: f64, y: f64) -> bool {
     inside
 }
 
-/// RANSAC (deterministic, 300 draws, 1 cm inlier band) then a least-squares refit on the inliers.
-fn fit_plane(points: &[Vector3<f64>]) -> Plane {
+/// RANSAC (deterministic, 300 draws, 1 cm inlier band) then a least-squares refit on the inliers;
+/// `points` must not be empty.
+pub fn fit_plane(points: &[Vector3<f64>]) -> Plane {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let mut best = (
         0usize,
@@ -128,7 +150,8 @@ fn fit_plane(points: &[Vector3<f64>]) -> Plane {
     }
 }
 
-fn ray_plane(camera: &Camera, px: [f64; 2], plane: &Plane) -> Option<Vector3<f64>> {
+/// Where the ray through pixel position `px` meets `plane` (`None`: parallel or behind).
+pub fn ray_plane(camera: &Camera, px: [f64; 2], plane: &Plane) -> Option<Vector3<f64>> {
     let d = Vector3::new(
         (px[0] - camera.cx) / camera.fx,
         (px[1] - camera.cy) / camera.fy,
@@ -216,14 +239,7 @@ pub fn lift(
     if points.len() < 30 {
         return Err(LiftError::TooFewPoints(points.len()));
     }
-    let mut plane = fit_plane(&points);
-    let eye = camera.scene_from_camera.translation.vector;
-    if plane.normal.dot(&(eye - plane.normal * plane.offset)) < 0.0 {
-        plane = Plane {
-            normal: -plane.normal,
-            offset: -plane.offset,
-        };
-    }
+    let plane = fit_plane(&points).facing(&camera.scene_from_camera.translation.vector);
     let n = plane.normal;
     let corners: Vec<Vector3<f64>> = poly
         .iter()

@@ -98,9 +98,9 @@ struct CameraFile {
     #[serde(default)]
     #[allow(dead_code)]
     convention: Option<String>,
-    /// Where the target's handle was in the rendered view; not read (the query projects it).
+    /// Where the target's handle was in the rendered view (the query projects it; detection
+    /// takes it as the target pixel when none is given).
     #[serde(default)]
-    #[allow(dead_code)]
     handle_pixel: Option<[f64; 2]>,
 }
 
@@ -128,10 +128,31 @@ fn file_error(p: &Path, reason: String) -> ViewFileError {
 /// lengths between 0.05 and 100 times the image width (a field of view of about 0.6°–170°), the
 /// principal point within an image size of the image, and a proper rotation.
 pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
+    read_camera_file(path).map(|(camera, _)| camera)
+}
+
+/// [`read_camera`] and the marker pixel the file records (`handle_pixel`, written by
+/// [`write_view`]; checked to lie inside the image), if any.
+pub fn read_camera_file(path: &Path) -> Result<(Camera, Option<[f64; 2]>), ViewFileError> {
     let err = file_error;
     let text = std::fs::read_to_string(path).map_err(|e| caused(path, "cannot read", e))?;
     let file: CameraFile =
         serde_json::from_str(&text).map_err(|e| caused(path, "not a camera file", e))?;
+    if let Some([u, v]) = file.handle_pixel {
+        if !(u.is_finite()
+            && v.is_finite()
+            && (0.0..f64::from(file.width)).contains(&u)
+            && (0.0..f64::from(file.height)).contains(&v))
+        {
+            return Err(err(
+                path,
+                format!(
+                    "handle_pixel ({u}, {v}) is not a pixel of the {} × {} image",
+                    file.width, file.height
+                ),
+            ));
+        }
+    }
     let (w, h) = (file.width, file.height);
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(err(
@@ -172,7 +193,7 @@ pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
         cy: file.cy,
         scene_from_camera: mpao_robot::pose::pose_from_parts(pose.translation, pose.rotation),
     };
-    Ok(camera)
+    Ok((camera, file.handle_pixel))
 }
 
 /// What is wrong with the intrinsics `[fx, fy, cx, cy]` of a `w` × `h` camera, if anything: focal
@@ -289,53 +310,86 @@ pub fn read_view(
     stem: &str,
     handle: &Vector3<f64>,
 ) -> Result<ViewFromFiles, ViewFileError> {
-    let err = file_error;
+    let frame = read_frame(dir, stem)?;
+    let ids_path = dir.join(format!("{stem}_ids.png"));
+    let has_ids = ids_path.exists();
+    let ids = if has_ids {
+        Some(read_sixteen_bit(
+            &ids_path,
+            frame.camera.width,
+            frame.camera.height,
+        )?)
+    } else {
+        None
+    };
     let path = dir.join(format!("{stem}_camera.json"));
-    let camera = read_camera(&path)?;
+    let view = frame_view(frame.camera, frame.rgb, frame.depth, ids, handle)
+        .map_err(|reason| file_error(&path, reason))?;
+    Ok(ViewFromFiles { view, has_ids })
+}
+
+/// A camera's frame as files hold it: what [`read_frame`] returns.
+#[derive(Debug)]
+pub struct FrameFiles {
+    /// The camera (`<stem>_camera.json`).
+    pub camera: Camera,
+    /// Its marker pixel, when the camera file records one (`handle_pixel`).
+    pub marked_pixel: Option<[f64; 2]>,
+    /// RGB, row-major.
+    pub rgb: Vec<[u8; 3]>,
+    /// Camera-frame depth (m), +∞ where the file has 0.
+    pub depth: Vec<f32>,
+}
+
+/// Opens an image of a `w` × `h` camera, naming the file when it cannot or the size differs.
+fn open_sized(p: &Path, w: u32, h: u32) -> Result<image::DynamicImage, ViewFileError> {
+    let img = image::open(p).map_err(|e| caused(p, "cannot read the image", e))?;
+    if (img.width(), img.height()) != (w, h) {
+        return Err(file_error(
+            p,
+            format!(
+                "{} × {} pixels, but the camera says {w} × {h}",
+                img.width(),
+                img.height()
+            ),
+        ));
+    }
+    Ok(img)
+}
+
+/// A 16-bit greyscale PNG of a `w` × `h` camera (instance ids).
+fn read_sixteen_bit(p: &Path, w: u32, h: u32) -> Result<Vec<u16>, ViewFileError> {
+    match open_sized(p, w, h)? {
+        image::DynamicImage::ImageLuma16(b) => Ok(b.into_raw()),
+        other => Err(file_error(
+            p,
+            format!("{:?} pixels, expected 16-bit greyscale", other.color()),
+        )),
+    }
+}
+
+/// Reads a camera's frame without ids: `<stem>_camera.json`, `<stem>_rgb.png` (8-bit RGB) and
+/// `<stem>_depth.png` (16-bit millimetres), each checked as [`read_view`] checks it.
+pub fn read_frame(dir: &Path, stem: &str) -> Result<FrameFiles, ViewFileError> {
+    let (camera, marked_pixel) = read_camera_file(&dir.join(format!("{stem}_camera.json")))?;
     let (w, h) = (camera.width, camera.height);
-    let open = |p: &Path| -> Result<image::DynamicImage, ViewFileError> {
-        let img = image::open(p).map_err(|e| caused(p, "cannot read the image", e))?;
-        if (img.width(), img.height()) != (w, h) {
-            return Err(err(
-                p,
-                format!(
-                    "{} × {} pixels, but the camera says {w} × {h}",
-                    img.width(),
-                    img.height()
-                ),
-            ));
-        }
-        Ok(img)
-    };
-    let sixteen_bit = |p: &Path| -> Result<Vec<u16>, ViewFileError> {
-        match open(p)? {
-            image::DynamicImage::ImageLuma16(b) => Ok(b.into_raw()),
-            other => Err(err(
-                p,
-                format!("{:?} pixels, expected 16-bit greyscale", other.color()),
-            )),
-        }
-    };
     let rgb_path = dir.join(format!("{stem}_rgb.png"));
-    let rgb = match open(&rgb_path)? {
+    let rgb = match open_sized(&rgb_path, w, h)? {
         image::DynamicImage::ImageRgb8(b) => b.pixels().map(|p| p.0).collect(),
         other => {
-            return Err(err(
+            return Err(file_error(
                 &rgb_path,
                 format!("{:?} pixels, expected 8-bit RGB", other.color()),
             ))
         }
     };
     let depth = read_depth_png(&dir.join(format!("{stem}_depth.png")), w, h)?;
-    let ids_path = dir.join(format!("{stem}_ids.png"));
-    let has_ids = ids_path.exists();
-    let ids = if has_ids {
-        Some(sixteen_bit(&ids_path)?)
-    } else {
-        None
-    };
-    let view = frame_view(camera, rgb, depth, ids, handle).map_err(|reason| err(&path, reason))?;
-    Ok(ViewFromFiles { view, has_ids })
+    Ok(FrameFiles {
+        camera,
+        marked_pixel,
+        rgb,
+        depth,
+    })
 }
 
 /// Gives `id` to every pixel of `view` whose seen point lies within `margin` of one of `boxes`

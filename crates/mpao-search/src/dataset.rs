@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 pub use crate::error::DatasetError;
 use crate::error::{format as format_err, io};
 use crate::label::{CandidateLabel, Reason};
-use mpao_decode::whole_body::BaseMotion;
 use crate::theta::{ThetaSet, COLS, FIRST_ROW, HEIGHTS, ROWS, SIZE, SPACING};
+use mpao_decode::whole_body::BaseMotion;
 
 /// The dataset manifest.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -532,7 +532,9 @@ mod tests {
         let text = serde_json::to_string(&moving).unwrap();
         assert!(text.contains("\"base_motion\":\"holonomic\""), "{text}");
         assert_eq!(serde_json::from_str::<Manifest>(&text).unwrap(), moving);
-        assert!(!fixed.object_identity("s000_o000").contains_key("base_motion"));
+        assert!(!fixed
+            .object_identity("s000_o000")
+            .contains_key("base_motion"));
 
         let dir = std::env::temp_dir().join(format!("mpao_base_motion_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -546,10 +548,17 @@ mod tests {
         ];
         write_object(&dir, &moving, "s000_o000", &labels).unwrap();
         assert_eq!(read_object_of(&dir, &moving, "s000_o000").unwrap(), labels);
-        let refused = read_object_of(&dir, &fixed, "s000_o000").unwrap_err().to_string();
-        assert!(refused.contains("base_motion") && refused.contains("holonomic"), "{refused}");
+        let refused = read_object_of(&dir, &fixed, "s000_o000")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            refused.contains("base_motion") && refused.contains("holonomic"),
+            "{refused}"
+        );
         write_object(&dir, &fixed, "s000_o000", &labels).unwrap();
-        let refused = read_object_of(&dir, &moving, "s000_o000").unwrap_err().to_string();
+        let refused = read_object_of(&dir, &moving, "s000_o000")
+            .unwrap_err()
+            .to_string();
         assert!(refused.contains("fixed base"), "{refused}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

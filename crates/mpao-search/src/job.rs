@@ -192,9 +192,8 @@ impl<'w> LabelJob<'w> {
         model: &SphereModel,
         mut report: impl FnMut(LabelEvent<'_>),
     ) -> Result<(), DatasetError> {
-        let whole_body = whole_body::panda_chain(self.settings.base_motion).map_err(|e| {
-            crate::error::caused(&self.out, "cannot build the whole-body chain", e)
-        })?;
+        let whole_body = whole_body::panda_chain(self.settings.base_motion)
+            .map_err(|e| crate::error::caused(&self.out, "cannot build the whole-body chain", e))?;
         let shard = self.shard_objects();
         let todo: Vec<(usize, usize)> = shard
             .iter()

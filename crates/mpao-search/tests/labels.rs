@@ -249,14 +249,19 @@ fn the_moving_reach_bound_contains_every_tip_the_bounded_base_can_carry() {
             rng.random_range(-t..=t),
             rng.random_range(-h..=h),
         ];
-        q.extend(arm.joints().iter().map(|j| rng.random_range(j.lower..=j.upper)));
+        q.extend(
+            arm.joints()
+                .iter()
+                .map(|j| rng.random_range(j.lower..=j.upper)),
+        );
         body.forward_kinematics(&mut data, &q);
         let tip = candidate.scene_from_base() * data.tip();
         // The tip as waypoint k of ten (the others at the base's anchor, always inside).
-        let anchor = candidate.scene_from_base() * mpao_robot::Pose::from_parts(
-            nalgebra::Translation3::from(reach.0),
-            nalgebra::Rotation3::identity(),
-        );
+        let anchor = candidate.scene_from_base()
+            * mpao_robot::Pose::from_parts(
+                nalgebra::Translation3::from(reach.0),
+                nalgebra::Rotation3::identity(),
+            );
         let mut waypoints = vec![anchor; 10];
         waypoints[k] = tip;
         assert!(
@@ -290,7 +295,10 @@ fn early_rejection_with_base_motion_never_changes_feasibility() {
         for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
             assert_eq!(a.feasible(), b.feasible(), "object {index} candidate {i}");
         }
-        rejected += fast.iter().filter(|l| l.reason == Reason::OutOfReach).count();
+        rejected += fast
+            .iter()
+            .filter(|l| l.reason == Reason::OutOfReach)
+            .count();
         feasible += fast.iter().filter(|l| l.feasible()).count();
     }
     assert!(rejected > 1000, "only {rejected} rejected early");

@@ -5,6 +5,7 @@ pub mod baseline;
 pub mod check;
 pub mod demo;
 mod demo_paper;
+pub mod detect;
 pub mod eval;
 pub mod label;
 pub mod plan;

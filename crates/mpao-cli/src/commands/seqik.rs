@@ -80,7 +80,9 @@ pub fn run(args: SeqikArgs) -> Result<()> {
     let value: serde_json::Value =
         serde_json::from_str(&text).context("stdin: the problem is not valid JSON")?;
     let problem = parse_problem(&value, &chain)?;
-    let whole_body = args.robot.load_whole_body(args.base_motion.motion(), &chain)?;
+    let whole_body = args
+        .robot
+        .load_whole_body(args.base_motion.motion(), &chain)?;
     let output = decode_and_check_with(&chain, whole_body.as_ref(), &problem);
     println!("{}", serde_json::to_string(&output)?);
     Ok(())

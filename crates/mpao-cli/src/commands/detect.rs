@@ -1,0 +1,195 @@
+//! `mpao detect`: the articulated part under a pixel of one RGB-D frame, as a 2D annotation and a
+//! lifted 3D object; `mpao detect eval`: the detector on each object's view of a split.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use mpao_perceive::{geometric, Frame};
+use mpao_world::id::check_id;
+use mpao_world::io::load_world;
+
+use super::eval::SplitArg;
+use super::progress::bar;
+
+/// Arguments of `mpao detect`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct DetectArgs {
+    #[command(subcommand)]
+    command: Option<DetectCommand>,
+    #[command(flatten)]
+    frame: DetectFrameArgs,
+}
+
+/// `mpao detect` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum DetectCommand {
+    /// The detector on the first view of every object of a split, against the world's
+    /// annotation: per type, the share detected and the waypoint errors.
+    Eval(DetectEvalArgs),
+}
+
+/// `--model` / `--detector`: which detector runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DetectorArg {
+    /// No model: the planar segment under the pixel, bounded by the gaps around it, and the
+    /// handle protruding from it (the only detector built so far).
+    Geometric,
+}
+
+/// Arguments of a detection on one frame.
+#[derive(Args, Debug)]
+pub struct DetectFrameArgs {
+    /// The detector.
+    #[arg(long, value_enum, default_value_t = DetectorArg::Geometric)]
+    model: DetectorArg,
+    /// The frame: `PREFIX_camera.json`, `PREFIX_rgb.png`, `PREFIX_depth.png` (what `mpao render`
+    /// writes as `DIR/OBJECT_viewK_*`, or a camera's own frame posed in the scene, floor at z = 0).
+    #[arg(long, value_name = "PREFIX")]
+    rgbd: Option<PathBuf>,
+    /// The target pixel `U,V` (column, row); default: the `handle_pixel` the camera file records.
+    #[arg(long, value_name = "U,V", allow_hyphen_values = true)]
+    pixel: Option<String>,
+    /// Id of the detected object.
+    #[arg(long, default_value = "detected_o000")]
+    id: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `mpao detect eval`.
+#[derive(Args, Debug)]
+pub struct DetectEvalArgs {
+    /// World directory.
+    #[arg(long)]
+    world: PathBuf,
+    /// Split to evaluate.
+    #[arg(long, value_enum, default_value_t = SplitArg::Test)]
+    split: SplitArg,
+    /// The detector.
+    #[arg(long, value_enum, default_value_t = DetectorArg::Geometric)]
+    detector: DetectorArg,
+    /// Seed of the views (the queries' views of `mpao eval --seed`).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// An even sample of at most N objects per articulation type instead of all of them.
+    #[arg(long, value_name = "N", value_parser = super::count_in(1, 1_000_000))]
+    per_type: Option<usize>,
+    /// Print JSON: `{"detector", "types": {"prismatic": {"objects", "detected", …}, …}, "results"}`.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parses `U,V`.
+fn parse_pixel(text: &str) -> Result<[f64; 2]> {
+    let values: Vec<&str> = text.split(',').collect();
+    let [u, v] = values[..] else {
+        bail!("--pixel {text:?}: expected U,V (two numbers, column then row)");
+    };
+    let number = |s: &str| -> Result<f64> {
+        let x: f64 = s
+            .trim()
+            .parse()
+            .with_context(|| format!("--pixel: {s:?} is not a number"))?;
+        if !x.is_finite() {
+            bail!("--pixel: {x} is not a finite number");
+        }
+        Ok(x)
+    };
+    Ok([number(u)?, number(v)?])
+}
+
+/// Runs `mpao detect …`.
+pub fn run(args: DetectArgs) -> Result<()> {
+    if let Some(DetectCommand::Eval(a)) = args.command {
+        return eval(&a);
+    }
+    let a = args.frame;
+    let Some(prefix) = &a.rgbd else {
+        bail!("mpao detect needs --rgbd PREFIX (or the `eval` subcommand)");
+    };
+    check_id(&a.id).map_err(|r| anyhow::anyhow!("--id: {r}"))?;
+    let (dir, stem) = mpao_query::query::split_prefix(prefix).context("--rgbd")?;
+    let frame = Frame::read(dir, stem).context("--rgbd")?;
+    let pixel = match (&a.pixel, frame.marked_pixel) {
+        (Some(text), _) => parse_pixel(text)?,
+        (None, Some(p)) => p,
+        (None, None) => bail!(
+            "--pixel: {} records no handle_pixel; give the target pixel as --pixel U,V",
+            dir.join(format!("{stem}_camera.json")).display()
+        ),
+    };
+    let DetectorArg::Geometric = a.model;
+    let detection = geometric::detect(&frame, pixel, &a.id)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&detection)?);
+    } else {
+        let o = &detection.object;
+        println!(
+            "{} at ({:.0}, {:.0}): {} ({}{}), face {:.2} m × {:.2} m, grasp at ({:.3}, {:.3}, {:.3}) m, range {:.2}, confidence {:.2}",
+            detection.detector,
+            pixel[0],
+            pixel[1],
+            o.category.as_str(),
+            o.articulation.as_str(),
+            o.hinge_side
+                .map(|s| format!(", hinged {}", serde_json::to_value(s).unwrap_or_default().as_str().unwrap_or("?")))
+                .unwrap_or_default(),
+            o.face.width,
+            o.face.height,
+            o.handle.position.x,
+            o.handle.position.y,
+            o.handle.position.z,
+            o.range,
+            detection.confidence
+        );
+    }
+    Ok(())
+}
+
+fn eval(a: &DetectEvalArgs) -> Result<()> {
+    let world = load_world(&a.world)
+        .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let split = a.split.split();
+    let n = match a.per_type {
+        Some(k) => mpao_eval::sample_per_type(&world, split, k).len(),
+        None => mpao_rank::data::objects_of(&world, split).len(),
+    };
+    let DetectorArg::Geometric = a.detector;
+    let pb = bar(n as u64, "detecting");
+    let start = std::time::Instant::now();
+    let report =
+        mpao_eval::detection::evaluate_detection(&world, split, a.seed, a.per_type, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "| type | objects | detected | right type | median waypoint error (m) | p90 (m) | median rotation error (rad) | within 0.01 m | within 0.05 m |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let show = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+    for (t, s) in &report.types {
+        println!(
+            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {:.1} % | {:.1} % |",
+            s.objects,
+            100.0 * s.detected,
+            100.0 * s.type_correct,
+            show(s.median_waypoint_error_m),
+            show(s.p90_waypoint_error_m),
+            show(s.median_rotation_error_rad),
+            100.0 * s.waypoints_within_0_01_m,
+            100.0 * s.waypoints_within_0_05_m
+        );
+    }
+    eprintln!(
+        "{} targets in {seconds:.1} s ({:.1} ms each on average, rendering included)",
+        report.results.len(),
+        1e3 * seconds / report.results.len().max(1) as f64
+    );
+    Ok(())
+}

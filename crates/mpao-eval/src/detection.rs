@@ -1,0 +1,87 @@
+//! The detection evaluation (paper §V-C): on the view each object's query sees, the detector's
+//! answer at the target's marker pixel, against the world's annotation.
+
+use mpao_perceive::eval::{summarise, waypoint_error, TargetResult, TypeSummary};
+use mpao_perceive::{geometric, Frame};
+use mpao_rank::data::{map_objects_in, objects_of, view_seed};
+use mpao_render::views::{sample_views, ViewSettings};
+use mpao_world::{ArticulationType, Split, World};
+use serde::Serialize;
+
+use crate::evaluate::sample_per_type;
+
+/// `mpao detect eval --json`: the detector and its figures per articulation type.
+#[derive(Clone, Debug, Serialize)]
+pub struct DetectionReport {
+    /// The detector evaluated (`geometric`).
+    pub detector: String,
+    /// Per articulation type present in the split.
+    pub types: std::collections::BTreeMap<String, TypeSummary>,
+    /// Every target.
+    pub results: Vec<TargetResult>,
+}
+
+/// Detects every object of `split` (or `per_type` of each type) in the first view its query
+/// sees (seed `seed`, as `mpao eval` draws it), at its marker pixel; in world order, the same
+/// for any thread count. `progress` is called once per object.
+pub fn evaluate_detection(
+    world: &World,
+    split: Split,
+    seed: u64,
+    per_type: Option<usize>,
+    progress: &(dyn Fn() + Sync),
+) -> DetectionReport {
+    let objects = match per_type {
+        Some(n) => sample_per_type(world, split, n),
+        None => objects_of(world, split),
+    };
+    let results: Vec<TargetResult> = map_objects_in(world, &objects, &|scene, render_scene, i| {
+        let object = &scene.objects[i];
+        let view = sample_views(
+            scene,
+            render_scene,
+            i,
+            1,
+            view_seed(seed, split),
+            ViewSettings::default(),
+        )
+        .into_iter()
+        .next();
+        progress();
+        let mut result = TargetResult {
+            object: object.id.clone(),
+            articulation: object.articulation,
+            detected_articulation: None,
+            error: None,
+            confidence: None,
+            failure: None,
+            detected: None,
+        };
+        let Some(view) = view else {
+            result.failure = Some("no view of the object".into());
+            return result;
+        };
+        match geometric::detect(&Frame::of_view(&view), view.handle_pixel, "detected") {
+            Ok(d) => {
+                result.detected_articulation = Some(d.object.articulation);
+                result.error = Some(waypoint_error(&d.object, object));
+                result.confidence = Some(d.confidence);
+                result.detected = Some(d.object);
+            }
+            Err(e) => result.failure = Some(mpao_world::error::with_causes(&e)),
+        }
+        result
+    });
+    let types = ArticulationType::ALL
+        .iter()
+        .filter_map(|t| {
+            let of: Vec<&TargetResult> = results.iter().filter(|r| r.articulation == *t).collect();
+            (!of.is_empty()).then(|| (t.as_str().to_string(), summarise(&of)))
+        })
+        .collect();
+    DetectionReport {
+        detector: "geometric".into(),
+        types,
+        results,
+    }
+}

@@ -1,0 +1,148 @@
+//! A detection against the world's annotation: how far the waypoints it gives are from the true
+//! ones, and the per-type summary `mpao detect eval` prints.
+
+use mpao_check::task::scene_task_path;
+use mpao_world::{ArticulatedObject, ArticulationType};
+use serde::Serialize;
+
+/// The waypoint error of a detected object against the true one (paper §V-C).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WaypointError {
+    /// Mean over the waypoints of the distance between predicted and true grasp positions (m).
+    pub translation_m: f64,
+    /// Mean over the waypoints of the angle between predicted and true grasp orientations (rad).
+    pub rotation_rad: f64,
+}
+
+/// The paper's waypoints per task path.
+const WAYPOINTS: usize = 10;
+
+/// [`WaypointError`] of `detected` against `truth`, over the paper's 10 waypoints of each.
+pub fn waypoint_error(detected: &ArticulatedObject, truth: &ArticulatedObject) -> WaypointError {
+    let ours = scene_task_path(detected).waypoints(WAYPOINTS);
+    let true_ones = scene_task_path(truth).waypoints(WAYPOINTS);
+    let n = ours.len() as f64;
+    let (mut t, mut r) = (0.0, 0.0);
+    for (a, b) in ours.iter().zip(&true_ones) {
+        t += (a.translation.vector - b.translation.vector).norm() / n;
+        r += a.rotation.rotation_to(&b.rotation).angle() / n;
+    }
+    WaypointError {
+        translation_m: t,
+        rotation_rad: r,
+    }
+}
+
+/// One evaluated target.
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetResult {
+    /// Object id.
+    pub object: String,
+    /// Its true articulation type.
+    pub articulation: ArticulationType,
+    /// The detected type, if something was detected.
+    pub detected_articulation: Option<ArticulationType>,
+    /// The waypoint error of the detection.
+    pub error: Option<WaypointError>,
+    /// The detector's confidence.
+    pub confidence: Option<f64>,
+    /// Why nothing was detected.
+    pub failure: Option<String>,
+    /// The detected object.
+    pub detected: Option<ArticulatedObject>,
+}
+
+/// The figures of one articulation type (`mpao detect eval --json`'s `types.<type>`).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct TypeSummary {
+    /// Targets of this type.
+    pub objects: usize,
+    /// Share of them detected (anything returned), 0–1.
+    pub detected: f64,
+    /// Share of them detected with their true articulation type, 0–1.
+    pub type_correct: f64,
+    /// Median waypoint error over the detected ones (m).
+    pub median_waypoint_error_m: Option<f64>,
+    /// 90th percentile of it (m).
+    pub p90_waypoint_error_m: Option<f64>,
+    /// Median rotation error over the detected ones (rad).
+    pub median_rotation_error_rad: Option<f64>,
+    /// Share of the type's targets whose waypoint error is within 0.01 m, 0–1.
+    pub waypoints_within_0_01_m: f64,
+    /// Share within 0.05 m, 0–1.
+    pub waypoints_within_0_05_m: f64,
+}
+
+/// The value at quantile `q` of `sorted` (nearest rank), `None` when empty.
+fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    (!sorted.is_empty())
+        .then(|| sorted[((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1])
+}
+
+/// The summary of `results` of one type.
+pub fn summarise(results: &[&TargetResult]) -> TypeSummary {
+    let n = results.len();
+    let share = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+    let mut t: Vec<f64> = results
+        .iter()
+        .filter_map(|r| r.error.map(|e| e.translation_m))
+        .collect();
+    let mut r: Vec<f64> = results
+        .iter()
+        .filter_map(|r| r.error.map(|e| e.rotation_rad))
+        .collect();
+    t.sort_by(f64::total_cmp);
+    r.sort_by(f64::total_cmp);
+    TypeSummary {
+        objects: n,
+        detected: share(t.len()),
+        type_correct: share(
+            results
+                .iter()
+                .filter(|x| x.detected_articulation == Some(x.articulation))
+                .count(),
+        ),
+        median_waypoint_error_m: quantile(&t, 0.5),
+        p90_waypoint_error_m: quantile(&t, 0.9),
+        median_rotation_error_rad: quantile(&r, 0.5),
+        waypoints_within_0_01_m: share(t.iter().filter(|e| **e <= 0.01).count()),
+        waypoints_within_0_05_m: share(t.iter().filter(|e| **e <= 0.05).count()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mpao_world::generate::{generate_world, Preset};
+
+    #[test]
+    fn an_object_is_zero_from_itself_and_a_shift_is_its_length() {
+        let world = generate_world(Preset::Small, 0);
+        for object in world.scenes.iter().flat_map(|s| &s.objects).take(12) {
+            let same = waypoint_error(object, object);
+            assert!(
+                same.translation_m < 1e-12 && same.rotation_rad < 1e-7,
+                "{same:?}"
+            );
+            let mut moved = object.clone();
+            let shift = nalgebra::Vector3::new(0.03, -0.04, 0.0);
+            moved.face.center += shift;
+            moved.handle.position += shift;
+            if let Some(axis) = &mut moved.axis {
+                axis.point += shift;
+            }
+            let e = waypoint_error(&moved, object);
+            // A rigid shift moves every waypoint by its length and turns none.
+            assert!((e.translation_m - 0.05).abs() < 1e-9, "{} {e:?}", object.id);
+            assert!(e.rotation_rad < 1e-7, "{} {e:?}", object.id);
+        }
+    }
+
+    #[test]
+    fn quantiles_are_nearest_rank() {
+        let v: Vec<f64> = (1..=10).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.5), Some(5.0));
+        assert_eq!(quantile(&v, 0.9), Some(9.0));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
+}
