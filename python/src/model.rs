@@ -184,6 +184,7 @@ impl Model {
             seed,
             max_tries,
             base_support,
+            detect: false,
         };
         let given = match (rgb, depth, camera) {
             (None, None, None) => None,

@@ -1,14 +1,40 @@
 //! The detection evaluation (paper §V-C): on the view each object's query sees, the detector's
 //! answer at the target's marker pixel, against the world's annotation.
 
-use mpao_perceive::eval::{summarise, waypoint_error, TargetResult, TypeSummary};
+use mpao_perceive::eval::{summarise, waypoint_error, PlanFigures, TargetResult, TypeSummary};
 use mpao_perceive::{geometric, Frame};
+use mpao_query::query::{run_query_on_view, QuerySettings};
 use mpao_rank::data::{map_objects_in, objects_of, view_seed};
+use mpao_rank::ranker::Ranker;
+use mpao_render::views::View;
 use mpao_render::views::{sample_views, ViewSettings};
+use mpao_search::theta::ThetaSet;
+use mpao_world::ArticulatedObject;
 use mpao_world::{ArticulationType, Split, World};
 use serde::Serialize;
 
 use crate::evaluate::sample_per_type;
+
+/// The query on `view` of `object` planned from its detection, judged against the truth.
+fn plan_from_detection(
+    world: &World,
+    (theta, ranker): Planner<'_>,
+    object: &ArticulatedObject,
+    view: View,
+) -> PlanFigures {
+    let settings = QuerySettings {
+        detect: true,
+        ..QuerySettings::default()
+    };
+    match run_query_on_view(world, theta, ranker, &object.id, view, true, settings) {
+        Ok(run) => PlanFigures {
+            found: run.output.found,
+            max_translation_deviation_m: run.output.max_translation_deviation,
+            full_metric_success: run.output.full_check_feasible == Some(true),
+        },
+        Err(_) => PlanFigures::default(),
+    }
+}
 
 /// `mpao detect eval --json`: the detector and its figures per articulation type.
 #[derive(Clone, Debug, Serialize)]
@@ -21,14 +47,19 @@ pub struct DetectionReport {
     pub results: Vec<TargetResult>,
 }
 
+/// What plans from detections: the model's Θ and its ranker.
+pub type Planner<'a> = (&'a ThetaSet, &'a Ranker);
+
 /// Detects every object of `split` (or `per_type` of each type) in the first view its query
-/// sees (seed `seed`, as `mpao eval` draws it), at its marker pixel; in world order, the same
-/// for any thread count. `progress` is called once per object.
+/// sees (seed `seed`, as `mpao eval` draws it), at its marker pixel, and with a `planner` makes
+/// the MPAO plan from each detection (100 tries); in world order, the same for any thread
+/// count. `progress` is called once per object.
 pub fn evaluate_detection(
     world: &World,
     split: Split,
     seed: u64,
     per_type: Option<usize>,
+    planner: Option<Planner<'_>>,
     progress: &(dyn Fn() + Sync),
 ) -> DetectionReport {
     let objects = match per_type {
@@ -56,6 +87,7 @@ pub fn evaluate_detection(
             confidence: None,
             failure: None,
             detected: None,
+            plan: None,
         };
         let Some(view) = view else {
             result.failure = Some("no view of the object".into());
@@ -67,6 +99,7 @@ pub fn evaluate_detection(
                 result.error = Some(waypoint_error(&d.object, object));
                 result.confidence = Some(d.confidence);
                 result.detected = Some(d.object);
+                result.plan = planner.map(|p| plan_from_detection(world, p, object, view));
             }
             Err(e) => result.failure = Some(mpao_world::error::with_causes(&e)),
         }

@@ -50,6 +50,21 @@ pub struct TargetResult {
     pub failure: Option<String>,
     /// The detected object.
     pub detected: Option<ArticulatedObject>,
+    /// The MPAO plan made from the detection, judged against the true task path (when the
+    /// evaluation plans).
+    pub plan: Option<PlanFigures>,
+}
+
+/// An MPAO plan made from a detection, judged in the full scene against the true object.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct PlanFigures {
+    /// Whether a plan passed the query's own check within its tries.
+    pub found: bool,
+    /// Its largest distance from the true task path (m), when one was returned.
+    pub max_translation_deviation_m: Option<f64>,
+    /// Whether it passes the paper's full metric on the true object (0.01 m / 0.01 rad, the
+    /// goal reached, no collision).
+    pub full_metric_success: bool,
 }
 
 /// The figures of one articulation type (`mpao detect eval --json`'s `types.<type>`).
@@ -71,6 +86,15 @@ pub struct TypeSummary {
     pub waypoints_within_0_01_m: f64,
     /// Share within 0.05 m, 0–1.
     pub waypoints_within_0_05_m: f64,
+    /// Share of the type's targets whose plan from the detection stays within 0.01 m of the
+    /// true task path, 0–1 (the paper's first §V-C figure; `None` without plans).
+    #[serde(rename = "plan_within_0.01_m")]
+    pub plan_within_0_01_m: Option<f64>,
+    /// Within 0.05 m (the paper's second figure).
+    #[serde(rename = "plan_within_0.05_m")]
+    pub plan_within_0_05_m: Option<f64>,
+    /// Share whose plan passes the full metric on the true object.
+    pub full_metric_success: Option<f64>,
 }
 
 /// The value at quantile `q` of `sorted` (nearest rank), `None` when empty.
@@ -107,7 +131,30 @@ pub fn summarise(results: &[&TargetResult]) -> TypeSummary {
         median_rotation_error_rad: quantile(&r, 0.5),
         waypoints_within_0_01_m: share(t.iter().filter(|e| **e <= 0.01).count()),
         waypoints_within_0_05_m: share(t.iter().filter(|e| **e <= 0.05).count()),
+        plan_within_0_01_m: plan_share(results, &|p| within(p, 0.01)),
+        plan_within_0_05_m: plan_share(results, &|p| within(p, 0.05)),
+        full_metric_success: plan_share(results, &|p| p.full_metric_success),
     }
+}
+
+/// Whether a returned plan stays within `tolerance` of the true path.
+fn within(p: &PlanFigures, tolerance: f64) -> bool {
+    p.found
+        && p.max_translation_deviation_m
+            .is_some_and(|d| d <= tolerance)
+}
+
+/// Share of `results` (all of the type's targets, planned or not) whose plan meets `test`;
+/// `None` when the evaluation made no plans.
+fn plan_share(results: &[&TargetResult], test: &dyn Fn(&PlanFigures) -> bool) -> Option<f64> {
+    if results.iter().all(|r| r.plan.is_none()) {
+        return None;
+    }
+    let met = results
+        .iter()
+        .filter(|r| r.plan.as_ref().is_some_and(test))
+        .count();
+    Some(met as f64 / results.len() as f64)
 }
 
 #[cfg(test)]

@@ -47,4 +47,7 @@ pub enum QueryError {
     /// The collision model could not be built.
     #[error("the collision model")]
     Check(#[from] mpao_check::CheckError),
+    /// Planning from a detection, nothing was detected.
+    #[error("detecting the target")]
+    Detect(#[from] mpao_perceive::DetectError),
 }

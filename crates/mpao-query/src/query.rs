@@ -38,6 +38,9 @@ pub struct QuerySettings<'a> {
     pub max_tries: usize,
     /// Whether the internal check assumes the base support (`mpao_render::support`).
     pub base_support: bool,
+    /// Plan from what the geometric detector finds at the view's marker pixel instead of the
+    /// world's annotation of the target (the world then only judges the plan).
+    pub detect: bool,
 }
 
 impl Default for QuerySettings<'_> {
@@ -49,6 +52,7 @@ impl Default for QuerySettings<'_> {
             seed: 0,
             max_tries: 100,
             base_support: true,
+            detect: false,
         }
     }
 }
@@ -111,6 +115,25 @@ pub struct PlanOutput {
     pub max_rotation_deviation: Option<f64>,
     /// Timings.
     pub seconds: QueryTimes,
+    /// What the detector found, when the plan was made from a detection (`--detect`).
+    pub detection: Option<DetectionSummary>,
+}
+
+/// The detection a query planned from, against the world's annotation.
+#[derive(Clone, Debug, Serialize)]
+pub struct DetectionSummary {
+    /// The detector (`geometric`).
+    pub detector: &'static str,
+    /// The detected category.
+    pub category: mpao_world::Category,
+    /// The detected articulation type.
+    pub articulation: mpao_world::ArticulationType,
+    /// The detector's confidence, 0–1.
+    pub confidence: f64,
+    /// Mean distance of its waypoints from the world's (m).
+    pub waypoint_error_m: f64,
+    /// Mean rotation of its waypoints from the world's (rad).
+    pub waypoint_rotation_error_rad: f64,
 }
 
 /// One query's result with what pictures of it need.
@@ -197,10 +220,15 @@ fn query_view(
     let chain = panda::chain(panda::TCP_LINK)?;
     let model = SphereModel::panda(&chain)?;
     let start = Instant::now();
-    let (scores, rank) = ranker.query_scores(&input_of_view(&view, ranker.config()), object);
+    // With detection the query knows the target only as the detector found it: the ranking's
+    // task prior, the waypoints and Θ's bases come from the detected object.
+    let (planned, detection) = planned_scene(scene, index, &view, settings.detect)?;
+    let planned_object = &planned.objects[index];
+    let (scores, rank) =
+        ranker.query_scores(&input_of_view(&view, ranker.config()), planned_object);
     let order = ranking(&scores);
     let t = Instant::now();
-    let observation = Observation::from_view_with(scene, index, &view, settings.base_support);
+    let observation = Observation::from_view_with(&planned, index, &view, settings.base_support);
     let observe = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let substeps = ranker.info().options.seqik_substeps;
@@ -236,10 +264,11 @@ fn query_view(
             decode,
             total: start.elapsed().as_secs_f64(),
         },
+        detection,
     };
     let mut candidate = None;
     if let Some(p) = &plan {
-        let c = theta.candidate(object, p.candidate);
+        let c = theta.candidate(planned_object, p.candidate);
         let target = TargetScene::new(scene, index);
         let trajectory = &p.outcome.trajectory;
         let verdict = judge(
@@ -273,6 +302,38 @@ fn query_view(
         candidate,
         observation,
     })
+}
+
+/// The scene the query plans in: `scene` itself, or with `detect` the scene whose target is what
+/// the geometric detector finds at the view's marker pixel (keeping the target's id), and that
+/// detection against the world's annotation.
+fn planned_scene<'s>(
+    scene: &'s Scene,
+    index: usize,
+    view: &View,
+    detect: bool,
+) -> Result<(std::borrow::Cow<'s, Scene>, Option<DetectionSummary>), QueryError> {
+    if !detect {
+        return Ok((std::borrow::Cow::Borrowed(scene), None));
+    }
+    let truth = &scene.objects[index];
+    let found = mpao_perceive::geometric::detect(
+        &mpao_perceive::Frame::of_view(view),
+        view.handle_pixel,
+        &truth.id,
+    )?;
+    let error = mpao_perceive::eval::waypoint_error(&found.object, truth);
+    let summary = DetectionSummary {
+        detector: found.detector,
+        category: found.object.category,
+        articulation: found.object.articulation,
+        confidence: found.confidence,
+        waypoint_error_m: error.translation_m,
+        waypoint_rotation_error_rad: error.rotation_rad,
+    };
+    let mut planned = scene.clone();
+    planned.objects[index] = found.object;
+    Ok((std::borrow::Cow::Owned(planned), Some(summary)))
 }
 
 /// The query's view of object `index`: read from `settings.view_files` (the target's pixels,

@@ -77,6 +77,12 @@ pub struct DetectEvalArgs {
     /// An even sample of at most N objects per articulation type instead of all of them.
     #[arg(long, value_name = "N", value_parser = super::count_in(1, 1_000_000))]
     per_type: Option<usize>,
+    /// The MPAO model that plans from each detection (default: the one that ships with mpao).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Only detect: no plans, no plan figures.
+    #[arg(long)]
+    no_plans: bool,
     /// Print JSON: `{"detector", "types": {"prismatic": {"objects", "detected", …}, …}, "results"}`.
     #[arg(long)]
     json: bool,
@@ -158,10 +164,24 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         None => mpao_rank::data::objects_of(&world, split).len(),
     };
     let DetectorArg::Geometric = a.detector;
+    let planner = if a.no_plans {
+        None
+    } else {
+        let dir = mpao_rank::model_dir::ModelDir::or_shipped(a.model.as_deref());
+        super::model_base_motion(None, Some(&dir))?;
+        let ranker = mpao_rank::ranker::Ranker::open(&dir)?;
+        Some((super::search::theta_for_model(&a.world, &dir)?, ranker))
+    };
     let pb = bar(n as u64, "detecting");
     let start = std::time::Instant::now();
-    let report =
-        mpao_eval::detection::evaluate_detection(&world, split, a.seed, a.per_type, &|| pb.inc(1));
+    let report = mpao_eval::detection::evaluate_detection(
+        &world,
+        split,
+        a.seed,
+        a.per_type,
+        planner.as_ref().map(|(theta, ranker)| (theta, ranker)),
+        &|| pb.inc(1),
+    );
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     if a.json {
@@ -169,13 +189,14 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "| type | objects | detected | right type | median waypoint error (m) | p90 (m) | median rotation error (rad) | within 0.01 m | within 0.05 m |"
+        "| type | objects | detected | right type | median waypoint error (m) | p90 (m) | median rotation error (rad) | waypoints within 0.01 m | within 0.05 m | plan within 0.01 m | within 0.05 m | full metric |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let show = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+    let percent = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{:.1} %", 100.0 * x));
     for (t, s) in &report.types {
         println!(
-            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {:.1} % | {:.1} % |",
+            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {:.1} % | {:.1} % | {} | {} | {} |",
             s.objects,
             100.0 * s.detected,
             100.0 * s.type_correct,
@@ -183,7 +204,10 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
             show(s.p90_waypoint_error_m),
             show(s.median_rotation_error_rad),
             100.0 * s.waypoints_within_0_01_m,
-            100.0 * s.waypoints_within_0_05_m
+            100.0 * s.waypoints_within_0_05_m,
+            percent(s.plan_within_0_01_m),
+            percent(s.plan_within_0_05_m),
+            percent(s.full_metric_success)
         );
     }
     eprintln!(

@@ -59,6 +59,11 @@ pub struct PlanArgs {
     /// --base-motion`); given, it must agree with them.
     #[arg(long, value_enum)]
     pub(crate) base_motion: Option<super::BaseMotionArg>,
+    /// Plan from what this detector finds at the view's marker pixel instead of the world's
+    /// annotation of the object (the world then only judges the plan); the JSON gains
+    /// `detection` with the detection's waypoint error against the annotation.
+    #[arg(long, value_enum)]
+    pub(crate) detect: Option<super::detect::DetectorArg>,
 }
 
 /// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
@@ -147,6 +152,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             seed: args.seed,
             max_tries: args.max_tries,
             base_support: !args.no_base_support,
+            detect: args.detect.is_some(),
         },
     )
     .map_err(|e| {
@@ -154,6 +160,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             QueryError::NoSuchObject(_) => "--object",
             QueryError::TooFewViews { .. } => "--view",
             QueryError::NoStem(_) | QueryError::ViewFiles { .. } => "--rgbd",
+            QueryError::Detect(_) => "--detect",
             _ => "mpao plan",
         };
         anyhow::Error::new(e).context(flag)
