@@ -1,0 +1,235 @@
+//! `mpao detect`, `mpao detect eval` and `mpao plan --detect` end to end on the real binary, on
+//! frames `mpao render` writes and on a frame given as bare files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mpao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .output()
+        .expect("mpao runs")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "mpao failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-detect-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The `small` world of seed 0 and the id of its first drawer.
+fn world_and_drawer(dir: &Path) -> String {
+    ok(&mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        "small",
+        "--seed",
+        "0",
+        "--out",
+        s(dir),
+    ]));
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir.join("scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    scenes.sort();
+    for scene in scenes {
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(scene.join("scene.json")).unwrap())
+                .unwrap();
+        if json["split"] != "test" {
+            continue;
+        }
+        for o in json["objects"].as_array().unwrap() {
+            if o["articulation"] == "prismatic" {
+                return o["id"].as_str().unwrap().to_string();
+            }
+        }
+    }
+    panic!("no drawer in the test scene");
+}
+
+#[test]
+fn a_rendered_drawer_is_detected_lifted_and_planned_for() {
+    let d = temp("rendered");
+    let world = d.join("w");
+    let drawer = world_and_drawer(&world);
+    let frames = d.join("frames");
+    ok(&mpao(&[
+        "render",
+        "--world",
+        s(&world),
+        "--object",
+        &drawer,
+        "--views",
+        "1",
+        "--out",
+        s(&frames),
+    ]));
+    let prefix = frames.join(format!("{drawer}_view0"));
+    let found: serde_json::Value =
+        serde_json::from_str(&ok(&mpao(&["detect", "--rgbd", s(&prefix), "--json"]))).unwrap();
+    assert_eq!(found["detector"], "geometric");
+    assert_eq!(found["object"]["articulation"], "prismatic", "{found}");
+    assert_eq!(
+        found["annotation"]["face_polygon"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
+    let confidence = found["confidence"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&confidence), "{confidence}");
+    // The detected object is an ordinary articulated object: `world import` reads it.
+    let object_file = d.join("detected.json");
+    std::fs::write(&object_file, found["object"].to_string()).unwrap();
+    let scene = &drawer[..drawer.find('_').unwrap()];
+    let imported = d.join("imported");
+    ok(&mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        s(&world.join("scenes").join(scene).join("static.obj")),
+        "--objects",
+        s(&object_file),
+        "--out",
+        s(&imported),
+    ]));
+    assert!(imported.join("world.json").exists());
+
+    // Planning from the detection: the world only judges the plan.
+    let plan: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        &drawer,
+        "--detect",
+        "geometric",
+        "--json",
+    ])))
+    .unwrap();
+    let detection = &plan["detection"];
+    assert_eq!(detection["articulation"], "prismatic", "{plan}");
+    assert!(
+        detection["waypoint_error_m"].as_f64().unwrap() < 0.05,
+        "{plan}"
+    );
+    assert!(
+        plan["found"].is_boolean()
+            && plan["full_check_feasible"].is_boolean() == plan["found"].as_bool().unwrap()
+    );
+
+    // The same frame as bare files without a marked pixel: the pixel must be given.
+    let bare = d.join("bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    let camera: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(frames.join(format!("{drawer}_view0_camera.json"))).unwrap(),
+    )
+    .unwrap();
+    let pixel = camera["handle_pixel"].clone();
+    let mut stripped = camera.clone();
+    stripped.as_object_mut().unwrap().remove("handle_pixel");
+    std::fs::write(bare.join("f_camera.json"), stripped.to_string()).unwrap();
+    for kind in ["rgb", "depth"] {
+        std::fs::copy(
+            frames.join(format!("{drawer}_view0_{kind}.png")),
+            bare.join(format!("f_{kind}.png")),
+        )
+        .unwrap();
+    }
+    let refused = mpao(&["detect", "--rgbd", s(&bare.join("f"))]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--pixel"));
+    let at = format!("{},{}", pixel[0], pixel[1]);
+    let again: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "detect",
+        "--rgbd",
+        s(&bare.join("f")),
+        "--pixel",
+        &at,
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(again["object"], found["object"]);
+    // The top-left corner of the frame sees no part; a pixel outside it is refused.
+    let nothing = mpao(&["detect", "--rgbd", s(&bare.join("f")), "--pixel", "1,1"]);
+    assert_eq!(nothing.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&nothing.stderr).contains("no articulated part found at (1, 1)"),
+        "{}",
+        String::from_utf8_lossy(&nothing.stderr)
+    );
+    for bad in ["5000,3", "a,b", "3"] {
+        let out = mpao(&["detect", "--rgbd", s(&bare.join("f")), "--pixel", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("pixel"),
+            "{bad}"
+        );
+    }
+}
+
+#[test]
+fn detect_eval_reports_every_type_of_the_split_in_the_contract_shape() {
+    let d = temp("eval");
+    let world = d.join("w");
+    world_and_drawer(&world);
+    let report: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "detect",
+        "eval",
+        "--world",
+        s(&world),
+        "--split",
+        "test",
+        "--per-type",
+        "2",
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(report["detector"], "geometric");
+    let types = report["types"].as_object().unwrap();
+    assert!(types.contains_key("prismatic"), "{report}");
+    for (t, figures) in types {
+        for key in [
+            "objects",
+            "detected",
+            "median_waypoint_error_m",
+            "p90_waypoint_error_m",
+            "median_rotation_error_rad",
+            "plan_within_0.01_m",
+            "plan_within_0.05_m",
+            "full_metric_success",
+        ] {
+            assert!(
+                figures.get(key).is_some(),
+                "{t}: {key} missing in {figures}"
+            );
+        }
+        let share = figures["detected"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&share), "{t}: {share}");
+        let within = |k: &str| figures[k].as_f64().unwrap();
+        assert!(
+            within("plan_within_0.01_m") <= within("plan_within_0.05_m") + 1e-12,
+            "{t}"
+        );
+        assert!(
+            within("full_metric_success") <= within("plan_within_0.01_m") + 1e-12,
+            "{t}"
+        );
+    }
+}
