@@ -7,12 +7,14 @@
 //!   the articulation type from the handle bar and the face's size and height;
 //! - [`detection`]: what a detector returns — the 2D annotation `mpao annotate lift` reads,
 //!   lifted to an ordinary [`mpao_world::ArticulatedObject`], with a confidence;
-//! - [`eval`]: detections against the world's annotations: waypoint errors per type.
+//! - [`eval`]: detections against the world's annotations: waypoint errors per type;
+//! - [`picture`]: a detection drawn over its frame (face, handle, hinge axis).
 
 pub mod detection;
 pub mod eval;
 pub mod frame;
 pub mod geometric;
+pub mod picture;
 
 pub use detection::{DetectError, Detection};
 pub use frame::Frame;

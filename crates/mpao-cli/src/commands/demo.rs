@@ -142,7 +142,27 @@ pub fn run(args: DemoArgs) -> Result<()> {
         for line in l.summary.lines() {
             println!("  {line}");
         }
-        println!("\nreport (Table II, Fig. 5, Fig. 6, training curves, ranking heat map, a returned plan): {}/README.md", l.report_dir);
+        if let Some(reason) = l
+            .detected
+            .as_ref()
+            .and_then(|d| d.detection_failure.as_ref())
+        {
+            println!("\nplanned from a detection: {reason}");
+        } else if let Some(d) = &l.detected {
+            let error = d.detection.as_ref().map_or(String::new(), |s| {
+                format!(", waypoints {:.1} cm off", 100.0 * s.waypoint_error_m)
+            });
+            println!(
+                "\nplanned from a detection (no annotation): {} detected as {}{error}; plan found: {}, feasible in the full scene: {}",
+                d.object,
+                d.detection
+                    .as_ref()
+                    .map_or("nothing", |s| s.articulation.as_str()),
+                d.found,
+                d.full_check_feasible.map_or("—".into(), |f| f.to_string())
+            );
+        }
+        println!("\nreport (Table II, Fig. 5, Fig. 6, training curves, ranking heat map, a returned plan, a plan from a detection): {}/README.md", l.report_dir);
     }
     if let Some(p) = &paper {
         println!("\nThe shipped model at paper scale: the `paper` preset (seed 0) in {}, {} test objects ({} per type), MPAO against its ablation and a random order ({:.0} s):\n", p.world_dir, p.objects, p.per_type, p.eval_seconds);
@@ -260,8 +280,71 @@ struct LearnedPart {
     eval_seconds: f64,
     curves: Vec<mpao_eval::report::Curve>,
     pictured_object: Option<String>,
+    /// One test drawer planned from the geometric detector's answer instead of the annotation.
+    detected: Option<DetectedQuery>,
     #[serde(skip)]
     summary: String,
+}
+
+/// The demo's query planned from a detection.
+#[derive(serde::Serialize)]
+struct DetectedQuery {
+    object: String,
+    detection: Option<mpao_query::query::DetectionSummary>,
+    found: bool,
+    full_check_feasible: Option<bool>,
+    max_translation_deviation: Option<f64>,
+    /// Why the detector found nothing, when it did not.
+    detection_failure: Option<String>,
+}
+
+/// The first test drawer planned from what the geometric detector finds at its marker: the
+/// detection drawn over the view, the plan's pictures in `dir`.
+fn detected_query(
+    world: &mpao_world::World,
+    theta: &mpao_search::theta::ThetaSet,
+    ranker: &mpao_rank::ranker::Ranker,
+    dir: &std::path::Path,
+) -> Result<Option<DetectedQuery>> {
+    let Some(object) = world
+        .scenes
+        .iter()
+        .filter(|s| s.split == mpao_world::Split::Test)
+        .flat_map(|s| &s.objects)
+        .find(|o| o.articulation == mpao_world::ArticulationType::Prismatic)
+    else {
+        return Ok(None);
+    };
+    let settings = mpao_query::QuerySettings {
+        detect: true,
+        ..mpao_query::QuerySettings::default()
+    };
+    let run = match mpao_query::run_query(world, theta, ranker, &object.id, settings) {
+        Err(mpao_query::QueryError::Detect(e)) => {
+            return Ok(Some(DetectedQuery {
+                object: object.id.clone(),
+                detection: None,
+                found: false,
+                full_check_feasible: None,
+                max_translation_deviation: None,
+                detection_failure: Some(mpao_world::error::with_causes(&e)),
+            }))
+        }
+        other => other?,
+    };
+    super::plan::write_pictures(&run, world, dir)?;
+    let frame = mpao_perceive::Frame::of_view(&run.view);
+    let found = mpao_perceive::geometric::detect(&frame, run.view.handle_pixel, &object.id)?;
+    mpao_perceive::picture::write(&frame, &found, &dir.join("detection.png"))?;
+    let out = run.output;
+    Ok(Some(DetectedQuery {
+        object: out.object,
+        detection: out.detection,
+        found: out.found,
+        full_check_feasible: out.full_check_feasible,
+        max_translation_deviation: out.max_translation_deviation,
+        detection_failure: None,
+    }))
 }
 
 /// The learning half of the demo: label the world, train f briefly, evaluate every method on the
@@ -338,6 +421,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         )?;
         super::plan::write_pictures(&run, &world, &plan_dir)?;
     }
+    let detected = detected_query(&world, &theta, &ranker, &report_dir.join("detected"))?;
     let mut md = String::from("# mpao demo report\n\n");
     md.push_str(&format!(
         "Made by `mpao demo --out {} --world-seed {} --epochs {} --train-views {}` on the `small` ArtObjSim preset.\n\n",
@@ -362,6 +446,23 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     if let Some(id) = &pictured {
         md.push_str(&format!("\n## One MPAO query: {id}\n\nThe view the network saw (red marker on the handle), its ranking over the base grid (paper Fig. 7b), the returned plan at four states (Fig. 7c–e; the robot drawn as its collision spheres) and what the robot knew when it checked the plans (the depth image's voxels in grey, the base support under surfaces seen from above in amber, the returned base column in blue):\n\n![view](plan/view_rgb.png) ![heat map](plan/ranking_heatmap.png)\n\n![plan](plan/plan_states.png)\n\n![observation](plan/observation.png)\n"));
     }
+    if let Some(d) = detected.as_ref().filter(|d| d.detection.is_some()) {
+        let figures = d.detection.as_ref().map_or(String::new(), |s| {
+            format!(
+                "the detector took it for a {} ({}), its waypoints {:.1} cm from the annotation's on average; ",
+                s.category.as_str(),
+                s.articulation.as_str(),
+                100.0 * s.waypoint_error_m
+            )
+        });
+        md.push_str(&format!(
+            "\n## Planned from a detection: {}\n\nThe same query, but the target is what the geometric detector finds at the marker (face green, handle red; docs/perception.md), not the world's annotation: {figures}plan found: {}, feasible in the full scene: {}, largest distance from the true task path {}.\n\n![detection](detected/detection.png) ![plan](detected/plan_states.png)\n",
+            d.object,
+            d.found,
+            d.full_check_feasible.map_or("—".into(), |f| f.to_string()),
+            d.max_translation_deviation.map_or("—".into(), |m| format!("{:.1} mm", 1e3 * m)),
+        ));
+    }
     mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
     let summary = summary(&report.curves);
     Ok(LearnedPart {
@@ -372,6 +473,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         eval_seconds: report.seconds,
         curves: report.curves,
         pictured_object: pictured,
+        detected,
         summary,
     })
 }

@@ -57,6 +57,10 @@ pub struct DetectFrameArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also draw the detection over the frame's RGB image into this PNG (face tinted green,
+    /// handle red, hinge axis blue).
+    #[arg(long, value_name = "FILE.png")]
+    picture: Option<PathBuf>,
 }
 
 /// Arguments of `mpao detect eval`.
@@ -129,6 +133,10 @@ pub fn run(args: DetectArgs) -> Result<()> {
     };
     let DetectorArg::Geometric = a.model;
     let detection = geometric::detect(&frame, pixel, &a.id)?;
+    if let Some(path) = &a.picture {
+        mpao_perceive::picture::write(&frame, &detection, path)
+            .with_context(|| format!("--picture {}", path.display()))?;
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&detection)?);
     } else {
