@@ -121,10 +121,11 @@ pub fn run(args: DetectArgs) -> Result<()> {
         bail!("mpao detect needs --rgbd PREFIX (or the `eval` subcommand)");
     };
     check_id(&a.id).map_err(|r| anyhow::anyhow!("--id: {r}"))?;
+    let given = a.pixel.as_deref().map(parse_pixel).transpose()?;
     let (dir, stem) = mpao_query::query::split_prefix(prefix).context("--rgbd")?;
     let frame = Frame::read(dir, stem).context("--rgbd")?;
-    let pixel = match (&a.pixel, frame.marked_pixel) {
-        (Some(text), _) => parse_pixel(text)?,
+    let pixel = match (given, frame.marked_pixel) {
+        (Some(p), _) => p,
         (None, Some(p)) => p,
         (None, None) => bail!(
             "--pixel: {} records no handle_pixel; give the target pixel as --pixel U,V",
