@@ -132,27 +132,12 @@ pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
 }
 
 /// [`read_camera`] and the marker pixel the file records (`handle_pixel`, written by
-/// [`write_view`]; checked to lie inside the image), if any.
+/// [`write_view`]; not checked here: whoever uses it checks it against the image), if any.
 pub fn read_camera_file(path: &Path) -> Result<(Camera, Option<[f64; 2]>), ViewFileError> {
     let err = file_error;
     let text = std::fs::read_to_string(path).map_err(|e| caused(path, "cannot read", e))?;
     let file: CameraFile =
         serde_json::from_str(&text).map_err(|e| caused(path, "not a camera file", e))?;
-    if let Some([u, v]) = file.handle_pixel {
-        if !(u.is_finite()
-            && v.is_finite()
-            && (0.0..f64::from(file.width)).contains(&u)
-            && (0.0..f64::from(file.height)).contains(&v))
-        {
-            return Err(err(
-                path,
-                format!(
-                    "handle_pixel ({u}, {v}) is not a pixel of the {} × {} image",
-                    file.width, file.height
-                ),
-            ));
-        }
-    }
     let (w, h) = (file.width, file.height);
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(err(
