@@ -71,6 +71,7 @@ fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
 /// `"holonomic"` (whole-body SeqIK). Returns `{"labelled", "in_shard"}`.
 #[pyfunction]
 #[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None, base_motion = "fixed"))]
+#[allow(clippy::too_many_arguments)]
 pub fn label<'py>(
     py: Python<'py>,
     world_dir: PathBuf,
