@@ -2,27 +2,10 @@
 //! frames `mpao render` writes and on a frame given as bare files.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn mpao(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
-        .args(args)
-        .output()
-        .expect("mpao runs")
-}
+mod common;
 
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "mpao failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{mpao, ok, s};
 
 fn temp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-detect-{name}"));

@@ -2,27 +2,11 @@
 //! on the `small` preset, plus the errors a user gets for bad model files.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn mpao(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
-        .args(args)
-        .output()
-        .expect("mpao runs")
-}
+mod common;
 
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "mpao failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{mpao, ok, s};
 
 fn workdir() -> PathBuf {
     let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_e2e_mpao");

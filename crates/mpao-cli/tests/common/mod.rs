@@ -1,0 +1,27 @@
+//! What the end-to-end tests share: running the real binary and reading what it printed.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs `mpao ARGS…` and returns what it printed and its status.
+pub fn mpao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpao"))
+        .args(args)
+        .output()
+        .expect("mpao runs")
+}
+
+/// The stdout of a run that must have succeeded (its stderr in the failure message).
+pub fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "mpao failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// A path as the `&str` an argument list takes.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
