@@ -149,6 +149,25 @@ fn a_rendered_drawer_is_detected_lifted_and_planned_for() {
     ])))
     .unwrap();
     assert_eq!(again["object"], found["object"]);
+    // Planning from the bare files (no ids): the target's pixels come from the detection.
+    let from_files: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        &drawer,
+        "--rgbd",
+        s(&bare.join("f")),
+        "--detect",
+        "geometric",
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(from_files["target_from_annotation"], true);
+    assert_eq!(
+        from_files["detection"]["articulation"], "prismatic",
+        "{from_files}"
+    );
     // The top-left corner of the frame sees no part; a pixel outside it is refused.
     let nothing = mpao(&["detect", "--rgbd", s(&bare.join("f")), "--pixel", "1,1"]);
     assert_eq!(nothing.status.code(), Some(2));

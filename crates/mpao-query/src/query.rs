@@ -212,7 +212,7 @@ fn query_view(
     index: usize,
     theta: &ThetaSet,
     ranker: &Ranker,
-    view: View,
+    mut view: View,
     target_from_annotation: bool,
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
@@ -224,6 +224,11 @@ fn query_view(
     // task prior, the waypoints and Θ's bases come from the detected object.
     let (planned, detection) = planned_scene(scene, index, &view, settings.detect)?;
     let planned_object = &planned.objects[index];
+    if settings.detect && target_from_annotation {
+        // A frame without ids: its target pixels come from the detected part, not the world's.
+        view.image.ids.fill(mpao_render::rgbd::NO_HIT);
+        mark_target(&mut view, index, planned_object);
+    }
     let (scores, rank) =
         ranker.query_scores(&input_of_view(&view, ranker.config()), planned_object);
     let order = ranking(&scores);
