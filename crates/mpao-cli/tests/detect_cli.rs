@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{mpao, ok, s};
+use common::{mpao, ok, s, small_world};
 
 fn temp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-detect-{name}"));
@@ -15,16 +15,7 @@ fn temp(name: &str) -> PathBuf {
 
 /// The `small` world of seed 0 and the id of its first drawer.
 fn world_and_drawer(dir: &Path) -> String {
-    ok(&mpao(&[
-        "world",
-        "generate",
-        "--preset",
-        "small",
-        "--seed",
-        "0",
-        "--out",
-        s(dir),
-    ]));
+    small_world("0", dir);
     let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir.join("scenes"))
         .unwrap()
         .map(|e| e.unwrap().path())

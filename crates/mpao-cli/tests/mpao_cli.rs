@@ -6,7 +6,7 @@ use std::process::Output;
 
 mod common;
 
-use common::{mpao, ok, s};
+use common::{mpao, ok, s, small_world};
 
 fn workdir() -> PathBuf {
     let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_e2e_mpao");
@@ -18,16 +18,7 @@ fn workdir() -> PathBuf {
 fn label_train_plan_eval_on_the_small_world() {
     let d = workdir();
     let (world, labels, model, report) = (d.join("w"), d.join("l"), d.join("m"), d.join("r"));
-    ok(&mpao(&[
-        "world",
-        "generate",
-        "--preset",
-        "small",
-        "--seed",
-        "0",
-        "--out",
-        s(&world),
-    ]));
+    small_world("0", &world);
     ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
     // The manifest records the world, so --world is optional for training.
     let train = |epochs: &str| {
@@ -304,16 +295,7 @@ fn bad_model_files_are_named_in_the_error() {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     let world = d.join("w");
-    ok(&mpao(&[
-        "world",
-        "generate",
-        "--preset",
-        "small",
-        "--seed",
-        "0",
-        "--out",
-        s(&world),
-    ]));
+    small_world("0", &world);
     // No model.json.
     let out = mpao(&[
         "plan",

@@ -220,6 +220,19 @@ mod tests {
     }
 
     #[test]
+    fn an_unknown_base_motion_is_refused_naming_the_file_and_the_values() {
+        let dir = info_dir("bad_base_motion", |j| {
+            j["options"]["base_motion"] = "sideways".into()
+        });
+        let e = mpao_world::error::with_causes(&read_info(&dir).unwrap_err());
+        assert!(
+            e.contains("model.json") && e.contains("sideways") && e.contains("holonomic"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn zero_substeps_are_refused_naming_the_field() {
         let dir = info_dir("zero_substeps", |j| {
             j["options"]["seqik_substeps"] = 0.into()

@@ -21,6 +21,20 @@ pub fn ok(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// Writes the `small` preset's world of seed `seed` into `dir`.
+pub fn small_world(seed: &str, dir: &Path) {
+    ok(&mpao(&[
+        "world",
+        "generate",
+        "--preset",
+        "small",
+        "--seed",
+        seed,
+        "--out",
+        s(dir),
+    ]));
+}
+
 /// A path as the `&str` an argument list takes.
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
