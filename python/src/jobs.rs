@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use mpao_check::SphereModel;
+use mpao_check::Robot;
 use mpao_rank::data::world_of_labels;
 use mpao_rank::model::RankNetConfig;
 use mpao_rank::train::{TrainEvent, TrainOptions};
@@ -46,12 +46,10 @@ fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
     if path.exists() {
         return ThetaSet::read(&path, panda::DOF).map_err(|e| WorldError::new_err(chain(&e)));
     }
-    let chain_ = panda::chain(panda::TCP_LINK).map_err(|e| RobotError::new_err(chain(&e)))?;
-    let model = SphereModel::panda(&chain_).map_err(|e| RobotError::new_err(chain(&e)))?;
+    let robot = Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
     let d = THETA_SELECTION;
     let (theta, _) = select_theta(
-        &chain_,
-        &model,
+        &robot,
         world,
         d.pool,
         d.sample_objects,
@@ -109,10 +107,9 @@ pub fn label<'py>(
         };
         let job = LabelJob::prepare(&world, &world_dir, &theta, &out, shard, settings)
             .map_err(|e| WorldError::new_err(chain(&e)))?;
-        let chain_ = panda::chain(panda::TCP_LINK).map_err(|e| RobotError::new_err(chain(&e)))?;
-        let model = SphereModel::panda(&chain_).map_err(|e| RobotError::new_err(chain(&e)))?;
+        let robot = Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
         let (mut labelled, mut in_shard, mut failed) = (0, 0, None);
-        job.run(&chain_, &model, |event| match event {
+        job.run(&robot, |event| match event {
             LabelEvent::Start { todo, in_shard: n } => {
                 in_shard = n;
                 notify(&progress, &mut failed, |d| {

@@ -7,6 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::CheckError;
 
+/// The paper's four mount heights (m): 0.25, 0.5, 1.0 and 1.5.
+pub const PAPER_MOUNT_HEIGHTS: [f64; 4] = [0.25, 0.5, 1.0, 1.5];
+
 /// The mobile base: a box from the floor to the mount height, centred under the arm's base.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -107,7 +107,7 @@ impl<'a> FeasibilityChecker<'a> {
             chain,
             model,
             scene,
-            base: BaseBox::default(),
+            base: model.base,
             seqik_params: SeqIkParams::default(),
             mode: CheckMode::FirstFailure,
             scene_path,

@@ -7,7 +7,10 @@
 //! - [`moving_part`]: the articulated part placed at an articulation value;
 //! - [`base`]: the mobile base (a box from the floor to the mount height) and candidate poses;
 //! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions;
-//! - [`report`]: failures as the JSON the front ends print.
+//! - [`report`]: failures as the JSON the front ends print;
+//! - [`robot`]: a robot as every stage uses it (chain, spheres, grasp links, base, mount
+//!   heights), the built-in Panda or a robot directory;
+//! - [`robot_import`]: a robot directory made from a URDF's own collision geometry.
 
 pub mod base;
 mod error;
@@ -16,6 +19,8 @@ pub mod moving_base;
 pub mod moving_part;
 pub mod posed_spheres;
 pub mod report;
+pub mod robot;
+pub mod robot_import;
 pub mod scene_collider;
 pub mod sphere_model;
 pub mod task;
@@ -23,5 +28,6 @@ pub mod task;
 pub use base::{BaseBox, BaseModel, Candidate};
 pub use error::CheckError;
 pub use feasibility::{CandidateFailure, CandidateOutcome, FeasibilityChecker};
+pub use robot::{Robot, RobotIdentity};
 pub use scene_collider::SceneCollider;
 pub use sphere_model::SphereModel;

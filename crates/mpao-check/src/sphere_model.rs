@@ -3,7 +3,7 @@
 
 use mpao_robot::SerialChain;
 use nalgebra::Vector3;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::CheckError;
 
@@ -92,18 +92,48 @@ pub struct SphereModel {
     pub self_pairs: Vec<(usize, usize)>,
     /// Index of the link that sits on the base (checked against nothing it is mounted on).
     pub base_link: Option<usize>,
+    /// The base column under the chain's root.
+    pub base: crate::BaseBox,
 }
 
+/// A sphere file: `{"links":[…]}` (the fitting script's other fields are notes, not read).
 #[derive(Deserialize)]
-struct SphereFile {
-    links: Vec<SphereFileLink>,
+pub(crate) struct SphereFile {
+    links: Vec<SphereFittedLink>,
 }
 
+/// A link of the fitting script's file: a [`SphereFileLink`] with the script's notes beside it.
 #[derive(Deserialize)]
-struct SphereFileLink {
+struct SphereFittedLink {
     link: String,
     frame: String,
     spheres: Vec<[f64; 4]>,
+}
+
+impl SphereFile {
+    /// The links' spheres.
+    pub(crate) fn links(self) -> Vec<SphereFileLink> {
+        self.links
+            .into_iter()
+            .map(|l| SphereFileLink {
+                link: l.link,
+                frame: l.frame,
+                spheres: l.spheres,
+            })
+            .collect()
+    }
+}
+
+/// One link's spheres as files hold them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereFileLink {
+    /// Link name.
+    pub link: String,
+    /// The chain frame the spheres are expressed in.
+    pub frame: String,
+    /// `[x, y, z, r]` per sphere (m).
+    pub spheres: Vec<[f64; 4]>,
 }
 
 impl SphereModel {
@@ -126,14 +156,45 @@ impl SphereModel {
         grasping: &[&str],
     ) -> Result<Self, CheckError> {
         let file: SphereFile = serde_json::from_str(json).map_err(CheckError::SphereFile)?;
+        let file_links = file.links();
+        let disabled = disabled_pairs(srdf);
+        let mut pairs = Vec::new();
+        for (i, a) in file_links.iter().enumerate() {
+            for b in &file_links[i + 1..] {
+                let (a, b) = (a.link.as_str(), b.link.as_str());
+                if !disabled
+                    .iter()
+                    .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
+                {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        Self::from_links(chain, &file_links, &pairs, grasping)
+    }
+
+    /// A model from per-link spheres, checking the link pairs `pairs` for self-collision;
+    /// `grasping` names the links allowed to touch the articulated part.
+    pub fn from_links(
+        chain: &SerialChain,
+        file_links: &[SphereFileLink],
+        pairs: &[(&str, &str)],
+        grasping: &[&str],
+    ) -> Result<Self, CheckError> {
         let mut links = Vec::new();
-        for l in file.links {
+        for l in file_links.iter().cloned() {
             let frame = chain.frame_index(&l.frame).ok_or_else(|| {
                 CheckError::SphereModel(format!(
                     "link {} uses frame {} which is not on the chain {} → {}",
                     l.link, l.frame, chain.base_link, chain.tip_link
                 ))
             })?;
+            if links.iter().any(|x: &SphereLink| x.name == l.link) {
+                return Err(CheckError::SphereModel(format!(
+                    "link {} has two sphere lists",
+                    l.link
+                )));
+            }
             if l.spheres.is_empty()
                 || l.spheres.iter().flatten().any(|v| !v.is_finite())
                 || l.spheres.iter().any(|s| s[3] <= 0.0)
@@ -178,24 +239,34 @@ impl SphereModel {
                 bound: (mid, reach),
             });
         }
-        let disabled = disabled_pairs(srdf);
+        let index = |name: &str| {
+            links
+                .iter()
+                .position(|l: &SphereLink| l.name == name)
+                .ok_or_else(|| {
+                    CheckError::SphereModel(format!(
+                        "self-collision pair names {name}, which has no spheres"
+                    ))
+                })
+        };
         let mut self_pairs = Vec::new();
-        for i in 0..links.len() {
-            for j in i + 1..links.len() {
-                let (a, b) = (&links[i].name, &links[j].name);
-                if !disabled
-                    .iter()
-                    .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
-                {
-                    self_pairs.push((i, j));
-                }
+        for (a, b) in pairs {
+            let (i, j) = (index(a)?, index(b)?);
+            if i == j {
+                return Err(CheckError::SphereModel(format!(
+                    "self-collision pair {a}–{a} names one link twice"
+                )));
             }
+            self_pairs.push((i.min(j), i.max(j)));
         }
+        self_pairs.sort_unstable();
+        self_pairs.dedup();
         let base_link = links.iter().position(|l| l.frame == 0);
         Ok(Self {
             links,
             self_pairs,
             base_link,
+            base: crate::BaseBox::default(),
         })
     }
 

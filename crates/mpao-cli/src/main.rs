@@ -24,7 +24,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Robot kinematics as JSON lines: forward kinematics and inverse kinematics.
+    /// Robots: forward and inverse kinematics as JSON lines, and robot directories made from a
+    /// URDF (import).
     Robot {
         #[command(subcommand)]
         command: commands::robot::RobotCommand,

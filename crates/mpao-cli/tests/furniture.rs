@@ -48,6 +48,7 @@ fn issue_20_hinges_behind_the_face_and_sliding_panels_are_planned_along_their_re
     let theta = ThetaSet {
         arms: random_arm_pool(&chain, 10, 7),
         provenance: "furniture test: 10 random arms".into(),
+        ..Default::default()
     };
     theta.write(&dir.join("theta.json")).unwrap();
     let out = mpao(&[

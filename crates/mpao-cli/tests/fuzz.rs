@@ -197,6 +197,7 @@ proptest! {
         let theta = mpao_search::theta::ThetaSet {
             arms: vec![mpao_robot::panda::READY.to_vec(); 10],
             provenance: "fuzz".into(),
+    ..Default::default()
         };
         let manifest = mpao_search::dataset::Manifest::new("fnv1a64:0".into(), theta.clone(), vec!["o1".into()], 3);
         let labels = vec![mpao_search::label::CandidateLabel {

@@ -214,6 +214,7 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     let theta = mpao_search::theta::ThetaSet {
         arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
         provenance: "test".into(),
+        ..Default::default()
     };
     let labeler = target.labeler(&chain, &model, &theta);
     let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));
@@ -535,6 +536,7 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
     let theta = mpao_search::theta::ThetaSet {
         arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
         provenance: "test".into(),
+        ..Default::default()
     };
     let labeler = target.labeler(&chain, &model, &theta);
     let (found, _) = labeler.first_feasible(&mpao_search::search::fixed_order(0));

@@ -141,8 +141,8 @@ pub fn evaluate_split(
                 waypoint_features(&waypoints, &v.camera),
             );
             for (_, trajectory) in &mut plans {
-                for q in trajectory.chunks_mut(inputs.chain.dof()) {
-                    inputs.chain.clamp_to_limits(q);
+                for q in trajectory.chunks_mut(inputs.robot.chain.dof()) {
+                    inputs.robot.chain.clamp_to_limits(q);
                 }
             }
             Some((plans, start.elapsed().as_secs_f64()))
@@ -165,7 +165,8 @@ pub fn evaluate_split(
             let scene = &world.scenes[si];
             let object = &scene.objects[oi];
             let target = TargetScene::new(scene, oi);
-            let mut full_labeler = target.labeler(inputs.chain, inputs.model, inputs.theta);
+            let mut full_labeler =
+                target.labeler(&inputs.robot.chain, &inputs.robot.spheres, inputs.theta);
             full_labeler.substeps = settings.substeps;
             full_labeler.whole_body = inputs.whole_body;
             let full = full_labeler
@@ -196,9 +197,9 @@ pub fn evaluate_split(
                             let whole_body =
                                 inputs.whole_body.filter(|_| proposer.follows_base_motion());
                             let verdict = judge(
-                                inputs.chain,
+                                &inputs.robot.chain,
                                 whole_body,
-                                inputs.model,
+                                &inputs.robot.spheres,
                                 &target,
                                 &candidate,
                                 &trajectory,

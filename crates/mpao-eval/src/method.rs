@@ -1,7 +1,6 @@
 //! What an evaluation runs: the methods of Fig. 6, their settings and the models and robot they
 //! use; shared by the query loop (`evaluate`) and the methods' proposers (`proposers`).
 
-use mpao_check::SphereModel;
 use mpao_decode::PlanTolerances;
 use mpao_rank::imitation_train::Imitator;
 use mpao_rank::ranker::Ranker;
@@ -66,14 +65,12 @@ pub struct EvalSettings {
 
 /// Everything the evaluation needs besides the world.
 pub struct EvalInputs<'a> {
-    /// The robot.
-    pub chain: &'a SerialChain,
+    /// The robot (its chain, spheres and base; its URDF for the IK-initialization baseline).
+    pub robot: &'a mpao_check::Robot,
     /// Its whole-body chain when the base moves during execution (the model's labels'
     /// `base_motion`): MPAO, its ablations, Random Order, IK initialization and the full search
     /// decode with it; `None`: the base stays fixed (the paper).
     pub whole_body: Option<&'a SerialChain>,
-    /// Its spheres.
-    pub model: &'a SphereModel,
     /// The candidate set.
     pub theta: &'a ThetaSet,
     /// The trained network (for [`Method::Mpao`]).

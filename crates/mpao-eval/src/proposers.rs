@@ -112,9 +112,12 @@ impl Proposer for ThetaOrder<'_> {
             }
         };
         let inputs = q.inputs;
-        let mut labeler = q
-            .observation
-            .labeler(inputs.chain, inputs.model, q.index, inputs.theta);
+        let mut labeler = q.observation.labeler(
+            &inputs.robot.chain,
+            &inputs.robot.spheres,
+            q.index,
+            inputs.theta,
+        );
         labeler.substeps = q.settings.substeps;
         labeler.whole_body = inputs.whole_body;
         let (plan, tries) = first_passing_plan(&labeler, &order, q.settings.max_tries);
@@ -152,14 +155,20 @@ impl Proposer for IkInitialization {
 fn ik_initialization(q: &ObjectQuery<'_>) -> Option<Returned> {
     let (inputs, settings) = (q.inputs, q.settings);
     let mut checker = q.observation.checker(
-        inputs.chain,
-        inputs.model,
+        &inputs.robot.chain,
+        &inputs.robot.spheres,
         q.index,
         PlanTolerances::default(),
     );
     checker.set_substeps(settings.substeps);
     checker.set_whole_body(inputs.whole_body);
-    let ik = MobileIk::new(q.object, &checker.scene_waypoints()[0]).ok()?;
+    let ik = MobileIk::new(
+        inputs.robot,
+        inputs.theta.heights,
+        q.object,
+        &checker.scene_waypoints()[0],
+    )
+    .ok()?;
     let mut rng =
         rand_chacha::ChaCha8Rng::seed_from_u64(object_seed(settings.seed ^ 0x1111, &q.object.id));
     for tries in 1..=settings.max_tries {
@@ -226,9 +235,12 @@ pub(crate) fn first_passing_trajectory(
 ) -> Option<Returned> {
     let (inputs, max_tries) = (q.inputs, q.settings.max_tries);
     let (found, tries) = Tries::walk(
-        &mut q
-            .observation
-            .checker(inputs.chain, inputs.model, q.index, tolerances),
+        &mut q.observation.checker(
+            &inputs.robot.chain,
+            &inputs.robot.spheres,
+            q.index,
+            tolerances,
+        ),
         plans,
         max_tries,
         |checker, (c, _)| checker.base_refused(c),
@@ -279,10 +291,8 @@ pub fn proposers<'a>(
 mod tests {
     use super::*;
     use crate::method::EvalSettings;
-    use mpao_check::SphereModel;
     use mpao_render::rgbd::RenderScene;
     use mpao_render::views::{sample_views, ViewSettings};
-    use mpao_robot::panda;
     use mpao_search::search::fixed_order;
     use mpao_search::theta::random_arm_pool;
     use mpao_search::theta::ThetaSet;
@@ -292,11 +302,12 @@ mod tests {
     /// refuses is looked at but not tried, and the budget counts the plans checked.
     #[test]
     fn plans_with_a_refused_base_are_skipped_without_a_try() {
-        let chain = panda::chain(panda::TCP_LINK).unwrap();
-        let model = SphereModel::panda(&chain).unwrap();
+        let robot = mpao_check::Robot::panda().unwrap();
+        let (chain, model) = (&robot.chain, &robot.spheres);
         let theta = ThetaSet {
-            arms: random_arm_pool(&chain, 10, 3),
+            arms: random_arm_pool(chain, 10, 3),
             provenance: "test".into(),
+            ..Default::default()
         };
         let settings = EvalSettings {
             max_tries: 1,
@@ -307,9 +318,8 @@ mod tests {
             per_type: None,
         };
         let inputs = EvalInputs {
-            chain: &chain,
+            robot: &robot,
             whole_body: None,
-            model: &model,
             theta: &theta,
             ranker: None,
             prior: None,

@@ -47,6 +47,9 @@ pub enum QueryError {
     /// The collision model could not be built.
     #[error("the collision model")]
     Check(#[from] mpao_check::CheckError),
+    /// The model's Θ is for another robot.
+    #[error("the robot")]
+    OtherRobot(#[source] mpao_search::dataset::DatasetError),
     /// Planning from a detection, nothing was detected.
     #[error("detecting the target")]
     Detect(#[from] mpao_perceive::DetectError),

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mpao_check::{Candidate, SphereModel};
-use mpao_decode::whole_body::{self, BaseMotion};
+use mpao_check::{Candidate, Robot};
+use mpao_decode::whole_body::BaseMotion;
 use mpao_decode::PlanTolerances;
 use mpao_rank::data::{input_of_view, view_seed};
 use mpao_rank::metrics::ranking;
@@ -14,7 +14,6 @@ use mpao_rank::ranker::Ranker;
 use mpao_render::rgbd::{RenderScene, OBJECT_ID_BASE};
 use mpao_render::view_files::{mark_pixels_near, read_view};
 use mpao_render::views::{sample_views, View, ViewSettings};
-use mpao_robot::panda;
 use mpao_search::search::TargetScene;
 use mpao_search::theta::ThetaSet;
 use mpao_world::{ArticulatedObject, Scene, World};
@@ -41,6 +40,8 @@ pub struct QuerySettings<'a> {
     /// Plan from what the geometric detector finds at the view's marker pixel instead of the
     /// world's annotation of the target (the world then only judges the plan).
     pub detect: bool,
+    /// The robot (`None`: the built-in Panda); it must be the one the model's Θ is for.
+    pub robot: Option<&'a Robot>,
 }
 
 impl Default for QuerySettings<'_> {
@@ -53,6 +54,7 @@ impl Default for QuerySettings<'_> {
             max_tries: 100,
             base_support: true,
             detect: false,
+            robot: None,
         }
     }
 }
@@ -217,8 +219,18 @@ fn query_view(
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
     let object = &scene.objects[index];
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
+    let builtin;
+    let robot = match settings.robot {
+        Some(r) => r,
+        None => {
+            builtin = Robot::panda()?;
+            &builtin
+        }
+    };
+    theta
+        .check_robot(Path::new("the model's theta.json"), robot)
+        .map_err(QueryError::OtherRobot)?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
     let start = Instant::now();
     // With detection the query knows the target only as the detector found it: the ranking's
     // task prior, the waypoints and Θ's bases come from the detected object.
@@ -238,8 +250,8 @@ fn query_view(
     let t = Instant::now();
     let substeps = ranker.info().options.seqik_substeps;
     let base_motion = ranker.info().options.base_motion;
-    let whole_body = whole_body::panda_chain(base_motion)?;
-    let mut labeler = observation.labeler(&chain, &model, index, theta);
+    let whole_body = robot.whole_body(base_motion)?;
+    let mut labeler = observation.labeler(chain, model, index, theta);
     labeler.substeps = substeps;
     labeler.whole_body = whole_body.as_ref();
     let (plan, tries) = first_passing_plan(&labeler, &order, settings.max_tries);
@@ -277,9 +289,9 @@ fn query_view(
         let target = TargetScene::new(scene, index);
         let trajectory = &p.outcome.trajectory;
         let verdict = judge(
-            &chain,
+            chain,
             whole_body.as_ref(),
-            &model,
+            model,
             &target,
             &c,
             trajectory,
@@ -288,7 +300,7 @@ fn query_view(
         output.candidate_index = Some(p.candidate);
         output.base = Some([c.x, c.y, c.height, c.yaw]);
         output.trajectory = trajectory
-            .chunks(whole_body.as_ref().unwrap_or(&chain).dof())
+            .chunks(whole_body.as_ref().unwrap_or(chain).dof())
             .map(<[f64]>::to_vec)
             .collect();
         output.arm = Some(c.arm.clone());

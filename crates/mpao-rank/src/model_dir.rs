@@ -158,6 +158,22 @@ impl ModelDir {
         }
     }
 
+    /// The robot the model's Θ is for (`None`: the built-in Panda, or no `theta.json`), read
+    /// before the arm configurations are checked against a robot's joints.
+    pub fn robot(&self) -> Result<Option<mpao_check::RobotIdentity>, RankError> {
+        #[derive(serde::Deserialize)]
+        struct RobotOnly {
+            #[serde(default)]
+            robot: Option<mpao_check::RobotIdentity>,
+        }
+        let Some(text) = self.read_text(THETA_FILE)? else {
+            return Ok(None);
+        };
+        serde_json::from_str::<RobotOnly>(&text)
+            .map(|r| r.robot)
+            .map_err(|e| self.error(THETA_FILE, &format!("field `robot`: {e}")))
+    }
+
     /// The Θ the model ranks, checked against the hash `model.json` records; `None` for a model
     /// trained before models carried their Θ. A directory of priors only has its `theta.json`
     /// without a `model.json`.

@@ -3,7 +3,6 @@
 //! weights load and round-trip exactly.
 
 use burn::tensor::Device;
-use mpao_check::SphereModel;
 use mpao_rank::input::InputImage;
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
@@ -29,18 +28,9 @@ fn the_shipped_model_is_of_todays_paper_world_theta_and_decoder() {
         Some(world_hash(&dir).unwrap().as_str()),
         "world: {RETRAIN}"
     );
-    let chain = panda::chain(panda::TCP_LINK).unwrap();
-    let spheres = SphereModel::panda(&chain).unwrap();
+    let robot = mpao_check::Robot::panda().unwrap();
     let d = THETA_SELECTION;
-    let (selected, _) = select_theta(
-        &chain,
-        &spheres,
-        &world,
-        d.pool,
-        d.sample_objects,
-        d.seed,
-        &|| {},
-    );
+    let (selected, _) = select_theta(&robot, &world, d.pool, d.sample_objects, d.seed, &|| {});
     let theta = shipped
         .theta(panda::DOF)
         .unwrap()

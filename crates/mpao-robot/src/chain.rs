@@ -143,6 +143,11 @@ impl SerialChain {
         })
     }
 
+    /// Pose of the tip in the last moving joint's frame.
+    pub fn last_joint_from_tip(&self) -> &Pose {
+        &self.last_joint_from_tip
+    }
+
     /// Number of moving joints (the length of a configuration).
     pub fn dof(&self) -> usize {
         self.joints.len()

@@ -17,6 +17,7 @@
 mod chain;
 mod error;
 mod fast_trig;
+pub mod hash;
 mod kinematics;
 pub mod mobile;
 pub mod panda;

@@ -69,5 +69,74 @@ pub fn with_planar_base(
         lo = -t,
         hlo = -h,
     );
-    Ok(format!("{}{base}{}", &arm_urdf[..end], &arm_urdf[end..]))
+    let arm = detach_root(arm_urdf, arm_root, &format!("{p}_detached"));
+    Ok(format!("{}{base}{}", &arm[..end], &arm[end..]))
+}
+
+/// `urdf` with the joint that carries `arm_root` (when the arm's root is not the URDF's root,
+/// e.g. a `world` link above it) given the new, empty child link `detached` instead, so that the
+/// planar base can carry `arm_root`. The text before the first `<joint` is unchanged.
+fn detach_root(urdf: &str, arm_root: &str, detached: &str) -> String {
+    let carries_root = |block: &str| {
+        block.split("<child").skip(1).any(|rest| {
+            let tag = rest.split('>').next().unwrap_or("");
+            tag.contains(&format!("\"{arm_root}\"")) || tag.contains(&format!("'{arm_root}'"))
+        })
+    };
+    let mut out = String::with_capacity(urdf.len() + 64);
+    let mut rest = urdf;
+    while let Some(start) = rest.find("<joint") {
+        let Some(len) = rest[start..].find("</joint>").map(|k| k + "</joint>".len()) else {
+            break;
+        };
+        let block = &rest[start..start + len];
+        out.push_str(&rest[..start]);
+        if carries_root(block) {
+            out.push_str(
+                &block
+                    .replace(&format!("\"{arm_root}\""), &format!("\"{detached}\""))
+                    .replace(&format!("'{arm_root}'"), &format!("'{detached}'")),
+            );
+            out.push_str(&format!("\n  <link name=\"{detached}\"/>"));
+        } else {
+            out.push_str(block);
+        }
+        rest = &rest[start + len..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_arm_whose_root_hangs_below_a_world_link_gets_the_base_in_between() {
+        let urdf = r#"<robot name="r">
+  <link name="world"/><link name="base_link"/><link name="l1"/>
+  <joint name="world_joint" type="fixed"><parent link="world"/><child link="base_link"/></joint>
+  <joint name="j1" type="revolute"><parent link="base_link"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+        let names = BaseNames {
+            root: "mobile_world",
+            prefix: "mobile",
+        };
+        let range = BaseRange {
+            translation: 1.0,
+            heading: 1.0,
+            mount_height: 0.5,
+        };
+        let mobile = with_planar_base(urdf, "base_link", names, range).unwrap();
+        let chain = crate::SerialChain::from_urdf_str(&mobile, Some("mobile_world"), "l1").unwrap();
+        assert_eq!(chain.dof(), 4);
+        let mut data = crate::KinematicsData::new(&chain);
+        chain.forward_kinematics(&mut data, &[0.2, -0.3, 0.0, 0.0]);
+        let tip = data.tip().translation.vector;
+        assert!(
+            (tip - nalgebra::Vector3::new(0.2, -0.3, 0.6)).norm() < 1e-12,
+            "{tip}"
+        );
+    }
 }

@@ -16,6 +16,7 @@ fn bench_label(c: &mut Criterion) {
     let theta = ThetaSet {
         arms: random_arm_pool(&chain, 10, 0),
         provenance: "bench".into(),
+        ..Default::default()
     };
     let scene = world
         .scenes

@@ -497,6 +497,7 @@ mod tests {
         let theta = ThetaSet {
             arms: vec![vec![0.0; 7]],
             provenance: "test".into(),
+            ..Default::default()
         };
         let manifest = Manifest::new(
             "fnv1a64:0".into(),
@@ -523,6 +524,7 @@ mod tests {
         let theta = ThetaSet {
             arms: vec![vec![0.0; 7]],
             provenance: "test".into(),
+            ..Default::default()
         };
         let fixed = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()], 3);
         let text = serde_json::to_string(&fixed).unwrap();

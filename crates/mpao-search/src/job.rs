@@ -14,9 +14,8 @@
 
 use std::path::{Path, PathBuf};
 
-use mpao_check::SphereModel;
-use mpao_decode::whole_body::{self, BaseMotion};
-use mpao_robot::SerialChain;
+use mpao_check::Robot;
+use mpao_decode::whole_body::BaseMotion;
 use mpao_world::World;
 
 use crate::dataset::{self, DatasetError, Manifest};
@@ -184,15 +183,20 @@ impl<'w> LabelJob<'w> {
         dataset::object_path(&self.out, &self.world.scenes[si].objects[oi].id).exists()
     }
 
-    /// Labels every object of the shard not yet done, reporting each through `report`;
-    /// candidates of one object are labelled in parallel on the current rayon pool.
+    /// Labels every object of the shard not yet done with `robot` (the one Θ is for), reporting
+    /// each through `report`; candidates of one object are labelled in parallel on the current
+    /// rayon pool.
     pub fn run(
         &self,
-        chain: &SerialChain,
-        model: &SphereModel,
+        robot: &Robot,
         mut report: impl FnMut(LabelEvent<'_>),
     ) -> Result<(), DatasetError> {
-        let whole_body = whole_body::panda_chain(self.settings.base_motion)
+        self.manifest
+            .theta
+            .check_robot(&self.out.join("manifest.json"), robot)?;
+        let (chain, model) = (&robot.chain, &robot.spheres);
+        let whole_body = robot
+            .whole_body(self.settings.base_motion)
             .map_err(|e| crate::error::caused(&self.out, "cannot build the whole-body chain", e))?;
         let shard = self.shard_objects();
         let todo: Vec<(usize, usize)> = shard
@@ -238,7 +242,17 @@ fn manifest_differences(existing: &Manifest, now: &Manifest) -> Vec<String> {
             existing.world_hash, now.world_hash
         ));
     }
-    if existing.theta != now.theta {
+    if existing.theta.robot != now.theta.robot {
+        let name = |r: &Option<mpao_check::RobotIdentity>| {
+            r.as_ref()
+                .map_or("the built-in Panda".to_string(), |r| r.to_string())
+        };
+        out.push(format!(
+            "for {} (this run: {})",
+            name(&existing.theta.robot),
+            name(&now.theta.robot)
+        ));
+    } else if existing.theta != now.theta {
         out.push(format!(
             "with another Θ (theta hash {} vs {})",
             existing.theta.hash(),
@@ -311,6 +325,7 @@ mod tests {
         let theta = ThetaSet {
             arms: vec![vec![0.0; 7]],
             provenance: "test".into(),
+            ..Default::default()
         };
         let fixed = Manifest::new("fnv1a64:0".into(), theta, vec!["s000_o000".into()], 3);
         let mut moving = fixed.clone();

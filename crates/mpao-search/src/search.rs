@@ -311,16 +311,17 @@ pub struct ThetaSelection {
 
 /// Chooses Θ's arm configurations as the paper does: draw `pool` random configurations, count
 /// each one's feasible candidates over every base position and height for a deterministic sample
-/// of `sample_objects` training objects, keep the `ARMS` best (ties by draw order).
+/// of `sample_objects` training objects, keep the `ARMS` best (ties by draw order). The Θ is for
+/// `robot`, at its mount heights.
 pub fn select_theta(
-    chain: &SerialChain,
-    model: &SphereModel,
+    robot: &mpao_check::Robot,
     world: &World,
     pool: usize,
     sample_objects: usize,
     seed: u64,
     progress: &(dyn Fn() + Sync),
 ) -> (ThetaSet, Vec<usize>) {
+    let (chain, model) = (&robot.chain, &robot.spheres);
     let arms = random_arm_pool(chain, pool, seed);
     let train: Vec<(&Scene, usize)> = world
         .scenes
@@ -338,6 +339,8 @@ pub fn select_theta(
     let probe = ThetaSet {
         arms: arms.clone(),
         provenance: String::new(),
+        heights: robot.file.mount_heights_m,
+        robot: robot.recorded_identity(),
     };
     let per_object: Vec<Vec<usize>> = sample
         .par_iter()
@@ -372,6 +375,8 @@ pub fn select_theta(
             sample.len(),
             kept.iter().map(|&a| totals[a]).collect::<Vec<_>>()
         ),
+        heights: robot.file.mount_heights_m,
+        robot: robot.recorded_identity(),
     };
     (theta, kept.iter().map(|&a| totals[a]).collect())
 }

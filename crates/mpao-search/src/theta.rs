@@ -10,7 +10,7 @@
 //! the base faces the handle. Index `((arm · 4 + height) · 11 + row) · 16 + col` matches the
 //! ranking's 40 × 11 × 16 output (channel = arm · 4 + height).
 
-use mpao_check::Candidate;
+use mpao_check::{Candidate, Robot, RobotIdentity};
 use mpao_robot::SerialChain;
 use mpao_world::ArticulatedObject;
 use nalgebra::Vector3;
@@ -34,7 +34,8 @@ pub const ARMS: usize = 10;
 /// Candidates in Θ.
 pub const SIZE: usize = ARMS * HEIGHTS.len() * ROWS * COLS;
 
-/// The candidate set: the arm configurations (the grid and heights are fixed).
+/// The candidate set: the arm configurations, the mount heights and the robot they are for
+/// (the grid is fixed).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThetaSet {
@@ -42,6 +43,32 @@ pub struct ThetaSet {
     pub arms: Vec<Vec<f64>>,
     /// How they were chosen (for the record).
     pub provenance: String,
+    /// The four mount heights (m; absent in files: the paper's [`HEIGHTS`]).
+    #[serde(default = "paper_heights", skip_serializing_if = "is_paper_heights")]
+    pub heights: [f64; 4],
+    /// The robot the arm configurations are for (absent: the built-in Panda).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotIdentity>,
+}
+
+fn paper_heights() -> [f64; 4] {
+    HEIGHTS
+}
+
+fn is_paper_heights(h: &[f64; 4]) -> bool {
+    *h == HEIGHTS
+}
+
+impl Default for ThetaSet {
+    /// No arm configurations yet, the paper's heights, the built-in Panda.
+    fn default() -> Self {
+        Self {
+            arms: Vec::new(),
+            provenance: String::new(),
+            heights: HEIGHTS,
+            robot: None,
+        }
+    }
 }
 
 /// Decoded parts of a candidate index.
@@ -135,18 +162,57 @@ impl ThetaSet {
     }
 
     /// The hash that identifies this Θ in label manifests and model files: over the arm
-    /// configurations only (the provenance is a note), with the fixed grid and heights.
+    /// configurations, the grid, the heights and the robot (the provenance is a note).
     pub fn hash(&self) -> String {
         let arms = serde_json::to_string(&self.arms).unwrap_or_default();
-        let grid = format!("{ROWS}x{COLS}@{SPACING}+{FIRST_ROW};{HEIGHTS:?}");
-        crate::hash::fnv1a64([grid.as_bytes(), arms.as_bytes()])
+        let grid = format!("{ROWS}x{COLS}@{SPACING}+{FIRST_ROW};{:?}", self.heights);
+        let robot = self
+            .robot
+            .as_ref()
+            .map_or(String::new(), |r| r.hash.clone());
+        crate::hash::fnv1a64([grid.as_bytes(), arms.as_bytes(), robot.as_bytes()])
+    }
+
+    /// Refuses this Θ (read from `path`) when it was made for another robot than `robot`.
+    pub fn check_robot(&self, path: &std::path::Path, robot: &Robot) -> Result<(), DatasetError> {
+        let theirs = self.robot.clone();
+        if theirs == robot.recorded_identity() {
+            return Ok(());
+        }
+        let name = |r: Option<RobotIdentity>| {
+            r.map_or("the built-in Panda".to_string(), |r| r.to_string())
+        };
+        Err(crate::error::format(
+            path,
+            format!(
+                "field `robot`: this Θ is for {}, the robot asked for is {}: run `mpao theta select` with that robot",
+                name(theirs),
+                name(robot.recorded_identity())
+            ),
+        ))
+    }
+
+    /// The file a world keeps `robot`'s Θ in: `theta.json` for the built-in Panda,
+    /// `theta-NAME.json` for another (its name is an id).
+    pub fn path_in(world_dir: &std::path::Path, robot: &Robot) -> std::path::PathBuf {
+        if robot.is_builtin_panda() {
+            world_dir.join("theta.json")
+        } else {
+            world_dir.join(format!("theta-{}.json", robot.file.name))
+        }
     }
 
     /// The candidate with flat index `i` for `object`.
     pub fn candidate(&self, object: &ArticulatedObject, i: usize) -> Candidate {
         let t = ThetaIndex::from_flat(i);
         let (x, y) = grid_position(object, t.row, t.col);
-        Candidate::facing(object, x, y, HEIGHTS[t.height], self.arms[t.arm].clone())
+        Candidate::facing(
+            object,
+            x,
+            y,
+            self.heights[t.height],
+            self.arms[t.arm].clone(),
+        )
     }
 }
 
@@ -176,6 +242,7 @@ mod tests {
         let theta = ThetaSet {
             arms: (0..ARMS).map(|i| vec![0.1 * i as f64; 7]).collect(),
             provenance: "test".into(),
+            ..Default::default()
         };
         std::fs::write(&path, serde_json::to_string(&theta).unwrap()).unwrap();
         assert_eq!(ThetaSet::read(&path, 7).unwrap(), theta);

@@ -14,6 +14,7 @@ fn theta(chain: &mpao_robot::SerialChain) -> ThetaSet {
     ThetaSet {
         arms: random_arm_pool(chain, 10, 3),
         provenance: "test".into(),
+        ..Default::default()
     }
 }
 

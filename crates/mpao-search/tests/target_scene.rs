@@ -100,6 +100,7 @@ fn the_reach_cut_changes_no_label() {
     let theta = mpao_search::theta::ThetaSet {
         arms: mpao_search::theta::random_arm_pool(&chain, 10, 0),
         provenance: "test".into(),
+        ..Default::default()
     };
     let world = generate_world(Preset::Paper, 0);
     let scene = &world.scenes[0];

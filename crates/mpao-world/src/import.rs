@@ -36,7 +36,7 @@ impl Default for ImportSettings {
     }
 }
 
-/// Reads a mesh file's triangles (GLB, OBJ or PLY, by extension).
+/// Reads a mesh file's triangles (GLB, OBJ, PLY or STL, by extension).
 pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
     let bytes = std::fs::read(path).map_err(|e| WorldError::io(path, e))?;
     let ext = path
@@ -58,10 +58,19 @@ pub fn read_mesh(path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, WorldError> {
         }
         "ply" => read_ply(&bytes, path)?,
         "glb" => return read_glb(&bytes, path),
+        "stl" => return crate::mesh_stl::read_stl(&bytes, path),
+        "dae" => {
+            return Err(WorldError::Mesh {
+                path: path.to_path_buf(),
+                reason: "COLLADA (.dae) meshes are not read: convert them to STL or GLB \
+                         (tools/convert_dae.py does, with trimesh)"
+                    .into(),
+            })
+        }
         other => {
             return Err(WorldError::Mesh {
                 path: path.to_path_buf(),
-                reason: format!("`.{other}` meshes are not read; use GLB, OBJ or PLY"),
+                reason: format!("`.{other}` meshes are not read; use GLB, OBJ, PLY or STL"),
             })
         }
     };

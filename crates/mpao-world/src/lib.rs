@@ -27,6 +27,7 @@ pub mod import;
 pub mod io;
 pub mod mesh_obj;
 pub mod mesh_ply;
+pub mod mesh_stl;
 pub mod object;
 pub mod scene;
 pub mod stats;

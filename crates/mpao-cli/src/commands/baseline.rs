@@ -7,7 +7,6 @@ use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use mpao_check::SphereModel;
 use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
 use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
 use mpao_plan::crosscheck::{builtin_problems, run_problem, CrosscheckProblems, FORMAT, VERSION};
@@ -82,6 +81,9 @@ pub struct RrtArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
+    #[command(flatten)]
+    robot: crate::robot_arg::RobotDirArg,
 }
 
 fn parse_variant(name: &str) -> Result<ConstrainedVariant> {
@@ -117,9 +119,9 @@ pub fn run(command: BaselineCommand) -> Result<()> {
     }
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
-    let theta = load_or_select_theta(&world, &a.world)?;
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
+    let robot = a.robot.load()?;
+    let theta = load_or_select_theta(&robot, &world, &a.world)?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
     let scenes: Vec<_> = world.scenes.iter().filter(|s| s.split == split).collect();
     let mut jobs: Vec<(usize, usize)> = scenes
         .iter()
@@ -145,8 +147,8 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         .map(|&(si, oi)| {
             let target = TargetScene::new(scenes[si], oi);
             let r = run_object(
-                &chain,
-                &model,
+                chain,
+                model,
                 &target.collider,
                 &target.scene,
                 &scenes[si].objects[oi],

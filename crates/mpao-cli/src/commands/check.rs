@@ -5,9 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_check::report::candidate_failure_json;
-use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
+use mpao_check::{Candidate, FeasibilityChecker};
 use mpao_decode::PlanTolerances;
-use mpao_robot::panda;
 use mpao_search::search::TargetScene;
 use mpao_world::io::load_world;
 use serde::Serialize;
@@ -48,6 +47,9 @@ pub struct CheckArgs {
     /// view DIR`), feasible or not, when SeqIK decoded one.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
+    #[command(flatten)]
+    robot: crate::robot_arg::RobotDirArg,
 }
 
 #[derive(Serialize)]
@@ -72,27 +74,6 @@ struct CheckOutput {
     micros: f64,
 }
 
-fn numbers(text: &str, flag: &str, n: usize) -> Result<Vec<f64>> {
-    let values: Vec<f64> = text
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .with_context(|| format!("{flag}: {s:?} is not a number"))
-        })
-        .collect::<Result<_>>()?;
-    if values.len() != n {
-        bail!(
-            "{flag}: expected {n} comma-separated numbers, got {}",
-            values.len()
-        );
-    }
-    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        bail!("{flag}: {v} is not a finite number");
-    }
-    Ok(values)
-}
-
 /// Runs `mpao check`.
 pub fn run(args: CheckArgs) -> Result<()> {
     let world = load_world(&args.world)
@@ -105,23 +86,24 @@ pub fn run(args: CheckArgs) -> Result<()> {
         );
     };
     let object = &scene.objects[index];
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let base = numbers(&args.base, "--base", 3)?;
-    let arm = numbers(&args.arm, "--arm", chain.dof())?;
+    let robot = args.robot.load()?;
+    let chain = &robot.chain;
+    let base = super::numbers(&args.base, "--base", 3)?;
+    let arm = super::numbers(&args.arm, "--arm", chain.dof())?;
     let mut candidate = Candidate::facing(object, base[0], base[1], base[2], arm);
     if let Some(yaw) = args.yaw {
         candidate.yaw = yaw;
     }
     candidate.validate(chain.dof()).context("the candidate")?;
-    let model = SphereModel::panda(&chain)?;
-    let whole_body = super::whole_body_chain(args.base_motion)?;
+    let model = &robot.spheres;
+    let whole_body = super::whole_body_chain(&robot, args.base_motion)?;
     let start = std::time::Instant::now();
     // The other objects stay closed and solid while this one is articulated.
     let target = TargetScene::new(scene, index);
     let build = start.elapsed();
     let mut checker = FeasibilityChecker::new(
-        &chain,
-        &model,
+        chain,
+        model,
         &target.collider,
         &target.scene,
         object,
@@ -172,6 +154,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
         let title = format!("mpao check: {} from θ0 ({verdict})", out.object);
         super::view::write_plan_view(
             dir,
+            &robot,
             scene,
             index,
             super::view::PlanToDraw {

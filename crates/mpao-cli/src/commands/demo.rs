@@ -219,9 +219,9 @@ fn world_search(args: &DemoArgs) -> Result<WorldPart> {
         mpao_world::generate::generate_world(mpao_world::generate::Preset::Small, args.world_seed);
     mpao_world::io::save_world(&world, &world_dir)
         .with_context(|| format!("writing {}", world_dir.display()))?;
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = mpao_check::SphereModel::panda(&chain)?;
-    let (theta, _) = select_theta(&chain, &model, &world, 20, 8, 0, &|| {});
+    let robot = mpao_check::Robot::panda()?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
+    let (theta, _) = select_theta(&robot, &world, 20, 8, 0, &|| {});
     mpao_world::io::write_atomic(
         &world_dir.join("theta.json"),
         serde_json::to_string_pretty(&theta)?.as_bytes(),
@@ -332,7 +332,7 @@ fn detected_query(
         }
         other => other?,
     };
-    super::plan::write_pictures(&run, world, dir)?;
+    super::plan::write_pictures(&run, &mpao_check::Robot::panda()?, world, dir)?;
     let frame = mpao_perceive::Frame::of_view(&run.view);
     let found = mpao_perceive::geometric::detect(&frame, run.view.handle_pixel, &object.id)?;
     mpao_perceive::picture::write(&frame, &found, &dir.join("detection.png"))?;
@@ -401,9 +401,11 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         no_base_support: false,
         per_type: None,
         base_motion: None,
+        robot: Default::default(),
     })?;
     // Picture one returned plan: the first test object MPAO solved.
-    let theta = super::search::load_or_select_theta(&world, &world_dir)?;
+    let theta =
+        super::search::load_or_select_theta(&mpao_check::Robot::panda()?, &world, &world_dir)?;
     let ranker = mpao_rank::ranker::Ranker::load(&model_dir)?;
     let pictured = report
         .results
@@ -419,7 +421,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             id,
             mpao_query::QuerySettings::default(),
         )?;
-        super::plan::write_pictures(&run, &world, &plan_dir)?;
+        super::plan::write_pictures(&run, &mpao_check::Robot::panda()?, &world, &plan_dir)?;
     }
     let detected = detected_query(&world, &theta, &ranker, &report_dir.join("detected"))?;
     let mut md = String::from("# mpao demo report\n\n");
@@ -510,10 +512,9 @@ fn label_world(
         base_motion: mpao_decode::whole_body::BaseMotion::Fixed,
     };
     let job = LabelJob::prepare(world, world_dir, &theta, labels_dir, Shard::ALL, settings)?;
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = mpao_check::SphereModel::panda(&chain)?;
+    let robot = mpao_check::Robot::panda()?;
     let mut pb = None;
-    job.run(&chain, &model, |event| match event {
+    job.run(&robot, |event| match event {
         LabelEvent::Start { todo, .. } => pb = Some(super::progress::bar(todo as u64, "label")),
         _ => pb.iter().for_each(|b| b.inc(1)),
     })?;

@@ -179,7 +179,11 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         let dir = mpao_rank::model_dir::ModelDir::or_shipped(a.model.as_deref());
         super::model_base_motion(None, Some(&dir))?;
         let ranker = mpao_rank::ranker::Ranker::open(&dir)?;
-        Some((super::search::theta_for_model(&a.world, &dir)?, ranker))
+        let panda = mpao_check::Robot::panda()?;
+        Some((
+            super::search::theta_for_model(&a.world, &dir, &panda)?,
+            ranker,
+        ))
     };
     let pb = bar(n as u64, "detecting");
     let start = std::time::Instant::now();

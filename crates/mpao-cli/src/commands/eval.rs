@@ -5,12 +5,10 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::SphereModel;
 use mpao_eval::report::{csv, curves, markdown, plots};
 use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
-use mpao_robot::panda;
 use mpao_world::io::load_world;
 
 use super::progress::bar;
@@ -61,6 +59,9 @@ pub struct EvalArgs {
     /// --base-motion`); given, it must agree with them. The imitation baseline's base stays fixed.
     #[arg(long, value_enum)]
     pub(crate) base_motion: Option<super::BaseMotionArg>,
+    /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
+    #[command(flatten)]
+    pub(crate) robot: crate::robot_arg::RobotDirArg,
 }
 
 /// `--methods` values: each a Fig. 6 method.
@@ -194,20 +195,19 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
         (Some(dir), true) => Some(Ranker::open(dir)?),
         _ => None,
     };
+    let robot = args.robot.load()?;
     let theta = match &model_dir {
         Some(dir) if dir.has("model.json") || dir.has(mpao_rank::store::THETA_FILE) => {
-            theta_for_model(&args.world, dir)?
+            theta_for_model(&args.world, dir, &robot)?
         }
-        _ => load_or_select_theta(&world, &args.world)?,
+        _ => load_or_select_theta(&robot, &world, &args.world)?,
     };
     let prior: Option<Vec<f64>> = match (&model_dir, methods.contains(&Method::NoNetwork)) {
         (Some(dir), true) => Some(dir.prior()?),
         _ => None,
     };
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
     let base_motion = super::model_base_motion(args.base_motion, model_dir.as_ref())?;
-    let whole_body = mpao_decode::whole_body::panda_chain(base_motion)?;
+    let whole_body = robot.whole_body(base_motion)?;
     let n = match args.per_type {
         Some(k) => mpao_eval::sample_per_type(&world, split, k).len(),
         None => mpao_rank::data::objects_of(&world, split).len(),
@@ -215,9 +215,8 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let pb = bar(n as u64, "evaluating");
     let start = Instant::now();
     let inputs = EvalInputs {
-        chain: &chain,
+        robot: &robot,
         whole_body: whole_body.as_ref(),
-        model: &model,
         theta: &theta,
         ranker: ranker.as_ref(),
         prior: prior.as_deref(),

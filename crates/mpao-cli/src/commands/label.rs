@@ -6,14 +6,13 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use mpao_check::SphereModel;
-use mpao_robot::panda;
 use mpao_search::dataset::{self, Manifest};
 use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
 use mpao_world::io::load_world;
 
 use super::progress::bar;
 use super::search::load_or_select_theta;
+use crate::robot_arg::RobotDirArg;
 
 /// Arguments of `mpao label`.
 #[derive(Args, Debug)]
@@ -84,6 +83,9 @@ pub struct LabelRunArgs {
     /// decode with it.
     #[arg(long, value_enum, default_value_t)]
     pub(crate) base_motion: super::BaseMotionArg,
+    /// The robot labelled with (its Θ is the world's `theta-NAME.json`); recorded in the manifest.
+    #[command(flatten)]
+    pub(crate) robot: RobotDirArg,
 }
 
 /// Runs `mpao label …`.
@@ -111,20 +113,19 @@ pub fn run(args: LabelArgs) -> Result<()> {
     let pool = pool.build().context("starting worker threads")?;
     let world = load_world(&world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
-    let theta = load_or_select_theta(&world, &world_dir)?;
+    let robot = a.robot.load()?;
+    let theta = load_or_select_theta(&robot, &world, &world_dir)?;
     let settings = LabelSettings {
         substeps: a.seqik_substeps,
         early_rejection: !a.no_early_rejection,
         base_motion: a.base_motion.motion(),
     };
     let job = LabelJob::prepare(&world, &world_dir, &theta, &out, a.shard, settings)?;
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
     let mut pb = None;
     let mut times = Vec::new();
     let start = Instant::now();
     pool.install(|| {
-        job.run(&chain, &model, |event| match event {
+        job.run(&robot, |event| match event {
             LabelEvent::Start { todo, in_shard } => {
                 eprintln!(
                     "labelling {todo} of {in_shard} objects in shard {}/{} ({} already done), {} threads",

@@ -13,6 +13,7 @@ pub mod plan_picture;
 pub mod progress;
 pub mod render;
 pub mod robot;
+pub mod robot_import;
 pub mod search;
 pub mod seqik;
 pub mod train;
@@ -133,9 +134,32 @@ pub(crate) fn model_base_motion(
     }
 }
 
-/// The whole-body chain of the built-in Panda, when `motion` asks for one.
+/// The whole-body chain of `robot`, when `motion` asks for one.
 pub(crate) fn whole_body_chain(
+    robot: &mpao_check::Robot,
     motion: BaseMotionArg,
 ) -> anyhow::Result<Option<mpao_robot::SerialChain>> {
-    Ok(mpao_decode::whole_body::panda_chain(motion.motion())?)
+    Ok(robot.whole_body(motion.motion())?)
+}
+
+/// `n` comma-separated finite numbers of flag `flag`.
+pub(crate) fn numbers(text: &str, flag: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|s| {
+            anyhow::Context::with_context(s.trim().parse::<f64>(), || {
+                format!("{flag}: {s:?} is not a number")
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    if values.len() != n {
+        anyhow::bail!(
+            "{flag}: expected {n} comma-separated numbers, got {}",
+            values.len()
+        );
+    }
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        anyhow::bail!("{flag}: {v} is not a finite number");
+    }
+    Ok(values)
 }

@@ -64,12 +64,16 @@ pub struct PlanArgs {
     /// `detection` with the detection's waypoint error against the annotation.
     #[arg(long, value_enum)]
     pub(crate) detect: Option<super::detect::DetectorArg>,
+    /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
+    #[command(flatten)]
+    robot: crate::robot_arg::RobotDirArg,
 }
 
 /// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
 /// when a plan was returned, the robot at four states of it (`plan_states.png`) into `dir`.
 pub fn write_pictures(
     run: &QueryRun,
+    robot: &mpao_check::Robot,
     world: &mpao_world::World,
     dir: &std::path::Path,
 ) -> Result<()> {
@@ -92,6 +96,7 @@ pub fn write_pictures(
         &relative(&grid_maximum(&probabilities)),
     )?;
     super::plan_picture::draw_observation(
+        robot,
         world,
         &run.output.object,
         &run.observation,
@@ -104,6 +109,7 @@ pub fn write_pictures(
             .context("the planned object is in the world")?;
         super::view::write_plan_view(
             dir,
+            robot,
             scene,
             index,
             super::view::PlanToDraw {
@@ -120,6 +126,7 @@ pub fn write_pictures(
     }
     if let Some(c) = &run.candidate {
         super::plan_picture::draw_plan_states(
+            robot,
             world,
             &run.output.object,
             c,
@@ -140,7 +147,8 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let model_dir = ModelDir::or_shipped(args.model.as_deref());
     super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
-    let theta = theta_for_model(&args.world, &model_dir)?;
+    let robot = args.robot.load()?;
+    let theta = theta_for_model(&args.world, &model_dir, &robot)?;
     let run = run_query(
         &world,
         &theta,
@@ -153,6 +161,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             max_tries: args.max_tries,
             base_support: !args.no_base_support,
             detect: args.detect.is_some(),
+            robot: Some(&robot),
         },
     )
     .map_err(|e| {
@@ -166,7 +175,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         anyhow::Error::new(e).context(flag)
     })?;
     if let Some(dir) = &args.out {
-        write_pictures(&run, &world, dir)?;
+        write_pictures(&run, &robot, &world, dir)?;
     }
     let out = &run.output;
     let t = &out.seconds;

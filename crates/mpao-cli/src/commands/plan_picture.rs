@@ -7,12 +7,12 @@ use anyhow::{Context, Result};
 use image::{ImageBuffer, Rgb};
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
-use mpao_check::{BaseBox, Candidate, SphereModel};
+use mpao_check::{Candidate, Robot};
 use mpao_query::observation::Observation;
 use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};
-use mpao_robot::{panda, KinematicsData};
+use mpao_robot::KinematicsData;
 use mpao_world::{ArticulatedObject, ElementKind, Scene, World};
 use nalgebra::{Rotation3, Vector3};
 
@@ -22,6 +22,7 @@ const ROBOT_ID: u16 = 60000;
 /// Draws the robot at the first, two middle and last states of `trajectory` (7-joint
 /// configurations, row-major) for `object_id`, from a camera behind and beside the base.
 pub fn draw_plan_states(
+    robot: &Robot,
     world: &World,
     object_id: &str,
     candidate: &Candidate,
@@ -36,8 +37,7 @@ pub fn draw_plan_states(
         .iter()
         .position(|o| o.id == object.id)
         .expect("object is in its scene");
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
     let task = scene_task_path(object);
     let (w, hgt) = (480u32, 360u32);
     let camera = picture_camera(scene, object, Some(candidate), w, hgt);
@@ -63,7 +63,7 @@ pub fn draw_plan_states(
             ),
             _ => (mpao_robot::Pose::identity(), &state[..]),
         };
-        let (scene_from_base, base_box) = candidate.moved(&start_from_base, &BaseBox::default());
+        let (scene_from_base, base_box) = candidate.moved(&start_from_base, &model.base);
         chain.forward_kinematics(&mut data, q);
         let tip = scene_from_base * data.tip();
         let articulation = task.deviation(&tip).parameter;
@@ -95,6 +95,7 @@ pub fn draw_plan_states(
 /// depth image in grey, the base support in amber, the target object closed) and, with a
 /// returned `candidate`, its base column, from the camera of [`draw_plan_states`].
 pub fn draw_observation(
+    robot: &Robot,
     world: &World,
     object_id: &str,
     observation: &Observation,
@@ -128,7 +129,7 @@ pub fn draw_observation(
     }
     if let Some(c) = candidate {
         rs.push_box(
-            &c.base_box(&BaseBox::default()),
+            &c.base_box(&robot.spheres.base),
             ROBOT_ID + 1,
             Material::RobotBase,
         );

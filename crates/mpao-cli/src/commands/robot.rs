@@ -1,4 +1,5 @@
-//! `mpao robot fk|ik`: kinematics queries as JSON lines on stdin/stdout.
+//! `mpao robot fk|ik`: kinematics queries as JSON lines on stdin/stdout (`mpao robot import` is
+//! in `robot_import`).
 
 use std::io::{BufRead, Write};
 
@@ -21,6 +22,9 @@ pub enum RobotCommand {
     /// Inverse kinematics: `{"translation":[…],"rotation":[[…]×3],"q_seed":[…]?}` per line in
     /// (lines of `robot fk`'s output are accepted: their `q` is not used as a seed).
     Ik(IkArgs),
+    /// Make a robot directory from a URDF: spheres fitted to its collision geometry, the
+    /// self-collision pairs, grasp links, base footprint and mount heights.
+    Import(super::robot_import::ImportArgs),
 }
 
 /// Arguments of `mpao robot fk`.
@@ -77,6 +81,7 @@ pub fn run(command: RobotCommand) -> Result<()> {
     match command {
         RobotCommand::Fk(args) => fk(args),
         RobotCommand::Ik(args) => ik(args),
+        RobotCommand::Import(args) => super::robot_import::run(args),
     }
 }
 

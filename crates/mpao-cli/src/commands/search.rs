@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::feasibility::FeasibilityChecker;
-use mpao_check::SphereModel;
+use mpao_check::Robot;
 use mpao_decode::plan_check::PlanTolerances;
 use mpao_rank::model_dir::ModelDir;
-use mpao_robot::panda;
 use mpao_search::search::{
     fixed_order, search_split, select_theta, success_vs_threshold, table_two, Decoding,
     ObjectSearch, TableTwoRow, TargetScene, THETA_SELECTION,
@@ -19,6 +18,7 @@ use mpao_world::io::load_world;
 use mpao_world::{Split, World};
 
 use super::progress::bar;
+use crate::robot_arg::RobotDirArg;
 
 /// `mpao theta` subcommands.
 #[derive(Subcommand, Debug)]
@@ -42,6 +42,8 @@ pub struct SelectArgs {
     /// Seed of the random configurations.
     #[arg(long, default_value_t = THETA_SELECTION.seed)]
     seed: u64,
+    #[command(flatten)]
+    robot: RobotDirArg,
 }
 
 /// Arguments of `mpao search`.
@@ -75,6 +77,8 @@ pub struct SearchArgs {
     /// What the base is checked as: the column, or nothing (floating).
     #[arg(long, value_enum, default_value_t)]
     base_model: super::BaseModelArg,
+    #[command(flatten)]
+    robot: RobotDirArg,
 }
 
 /// Runs `mpao theta …`.
@@ -83,7 +87,8 @@ pub fn run_theta(command: ThetaCommand) -> Result<()> {
         ThetaCommand::Select(a) => {
             let world = load_world(&a.world)
                 .with_context(|| format!("loading the world in {}", a.world.display()))?;
-            let theta = select_and_save(&world, &a.world, a.pool, a.objects, a.seed)?;
+            let robot = a.robot.load()?;
+            let theta = select_and_save(&robot, &world, &a.world, a.pool, a.objects, a.seed)?;
             println!("{}", theta.provenance);
             Ok(())
         }
@@ -91,6 +96,7 @@ pub fn run_theta(command: ThetaCommand) -> Result<()> {
 }
 
 fn select_and_save(
+    robot: &Robot,
     world: &World,
     dir: &Path,
     pool: usize,
@@ -111,38 +117,52 @@ fn select_and_save(
             dir.display()
         );
     }
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
     let pb = bar(objects as u64, "theta select: training objects");
-    let (theta, _) = select_theta(&chain, &model, world, pool, objects, seed, &|| pb.inc(1));
+    let (theta, _) = select_theta(robot, world, pool, objects, seed, &|| pb.inc(1));
     pb.finish_and_clear();
-    let path = dir.join("theta.json");
+    let path = ThetaSet::path_in(dir, robot);
     theta.write(&path)?;
     eprintln!("wrote {}", path.display());
     Ok(theta)
 }
 
-/// Loads DIR/theta.json, selecting it first (with the defaults) if the world has none.
-pub fn load_or_select_theta(world: &World, dir: &Path) -> Result<ThetaSet> {
-    let path = dir.join("theta.json");
+/// Loads the world's Θ for `robot` (`DIR/theta.json` for the built-in Panda,
+/// `DIR/theta-NAME.json` for another), selecting it first (with the defaults) if the world has none.
+pub fn load_or_select_theta(robot: &Robot, world: &World, dir: &Path) -> Result<ThetaSet> {
+    let path = ThetaSet::path_in(dir, robot);
     if !path.exists() {
         eprintln!(
             "{} not found: selecting Θ's arm configurations first (mpao theta select)",
             path.display()
         );
         let d = THETA_SELECTION;
-        return select_and_save(world, dir, d.pool, d.sample_objects, d.seed);
+        return select_and_save(robot, world, dir, d.pool, d.sample_objects, d.seed);
     }
-    Ok(ThetaSet::read(&path, 7)?)
+    let theta = ThetaSet::read(&path, robot.chain.dof())?;
+    theta.check_robot(&path, robot)?;
+    Ok(theta)
 }
 
 /// The Θ a model ranks: the one its directory holds (a world's own `theta.json` that differs is
 /// named in a warning, and not used). A model trained before models carried their Θ ranks the
 /// world's `theta.json`, which must then exist: a freshly selected Θ would give the network's
 /// channels other arm configurations.
-pub fn theta_for_model(world_dir: &Path, model_dir: &ModelDir) -> Result<ThetaSet> {
-    let dof = mpao_robot::panda::DOF;
-    let world_theta_path = world_dir.join("theta.json");
+/// The model's Θ must be for `robot`: a model of one robot never plans for another.
+pub fn theta_for_model(world_dir: &Path, model_dir: &ModelDir, robot: &Robot) -> Result<ThetaSet> {
+    let dof = robot.chain.dof();
+    let world_theta_path = ThetaSet::path_in(world_dir, robot);
+    let trained_for = model_dir.robot()?;
+    if trained_for != robot.recorded_identity() {
+        let name = |r: Option<mpao_check::RobotIdentity>| {
+            r.map_or("the built-in Panda".to_string(), |r| r.to_string())
+        };
+        bail!(
+            "{} ranks Θ for {}, but the robot asked for is {} (--robot): train a model on labels made with that robot",
+            model_dir.describe(),
+            name(trained_for),
+            name(robot.recorded_identity())
+        );
+    }
     match model_dir.theta(dof)? {
         Some(theta) => {
             if world_theta_path.exists() {
@@ -183,9 +203,9 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     };
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
-    let theta = load_or_select_theta(&world, &a.world)?;
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let model = SphereModel::panda(&chain)?;
+    let robot = a.robot.load()?;
+    let theta = load_or_select_theta(&robot, &world, &a.world)?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
     let order = fixed_order(a.order_seed);
     let n: usize = world
         .scenes
@@ -195,15 +215,15 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         .sum();
     let pb = bar(n as u64, "search");
     let start = std::time::Instant::now();
-    let whole_body = super::whole_body_chain(a.base_motion)?;
+    let whole_body = super::whole_body_chain(&robot, a.base_motion)?;
     let decoding = Decoding {
         substeps: a.seqik_substeps,
         whole_body: whole_body.as_ref(),
         base_model: a.base_model.model(),
     };
     let results = search_split(
-        &chain,
-        &model,
+        chain,
+        model,
         &world,
         split,
         &theta,
@@ -233,8 +253,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         let views = ReportViews {
             world: &world,
             theta: &theta,
-            chain: &chain,
-            model: &model,
+            robot: &robot,
             decoding,
         };
         views.write(&dir.join("plans"), &results, a.report_views)?;
@@ -313,8 +332,7 @@ pub fn write_report(
 struct ReportViews<'a> {
     world: &'a mpao_world::World,
     theta: &'a ThetaSet,
-    chain: &'a mpao_robot::SerialChain,
-    model: &'a SphereModel,
+    robot: &'a Robot,
     decoding: Decoding<'a>,
 }
 
@@ -340,8 +358,8 @@ impl ReportViews<'_> {
             let candidate = self.theta.candidate(object, i);
             let target = TargetScene::new(scene, k);
             let mut checker = FeasibilityChecker::new(
-                self.chain,
-                self.model,
+                &self.robot.chain,
+                &self.robot.spheres,
                 &target.collider,
                 &target.scene,
                 object,
@@ -365,6 +383,7 @@ impl ReportViews<'_> {
             );
             super::view::write_plan_view(
                 &dir.join(&r.object),
+                self.robot,
                 scene,
                 k,
                 super::view::PlanToDraw {

@@ -67,6 +67,10 @@ pub struct TrainArgs {
     /// stop: for models trained before the task prior existed, or pretrained elsewhere.
     #[arg(long)]
     pub(crate) priors_only: bool,
+    /// The labels' robot, for `--kind imitation`, which decodes its plans (a directory from
+    /// `mpao robot import`; default: the built-in Panda). The ranking needs none: its Θ records it.
+    #[command(flatten)]
+    robot: crate::robot_arg::RobotDirArg,
 }
 
 /// `--kind` values: which network to train.
@@ -248,13 +252,16 @@ fn train_imitation_cli(
     substeps: usize,
 ) -> Result<()> {
     use mpao_rank::imitation_train::{build_imitation_samples, train_imitation};
-    let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK)?;
-    let model = mpao_check::SphereModel::panda(&chain)?;
+    let robot_of_labels = args.robot.load()?;
+    let (chain, model) = (&robot_of_labels.chain, &robot_of_labels.spheres);
     let theta = labels.manifest().theta.clone();
+    theta
+        .check_robot(&args.data.join("manifest.json"), &robot_of_labels)
+        .context("--robot: the imitation baseline decodes with the labels' robot")?;
     let n: usize = world.scenes.iter().map(|s| s.objects.len()).sum();
     let pb = bar(n as u64, "views and ground-truth plans");
     let tick = || pb.inc(1);
-    let robot = (&chain, &model, &theta);
+    let robot = (chain, model, &theta);
     let train_set = build_imitation_samples(
         world,
         labels,

@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::{Candidate, SphereModel};
-use mpao_robot::panda;
+use mpao_check::{Candidate, Robot};
 use mpao_view::robot_shape::RobotShape;
 use mpao_view::serve::DirServer;
 use mpao_view::{PlanSummary, PlanViewInput};
@@ -58,19 +57,24 @@ pub struct PlanToDraw<'a> {
     pub title: String,
 }
 
-/// Writes `plan.glb` and `plan.html` of the Panda's plan for object `index` of `scene` into
-/// `dir` (created if missing) and prints where.
+/// Writes `plan.glb` and `plan.html` of `robot`'s plan for object `index` of `scene` into
+/// `dir` (created if missing) and prints where. The built-in Panda is drawn with its meshes,
+/// another robot as its collision spheres.
 pub fn write_plan_view(
     dir: &Path,
+    robot: &Robot,
     scene: &Scene,
     index: usize,
     plan: PlanToDraw,
 ) -> Result<PlanSummary> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let start = std::time::Instant::now();
-    let chain = panda::chain(panda::TCP_LINK)?;
-    let spheres = SphereModel::panda(&chain)?;
-    let shape = RobotShape::panda(&chain)?;
+    let (chain, spheres) = (&robot.chain, &robot.spheres);
+    let shape = if robot.is_builtin_panda() {
+        RobotShape::panda(chain)?
+    } else {
+        RobotShape::spheres(chain, spheres)
+    };
     let summary = mpao_view::write_plan_view(
         dir,
         &PlanViewInput {
@@ -79,8 +83,8 @@ pub fn write_plan_view(
             candidate: plan.candidate,
             trajectory: plan.trajectory,
             base_moves: plan.base_moves,
-            chain: &chain,
-            spheres: &spheres,
+            chain,
+            spheres,
             shape: &shape,
             title: plan.title,
             feasible: plan.feasible,
