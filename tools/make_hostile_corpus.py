@@ -13,6 +13,7 @@ import struct
 import zlib
 
 OUT = pathlib.Path(__file__).resolve().parent.parent / "crates/mpao-cli/tests/corpus/files"
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
 def png(path, width, height, bit_depth, color_type, rows):
@@ -131,6 +132,16 @@ def text_files():
                   "face_polygon": [[4, 4], [28, 4], [28, 20], [4, 20]], "handle": [16, 8]}
     (OUT / "annotation.json").write_text(json.dumps(annotation, indent=1) + "\n")
     (OUT / "no_objects.json").write_text("[]\n")
+    # A robot directory whose name would make its Θ file `theta-../../x.json`, and a URDF whose
+    # collision mesh is a device that never ends.
+    robot = json.loads((ROOT / "robots/baxter/mpao/robot.json").read_text())
+    robot["name"] = "../../x"
+    (OUT / "robot_dotdot").mkdir(exist_ok=True)
+    (OUT / "robot_dotdot" / "robot.json").write_text(json.dumps(robot, indent=1) + "\n")
+    (OUT / "robot_dotdot" / "robot.urdf").write_text((ROOT / "robots/baxter/mpao/robot.urdf").read_text())
+    (OUT / "mesh_dev_zero.urdf").write_text(urdf("revolute", -1, 1).replace(
+        '<link name="tip"/>',
+        '<link name="tip"><collision><geometry><mesh filename="file:///dev/zero"/></geometry></collision></link>'))
     (OUT / "negative_index.ply").write_text(
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
         "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n")

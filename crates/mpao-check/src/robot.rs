@@ -353,6 +353,33 @@ fn robot_hash(urdf: &str, file: &RobotFile) -> String {
     mpao_robot::hash::fnv1a64([urdf.as_bytes(), b"\n", json.as_bytes()])
 }
 
+/// Refuses a base footprint or mount heights a robot cannot have (`path` names the file).
+pub fn check_base(
+    footprint: [f64; 2],
+    heights: [f64; 4],
+    path: &Path,
+) -> Result<(), RobotFileError> {
+    let bad = |field: &str, reason: String| RobotFileError::Invalid {
+        path: path.to_path_buf(),
+        reason: format!("field `{field}`: {reason}"),
+    };
+    let [l, w] = footprint;
+    if !(0.05..=3.0).contains(&l) || !(0.05..=3.0).contains(&w) {
+        return Err(bad(
+            "base_footprint_m",
+            format!("[{l}, {w}]: expected two lengths between 0.05 and 3 m"),
+        ));
+    }
+    if heights.iter().any(|h| !(0.0..=3.0).contains(h)) || heights.windows(2).any(|p| p[0] >= p[1])
+    {
+        return Err(bad(
+            "mount_heights_m",
+            format!("{heights:?}: expected four increasing heights between 0 and 3 m"),
+        ));
+    }
+    Ok(())
+}
+
 fn check_file(file: &RobotFile, path: &Path) -> Result<(), RobotFileError> {
     let bad = |field: &str, reason: String| RobotFileError::Invalid {
         path: path.to_path_buf(),
@@ -365,21 +392,7 @@ fn check_file(file: &RobotFile, path: &Path) -> Result<(), RobotFileError> {
         ));
     }
     mpao_world::id::check_id(&file.name).map_err(|r| bad("name", r))?;
-    let [l, w] = file.base_footprint_m;
-    if !(0.05..=3.0).contains(&l) || !(0.05..=3.0).contains(&w) {
-        return Err(bad(
-            "base_footprint_m",
-            format!("[{l}, {w}]: expected two lengths between 0.05 and 3 m"),
-        ));
-    }
-    let heights = file.mount_heights_m;
-    if heights.iter().any(|h| !(0.0..=3.0).contains(h)) || heights.windows(2).any(|p| p[0] >= p[1])
-    {
-        return Err(bad(
-            "mount_heights_m",
-            format!("{heights:?}: expected four increasing heights between 0 and 3 m"),
-        ));
-    }
+    check_base(file.base_footprint_m, file.mount_heights_m, path)?;
     if !(file.reach_m.is_finite() && file.reach_m > 0.0 && file.reach_m <= 10.0) {
         return Err(bad(
             "reach_m",

@@ -116,6 +116,12 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         path: urdf_path.to_path_buf(),
         source: e,
     };
+    crate::robot::check_base(
+        settings.base_footprint,
+        settings.mount_heights,
+        &urdf_path.with_file_name(crate::robot::ROBOT_FILE),
+    )
+    .map_err(ImportError::Description)?;
     let text = read_bounded_text(urdf_path).map_err(|e| urdf_error(e.into()))?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(e.into()))?;
     let chain = SerialChain::from_urdf_str(&text, settings.root.as_deref(), &settings.tip)
@@ -174,7 +180,7 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
             }
             notes.notes.push(format!(
                 "self-collision pairs from {}, less those the spheres make always touch or that are neighbours ({} configurations sampled)",
-                srdf_path.display(),
+                srdf_path.file_name().unwrap_or_default().to_string_lossy(),
                 settings.pair_samples
             ));
             (checked, skipped)

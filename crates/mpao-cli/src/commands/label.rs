@@ -111,9 +111,9 @@ pub fn run(args: LabelArgs) -> Result<()> {
         pool = pool.num_threads(t);
     }
     let pool = pool.build().context("starting worker threads")?;
+    let robot = a.robot.load()?;
     let world = load_world(&world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
-    let robot = a.robot.load()?;
     let theta = load_or_select_theta(&robot, &world, &world_dir)?;
     let settings = LabelSettings {
         substeps: a.seqik_substeps,

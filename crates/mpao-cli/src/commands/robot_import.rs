@@ -68,6 +68,11 @@ struct ImportSummary<'a> {
 pub fn run(a: ImportArgs) -> Result<()> {
     let footprint = super::numbers(&a.base_footprint, "--base-footprint", 2)?;
     let heights = super::numbers(&a.mount_heights, "--mount-heights", 4)?;
+    mpao_check::robot::check_base(
+        [footprint[0], footprint[1]],
+        [heights[0], heights[1], heights[2], heights[3]],
+        std::path::Path::new("--base-footprint/--mount-heights"),
+    )?;
     let settings = ImportSettings {
         tip: a.tip.clone(),
         root: a.root.clone(),

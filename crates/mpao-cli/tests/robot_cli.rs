@@ -1,0 +1,286 @@
+//! End-to-end: a robot that is not the Panda through the real binary — `robot import` from its
+//! URDF, then `theta select`, `label`, `train` and `plan` on the `small` preset with it — and the
+//! errors for mixed robots, unreadable meshes and a tip off the chain.
+
+use std::path::{Path, PathBuf};
+
+mod common;
+
+use common::{mpao, ok, s, small_world};
+use nalgebra::Vector3;
+
+fn workdir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao_e2e_robot_{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn robots() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots")
+}
+
+fn fails_saying(args: &[&str], says: &[&str]) {
+    let out = mpao(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    for s in says {
+        assert!(err.contains(s), "{args:?}: {err:?} does not say {s:?}");
+    }
+}
+
+#[test]
+fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
+    let d = workdir("baxter");
+    let (robot, world, labels, model) = (d.join("r"), d.join("w"), d.join("l"), d.join("m"));
+    let urdf = robots().join("baxter/baxter.urdf");
+    let srdf = robots().join("baxter/baxter.srdf");
+    let summary: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "robot",
+        "import",
+        "--urdf",
+        s(&urdf),
+        "--root",
+        "right_arm_mount",
+        "--tip",
+        "right_gripper",
+        "--srdf",
+        s(&srdf),
+        "--out",
+        s(&robot),
+    ])))
+    .unwrap();
+    assert_eq!(summary["robot"], "baxter");
+    assert_eq!(summary["dof"], 7);
+    // The arm's cylinders, covered to within a few millimetres.
+    assert!(summary["coverage_error_m"].as_f64().unwrap() < 0.005);
+    // The fingers hang off the gripper: they may touch the handle.
+    let grasp: Vec<&str> = summary["grasp_links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(grasp.contains(&"r_gripper_l_finger_tip"), "{grasp:?}");
+    small_world("0", &world);
+    ok(&mpao(&[
+        "theta",
+        "select",
+        "--world",
+        s(&world),
+        "--robot",
+        s(&robot),
+    ]));
+    // The robot's Θ is its own file: the Panda's theta.json is not touched.
+    assert!(world.join("theta-baxter.json").exists());
+    assert!(!world.join("theta.json").exists());
+    ok(&mpao(&[
+        "label",
+        "--world",
+        s(&world),
+        "--out",
+        s(&labels),
+        "--robot",
+        s(&robot),
+    ]));
+    ok(&mpao(&[
+        "train",
+        "--data",
+        s(&labels),
+        "--out",
+        s(&model),
+        "--epochs",
+        "1",
+        "--views",
+        "1",
+    ]));
+    let plan: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o007",
+        "--model",
+        s(&model),
+        "--robot",
+        s(&robot),
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(plan["found"], true);
+    assert_eq!(plan["full_check_feasible"], true);
+    assert!(plan["trajectory"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|q| q.as_array().unwrap().len() == 7));
+
+    // Robots are never mixed: the model and the labels name theirs and the one asked for.
+    let plan_args = [
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o007",
+        "--model",
+        s(&model),
+    ];
+    fails_saying(&plan_args, &["robot baxter", "the built-in Panda"]);
+    fails_saying(
+        &["label", "--world", s(&world), "--out", s(&labels)],
+        &["manifest.json", "robot baxter", "the built-in Panda"],
+    );
+    let shipped_plan = [
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        "s003_o007",
+        "--robot",
+        s(&robot),
+    ];
+    fails_saying(&shipped_plan, &["the built-in Panda", "robot baxter"]);
+}
+
+/// Every point of a dense grid on each triangle of the UR5's collision meshes lies within the
+/// coverage error `robot import` states (plus 1 mm) of a sphere of its link.
+#[test]
+fn the_ur5_s_stl_meshes_are_covered_to_the_stated_distance() {
+    let d = workdir("ur5");
+    let robot = d.join("r");
+    let urdf = robots().join("ur5/ur5_gripper.urdf");
+    let summary: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "robot",
+        "import",
+        "--urdf",
+        s(&urdf),
+        "--root",
+        "base_link",
+        "--tip",
+        "tcp",
+        "--srdf",
+        s(&robots().join("ur5/ur5_gripper.srdf")),
+        "--out",
+        s(&robot),
+    ])))
+    .unwrap();
+    assert_eq!(summary["dof"], 6);
+    let stated = summary["coverage_error_m"].as_f64().unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(robot.join("robot.json")).unwrap()).unwrap();
+    // The UR5's links with meshes are on the chain and have no collision origin: the spheres are
+    // in the mesh's own frame.
+    for (link, mesh) in [
+        ("shoulder_link", "shoulder.stl"),
+        ("upper_arm_link", "upperarm.stl"),
+        ("forearm_link", "forearm.stl"),
+        ("wrist_1_link", "wrist1.stl"),
+    ] {
+        let spheres: Vec<(Vector3<f64>, f64)> = file["spheres"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["link"] == link)
+            .unwrap()["spheres"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                let v: Vec<f64> = serde_json::from_value(s.clone()).unwrap();
+                (Vector3::new(v[0], v[1], v[2]), v[3])
+            })
+            .collect();
+        let path = robots().join("ur5/meshes").join(mesh);
+        let triangles =
+            mpao_world::mesh_stl::read_stl(&std::fs::read(&path).unwrap(), &path).unwrap();
+        let mut worst: f64 = 0.0;
+        for [a, b, c] in &triangles {
+            for i in 0..=8 {
+                for j in 0..=8 - i {
+                    let (u, v) = (i as f64 / 8.0, j as f64 / 8.0);
+                    let p = a + (b - a) * u + (c - a) * v;
+                    let outside = spheres
+                        .iter()
+                        .map(|(centre, r)| (p - centre).norm() - r)
+                        .fold(f64::INFINITY, f64::min);
+                    worst = worst.max(outside);
+                }
+            }
+        }
+        assert!(
+            worst <= stated + 0.001,
+            "{link}: a point of {mesh} lies {worst} m outside its spheres (stated {stated})"
+        );
+    }
+}
+
+#[test]
+fn unreadable_meshes_and_a_tip_off_the_chain_are_named() {
+    let d = workdir("bad");
+    let urdf = robots().join("ur5/ur5_gripper.urdf");
+    let out = d.join("r");
+    fails_saying(
+        &[
+            "robot",
+            "import",
+            "--urdf",
+            s(&urdf),
+            "--tip",
+            "claw",
+            "--out",
+            s(&out),
+        ],
+        &["--urdf", "claw", "tool0"],
+    );
+    // A collision mesh that is missing, and one in COLLADA, which is not read.
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    for (mesh, says) in [
+        (
+            "meshes/nowhere.stl",
+            vec!["link forearm_link", "meshes/nowhere.stl", "not found"],
+        ),
+        (
+            "meshes/forearm.dae",
+            vec!["link forearm_link", "COLLADA", "tools/convert_dae.py"],
+        ),
+    ] {
+        std::fs::create_dir_all(d.join("meshes")).unwrap();
+        std::fs::write(d.join("meshes/forearm.dae"), b"<COLLADA/>").unwrap();
+        for f in ["base", "shoulder", "upperarm", "wrist1", "wrist2", "wrist3"] {
+            let name = format!("meshes/{f}.stl");
+            std::fs::copy(robots().join("ur5").join(&name), d.join(&name)).unwrap();
+        }
+        let bad = d.join("bad.urdf");
+        std::fs::write(&bad, text.replace("meshes/forearm.stl", mesh)).unwrap();
+        fails_saying(
+            &[
+                "robot",
+                "import",
+                "--urdf",
+                s(&bad),
+                "--tip",
+                "tcp",
+                "--out",
+                s(&out),
+            ],
+            &says,
+        );
+    }
+    assert!(
+        !out.join("robot.json").exists(),
+        "nothing is written on an error"
+    );
+    // A plain URDF where a robot directory is needed names what would be accepted.
+    fails_saying(
+        &[
+            "label",
+            "--world",
+            s(&d),
+            "--out",
+            s(&d.join("l")),
+            "--robot",
+            s(&urdf),
+        ],
+        &["--robot", "robot directory", "mpao robot import"],
+    );
+}
