@@ -145,7 +145,7 @@ pub enum RobotFileError {
         tip: String,
         /// The cause.
         #[source]
-        source: mpao_robot::RobotError,
+        source: Box<mpao_robot::RobotError>,
     },
     /// The sphere model does not fit the chain.
     #[error("{path}: field `spheres`")]
@@ -238,7 +238,7 @@ impl Robot {
                     path: path.with_file_name(ROBOT_URDF),
                     root: file.root.clone(),
                     tip: file.tip.clone(),
-                    source,
+                    source: Box::new(source),
                 }
             })?;
         let grasping: Vec<&str> = file.grasp_links.iter().map(String::as_str).collect();
@@ -455,7 +455,8 @@ mod tests {
     fn bad_descriptions_name_the_file_and_field() {
         let panda = Robot::panda().unwrap();
         let path = Path::new("/robots/x/robot.json");
-        let cases: [(fn(&mut RobotFile), &str); 5] = [
+        type Spoil = fn(&mut RobotFile);
+        let cases: [(Spoil, &str); 5] = [
             (|f| f.format = "v0".into(), "field `format`"),
             (|f| f.name = "../up".into(), "field `name`"),
             (

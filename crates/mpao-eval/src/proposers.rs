@@ -338,12 +338,12 @@ mod tests {
                 };
                 let observation = Observation::from_view(scene, i, &view);
                 let object = &observation.scene.objects[i];
-                let labeler = observation.labeler(&chain, &model, i, &theta);
+                let labeler = observation.labeler(chain, model, i, &theta);
                 let (Some((good, outcome)), _) = labeler.first_feasible_decoding(&order, 7040)
                 else {
                     continue;
                 };
-                let checker = observation.checker(&chain, &model, i, PlanTolerances::default());
+                let checker = observation.checker(chain, model, i, PlanTolerances::default());
                 let Some(refused) = order
                     .iter()
                     .map(|&c| theta.candidate(object, c))

@@ -171,7 +171,7 @@ impl ModelDir {
         };
         serde_json::from_str::<RobotOnly>(&text)
             .map(|r| r.robot)
-            .map_err(|e| self.error(THETA_FILE, &format!("field `robot`: {e}")))
+            .map_err(|e| self.error(THETA_FILE, format!("field `robot`: {e}")))
     }
 
     /// The Θ the model ranks, checked against the hash `model.json` records; `None` for a model

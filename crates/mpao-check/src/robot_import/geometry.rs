@@ -197,7 +197,7 @@ fn read_scaled(
 ) -> Result<Vec<[Vector3<f64>; 3]>, ImportError> {
     let meta = std::fs::metadata(path).map_err(|e| ImportError::Mesh {
         link: link.to_string(),
-        source: mpao_world::WorldError::io(path, e),
+        source: Box::new(mpao_world::WorldError::io(path, e)),
     })?;
     if !meta.is_file() || meta.len() > MAX_MESH_BYTES {
         return Err(ImportError::Geometry {
@@ -210,7 +210,7 @@ fn read_scaled(
     }
     let triangles = mpao_world::import::read_mesh(path).map_err(|source| ImportError::Mesh {
         link: link.to_string(),
-        source,
+        source: Box::new(source),
     })?;
     let s = Vector3::from(scale);
     Ok(triangles

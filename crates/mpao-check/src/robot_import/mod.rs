@@ -76,7 +76,7 @@ pub enum ImportError {
         path: PathBuf,
         /// The cause.
         #[source]
-        source: mpao_robot::RobotError,
+        source: Box<mpao_robot::RobotError>,
     },
     /// A mesh file named by a link is not found.
     #[error("link {link}: mesh {filename:?} not found (looked for package:// paths in the ancestors of {urdf}, others beside it)")]
@@ -95,7 +95,7 @@ pub enum ImportError {
         link: String,
         /// The cause.
         #[source]
-        source: mpao_world::WorldError,
+        source: Box<mpao_world::WorldError>,
     },
     /// A collision shape is unusable, or a setting names something the robot lacks.
     #[error("link {link}: {reason}")]
@@ -107,8 +107,11 @@ pub enum ImportError {
     },
     /// The description made is refused (a bad name, footprint or heights).
     #[error("the robot description")]
-    Description(#[source] RobotFileError),
+    Description(#[source] Box<RobotFileError>),
 }
+
+/// The link pairs (indices into a sphere model's links) checked, and those skipped with why.
+type PairSplit = (Vec<(usize, usize)>, Vec<SkippedPair>);
 
 /// Imports the robot of `urdf_path` with `settings`.
 pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot, ImportError> {
@@ -121,13 +124,13 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         settings.mount_heights,
         &urdf_path.with_file_name(crate::robot::ROBOT_FILE),
     )
-    .map_err(ImportError::Description)?;
+    .map_err(|e| ImportError::Description(Box::new(e)))?;
     let text = read_bounded_text(urdf_path).map_err(|e| urdf_error(e.into()))?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(e.into()))?;
     let chain = SerialChain::from_urdf_str(&text, settings.root.as_deref(), &settings.tip)
         .map_err(|source| ImportError::Chain {
             path: urdf_path.to_path_buf(),
-            source,
+            source: Box::new(source),
         })?;
     let mut notes = geometry::GeometryNotes::default();
     let links = geometry::link_geometry(&robot, &chain, urdf_path, &mut notes)?;
@@ -216,7 +219,7 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         text,
         &urdf_path.with_file_name(crate::robot::ROBOT_FILE),
     )
-    .map_err(ImportError::Description)
+    .map_err(|e| ImportError::Description(Box::new(e)))
 }
 
 /// Spheres per link and the fit's coverage over all links.
@@ -244,10 +247,7 @@ fn fit_links(links: &[geometry::LinkGeometry], points: usize) -> (Vec<SphereFile
 }
 
 /// The SRDF's pairs: every pair but its `disable_collisions`.
-fn srdf_pairs(
-    path: &Path,
-    every: &SphereModel,
-) -> Result<(Vec<(usize, usize)>, Vec<SkippedPair>), ImportError> {
+fn srdf_pairs(path: &Path, every: &SphereModel) -> Result<PairSplit, ImportError> {
     let text = read_bounded_text(path).map_err(|e| ImportError::Urdf {
         path: path.to_path_buf(),
         source: e.into(),

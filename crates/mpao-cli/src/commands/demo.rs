@@ -228,8 +228,8 @@ fn world_search(args: &DemoArgs) -> Result<WorldPart> {
     )?;
     let start = std::time::Instant::now();
     let results = search_split(
-        &chain,
-        &model,
+        chain,
+        model,
         &world,
         mpao_world::Split::Test,
         &theta,

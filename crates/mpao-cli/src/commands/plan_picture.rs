@@ -51,8 +51,8 @@ pub fn draw_plan_states(
     };
     let mut canvas =
         ImageBuffer::from_pixel(w * picks.len().max(1) as u32, hgt, Rgb([255u8, 255, 255]));
-    let mut data = KinematicsData::new(&chain);
-    let mut posed = PosedSpheres::new(&model);
+    let mut data = KinematicsData::new(chain);
+    let mut posed = PosedSpheres::new(model);
     for (slot, &k) in picks.iter().enumerate() {
         // A whole-body state is `[dx, dy, dheading, q…]`: the base's move, then the arm.
         let state = &trajectory[k];
@@ -70,9 +70,9 @@ pub fn draw_plan_states(
         let mut values = vec![0.0; scene.objects.len()];
         values[index] = articulation;
         let mut rs = RenderScene::with_articulation(scene, &values);
-        posed.update(&model, &chain, &data, &scene_from_base);
+        posed.update(model, chain, &data, &scene_from_base);
         for link in 0..model.links.len() {
-            let (centers, radii) = posed.link(&model, link);
+            let (centers, radii) = posed.link(model, link);
             for (c, r) in centers.iter().zip(radii) {
                 rs.push_sphere(*c, *r, ROBOT_ID, Material::Robot);
             }
