@@ -185,6 +185,7 @@ impl Model {
             max_tries,
             base_support,
             detect: false,
+            robot: None,
         };
         let given = match (rgb, depth, camera) {
             (None, None, None) => None,

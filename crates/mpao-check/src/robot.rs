@@ -276,7 +276,10 @@ impl Robot {
             reason: format!("not a robot description ({e}); `mpao robot import` writes one"),
         })?;
         let urdf = read_bounded_text(&dir.join(ROBOT_URDF))?;
-        Self::from_parts(file, urdf, &path)
+        let mut robot = Self::from_parts(file, urdf, &path)?;
+        // The built-in Panda's own directory (`mpao robot export`) is the built-in Panda.
+        robot.builtin = Self::panda().is_ok_and(|p| p.hash == robot.hash);
+        Ok(robot)
     }
 
     /// Writes `robot.urdf` and `robot.json` into `dir` (atomically, each).
@@ -440,9 +443,15 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("mpao_robot_{}", std::process::id()));
         panda.write(&dir).unwrap();
         let loaded = Robot::load(&dir).unwrap();
-        // The same description and URDF: the same hash, but a directory is never the built-in.
+        // The same description and URDF: the same hash, and the built-in Panda's identity.
         assert_eq!(loaded.hash(), panda.hash());
-        assert!(!loaded.is_builtin_panda());
+        assert!(loaded.is_builtin_panda());
+        // Any change makes it another robot, which its data record.
+        let mut file = panda.file.clone();
+        file.name = "my_panda".into();
+        let renamed = Robot::from_parts(file, panda.urdf.clone(), &dir.join(ROBOT_FILE)).unwrap();
+        assert!(!renamed.is_builtin_panda());
+        assert!(renamed.recorded_identity().is_some());
         assert_eq!(loaded.spheres.self_pairs, panda.spheres.self_pairs);
         assert_eq!(loaded.spheres.sphere_count(), panda.spheres.sphere_count());
         let touching =

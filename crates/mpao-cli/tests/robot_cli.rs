@@ -284,3 +284,32 @@ fn unreadable_meshes_and_a_tip_off_the_chain_are_named() {
         &["--robot", "robot directory", "mpao robot import"],
     );
 }
+
+/// The built-in Panda written as a robot directory (`mpao robot export`) checks as the built-in
+/// Panda does (that it records no robot is `mpao_check::robot`'s unit test).
+#[test]
+fn the_exported_panda_is_the_built_in_panda() {
+    let d = workdir("panda");
+    let (robot, world) = (d.join("r"), d.join("w"));
+    ok(&mpao(&["robot", "export", "--out", s(&robot)]));
+    assert!(robot.join("robot.json").exists() && robot.join("robot.urdf").exists());
+    small_world("0", &world);
+    let check = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "check",
+            "--world",
+            s(&world),
+            "--object",
+            "s003_o007",
+            "--base",
+            "2.33,0.82,0.5",
+            "--arm=0,-0.785,0,-2.356,0,1.571,0.785",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let mut v: serde_json::Value = serde_json::from_str(&ok(&mpao(&args))).unwrap();
+        v.as_object_mut().unwrap().remove("micros");
+        v
+    };
+    assert_eq!(check(&["--robot", s(&robot)]), check(&[]));
+}

@@ -49,7 +49,7 @@ pub enum QueryError {
     Check(#[from] mpao_check::CheckError),
     /// The model's Θ is for another robot.
     #[error("the robot")]
-    OtherRobot(#[source] mpao_search::dataset::DatasetError),
+    OtherRobot(#[source] Box<mpao_search::dataset::DatasetError>),
     /// Planning from a detection, nothing was detected.
     #[error("detecting the target")]
     Detect(#[from] mpao_perceive::DetectError),

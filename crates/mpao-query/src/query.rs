@@ -229,7 +229,7 @@ fn query_view(
     };
     theta
         .check_robot(Path::new("the model's theta.json"), robot)
-        .map_err(QueryError::OtherRobot)?;
+        .map_err(|e| QueryError::OtherRobot(Box::new(e)))?;
     let (chain, model) = (&robot.chain, &robot.spheres);
     let start = Instant::now();
     // With detection the query knows the target only as the detector found it: the ranking's

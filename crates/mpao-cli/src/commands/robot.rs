@@ -25,6 +25,16 @@ pub enum RobotCommand {
     /// Make a robot directory from a URDF: spheres fitted to its collision geometry, the
     /// self-collision pairs, grasp links, base footprint and mount heights.
     Import(super::robot_import::ImportArgs),
+    /// Write the built-in Panda's robot directory (to start another robot's description from).
+    Export(ExportArgs),
+}
+
+/// Arguments of `mpao robot export`.
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Robot directory to write (robot.json, robot.urdf).
+    #[arg(long)]
+    out: std::path::PathBuf,
 }
 
 /// Arguments of `mpao robot fk`.
@@ -82,6 +92,14 @@ pub fn run(command: RobotCommand) -> Result<()> {
         RobotCommand::Fk(args) => fk(args),
         RobotCommand::Ik(args) => ik(args),
         RobotCommand::Import(args) => super::robot_import::run(args),
+        RobotCommand::Export(args) => {
+            let panda = mpao_check::Robot::panda()?;
+            panda
+                .write(&args.out)
+                .with_context(|| format!("--out {}", args.out.display()))?;
+            println!("{}", args.out.display());
+            Ok(())
+        }
     }
 }
 
