@@ -1,88 +1,61 @@
 #!/usr/bin/env python3
-"""Mesh self-collision verdicts of the Franka Panda from coal (via pinocchio), for the sphere model's test.
+"""Self-collision verdicts of the UR5's exact collision meshes on random configurations, from an
+independent checker (pinocchio's URDF parser and FK with coal's mesh distances), for the pairs
+robots/ur5/mpao/robot.json checks. crates/mpao-check/tests/robot_self_collision.rs compares the
+sphere model's verdicts with it.
 
-For 2000 random in-limit arm configurations (fingers at 0.01 m, as the sphere model assumes), every link
-pair the SRDF leaves enabled is tested on example-robot-data's collision meshes (as convex hulls, so coal's
-GJK/EPA reports penetration depth). Writes crates/mpao-check/tests/fixtures/panda_self_collision_coal.json:
-per configuration, whether any pair collides and the deepest penetration (m).
-
-Setup: python3 -m venv .venv && .venv/bin/pip install pin==4.1.0 example-robot-data==6.0.0
-Run:   .venv/bin/python tools/make_self_collision_fixture.py
+    python3 -m venv /tmp/pinvenv && /tmp/pinvenv/bin/pip install pin==4.1.0 numpy
+    /tmp/pinvenv/bin/python tools/make_self_collision_fixture.py
 """
 import json
-import pathlib
-import sys
+from pathlib import Path
 
-import coal
 import numpy as np
 import pinocchio as pin
 
-SEED = 20261214
-N = 2000
-FINGER = 0.01
-
-
-def share_dir() -> pathlib.Path:
-    for base in map(pathlib.Path, sys.path):
-        cand = base / "cmeel.prefix/share"
-        if (cand / "example-robot-data/robots/panda_description/urdf/panda.urdf").exists():
-            return cand
-    raise SystemExit("example-robot-data not found: pip install example-robot-data")
+ROOT = Path(__file__).resolve().parent.parent
+ROBOT = ROOT / "robots" / "ur5"
+OUT = ROOT / "crates" / "mpao-check" / "tests" / "fixtures" / "ur5_self_collision.json"
+CONFIGURATIONS = 400
 
 
 def main() -> None:
-    share = share_dir()
-    robot_dir = share / "example-robot-data/robots/panda_description"
-    urdf = str(robot_dir / "urdf/panda.urdf")
-    model = pin.buildModelFromUrdf(urdf)
-    geom = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, package_dirs=[str(share)])
-    for g in geom.geometryObjects:
-        if isinstance(g.geometry, coal.BVHModelBase):
-            g.geometry.buildConvexRepresentation(False)
-            g.geometry = g.geometry.convex
-    geom.addAllCollisionPairs()
-    pin.removeCollisionPairs(model, geom, str(robot_dir / "srdf/panda.srdf"))
-    data = model.createData()
-    gdata = pin.GeometryData(geom)
-    for req in gdata.collisionRequests:
-        req.enable_contact = True
-    arm = [model.getJointId(f"panda_joint{i}") for i in range(1, 8)]
-    idx = [model.joints[j].idx_q for j in arm]
-    lo, hi = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
-    rng = np.random.default_rng(SEED)
-    samples = []
-    pair_names = sorted({
-        tuple(sorted((geom.geometryObjects[p.first].name.rsplit("_", 1)[0], geom.geometryObjects[p.second].name.rsplit("_", 1)[0])))
-        for p in geom.collisionPairs
-    })
-    for _ in range(N):
-        q = pin.neutral(model)
-        q[idx] = rng.uniform(lo, hi)
-        q[model.joints[model.getJointId("panda_finger_joint1")].idx_q] = FINGER
-        q[model.joints[model.getJointId("panda_finger_joint2")].idx_q] = FINGER
-        pin.computeCollisions(model, data, geom, gdata, q, False)
-        depth = 0.0
-        colliding = []
-        for k, res in enumerate(gdata.collisionResults):
-            if res.isCollision():
-                p = geom.collisionPairs[k]
-                d = max((c.penetration_depth for c in res.getContacts()), default=0.0)
-                depth = max(depth, abs(d))
-                colliding.append([geom.geometryObjects[p.first].name, geom.geometryObjects[p.second].name])
-        samples.append({"q": q[idx].tolist(), "collides": bool(colliding), "max_penetration_m": depth, "pairs": colliding})
-    out = {
-        "generator": "tools/make_self_collision_fixture.py",
-        "pinocchio_version": pin.__version__,
-        "finger_opening_m": FINGER,
-        "enabled_pairs": [list(p) for p in pair_names],
-        "samples": samples,
-    }
-    path = pathlib.Path(__file__).resolve().parents[1] / "crates/mpao-check/tests/fixtures/panda_self_collision_coal.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
-    n = sum(s["collides"] for s in samples)
-    print(f"wrote {len(samples)} configurations ({n} in self-collision) to {path}")
-    print("enabled pairs:", pair_names)
+    description = json.loads((ROBOT / "mpao" / "robot.json").read_text())
+    urdf = str(ROBOT / "ur5_gripper.urdf")
+    model, collision = pin.buildModelsFromUrdf(urdf, package_dirs=[str(ROBOT)])[:2]
+    link_of = {}
+    for i, g in enumerate(collision.geometryObjects):
+        link_of.setdefault(model.frames[g.parentFrame].name, []).append(i)
+    pairs = [p for p in description["self_collision_pairs"] if p[0] in link_of and p[1] in link_of]
+    for a, b in pairs:
+        for i in link_of[a]:
+            for j in link_of[b]:
+                collision.addCollisionPair(pin.CollisionPair(i, j))
+    data, cdata = model.createData(), pin.GeometryData(collision)
+    rng = np.random.default_rng(0)
+    configs, distances = [], []
+    for _ in range(CONFIGURATIONS):
+        q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
+        pin.computeDistances(model, data, collision, cdata, q)
+        per_link_pair = {}
+        for k, cp in enumerate(collision.collisionPairs):
+            key = (model.frames[collision.geometryObjects[cp.first].parentFrame].name,
+                   model.frames[collision.geometryObjects[cp.second].parentFrame].name)
+            d = cdata.distanceResults[k].min_distance
+            per_link_pair[key] = min(per_link_pair.get(key, np.inf), d)
+        configs.append(q.tolist())
+        distances.append([per_link_pair[(a, b)] for a, b in pairs])
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps({
+        "generator": "tools/make_self_collision_fixture.py (pinocchio " + pin.__version__ + ")",
+        "robot_hash_note": "made for robots/ur5/mpao/robot.json",
+        "joints": [model.names[j] for j in range(1, model.njoints)],
+        "pairs": pairs,
+        "configurations": configs,
+        "mesh_distance_m": distances,
+    }) + "\n")
+    hits = sum(d <= 0 for row in distances for d in row)
+    print(f"wrote {OUT}: {len(configs)} configurations x {len(pairs)} pairs, {hits} in contact")
 
 
 if __name__ == "__main__":

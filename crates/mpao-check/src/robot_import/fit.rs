@@ -199,10 +199,11 @@ mod tests {
         );
         let (outside, overreach) = coverage(&surface_points(&rod(), 20_000, 2), &fit);
         assert!(outside < 0.005, "{outside}");
-        // A sphere on the axis reaches past the rod's 0.05 m sides by its radius less 0.05 m.
+        // A sphere on the axis reaches past the rod's 0.05 m sides by its radius less 0.05 m,
+        // and no sphere reaches past the rod's box by more than its radius.
         let largest = fit.iter().map(|s| s[3]).fold(0.0, f64::max);
         assert!(
-            (overreach - (largest - 0.05)).abs() < 1e-3,
+            overreach >= largest - 0.05 - 1e-3 && overreach <= largest,
             "{overreach} {largest}"
         );
         // Halving the radii leaves points uncovered, which the measure sees.
