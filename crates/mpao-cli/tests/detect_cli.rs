@@ -191,10 +191,41 @@ fn detect_eval_reports_every_type_of_the_split_in_the_contract_shape() {
         "test",
         "--per-type",
         "2",
+        "--out",
+        s(&d.join("fig6")),
         "--json",
     ])))
     .unwrap();
     assert_eq!(report["detector"], "geometric");
+    // Fig. 6 from detected beside known waypoints: non-decreasing in the tries, and each curve's
+    // last point is the share of its targets whose plan passes the full metric.
+    let curves = report["curves"].as_array().unwrap();
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(curves.len(), 2 * report["types"].as_object().unwrap().len());
+    for c in curves {
+        let v: Vec<f64> = serde_json::from_value(c["success_percent"].clone()).unwrap();
+        assert_eq!(v.len(), 100);
+        assert!(v.windows(2).all(|w| w[0] <= w[1]), "{c}");
+        let key = match c["waypoints"].as_str().unwrap() {
+            "detected" => "plan",
+            "known" => "known_plan",
+            other => panic!("{other}"),
+        };
+        let of: Vec<&serde_json::Value> = results
+            .iter()
+            .filter(|r| r["articulation"] == c["articulation"])
+            .collect();
+        let solved = of
+            .iter()
+            .filter(|r| r[key]["full_metric_success"] == true)
+            .count();
+        assert!(
+            (v[99] - 100.0 * solved as f64 / of.len() as f64).abs() < 1e-9,
+            "{c}"
+        );
+    }
+    assert!(d.join("fig6/fig6_detected.csv").exists());
+    assert!(d.join("fig6/fig6_detected_prismatic.png").exists());
     let types = report["types"].as_object().unwrap();
     assert!(types.contains_key("prismatic"), "{report}");
     for (t, figures) in types {

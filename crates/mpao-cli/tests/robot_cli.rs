@@ -115,6 +115,53 @@ fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
         .iter()
         .all(|q| q.as_array().unwrap().len() == 7));
 
+    // The evaluation runs every method with the robot; its curves stay under the full search's
+    // ceiling, which is the robot's own labels.
+    let report = d.join("e");
+    let curves: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--model",
+        s(&model),
+        "--robot",
+        s(&robot),
+        "--methods",
+        "mpao,random,ik-init",
+        "--per-type",
+        "2",
+        "--max-tries",
+        "10",
+        "--out",
+        s(&report),
+        "--json",
+    ])))
+    .unwrap();
+    let full: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
+    let solved_by_search = full["full_search"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["feasible"] == true)
+        .count();
+    assert!(solved_by_search > 0);
+    for c in curves.as_array().unwrap() {
+        let t = c["articulation"].as_str().unwrap();
+        let of: Vec<&serde_json::Value> = full["full_search"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| f["articulation"] == t)
+            .collect();
+        let ceiling =
+            100.0 * of.iter().filter(|f| f["feasible"] == true).count() as f64 / of.len() as f64;
+        let last = c["success_percent"].as_array().unwrap()[9]
+            .as_f64()
+            .unwrap();
+        assert!(last <= ceiling + 1e-9, "{t}: {last} above {ceiling}");
+    }
+
     // Robots are never mixed: the model and the labels name theirs and the one asked for.
     let plan_args = [
         "plan",

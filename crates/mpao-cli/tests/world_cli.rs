@@ -578,7 +578,7 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
         imported.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("GLB, OBJ or PLY"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("GLB, OBJ, PLY or STL"));
     let glb = dir.join("scan.glb");
     std::fs::write(&glb, b"glTF\x02\0\0\0").unwrap();
     let o = mpao(&[

@@ -15,15 +15,17 @@ use serde::Serialize;
 
 use crate::evaluate::sample_per_type;
 
-/// The query on `view` of `object` planned from its detection, judged against the truth.
-fn plan_from_detection(
+/// The query on `view` of `object` (100 tries) planned from its detection (`detect`) or from the
+/// world's annotation, judged against the truth.
+fn plan_on_view(
     world: &World,
     (theta, ranker): Planner<'_>,
     object: &ArticulatedObject,
     view: View,
+    detect: bool,
 ) -> PlanFigures {
     let settings = QuerySettings {
-        detect: true,
+        detect,
         ..QuerySettings::default()
     };
     match run_query_on_view(world, theta, ranker, &object.id, view, true, settings) {
@@ -31,9 +33,56 @@ fn plan_from_detection(
             found: run.output.found,
             max_translation_deviation_m: run.output.max_translation_deviation,
             full_metric_success: run.output.full_check_feasible == Some(true),
+            tries: run.output.tries,
         },
         Err(_) => PlanFigures::default(),
     }
+}
+
+/// Most tries a detection evaluation's query makes (the curves' last point).
+pub const MAX_TRIES: usize = 100;
+
+/// Fig. 6 with predicted waypoints beside known ones: per articulation type, the share of
+/// targets (%) whose plan passes the full metric within k = 1…[`MAX_TRIES`] tries.
+#[derive(Clone, Debug, Serialize)]
+pub struct WaypointCurve {
+    /// The articulation type.
+    pub articulation: String,
+    /// `detected` (planned from the detection) or `known` (from the world's annotation).
+    pub waypoints: String,
+    /// Success (%) within 1, 2, … tries.
+    pub success_percent: Vec<f64>,
+}
+
+/// The curves of `results`, per type present, detected and known waypoints (empty without plans).
+pub fn waypoint_curves(results: &[TargetResult]) -> Vec<WaypointCurve> {
+    let mut out = Vec::new();
+    for t in ArticulationType::ALL {
+        let of: Vec<&TargetResult> = results.iter().filter(|r| r.articulation == t).collect();
+        if of.is_empty() || of.iter().all(|r| r.known_plan.is_none()) {
+            continue;
+        }
+        let pick: [(&str, fn(&TargetResult) -> Option<PlanFigures>); 2] =
+            [("detected", |r| r.plan), ("known", |r| r.known_plan)];
+        for (name, plan) in pick {
+            let success_percent = (1..=MAX_TRIES)
+                .map(|k| {
+                    let solved = of
+                        .iter()
+                        .filter_map(|r| plan(r))
+                        .filter(|p| p.full_metric_success && p.tries <= k)
+                        .count();
+                    100.0 * solved as f64 / of.len() as f64
+                })
+                .collect();
+            out.push(WaypointCurve {
+                articulation: t.as_str().into(),
+                waypoints: name.into(),
+                success_percent,
+            });
+        }
+    }
+    out
 }
 
 /// `mpao detect eval --json`: the detector and its figures per articulation type.
@@ -43,6 +92,9 @@ pub struct DetectionReport {
     pub detector: String,
     /// Per articulation type present in the split.
     pub types: std::collections::BTreeMap<String, TypeSummary>,
+    /// Success within 1…100 tries from detected and from known waypoints, per type (when the
+    /// evaluation plans).
+    pub curves: Vec<WaypointCurve>,
     /// Every target.
     pub results: Vec<TargetResult>,
 }
@@ -52,8 +104,8 @@ pub type Planner<'a> = (&'a ThetaSet, &'a Ranker);
 
 /// Detects every object of `split` (or `per_type` of each type) in the first view its query
 /// sees (seed `seed`, as `mpao eval` draws it), at its marker pixel, and with a `planner` makes
-/// the MPAO plan from each detection (100 tries); in world order, the same for any thread
-/// count. `progress` is called once per object.
+/// the MPAO plan from each detection and from the world's annotation on the same view (100 tries
+/// each); in world order, the same for any thread count. `progress` is called once per object.
 pub fn evaluate_detection(
     world: &World,
     split: Split,
@@ -88,18 +140,21 @@ pub fn evaluate_detection(
             failure: None,
             detected: None,
             plan: None,
+            known_plan: None,
         };
         let Some(view) = view else {
             result.failure = Some("no view of the object".into());
             return result;
         };
+        // Known waypoints on the same view: the reference, for every target with a view.
+        result.known_plan = planner.map(|p| plan_on_view(world, p, object, view.clone(), false));
         match geometric::detect(&Frame::of_view(&view), view.handle_pixel, "detected") {
             Ok(d) => {
                 result.detected_articulation = Some(d.object.articulation);
                 result.error = Some(waypoint_error(&d.object, object));
                 result.confidence = Some(d.confidence);
                 result.detected = Some(d.object);
-                result.plan = planner.map(|p| plan_from_detection(world, p, object, view));
+                result.plan = planner.map(|p| plan_on_view(world, p, object, view, true));
             }
             Err(e) => result.failure = Some(mpao_world::error::with_causes(&e)),
         }
@@ -115,6 +170,7 @@ pub fn evaluate_detection(
     DetectionReport {
         detector: "geometric".into(),
         types,
+        curves: waypoint_curves(&results),
         results,
     }
 }

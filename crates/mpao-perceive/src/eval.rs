@@ -53,6 +53,9 @@ pub struct TargetResult {
     /// The MPAO plan made from the detection, judged against the true task path (when the
     /// evaluation plans).
     pub plan: Option<PlanFigures>,
+    /// The MPAO plan made from the world's annotation on the same view (known waypoints), the
+    /// reference the detection's plan is compared with (when the evaluation plans).
+    pub known_plan: Option<PlanFigures>,
 }
 
 /// An MPAO plan made from a detection, judged in the full scene against the true object.
@@ -65,6 +68,8 @@ pub struct PlanFigures {
     /// Whether it passes the paper's full metric on the true object (0.01 m / 0.01 rad, the
     /// goal reached, no collision).
     pub full_metric_success: bool,
+    /// Candidates the query decoded (its tries).
+    pub tries: usize,
 }
 
 /// The figures of one articulation type (`mpao detect eval --json`'s `types.<type>`).

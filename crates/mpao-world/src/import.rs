@@ -1,4 +1,4 @@
-//! Importing a real scan: a user's triangle mesh (GLB, OBJ or PLY, metres) and their lifted articulated
+//! Importing a real scan: a user's triangle mesh (GLB, OBJ, PLY or STL, metres) and their lifted articulated
 //! objects become an ArtObjSim scene that runs through the whole pipeline.
 //!
 //! The mesh's surface is sampled and gathered into voxels (default 4 cm); each voxel becomes the

@@ -87,6 +87,10 @@ pub struct DetectEvalArgs {
     /// Only detect: no plans, no plan figures.
     #[arg(long)]
     no_plans: bool,
+    /// Write Fig. 6 with detected beside known waypoints (`fig6_detected_TYPE.png`,
+    /// `fig6_detected.csv`) into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Print JSON: `{"detector", "types": {"prismatic": {"objects", "detected", …}, …}, "results"}`.
     #[arg(long)]
     json: bool,
@@ -197,6 +201,9 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
     );
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
+    if let Some(dir) = &a.out {
+        write_curves(dir, &report.curves)?;
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -223,10 +230,73 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
             percent(s.full_metric_success)
         );
     }
+    if !report.curves.is_empty() {
+        println!("\n| type | waypoints | success within 1 try | 10 tries | 100 tries |\n|---|---|---|---|---|");
+        for c in &report.curves {
+            let at = |k: usize| c.success_percent[k - 1];
+            println!(
+                "| {} | {} | {:.1} % | {:.1} % | {:.1} % |",
+                c.articulation,
+                c.waypoints,
+                at(1),
+                at(10),
+                at(mpao_eval::detection::MAX_TRIES)
+            );
+        }
+    }
     eprintln!(
         "{} targets in {seconds:.1} s ({:.1} ms each on average, rendering included)",
         report.results.len(),
         1e3 * seconds / report.results.len().max(1) as f64
     );
+    Ok(())
+}
+
+/// Fig. 6 with detected beside known waypoints: one chart per type and the CSV of every curve.
+fn write_curves(
+    dir: &std::path::Path,
+    curves: &[mpao_eval::detection::WaypointCurve],
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    let mut csv = String::from("articulation,waypoints,tries,success_percent\n");
+    for c in curves {
+        for (k, v) in c.success_percent.iter().enumerate() {
+            csv.push_str(&format!(
+                "{},{},{},{v:.3}\n",
+                c.articulation,
+                c.waypoints,
+                k + 1
+            ));
+        }
+    }
+    let path = dir.join("fig6_detected.csv");
+    std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))?;
+    let mut types: Vec<&str> = curves.iter().map(|c| c.articulation.as_str()).collect();
+    types.dedup();
+    for t in types {
+        let series: Vec<(String, Vec<(f64, f64)>)> = curves
+            .iter()
+            .filter(|c| c.articulation == t)
+            .map(|c| {
+                let points = c
+                    .success_percent
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| ((k + 1) as f64, *v))
+                    .collect();
+                (format!("MPAO, {} waypoints", c.waypoints), points)
+            })
+            .collect();
+        let path = dir.join(format!("fig6_detected_{t}.png"));
+        mpao_render::plot::line_chart(
+            &path,
+            &format!("{t}: plans from detected and from known waypoints"),
+            "tries",
+            "success rate (%)",
+            &series,
+        )
+        .with_context(|| format!("writing {}", path.display()))?;
+    }
+    eprintln!("wrote Fig. 6 with detected waypoints to {}", dir.display());
     Ok(())
 }

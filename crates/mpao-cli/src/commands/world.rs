@@ -17,14 +17,14 @@ pub enum WorldCommand {
     Stats(StatsArgs),
     /// Draw an overview picture of one scene (PNG).
     Show(ShowArgs),
-    /// Import a real scan (GLB/OBJ/PLY mesh, metres) with lifted objects as a one-scene world.
+    /// Import a real scan (GLB/OBJ/PLY/STL mesh, metres) with lifted objects as a one-scene world.
     Import(ImportArgs),
 }
 
 /// Arguments of `mpao world import`.
 #[derive(Args, Debug)]
 pub struct ImportArgs {
-    /// The scan's mesh: GLB, OBJ or PLY, in metres.
+    /// The scan's mesh: GLB, OBJ, PLY or STL, in metres.
     #[arg(long)]
     mesh: PathBuf,
     /// Lifted objects: a JSON array of objects, or one object, as `mpao annotate lift` prints.
