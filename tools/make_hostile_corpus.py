@@ -139,6 +139,9 @@ def text_files():
     (OUT / "robot_dotdot").mkdir(exist_ok=True)
     (OUT / "robot_dotdot" / "robot.json").write_text(json.dumps(robot, indent=1) + "\n")
     (OUT / "robot_dotdot" / "robot.urdf").write_text((ROOT / "robots/baxter/mpao/robot.urdf").read_text())
+    (OUT / "arm_3m.urdf").write_text(urdf("revolute", -1, 1, origin="3 0 0.1").replace(
+        '<link name="tip"/>',
+        '<link name="tip"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>'))
     (OUT / "mesh_dev_zero.urdf").write_text(urdf("revolute", -1, 1).replace(
         '<link name="tip"/>',
         '<link name="tip"><collision><geometry><mesh filename="file:///dev/zero"/></geometry></collision></link>'))

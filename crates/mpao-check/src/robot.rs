@@ -8,7 +8,8 @@
 
 use std::path::Path;
 
-use mpao_robot::{panda, SerialChain};
+use mpao_robot::{panda, JointKind, SerialChain};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::sphere_model::{SphereFileLink, PANDA_SPHERES_JSON, PANDA_SRDF};
@@ -67,7 +68,8 @@ pub struct RobotFile {
     pub base_footprint_m: [f64; 2],
     /// The four mount heights (m) of Θ: the chain root's height above the floor.
     pub mount_heights_m: [f64; 4],
-    /// The farthest the tip gets from the first joint's axis origin (m; derived from the chain).
+    /// How far the tip can get from the shoulder (m; [`reach_bound`]'s radius, derived from the
+    /// chain).
     pub reach_m: f64,
     /// Spheres per link, each in the frame of a link on the chain.
     pub spheres: Vec<SphereFileLink>,
@@ -338,17 +340,43 @@ impl Robot {
     }
 }
 
-/// The farthest the tip can be from the chain's first moving joint: the sum of the distances
-/// between successive joint origins and from the last joint to the tip (a bound, not a maximum).
+/// The radius of [`reach_bound`]: how far the tip can get from the shoulder (a bound).
 pub fn chain_reach(chain: &SerialChain) -> f64 {
+    reach_bound(chain).1
+}
+
+/// A sphere (centre in the base frame, radius) the tip cannot leave: centred on the first joint's
+/// origin — or on the second's when it lies on the first (revolute) joint's axis, as the Panda's
+/// shoulder does — with the sum of the offsets after it as radius (triangle inequality).
+pub fn reach_bound(chain: &SerialChain) -> (Vector3<f64>, f64) {
     let joints = chain.joints();
-    let mut reach: f64 = joints
+    let Some(first) = joints.first() else {
+        return (Vector3::zeros(), 0.0);
+    };
+    let mut anchor = first.previous_from_joint;
+    let mut rest = 1;
+    if let Some(second) = joints.get(1) {
+        let offset = second.previous_from_joint.translation.vector;
+        if first.kind == JointKind::Revolute && offset.cross(&first.axis).norm() < 1e-12 {
+            anchor *= second.previous_from_joint;
+            rest = 2;
+        }
+    }
+    let mut reach: f64 = joints[rest..]
         .iter()
-        .skip(1)
         .map(|j| j.previous_from_joint.translation.vector.norm())
         .sum();
-    reach += chain.last_joint_from_tip().translation.vector.norm();
-    reach
+    for j in &joints[rest.saturating_sub(1)..] {
+        if j.kind == JointKind::Prismatic {
+            reach += j.lower.abs().max(j.upper.abs());
+        }
+    }
+    let tip = chain
+        .frames()
+        .iter()
+        .find(|f| f.name == chain.tip_link)
+        .map_or(0.0, |f| f.joint_from_frame.translation.vector.norm());
+    (anchor.translation.vector, reach + tip)
 }
 
 fn robot_hash(urdf: &str, file: &RobotFile) -> String {
@@ -396,10 +424,10 @@ fn check_file(file: &RobotFile, path: &Path) -> Result<(), RobotFileError> {
     }
     mpao_world::id::check_id(&file.name).map_err(|r| bad("name", r))?;
     check_base(file.base_footprint_m, file.mount_heights_m, path)?;
-    if !(file.reach_m.is_finite() && file.reach_m > 0.0 && file.reach_m <= 10.0) {
+    if !(0.0..=10.0).contains(&file.reach_m) {
         return Err(bad(
             "reach_m",
-            format!("{}: expected a length in (0, 10] m", file.reach_m),
+            format!("{}: expected a length in [0, 10] m", file.reach_m),
         ));
     }
     let names: Vec<&str> = file.spheres.iter().map(|l| l.link.as_str()).collect();

@@ -108,8 +108,13 @@ impl RobotDirArg {
                 dir.display(),
                 dir.display()
             ),
-            Some(dir) => mpao_check::Robot::load(dir)
-                .with_context(|| format!("--robot {}", dir.display())),
+            Some(dir) => {
+                let robot = mpao_check::Robot::load(dir)
+                    .with_context(|| format!("--robot {}", dir.display()))?;
+                mpao_search::search::check_plan_reach(&robot)
+                    .map_err(|e| anyhow::anyhow!("--robot {}: {e}", dir.display()))?;
+                Ok(robot)
+            }
         }
     }
 }

@@ -62,8 +62,8 @@ pub fn waypoint_curves(results: &[TargetResult]) -> Vec<WaypointCurve> {
         if of.is_empty() || of.iter().all(|r| r.known_plan.is_none()) {
             continue;
         }
-        let pick: [(&str, fn(&TargetResult) -> Option<PlanFigures>); 2] =
-            [("detected", |r| r.plan), ("known", |r| r.known_plan)];
+        type PlanOf = fn(&TargetResult) -> Option<PlanFigures>;
+        let pick: [(&str, PlanOf); 2] = [("detected", |r| r.plan), ("known", |r| r.known_plan)];
         for (name, plan) in pick {
             let success_percent = (1..=MAX_TRIES)
                 .map(|k| {

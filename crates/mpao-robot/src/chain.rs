@@ -38,6 +38,24 @@ pub struct Joint {
     pub(crate) origin_rotation: OriginRotation,
 }
 
+impl Joint {
+    /// The finite range random configurations are drawn from: the limits, or one turn
+    /// (−π…π) for a continuous joint.
+    pub fn sampling_range(&self) -> std::ops::RangeInclusive<f64> {
+        let lo = if self.lower.is_finite() {
+            self.lower
+        } else {
+            -std::f64::consts::PI
+        };
+        let hi = if self.upper.is_finite() {
+            self.upper
+        } else {
+            std::f64::consts::PI
+        };
+        lo..=hi.max(lo)
+    }
+}
+
 /// Structure of a joint origin's rotation matrix.
 ///
 /// URDF origins are mostly multiples of π/2 (all of the Panda's are): then composing with the

@@ -112,6 +112,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_continuous_joint_is_sampled_over_one_turn() {
+        let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
+  <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+        let chain = crate::SerialChain::from_urdf_str(urdf, None, "b").unwrap();
+        let j = &chain.joints()[0];
+        assert!(j.lower.is_infinite() && j.upper.is_infinite());
+        assert_eq!(
+            j.sampling_range(),
+            -std::f64::consts::PI..=std::f64::consts::PI
+        );
+    }
+
+    #[test]
     fn an_arm_whose_root_hangs_below_a_world_link_gets_the_base_in_between() {
         let urdf = r#"<robot name="r">
   <link name="world"/><link name="base_link"/><link name="l1"/>

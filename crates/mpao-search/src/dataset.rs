@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::error::DatasetError;
 use crate::error::{format as format_err, io};
 use crate::label::{CandidateLabel, Reason};
-use crate::theta::{ThetaSet, COLS, FIRST_ROW, HEIGHTS, ROWS, SIZE, SPACING};
+use crate::theta::{ThetaSet, COLS, FIRST_ROW, ROWS, SIZE, SPACING};
 use mpao_decode::whole_body::BaseMotion;
 
 /// The dataset manifest.
@@ -131,6 +131,7 @@ impl Manifest {
         objects: Vec<String>,
         seqik_substeps: usize,
     ) -> Self {
+        let heights = theta.heights;
         Self {
             format: "mpao-labels".into(),
             version: 1,
@@ -139,7 +140,7 @@ impl Manifest {
             theta,
             grid: serde_json::json!({
                 "rows": ROWS, "cols": COLS, "spacing_m": SPACING, "first_row_m": FIRST_ROW,
-                "heights_m": HEIGHTS, "index": "((arm * 4 + height) * 11 + row) * 16 + col",
+                "heights_m": heights, "index": "((arm * 4 + height) * 11 + row) * 16 + col",
             }),
             reasons: Reason::ALL.iter().map(|r| r.as_str().to_string()).collect(),
             seqik_substeps,

@@ -5,7 +5,7 @@ use mpao_check::feasibility::CandidateFailure;
 use mpao_check::{BaseModel, Candidate, FeasibilityChecker, SceneCollider, SphereModel};
 use mpao_decode::whole_body::{BASE_REACH, MAX_BASE_STEP, MAX_HEADING_STEP};
 use mpao_decode::{IkFailure, PlanFailure, PlanTolerances, StateViolation};
-use mpao_robot::{JointKind, SerialChain};
+use mpao_robot::SerialChain;
 use mpao_world::{ArticulatedObject, OrientedBox, Scene};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -117,39 +117,7 @@ impl CandidateLabel {
     }
 }
 
-/// A sphere (centre in the base frame, radius) the tip cannot leave: centred on the first joint's
-/// origin — or on the second's when it lies on the first (revolute) joint's axis, as the Panda's
-/// shoulder does — with the sum of the offsets after it as radius (triangle inequality).
-pub fn reach_bound(chain: &SerialChain) -> (Vector3<f64>, f64) {
-    let joints = chain.joints();
-    let Some(first) = joints.first() else {
-        return (Vector3::zeros(), 0.0);
-    };
-    let mut anchor = first.previous_from_joint;
-    let mut rest = 1;
-    if let Some(second) = joints.get(1) {
-        let offset = second.previous_from_joint.translation.vector;
-        if first.kind == JointKind::Revolute && offset.cross(&first.axis).norm() < 1e-12 {
-            anchor *= second.previous_from_joint;
-            rest = 2;
-        }
-    }
-    let mut reach: f64 = joints[rest..]
-        .iter()
-        .map(|j| j.previous_from_joint.translation.vector.norm())
-        .sum();
-    for j in &joints[rest.saturating_sub(1)..] {
-        if j.kind == JointKind::Prismatic {
-            reach += j.lower.abs().max(j.upper.abs());
-        }
-    }
-    let tip = chain
-        .frames()
-        .iter()
-        .find(|f| f.name == chain.tip_link)
-        .map_or(0.0, |f| f.joint_from_frame.translation.vector.norm());
-    (anchor.translation.vector, reach + tip)
-}
+pub use mpao_check::robot::reach_bound;
 
 /// Whether some of `waypoints` (scene frame) lies outside the reach sphere `reach` (from
 /// [`reach_bound`]) of `candidate`'s base: such a candidate cannot succeed.

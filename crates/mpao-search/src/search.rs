@@ -32,6 +32,31 @@ pub fn scene_collider(scene: &Scene) -> SceneCollider {
 /// up to ~0.9 m from where it starts. 3.2 m covers all of it.
 pub const PLAN_REACH: f64 = 3.2;
 
+/// Refuses a robot whose arm could reach obstacles the full-scene checks leave out: a base on Θ's
+/// farthest cell stands about 1.5 m from the handle, so the arm's reach sphere ([`reach_bound`]:
+/// its centre's horizontal offset from the base, its radius) and the base column must stay within
+/// [`PLAN_REACH`] of it.
+pub fn check_plan_reach(robot: &mpao_check::Robot) -> Result<(), String> {
+    use crate::theta::{COLS, FIRST_ROW, ROWS, SPACING};
+    let out = FIRST_ROW + SPACING * (ROWS - 1) as f64;
+    let across = SPACING * (COLS - 1) as f64 / 2.0;
+    let farthest = out.hypot(across);
+    let (centre, radius) = crate::label::reach_bound(&robot.chain);
+    let arm = farthest + centre.xy().norm() + radius;
+    let [l, w] = robot.file.base_footprint_m;
+    let column = farthest + l.hypot(w) / 2.0;
+    if arm.max(column) > PLAN_REACH {
+        return Err(format!(
+            "robot {}: its reach sphere (centre {:.2} m from the base, radius {radius:.2} m) and base column put it, from Θ's farthest base ({farthest:.2} m from the handle), {:.2} m from the handle, beyond the {PLAN_REACH} m the scenes' checks keep; mpao models robots whose reach ends at most {:.2} m from their base",
+            robot.file.name,
+            centre.xy().norm(),
+            arm.max(column),
+            PLAN_REACH - farthest
+        ));
+    }
+    Ok(())
+}
+
 /// Object `index` of a scene as its plans meet it: the scene with every other object closed and
 /// solid ([`Scene::for_target`]) and its collider. Every full-scene check is made against one.
 pub struct TargetScene {

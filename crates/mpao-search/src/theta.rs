@@ -150,6 +150,12 @@ impl ThetaSet {
                 "field `arms`: expected {ARMS} finite {dof}-joint configurations"
             )));
         }
+        let h = theta.heights;
+        if h.iter().any(|v| !(0.0..=3.0).contains(v)) || h.windows(2).any(|p| p[0] >= p[1]) {
+            return Err(bad(format!(
+                "field `heights`: {h:?}: expected four increasing heights between 0 and 3 m"
+            )));
+        }
         Ok(theta)
     }
 
@@ -177,6 +183,15 @@ impl ThetaSet {
     pub fn check_robot(&self, path: &std::path::Path, robot: &Robot) -> Result<(), DatasetError> {
         let theirs = self.robot.clone();
         if theirs == robot.recorded_identity() {
+            if self.heights != robot.file.mount_heights_m {
+                return Err(crate::error::format(
+                    path,
+                    format!(
+                        "field `heights`: {:?} are not the robot's mount heights {:?}: run `mpao theta select` again",
+                        self.heights, robot.file.mount_heights_m
+                    ),
+                ));
+            }
             return Ok(());
         }
         let name = |r: Option<RobotIdentity>| {
@@ -185,7 +200,7 @@ impl ThetaSet {
         Err(crate::error::format(
             path,
             format!(
-                "field `robot`: this Θ is for {}, the robot asked for is {}: run `mpao theta select` with that robot",
+                "field `robot`: this Θ is for {}, the robot asked for is {} (use data made with that robot, or `mpao theta select --robot` for a world)",
                 name(theirs),
                 name(robot.recorded_identity())
             ),
@@ -224,7 +239,7 @@ pub fn random_arm_pool(chain: &SerialChain, n: usize, seed: u64) -> Vec<Vec<f64>
             chain
                 .joints()
                 .iter()
-                .map(|j| rng.random_range(j.lower..=j.upper))
+                .map(|j| rng.random_range(j.sampling_range()))
                 .collect()
         })
         .collect()
@@ -257,6 +272,15 @@ mod tests {
                 "not a Θ file",
             ),
             ("{\"arms\": 3".to_string(), 7, "not a Θ file"),
+            (
+                serde_json::to_string(&ThetaSet {
+                    heights: [1.0, 0.5, 1.2, 1.3],
+                    ..theta.clone()
+                })
+                .unwrap(),
+                7,
+                "field `heights`",
+            ),
         ] {
             std::fs::write(&path, text).unwrap();
             let e = ThetaSet::read(&path, dof).unwrap_err().to_string();

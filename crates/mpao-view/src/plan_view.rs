@@ -4,7 +4,7 @@
 
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
-use mpao_check::{BaseBox, Candidate, SphereModel};
+use mpao_check::{Candidate, SphereModel};
 use mpao_decode::densify::densify_joint_path;
 use mpao_decode::plan_check::PlanTolerances;
 use mpao_decode::whole_body::{start_from_base, BASE_DOF};
@@ -425,7 +425,7 @@ fn write_glb(
 
     // The column in the arm's base frame (from the floor up to the mount), moved with the base.
     let mut base = MeshData::default();
-    let footprint = BaseBox::default();
+    let footprint = input.spheres.base;
     let h = input.candidate.height;
     let column_box = OrientedBox {
         center: Vector3::new(0.0, 0.0, -h / 2.0),

@@ -19,7 +19,7 @@ pub fn surface_points(triangles: &[[Vector3<f64>; 3]], n: usize, seed: u64) -> V
         .map(|[a, b, c]| (b - a).cross(&(c - a)).norm() / 2.0)
         .collect();
     let total: f64 = areas.iter().sum();
-    if total <= 0.0 {
+    if !(total > 0.0 && total.is_finite()) {
         return points;
     }
     let mut cumulative = Vec::with_capacity(areas.len());

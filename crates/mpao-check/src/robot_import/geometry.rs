@@ -15,6 +15,11 @@ use super::ImportError;
 const SEGMENTS: usize = 64;
 /// Largest mesh file read (bytes).
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
+/// Most links with collision geometry a robot may have.
+pub const MAX_LINKS: usize = 512;
+/// Largest distance (m) of collision geometry from its carrying frame, and of an origin's
+/// coordinates: a robot's links are metres across.
+pub const MAX_EXTENT: f64 = 100.0;
 
 /// One link's collision surface, in the frame of the chain link that carries it.
 #[derive(Clone, Debug)]
@@ -43,8 +48,23 @@ pub fn link_geometry(
     urdf_path: &Path,
     notes: &mut GeometryNotes,
 ) -> Result<Vec<LinkGeometry>, ImportError> {
+    let with_geometry: Vec<&urdf_rs::Link> = robot
+        .links
+        .iter()
+        .filter(|l| !l.collision.is_empty())
+        .collect();
+    if with_geometry.len() > MAX_LINKS {
+        return Err(ImportError::Geometry {
+            link: robot.name.clone(),
+            reason: format!(
+                "{} links have collision geometry; at most {MAX_LINKS} are modelled",
+                with_geometry.len()
+            ),
+        });
+    }
     let mut out = Vec::new();
-    for link in robot.links.iter().filter(|l| !l.collision.is_empty()) {
+    let mut total = 0usize;
+    for link in with_geometry {
         let Some((frame, frame_from_link)) = carrier(robot, chain, &link.name, notes) else {
             notes.notes.push(format!(
                 "link {} is not carried by the chain {} → {}: its collision geometry is not modelled",
@@ -52,19 +72,37 @@ pub fn link_geometry(
             ));
             continue;
         };
+        let bad = |reason: String| ImportError::Geometry {
+            link: link.name.clone(),
+            reason,
+        };
         let mut triangles = Vec::new();
         for (k, c) in link.collision.iter().enumerate() {
+            check_origin(c.origin.xyz.0, c.origin.rpy.0)
+                .map_err(|r| bad(format!("collision {k}: origin {r}")))?;
             let link_from_geometry = pose_from_xyz_rpy(c.origin.xyz.0, c.origin.rpy.0);
             let placed = frame_from_link * link_from_geometry;
-            for t in shape_triangles(&c.geometry, urdf_path, &link.name, k)? {
-                triangles.push(t.map(|p| placed.transform_point(&p.into()).coords));
+            let shape = shape_triangles(&c.geometry, urdf_path, &link.name, k)?;
+            if shape.is_empty() {
+                return Err(bad(format!("collision {k}: the mesh has no triangles")));
             }
-        }
-        if triangles.len() > mpao_world::import::MAX_TRIANGLES {
-            return Err(ImportError::Geometry {
-                link: link.name.clone(),
-                reason: format!("more than {} triangles", mpao_world::import::MAX_TRIANGLES),
-            });
+            total += shape.len();
+            if total > mpao_world::import::MAX_TRIANGLES {
+                return Err(bad(format!(
+                    "the robot's collision meshes have more than {} triangles",
+                    mpao_world::import::MAX_TRIANGLES
+                )));
+            }
+            for t in shape {
+                let t = t.map(|p| placed.transform_point(&p.into()).coords);
+                if t.iter().any(|p| !(0.0..=MAX_EXTENT).contains(&p.norm())) {
+                    return Err(bad(format!(
+                        "collision {k}: a vertex lies {:.3e} m from the link's frame (at most {MAX_EXTENT} m; units are metres)",
+                        t.iter().map(|p| p.norm()).fold(0.0, f64::max)
+                    )));
+                }
+                triangles.push(t);
+            }
         }
         out.push(LinkGeometry {
             link: link.name.clone(),
@@ -91,6 +129,7 @@ fn carrier(
             return Some((current, pose));
         }
         let joint = robot.joints.iter().find(|j| j.child.link == current)?;
+        check_origin(joint.origin.xyz.0, joint.origin.rpy.0).ok()?;
         let origin = pose_from_xyz_rpy(joint.origin.xyz.0, joint.origin.rpy.0);
         pose = origin * held_motion(joint, notes) * pose;
         current = joint.parent.link.clone();
@@ -123,6 +162,20 @@ fn held_motion(joint: &urdf_rs::Joint, notes: &mut GeometryNotes) -> Pose {
         notes.notes.push(note);
     }
     motion
+}
+
+/// Refuses an origin with a coordinate that is not finite or beyond [`MAX_EXTENT`].
+fn check_origin(xyz: [f64; 3], rpy: [f64; 3]) -> Result<(), String> {
+    match xyz
+        .iter()
+        .chain(&rpy)
+        .find(|v| !(0.0..=MAX_EXTENT).contains(&v.abs()))
+    {
+        Some(v) => Err(format!(
+            "{xyz:?} {rpy:?}: {v} is not finite or beyond ±{MAX_EXTENT}"
+        )),
+        None => Ok(()),
+    }
 }
 
 fn check_size(value: f64, what: &str, link: &str, k: usize) -> Result<f64, ImportError> {
@@ -181,7 +234,9 @@ fn shape_triangles(
                 if !(v.is_finite() && v.abs() > 0.0 && v.abs() <= 100.0) {
                     return Err(ImportError::Geometry {
                         link: link.to_string(),
-                        reason: format!("collision {k}: mesh scale {name} {v} is not in (0, 100]"),
+                        reason: format!(
+                            "collision {k}: mesh scale {name} {v} is not a factor of magnitude in (0, 100]"
+                        ),
                     });
                 }
             }

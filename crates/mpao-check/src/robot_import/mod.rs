@@ -79,7 +79,7 @@ pub enum ImportError {
         source: Box<mpao_robot::RobotError>,
     },
     /// A mesh file named by a link is not found.
-    #[error("link {link}: mesh {filename:?} not found (looked for package:// paths in the ancestors of {urdf}, others beside it)")]
+    #[error("link {link}: mesh {filename:?} not found as a regular file (package:// paths are looked for in the ancestors of {urdf}'s directory, relative ones beside it, file:// ones as given)")]
     MeshPath {
         /// The link.
         link: String,
@@ -104,6 +104,15 @@ pub enum ImportError {
         link: String,
         /// What is wrong.
         reason: String,
+    },
+    /// The SRDF cannot be read or is not one.
+    #[error("{path}: not a readable SRDF")]
+    Srdf {
+        /// The SRDF.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: Box<RobotFileError>,
     },
     /// The description made is refused (a bad name, footprint or heights).
     #[error("the robot description")]
@@ -248,10 +257,17 @@ fn fit_links(links: &[geometry::LinkGeometry], points: usize) -> (Vec<SphereFile
 
 /// The SRDF's pairs: every pair but its `disable_collisions`.
 fn srdf_pairs(path: &Path, every: &SphereModel) -> Result<PairSplit, ImportError> {
-    let text = read_bounded_text(path).map_err(|e| ImportError::Urdf {
+    let srdf_error = |source| ImportError::Srdf {
         path: path.to_path_buf(),
-        source: e.into(),
-    })?;
+        source: Box::new(source),
+    };
+    let text = read_bounded_text(path).map_err(srdf_error)?;
+    if !text.contains("<robot") {
+        return Err(srdf_error(RobotFileError::Invalid {
+            path: path.to_path_buf(),
+            reason: "no <robot> element: an SRDF is XML with <disable_collisions link1=… link2=…/> in a <robot>".into(),
+        }));
+    }
     let disabled = disabled_pairs(&text);
     let (mut checked, mut skipped) = (Vec::new(), Vec::new());
     for &(a, b) in &every.self_pairs {
@@ -286,11 +302,12 @@ fn default_grasp_links(
             .find(|j| j.child.link == name)
             .map(|j| j.parent.link.clone())
     };
+    // Up the chain's own frames only: above its root the URDF may be anything.
     let mut hand = chain.tip_link.clone();
     while !has(&hand) {
         match parent(&hand) {
-            Some(p) => hand = p,
-            None => return Vec::new(),
+            Some(p) if hand != chain.base_link => hand = p,
+            _ => return Vec::new(),
         }
     }
     let mut out = vec![hand.clone()];
@@ -299,7 +316,8 @@ fn default_grasp_links(
         .filter(|l| chain.frame_index(&l.link).is_none())
     {
         let mut up = parent(&l.link);
-        while let Some(p) = up {
+        for _ in 0..=robot.joints.len() {
+            let Some(p) = up else { break };
             if p == hand {
                 out.push(l.link.clone());
                 break;

@@ -29,7 +29,7 @@ pub fn sampled_pairs(
         let q: Vec<f64> = chain
             .joints()
             .iter()
-            .map(|j| rng.random_range(j.lower..=j.upper))
+            .map(|j| rng.random_range(j.sampling_range()))
             .collect();
         chain.forward_kinematics(&mut data, &q);
         posed.update(model, chain, &data, &Pose::identity());

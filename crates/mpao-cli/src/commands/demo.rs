@@ -73,7 +73,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             let theta0 = chain
                 .joints()
                 .iter()
-                .map(|j| rng.random_range(j.lower..=j.upper))
+                .map(|j| rng.random_range(j.sampling_range()))
                 .collect();
             let out = decode_and_check(&chain, &to_seqik(&problem, theta0));
             successes += usize::from(out.success);

@@ -86,6 +86,8 @@ pub fn run(a: ImportArgs) -> Result<()> {
     };
     let robot = import_robot(&a.urdf, &settings)
         .with_context(|| format!("importing --urdf {}", a.urdf.display()))?;
+    mpao_search::search::check_plan_reach(&robot)
+        .map_err(|e| anyhow::anyhow!("importing --urdf {}: {e}", a.urdf.display()))?;
     robot
         .write(&a.out)
         .with_context(|| format!("writing the robot directory --out {}", a.out.display()))?;

@@ -138,7 +138,22 @@ pub fn load_or_select_theta(robot: &Robot, world: &World, dir: &Path) -> Result<
         let d = THETA_SELECTION;
         return select_and_save(robot, world, dir, d.pool, d.sample_objects, d.seed);
     }
-    let theta = ThetaSet::read(&path, robot.chain.dof())?;
+    // The robot first: another robot's Θ may also have another number of joints.
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let robot_of: Option<mpao_check::RobotIdentity> =
+        serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| serde_json::from_value(v["robot"].clone()).ok());
+    if robot_of.is_some() || !robot.is_builtin_panda() {
+        let probe = ThetaSet {
+            robot: robot_of,
+            heights: robot.file.mount_heights_m,
+            ..Default::default()
+        };
+        probe.check_robot(&path, robot)?;
+    }
+    let theta = ThetaSet::parse(&text, &path, robot.chain.dof())?;
     theta.check_robot(&path, robot)?;
     Ok(theta)
 }
