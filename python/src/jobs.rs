@@ -48,14 +48,7 @@ fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
     }
     let robot = Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
     let d = THETA_SELECTION;
-    let (theta, _) = select_theta(
-        &robot,
-        world,
-        d.pool,
-        d.sample_objects,
-        d.seed,
-        &|| {},
-    );
+    let (theta, _) = select_theta(&robot, world, d.pool, d.sample_objects, d.seed, &|| {});
     theta
         .write(&path)
         .map_err(|e| WorldError::new_err(chain(&e)))?;

@@ -25,8 +25,8 @@ pub struct BaseRange {
 }
 
 /// `arm_urdf` with a planar base (x, y, heading, then a fixed mount `mount_height` up) whose
-/// last link carries `arm_root`, the URDF's root link; the chain from `names.root` then has the
-/// three base joints first.
+/// last link carries `arm_root` (the URDF's root link, or a link below it, whose own parent joint
+/// is then detached); the chain from `names.root` then has the three base joints first.
 pub fn with_planar_base(
     arm_urdf: &str,
     arm_root: &str,

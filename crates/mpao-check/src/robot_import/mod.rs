@@ -26,7 +26,8 @@ pub struct ImportSettings {
     pub root: Option<String>,
     /// The robot's name (default: the URDF's).
     pub name: Option<String>,
-    /// An SRDF whose `disable_collisions` decide the self-collision pairs (default: sampling).
+    /// An SRDF whose `disable_collisions` decide the self-collision pairs, less those the spheres
+    /// make always touch (default: sampling alone).
     pub srdf: Option<PathBuf>,
     /// Links allowed to touch the part (default: the tip, or its nearest ancestor with collision
     /// geometry, and the links hanging off it).

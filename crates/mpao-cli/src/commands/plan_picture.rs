@@ -19,8 +19,8 @@ use nalgebra::{Rotation3, Vector3};
 /// Instance id of the robot in pictures.
 const ROBOT_ID: u16 = 60000;
 
-/// Draws the robot at the first, two middle and last states of `trajectory` (7-joint
-/// configurations, row-major) for `object_id`, from a camera behind and beside the base.
+/// Draws `robot` at the first, two middle and last states of `trajectory` (its configurations,
+/// or whole-body states with base motion) for `object_id`, from a camera behind and beside the base.
 pub fn draw_plan_states(
     robot: &Robot,
     world: &World,

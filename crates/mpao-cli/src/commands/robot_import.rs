@@ -39,7 +39,8 @@ pub struct ImportArgs {
     /// Surface points per link the spheres are fitted to.
     #[arg(long, default_value_t = 2000, value_parser = super::count_in(100, 200_000))]
     points_per_link: usize,
-    /// Random configurations sampled to find the self-collision pairs (without --srdf).
+    /// Random configurations sampled to find the self-collision pairs (with --srdf: to find the
+    /// pairs its spheres make always touch).
     #[arg(long, default_value_t = 5000, value_parser = super::count_in(100, 1_000_000))]
     pair_samples: usize,
     /// Robot directory to write (robot.json, robot.urdf).
