@@ -120,8 +120,13 @@ class Model:
     """A trained MPAO ranking network with the Θ it ranks."""
 
     @staticmethod
-    def load(path: Optional[Union[str, PathLike[str]]] = None) -> "Model":
-        """A model directory (from ``mpao train``), or the shipped model when None."""
+    def load(
+        path: Optional[Union[str, PathLike[str]]] = None,
+        robot: Optional[Union[str, PathLike[str]]] = None,
+    ) -> "Model":
+        """A model directory (from ``mpao train``), or the shipped model when None, planning for
+        ``robot`` (a directory from ``mpao robot import``; the built-in Panda when None), the
+        robot its Θ was made for."""
     def rank(self, rgb: npt.NDArray[np.uint8], handle_pixel: ArrayLike) -> F64:
         """f's scores of the 7040 candidates, ``(40, 11, 16)`` (arm × 4 + height, grid row, column)."""
     def plan(
@@ -136,7 +141,7 @@ class Model:
         max_tries: int = 100,
         base_support: bool = True,
     ) -> dict[str, Any]:
-        """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, 7)``,
+        """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, dof)``,
         ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw."""
 
 def label(
@@ -147,10 +152,12 @@ def label(
     early_rejection: bool = True,
     progress: Optional[Callable[[dict[str, Any]], None]] = None,
     base_motion: str = "fixed",
+    robot: Optional[Union[str, PathLike[str]]] = None,
 ) -> dict[str, int]:
     """Labels every candidate of every object as ``mpao label`` does (resumable, shardable);
     ``progress`` gets ``{"event": "start"|"labelled", …}``; ``base_motion`` is ``"fixed"`` or
-    ``"holonomic"`` (``--base-motion``). Returns ``labelled`` and ``in_shard``."""
+    ``"holonomic"`` (``--base-motion``); ``robot`` a robot directory (``--robot``; the built-in
+    Panda when None). Returns ``labelled`` and ``in_shard``."""
 
 def train(
     data: Union[str, PathLike[str]],

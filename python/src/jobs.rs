@@ -8,7 +8,6 @@ use mpao_rank::data::world_of_labels;
 use mpao_rank::model::RankNetConfig;
 use mpao_rank::train::{TrainEvent, TrainOptions};
 use mpao_rank::train_job::{train_ranking, JobEvent, RankingSettings};
-use mpao_robot::panda;
 use mpao_search::dataset::LabelSet;
 use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
 use mpao_search::search::{select_theta, THETA_SELECTION};
@@ -18,7 +17,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::{chain, ModelError, RobotError, WorldError};
+use crate::{chain, ModelError, WorldError};
 
 /// Calls the optional Python `progress` with a dict made by `fill`, holding the GIL for the call;
 /// the first exception it raises is kept in `failed` (the job runs on, its result then dropped).
@@ -39,16 +38,18 @@ fn notify(
     });
 }
 
-/// Θ of a world directory: its `theta.json`, chosen first with `mpao theta select`'s defaults
-/// (and saved there) when it has none.
-fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
-    let path = dir.join("theta.json");
+/// `robot`'s Θ of a world directory (`theta.json`, another robot's `theta-NAME.json`), chosen
+/// first with `mpao theta select`'s defaults (and saved there) when it has none.
+fn world_theta(world: &mpao_world::World, dir: &Path, robot: &Robot) -> PyResult<ThetaSet> {
+    let path = ThetaSet::path_in(dir, robot);
     if path.exists() {
-        return ThetaSet::read(&path, panda::DOF).map_err(|e| WorldError::new_err(chain(&e)));
+        let theta = ThetaSet::read(&path, robot.chain.dof())
+            .and_then(|t| t.check_robot(&path, robot).map(|()| t))
+            .map_err(|e| WorldError::new_err(chain(&e)))?;
+        return Ok(theta);
     }
-    let robot = Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
     let d = THETA_SELECTION;
-    let (theta, _) = select_theta(&robot, world, d.pool, d.sample_objects, d.seed, &|| {});
+    let (theta, _) = select_theta(robot, world, d.pool, d.sample_objects, d.seed, &|| {});
     theta
         .write(&path)
         .map_err(|e| WorldError::new_err(chain(&e)))?;
@@ -59,9 +60,10 @@ fn world_theta(world: &mpao_world::World, dir: &Path) -> PyResult<ThetaSet> {
 /// `mpao label` does (same files, byte for byte): resumable, `shard` `"i/n"` of a sharded run.
 /// `progress`, if given, is called with a dict per event: `{"event": "start", "todo", "in_shard"}`
 /// and `{"event": "labelled", "object", "seconds"}`. `base_motion` is `"fixed"` (the paper) or
-/// `"holonomic"` (whole-body SeqIK). Returns `{"labelled", "in_shard"}`.
+/// `"holonomic"` (whole-body SeqIK). `robot` is a robot directory from `mpao robot import`
+/// (default: the built-in Panda), as `mpao label --robot`. Returns `{"labelled", "in_shard"}`.
 #[pyfunction]
-#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None, base_motion = "fixed"))]
+#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None, base_motion = "fixed", robot = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn label<'py>(
     py: Python<'py>,
@@ -72,7 +74,9 @@ pub fn label<'py>(
     early_rejection: bool,
     progress: Option<Py<PyAny>>,
     base_motion: &str,
+    robot: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let robot = crate::load_robot(robot.as_deref())?;
     use mpao_decode::whole_body::BaseMotion;
     let base_motion = match base_motion {
         "fixed" => BaseMotion::Fixed,
@@ -92,7 +96,7 @@ pub fn label<'py>(
     }
     let (labelled, in_shard) = py.detach(|| -> PyResult<(usize, usize)> {
         let world = load_world(&world_dir).map_err(|e| WorldError::new_err(chain(&e)))?;
-        let theta = world_theta(&world, &world_dir)?;
+        let theta = world_theta(&world, &world_dir, &robot)?;
         let settings = LabelSettings {
             substeps,
             early_rejection,
@@ -100,7 +104,6 @@ pub fn label<'py>(
         };
         let job = LabelJob::prepare(&world, &world_dir, &theta, &out, shard, settings)
             .map_err(|e| WorldError::new_err(chain(&e)))?;
-        let robot = Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
         let (mut labelled, mut in_shard, mut failed) = (0, 0, None);
         job.run(&robot, |event| match event {
             LabelEvent::Start { todo, in_shard: n } => {

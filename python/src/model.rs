@@ -10,7 +10,6 @@ use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
 use mpao_render::camera::Camera;
 use mpao_render::view_files::{frame_view, intrinsics_problem, MAX_IMAGE_SIDE};
-use mpao_robot::panda;
 use mpao_search::theta::{ThetaSet, COLS, ROWS, SIZE};
 use numpy::ndarray::{Array3, Axis};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray3, PyUntypedArrayMethods};
@@ -28,6 +27,7 @@ pub struct Model {
     /// The network (burn's CPU modules are not `Sync`: one call at a time).
     ranker: Mutex<Ranker>,
     theta: ThetaSet,
+    robot: mpao_check::Robot,
     origin: String,
 }
 
@@ -70,16 +70,16 @@ fn rgb_image(rgb: &Bound<'_, PyAny>) -> PyResult<(Vec<[u8; 3]>, usize, usize)> {
 }
 
 /// The query's outcome as a dict (`mpao plan --json`'s fields), its `trajectory` an array
-/// `(states, 7)` (`(states, 10)`, the base's move first, for a model trained with base motion),
-/// with the `view` it saw and the `scores` `(40, 11, 16)`.
-fn run_dict<'py>(py: Python<'py>, run: &QueryRun) -> PyResult<Bound<'py, PyDict>> {
+/// `(states, dof)` (`(states, dof + 3)`, the base's move first, for a model trained with base
+/// motion), with the `view` it saw and the `scores` `(40, 11, 16)`.
+fn run_dict<'py>(py: Python<'py>, run: &QueryRun, dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let json = serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
     let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
     let flat: Vec<f64> = run.output.trajectory.iter().flatten().copied().collect();
     let width = if run.output.base_motion.is_fixed() {
-        panda::DOF
+        dof
     } else {
-        panda::DOF + mpao_decode::whole_body::BASE_DOF
+        dof + mpao_decode::whole_body::BASE_DOF
     };
     out.set_item("trajectory", matrix_array(py, flat, width))?;
     out.set_item("scores", scores_array(py, &run.scores))?;
@@ -98,15 +98,31 @@ fn scores_array<'py>(py: Python<'py>, scores: &[f32]) -> Bound<'py, PyArrayDyn<f
 #[pymethods]
 impl Model {
     /// The model in directory `path` (from `mpao train`), or the model that ships with mpao
-    /// (trained on the `paper` preset, seed 0) when `path` is None.
+    /// (trained on the `paper` preset, seed 0) when `path` is None; it plans for `robot`, a
+    /// robot directory from `mpao robot import` (default: the built-in Panda), which must be the
+    /// robot its Θ was made for.
     #[staticmethod]
-    #[pyo3(signature = (path = None))]
-    fn load(py: Python<'_>, path: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (path = None, robot = None))]
+    fn load(py: Python<'_>, path: Option<PathBuf>, robot: Option<PathBuf>) -> PyResult<Self> {
+        let robot = crate::load_robot(robot.as_deref())?;
         let dir = ModelDir::or_shipped(path.as_deref());
+        let trained_for = dir.robot().map_err(model_error)?;
+        if trained_for != robot.recorded_identity() {
+            let name = |r: Option<mpao_check::RobotIdentity>| {
+                r.map_or("the built-in Panda".to_string(), |r| r.to_string())
+            };
+            return Err(ModelError::new_err(format!(
+                "{} ranks Θ for {}, but the robot asked for is {} (robot=)",
+                dir.describe(),
+                name(trained_for),
+                name(robot.recorded_identity())
+            )));
+        }
+        let dof = robot.chain.dof();
         let (ranker, theta) = py
             .detach(|| -> Result<_, mpao_rank::RankError> {
                 let ranker = Ranker::open(&dir)?;
-                Ok((ranker, dir.theta(panda::DOF)?))
+                Ok((ranker, dir.theta(dof)?))
             })
             .map_err(model_error)?;
         let theta = theta.ok_or_else(|| {
@@ -118,6 +134,7 @@ impl Model {
         Ok(Self {
             ranker: Mutex::new(ranker),
             theta,
+            robot,
             origin: dir.describe(),
         })
     }
@@ -185,7 +202,7 @@ impl Model {
             max_tries,
             base_support,
             detect: false,
-            robot: None,
+            robot: Some(&self.robot),
         };
         let given = match (rgb, depth, camera) {
             (None, None, None) => None,
@@ -217,7 +234,7 @@ impl Model {
                 }
             })
             .map_err(|e| QueryError::new_err(chain(&e)))?;
-        run_dict(py, &run)
+        run_dict(py, &run, self.robot.chain.dof())
     }
 
     fn __repr__(&self) -> String {

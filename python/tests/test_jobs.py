@@ -2,6 +2,7 @@
 progress to a callback."""
 
 import filecmp
+import pathlib
 import json
 import struct
 
@@ -69,3 +70,25 @@ def test_an_unknown_base_motion_is_refused_by_name(small_world_dir, tmp_path):
     with pytest.raises(ValueError, match="base_motion.*sideways"):
         mpao.label(small_world_dir, tmp_path / "never", base_motion="sideways")
     assert not (tmp_path / "never").exists()
+
+
+def test_another_robot_labels_trains_and_plans_and_is_never_mixed(small_world_dir, cli, tmp_path):
+    robot = pathlib.Path(__file__).resolve().parents[2] / "robots" / "baxter" / "mpao"
+    ours = tmp_path / "baxter_py"
+    assert mpao.label(small_world_dir, ours, robot=robot)["labelled"] == 44
+    assert (small_world_dir / "theta-baxter.json").exists()
+    theirs = tmp_path / "baxter_cli"
+    cli(["label", "--world", str(small_world_dir), "--out", str(theirs), "--robot", str(robot), "--shard", "0/11"])
+    objects = sorted(p.name for p in (theirs / "objects").iterdir())
+    match, mismatch, errors = filecmp.cmpfiles(ours / "objects", theirs / "objects", objects, shallow=False)
+    assert mismatch == [] and errors == [] and len(match) == 4
+    model = tmp_path / "baxter_model"
+    mpao.train(ours, model, world_dir=small_world_dir, epochs=1, views=1)
+    world = mpao.World.load(small_world_dir)
+    result = mpao.Model.load(model, robot=robot).plan(world, "s003_o007")
+    assert result["found"] and result["full_check_feasible"]
+    assert result["trajectory"].shape[1] == 7
+    with pytest.raises(mpao.ModelError, match="robot baxter.*built-in Panda"):
+        mpao.Model.load(model)
+    with pytest.raises(mpao.ModelError, match="built-in Panda.*robot baxter"):
+        mpao.Model.load(None, robot=robot)
