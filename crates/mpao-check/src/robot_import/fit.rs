@@ -167,25 +167,7 @@ mod tests {
 
     /// A rod 0.5 m long and 0.1 m across, as triangles of its box.
     fn rod() -> Vec<[Vector3<f64>; 3]> {
-        let h = Vector3::new(0.25, 0.05, 0.05);
-        let c = |i: usize| {
-            Vector3::new(
-                if i & 1 == 0 { -h.x } else { h.x },
-                if i & 2 == 0 { -h.y } else { h.y },
-                if i & 4 == 0 { -h.z } else { h.z },
-            )
-        };
-        [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ]
-        .iter()
-        .flat_map(|f| [[c(f[0]), c(f[1]), c(f[2])], [c(f[0]), c(f[2]), c(f[3])]])
-        .collect()
+        super::super::geometry::box_triangles(Vector3::new(0.25, 0.05, 0.05))
     }
 
     #[test]

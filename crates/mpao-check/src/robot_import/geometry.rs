@@ -301,7 +301,7 @@ pub fn resolve_mesh(filename: &str, urdf_path: &Path) -> Option<PathBuf> {
 }
 
 /// The 12 triangles of a box of half extents `h` centred at the origin.
-fn box_triangles(h: Vector3<f64>) -> Vec<[Vector3<f64>; 3]> {
+pub(crate) fn box_triangles(h: Vector3<f64>) -> Vec<[Vector3<f64>; 3]> {
     let corner = |i: usize| {
         Vector3::new(
             if i & 1 == 0 { -h.x } else { h.x },
