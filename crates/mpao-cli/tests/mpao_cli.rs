@@ -6,7 +6,7 @@ use std::process::Output;
 
 mod common;
 
-use common::{mpao, ok, s, small_world};
+use common::{full_search_ceiling, mpao, ok, s, small_world};
 
 fn workdir() -> PathBuf {
     let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mpao_e2e_mpao");
@@ -190,14 +190,7 @@ fn label_train_plan_eval_on_the_small_world() {
             assert!(a.as_f64().unwrap() <= *b + 1e-9, "{c}");
         }
         let t = c["articulation"].as_str().unwrap();
-        let of: Vec<&serde_json::Value> = full["full_search"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|f| f["articulation"] == t)
-            .collect();
-        let ceiling =
-            100.0 * of.iter().filter(|f| f["feasible"] == true).count() as f64 / of.len() as f64;
+        let ceiling = full_search_ceiling(&full, t);
         assert!(
             v[19] <= ceiling + 1e-9,
             "{t}: {} above full search {ceiling}",

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{mpao, ok, s, small_world};
+use common::{full_search_ceiling, mpao, ok, s, small_world};
 use nalgebra::Vector3;
 
 fn workdir(name: &str) -> PathBuf {
@@ -148,14 +148,7 @@ fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
     assert!(solved_by_search > 0);
     for c in curves.as_array().unwrap() {
         let t = c["articulation"].as_str().unwrap();
-        let of: Vec<&serde_json::Value> = full["full_search"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|f| f["articulation"] == t)
-            .collect();
-        let ceiling =
-            100.0 * of.iter().filter(|f| f["feasible"] == true).count() as f64 / of.len() as f64;
+        let ceiling = full_search_ceiling(&full, t);
         let last = c["success_percent"].as_array().unwrap()[9]
             .as_f64()
             .unwrap();

@@ -39,3 +39,16 @@ pub fn small_world(seed: &str, dir: &Path) {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// The full search's success (%) on the objects of `articulation` in an `eval.json`: the ceiling
+/// every method's curve stays under.
+#[allow(dead_code)] // Only the binaries that evaluate call it.
+pub fn full_search_ceiling(eval: &serde_json::Value, articulation: &str) -> f64 {
+    let of: Vec<&serde_json::Value> = eval["full_search"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["articulation"] == articulation)
+        .collect();
+    100.0 * of.iter().filter(|f| f["feasible"] == true).count() as f64 / of.len() as f64
+}
