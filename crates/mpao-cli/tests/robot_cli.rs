@@ -29,27 +29,38 @@ fn fails_saying(args: &[&str], says: &[&str]) {
     }
 }
 
-#[test]
-fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
-    let d = workdir("baxter");
-    let (robot, world, labels, model) = (d.join("r"), d.join("w"), d.join("l"), d.join("m"));
-    let urdf = robots().join("baxter/baxter.urdf");
-    let srdf = robots().join("baxter/baxter.srdf");
-    let summary: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+/// `mpao robot import` of a shipped robot's URDF and SRDF (paths under `robots/`) into `out`:
+/// the summary it prints.
+fn import(urdf: &str, srdf: &str, root: &str, tip: &str, out: &Path) -> serde_json::Value {
+    let (urdf, srdf) = (robots().join(urdf), robots().join(srdf));
+    serde_json::from_str(&ok(&mpao(&[
         "robot",
         "import",
         "--urdf",
         s(&urdf),
         "--root",
-        "right_arm_mount",
+        root,
         "--tip",
-        "right_gripper",
+        tip,
         "--srdf",
         s(&srdf),
         "--out",
-        s(&robot),
+        s(out),
     ])))
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
+    let d = workdir("baxter");
+    let (robot, world, labels, model) = (d.join("r"), d.join("w"), d.join("l"), d.join("m"));
+    let summary = import(
+        "baxter/baxter.urdf",
+        "baxter/baxter.srdf",
+        "right_arm_mount",
+        "right_gripper",
+        &robot,
+    );
     assert_eq!(summary["robot"], "baxter");
     assert_eq!(summary["dof"], 7);
     // The arm's cylinders, covered to within a few millimetres.
@@ -188,22 +199,13 @@ fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
 fn the_ur5_s_stl_meshes_are_covered_to_the_stated_distance() {
     let d = workdir("ur5");
     let robot = d.join("r");
-    let urdf = robots().join("ur5/ur5_gripper.urdf");
-    let summary: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
-        "robot",
-        "import",
-        "--urdf",
-        s(&urdf),
-        "--root",
+    let summary = import(
+        "ur5/ur5_gripper.urdf",
+        "ur5/ur5_gripper.srdf",
         "base_link",
-        "--tip",
         "tcp",
-        "--srdf",
-        s(&robots().join("ur5/ur5_gripper.srdf")),
-        "--out",
-        s(&robot),
-    ])))
-    .unwrap();
+        &robot,
+    );
     assert_eq!(summary["dof"], 6);
     let stated = summary["coverage_error_m"].as_f64().unwrap();
     let file: serde_json::Value =
