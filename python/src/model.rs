@@ -201,7 +201,7 @@ impl Model {
             seed,
             max_tries,
             base_support,
-            detect: false,
+            detect: None,
             robot: Some(&self.robot),
         };
         let given = match (rgb, depth, camera) {

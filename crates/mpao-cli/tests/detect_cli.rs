@@ -13,10 +13,18 @@ fn temp(name: &str) -> PathBuf {
     d
 }
 
-/// The `small` world of seed 0 and the id of its first drawer.
+/// The `small` world of seed 0 and the id of its first test drawer.
 fn world_and_drawer(dir: &Path) -> String {
     small_world("0", dir);
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir.join("scenes"))
+    first_drawer(dir, "test")["id"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// The scene-file entry of the first drawer of `split` in `world`.
+fn first_drawer(world: &Path, split: &str) -> serde_json::Value {
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(world.join("scenes"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
@@ -25,16 +33,19 @@ fn world_and_drawer(dir: &Path) -> String {
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(scene.join("scene.json")).unwrap())
                 .unwrap();
-        if json["split"] != "test" {
+        if json["split"] != split {
             continue;
         }
-        for o in json["objects"].as_array().unwrap() {
-            if o["articulation"] == "prismatic" {
-                return o["id"].as_str().unwrap().to_string();
-            }
+        if let Some(o) = json["objects"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["articulation"] == "prismatic")
+        {
+            return o.clone();
         }
     }
-    panic!("no drawer in the test scene");
+    panic!("no drawer in the {split} split");
 }
 
 #[test]
@@ -256,4 +267,143 @@ fn detect_eval_reports_every_type_of_the_split_in_the_contract_shape() {
             "{t}"
         );
     }
+}
+
+#[test]
+fn a_detector_trained_for_a_few_epochs_finds_the_marked_drawer_and_plans_from_it() {
+    let d = temp("learned");
+    let world = d.join("w");
+    world_and_drawer(&world);
+    let drawer = first_drawer(&world, "train");
+    let id = drawer["id"].as_str().unwrap();
+    let det = d.join("det");
+    let train = [
+        "detect",
+        "train",
+        "--world",
+        s(&world),
+        "--out",
+        s(&det),
+        "--epochs",
+        "40",
+        "--batch-size",
+        "2",
+        "--learning-rate",
+        "3e-3",
+        "--fixed-views",
+    ];
+    ok(&mpao(&train));
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(det.join("detector.json")).unwrap()).unwrap();
+    assert_eq!(info["format"], "mpao-detector");
+    assert_eq!(info["metrics"].as_array().unwrap().len(), 40);
+    let csv = std::fs::read_to_string(det.join("metrics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 41);
+    // Run again: the checkpoint says all 40 epochs are done, so nothing retrains.
+    ok(&mpao(&train));
+    assert_eq!(
+        std::fs::read_to_string(det.join("metrics.csv")).unwrap(),
+        csv
+    );
+    // Another seed in the same directory is another run: refused.
+    let mut other = train.to_vec();
+    other.extend(["--seed", "3"]);
+    let refused = mpao(&other);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("new --out"));
+
+    // The drawer's view (the one its training saw), at its marker.
+    let frames = d.join("frames");
+    ok(&mpao(&[
+        "render",
+        "--world",
+        s(&world),
+        "--object",
+        id,
+        "--views",
+        "1",
+        "--out",
+        s(&frames),
+    ]));
+    let prefix = frames.join(format!("{id}_view0"));
+    let found: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "detect",
+        "--model",
+        s(&det),
+        "--rgbd",
+        s(&prefix),
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(found["detector"], "learned");
+    assert_eq!(found["object"]["articulation"], "prismatic", "{found}");
+    let at = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (ours, truth) = (
+        at(&found["object"]["face"]["center"]),
+        at(&drawer["face"]["center"]),
+    );
+    let off = ours
+        .iter()
+        .zip(&truth)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(off < 0.05, "face centre {off:.3} m from the truth: {found}");
+
+    let plan: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "plan",
+        "--world",
+        s(&world),
+        "--object",
+        id,
+        "--detect",
+        s(&det),
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(plan["detection"]["detector"], "learned", "{plan}");
+    assert!(
+        plan["detection"]["waypoint_error_m"].as_f64().unwrap() < 0.05,
+        "{plan}"
+    );
+
+    let report: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "detect",
+        "eval",
+        "--world",
+        s(&world),
+        "--split",
+        "train",
+        "--detector",
+        s(&det),
+        "--per-type",
+        "1",
+        "--no-plans",
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(report["detector"], "learned");
+    assert!(
+        report["types"]["prismatic"]["detected"].as_f64().unwrap() > 0.0,
+        "{report}"
+    );
+}
+
+#[test]
+fn a_directory_that_holds_no_detector_is_refused_naming_its_file() {
+    let d = temp("not_a_detector");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = mpao(&["detect", "--model", s(&d), "--rgbd", s(&d.join("f"))]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--model") && err.contains("detector.json"),
+        "{err}"
+    );
 }

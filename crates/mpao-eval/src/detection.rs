@@ -2,7 +2,7 @@
 //! answer at the target's marker pixel, against the world's annotation.
 
 use mpao_perceive::eval::{summarise, waypoint_error, PlanFigures, TargetResult, TypeSummary};
-use mpao_perceive::{geometric, Frame};
+use mpao_perceive::{Detector, Frame};
 use mpao_query::query::{run_query_on_view, QuerySettings};
 use mpao_rank::data::{map_objects_in, objects_of, view_seed};
 use mpao_rank::ranker::Ranker;
@@ -15,14 +15,14 @@ use serde::Serialize;
 
 use crate::evaluate::sample_per_type;
 
-/// The query on `view` of `object` (100 tries) planned from its detection (`detect`) or from the
+/// The query on `view` of `object` (100 tries) planned from `detect`'s detection or from the
 /// world's annotation, judged against the truth.
 fn plan_on_view(
     world: &World,
     (theta, ranker): Planner<'_>,
     object: &ArticulatedObject,
     view: View,
-    detect: bool,
+    detect: Option<&Detector>,
 ) -> PlanFigures {
     let settings = QuerySettings {
         detect,
@@ -88,7 +88,7 @@ pub fn waypoint_curves(results: &[TargetResult]) -> Vec<WaypointCurve> {
 /// `mpao detect eval --json`: the detector and its figures per articulation type.
 #[derive(Clone, Debug, Serialize)]
 pub struct DetectionReport {
-    /// The detector evaluated (`geometric`).
+    /// The detector evaluated (`geometric` or `learned`).
     pub detector: String,
     /// Per articulation type present in the split.
     pub types: std::collections::BTreeMap<String, TypeSummary>,
@@ -102,11 +102,12 @@ pub struct DetectionReport {
 /// What plans from detections: the model's Θ and its ranker.
 pub type Planner<'a> = (&'a ThetaSet, &'a Ranker);
 
-/// Detects every object of `split` (or `per_type` of each type) in the first view its query
-/// sees (seed `seed`, as `mpao eval` draws it), at its marker pixel, and with a `planner` makes
+/// Detects with `detector` every object of `split` (or `per_type` of each type) in the first
+/// view its query sees (seed `seed`, as `mpao eval` draws it), at its marker pixel, and with a `planner` makes
 /// the MPAO plan from each detection and from the world's annotation on the same view (100 tries
 /// each); in world order, the same for any thread count. `progress` is called once per object.
 pub fn evaluate_detection(
+    detector: &Detector,
     world: &World,
     split: Split,
     seed: u64,
@@ -147,14 +148,14 @@ pub fn evaluate_detection(
             return result;
         };
         // Known waypoints on the same view: the reference, for every target with a view.
-        result.known_plan = planner.map(|p| plan_on_view(world, p, object, view.clone(), false));
-        match geometric::detect(&Frame::of_view(&view), view.handle_pixel, "detected") {
+        result.known_plan = planner.map(|p| plan_on_view(world, p, object, view.clone(), None));
+        match detector.detect(&Frame::of_view(&view), view.handle_pixel, "detected") {
             Ok(d) => {
                 result.detected_articulation = Some(d.object.articulation);
                 result.error = Some(waypoint_error(&d.object, object));
                 result.confidence = Some(d.confidence);
                 result.detected = Some(d.object);
-                result.plan = planner.map(|p| plan_on_view(world, p, object, view, true));
+                result.plan = planner.map(|p| plan_on_view(world, p, object, view, Some(detector)));
             }
             Err(e) => result.failure = Some(mpao_world::error::with_causes(&e)),
         }
@@ -168,7 +169,7 @@ pub fn evaluate_detection(
         })
         .collect();
     DetectionReport {
-        detector: "geometric".into(),
+        detector: detector.name().into(),
         types,
         curves: waypoint_curves(&results),
         results,

@@ -49,6 +49,24 @@ impl Frame {
         })
     }
 
+    /// `Ok` when `pixel` lies in the image, else why not.
+    pub fn check_pixel(&self, [u, v]: [f64; 2]) -> Result<(), crate::DetectError> {
+        let (w, h) = self.size();
+        if u.is_finite()
+            && v.is_finite()
+            && (0.0..w as f64).contains(&u)
+            && (0.0..h as f64).contains(&v)
+        {
+            return Ok(());
+        }
+        Err(crate::DetectError::PixelOutside {
+            u,
+            v,
+            width: self.camera.width,
+            height: self.camera.height,
+        })
+    }
+
     /// Width and height (pixels).
     pub fn size(&self) -> (usize, usize) {
         (self.camera.width as usize, self.camera.height as usize)

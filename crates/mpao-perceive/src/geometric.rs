@@ -37,7 +37,7 @@ const MIN_RING_POINTS: usize = 30;
 /// Smallest share of the ring's points on the fitted plane.
 const MIN_PLANE_SHARE: f64 = 0.35;
 /// Distance from the plane within which a point is on it (m).
-const ON_PLANE: f64 = 0.006;
+pub(crate) const ON_PLANE: f64 = 0.006;
 /// Step of the edge marches (m).
 const MARCH_STEP: f64 = 0.004;
 /// Longest edge march (m).
@@ -61,20 +61,9 @@ const DARK_SHARE: f64 = 0.55;
 
 /// The geometric detector's answer for the part under `pixel` of `frame`, lifted with id `id`.
 pub fn detect(frame: &Frame, pixel: [f64; 2], id: &str) -> Result<Detection, DetectError> {
-    let (w, h) = frame.size();
+    let (w, _) = frame.size();
     let [u, v] = pixel;
-    if !(u.is_finite()
-        && v.is_finite()
-        && (0.0..w as f64).contains(&u)
-        && (0.0..h as f64).contains(&v))
-    {
-        return Err(DetectError::PixelOutside {
-            u,
-            v,
-            width: frame.camera.width,
-            height: frame.camera.height,
-        });
-    }
+    frame.check_pixel(pixel)?;
     let nothing = |reason: String| DetectError::NothingFound { u, v, reason };
     let scale = w as f64 / 320.0;
     let (plane, share, face_luminance) = face_plane(frame, pixel, scale).map_err(nothing)?;
@@ -112,20 +101,44 @@ pub fn detect(frame: &Frame, pixel: [f64; 2], id: &str) -> Result<Detection, Det
     };
     let kind = classify(&plane, anchor, &basis, &edges, bar);
     let edges = edges.within_door_width(&kind);
-    let corners = edges.corners(anchor, &basis);
-    let polygon: Vec<[f64; 2]> = corners
+    lift_part(
+        frame,
+        pixel,
+        &kind,
+        (anchor, &basis, &edges),
+        id,
+        ("geometric", share * edges.found_share),
+    )
+}
+
+/// The detection of a part found at `pixel`: its rectangle `(anchor, basis, edges)` projected
+/// into the image as the annotation's face outline (with a toilet lid's hinge line on its far
+/// edge), the annotation lifted with id `id`, `(detector, confidence)` recorded.
+pub(crate) fn lift_part(
+    frame: &Frame,
+    pixel: [f64; 2],
+    kind: &Kind,
+    (anchor, basis, edges): (Vector3<f64>, &Basis, &Edges),
+    id: &str,
+    (detector, confidence): (&'static str, f64),
+) -> Result<Detection, DetectError> {
+    let [u, v] = pixel;
+    let polygon: Vec<[f64; 2]> = edges
+        .corners(anchor, basis)
         .iter()
         .map(|c| project_anywhere(frame, c))
         .collect::<Option<_>>()
-        .ok_or_else(|| nothing("a corner of the face lies behind the camera".into()))?;
-    let axis = match kind.articulation {
-        ArticulationType::UpHinge if kind.category == Category::ToiletLid => {
-            let (a, b) = edges.far_edge_along_up(anchor, &basis);
-            Some([project_anywhere(frame, &a), project_anywhere(frame, &b)])
-                .and_then(|[a, b]| Some([a?, b?]))
-        }
-        _ => None,
-    };
+        .ok_or_else(|| DetectError::NothingFound {
+            u,
+            v,
+            reason: "a corner of the face lies behind the camera".into(),
+        })?;
+    let axis = (kind.category == Category::ToiletLid)
+        .then(|| {
+            let (a, b) = edges.far_edge_along_up(anchor, basis);
+            Some([project_anywhere(frame, &a)?, project_anywhere(frame, &b)?])
+        })
+        .flatten();
     let annotation = Annotation {
         category: kind.category,
         articulation: kind.articulation,
@@ -137,11 +150,11 @@ pub fn detect(frame: &Frame, pixel: [f64; 2], id: &str) -> Result<Detection, Det
     let object = lift(&annotation, &frame.depth_for_lift(), &frame.camera, id)
         .map_err(|source| DetectError::Lift { u, v, source })?;
     Ok(Detection {
-        detector: "geometric",
+        detector,
         pixel,
         annotation,
         object,
-        confidence: share * edges.found_share,
+        confidence,
     })
 }
 
@@ -190,19 +203,24 @@ fn face_plane(frame: &Frame, pixel: [f64; 2], scale: f64) -> Result<(Plane, f64,
 
 /// The face's in-plane directions: `up` and `right = up × normal` (right as seen facing it).
 #[derive(Clone, Copy, Debug)]
-struct Basis {
-    up: Vector3<f64>,
-    right: Vector3<f64>,
+pub(crate) struct Basis {
+    pub(crate) up: Vector3<f64>,
+    pub(crate) right: Vector3<f64>,
 }
 
 /// A normal this close to vertical makes a horizontal face (a lid seen from above).
-const HORIZONTAL: f64 = 0.8;
+pub(crate) const HORIZONTAL: f64 = 0.8;
 /// The lowest a lid's surface sits (m): a horizontal surface below it is the floor.
 const LOWEST_LID: f64 = 0.25;
 /// The longest side a lid has (m): a larger horizontal surface is a counter or a table.
 const LARGEST_LID: f64 = 0.8;
 
-fn in_plane_basis(frame: &Frame, plane: &Plane, anchor: Vector3<f64>, scale: f64) -> Basis {
+pub(crate) fn in_plane_basis(
+    frame: &Frame,
+    plane: &Plane,
+    anchor: Vector3<f64>,
+    scale: f64,
+) -> Basis {
     let n = plane.normal;
     let up = if n.z.abs() < HORIZONTAL {
         (Vector3::z() - n * n.z).normalize()
@@ -223,41 +241,43 @@ fn segment_major_axis(
     anchor: Vector3<f64>,
     scale: f64,
 ) -> Vector3<f64> {
+    let mut points = Vec::new();
+    if let Some([pu, pv]) = frame.pixel_of(&anchor) {
+        let reach = (60.0 * scale) as i64;
+        for dv in -reach..=reach {
+            for du in -reach..=reach {
+                let (x, y) = (pu as i64 + du, pv as i64 + dv);
+                if x < 0 || y < 0 {
+                    continue;
+                }
+                if let Some(p) = frame.point(x as usize, y as usize) {
+                    if plane.height(&p).abs() < 2.0 * ON_PLANE && (p - anchor).norm() < 0.4 {
+                        points.push(p);
+                    }
+                }
+            }
+        }
+    }
+    major_axis(plane, &points)
+}
+
+/// The principal axis of `points` within `plane` (an arbitrary in-plane direction for fewer
+/// than three points).
+pub(crate) fn major_axis(plane: &Plane, points: &[Vector3<f64>]) -> Vector3<f64> {
     let n = plane.normal;
     let a = n
         .cross(&Vector3::x())
         .try_normalize(1e-6)
         .unwrap_or_else(|| n.cross(&Vector3::y()).normalize());
     let b = n.cross(&a);
-    let Some([pu, pv]) = frame.pixel_of(&anchor) else {
-        return a;
-    };
-    let reach = (60.0 * scale) as i64;
-    let mut coords = Vec::new();
-    for dv in -reach..=reach {
-        for du in -reach..=reach {
-            let (x, y) = (pu as i64 + du, pv as i64 + dv);
-            if x < 0 || y < 0 {
-                continue;
-            }
-            if let Some(p) = frame.point(x as usize, y as usize) {
-                let d = p - anchor;
-                if plane.height(&p).abs() < 2.0 * ON_PLANE && d.norm() < 0.4 {
-                    coords.push((d.dot(&a), d.dot(&b)));
-                }
-            }
-        }
-    }
-    if coords.len() < 3 {
+    if points.len() < 3 {
         return a;
     }
-    let k = coords.len() as f64;
-    let (ma, mb) = coords
-        .iter()
-        .fold((0.0, 0.0), |s, c| (s.0 + c.0 / k, s.1 + c.1 / k));
+    let mean = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
     let (mut saa, mut sab, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in &coords {
-        let (x, y) = (x - ma, y - mb);
+    for p in points {
+        let d = p - mean;
+        let (x, y) = (d.dot(&a), d.dot(&b));
         saa += x * x;
         sab += x * y;
         sbb += y * y;
@@ -269,12 +289,12 @@ fn segment_major_axis(
 /// How far the face extends from the anchor in each in-plane direction (m), and the share of
 /// march lines that ended at a gap (not at the image's border, a hole or an occluder).
 #[derive(Clone, Copy, Debug)]
-struct Edges {
-    right: f64,
-    left: f64,
-    up: f64,
-    down: f64,
-    found_share: f64,
+pub(crate) struct Edges {
+    pub(crate) right: f64,
+    pub(crate) left: f64,
+    pub(crate) up: f64,
+    pub(crate) down: f64,
+    pub(crate) found_share: f64,
 }
 
 /// Why a march stopped.
@@ -333,7 +353,7 @@ impl Edges {
     }
 
     /// The face's corners: bottom left, bottom right, top right, top left.
-    fn corners(&self, anchor: Vector3<f64>, b: &Basis) -> [Vector3<f64>; 4] {
+    pub(crate) fn corners(&self, anchor: Vector3<f64>, b: &Basis) -> [Vector3<f64>; 4] {
         let (r, l, u, d) = (
             b.right * self.right,
             b.right * self.left,
@@ -350,7 +370,11 @@ impl Edges {
 
     /// The two corners of the edge across `up` farther from the anchor (a lid's hinge: the tip
     /// the pixel marks is at the other end).
-    fn far_edge_along_up(&self, anchor: Vector3<f64>, b: &Basis) -> (Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn far_edge_along_up(
+        &self,
+        anchor: Vector3<f64>,
+        b: &Basis,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let along = if self.up >= self.down {
             b.up * self.up
         } else {
@@ -467,10 +491,10 @@ const MERGED_DOOR_WIDTH: f64 = 0.45;
 const LOWERING_HANDLE: f64 = 0.345;
 
 /// A predicted type, category and hinge side.
-struct Kind {
-    category: Category,
-    articulation: ArticulationType,
-    hinge_side: Option<HingeSide>,
+pub(crate) struct Kind {
+    pub(crate) category: Category,
+    pub(crate) articulation: ArticulationType,
+    pub(crate) hinge_side: Option<HingeSide>,
 }
 
 /// The rules of the module's documentation.
@@ -526,6 +550,6 @@ fn classify(plane: &Plane, anchor: Vector3<f64>, b: &Basis, e: &Edges, bar: Bar)
 
 /// The pixel position a scene point projects to, inside the image or not (`None` behind the
 /// camera): a face's corner may lie beyond the image's border.
-fn project_anywhere(frame: &Frame, p: &Vector3<f64>) -> Option<[f64; 2]> {
+pub(crate) fn project_anywhere(frame: &Frame, p: &Vector3<f64>) -> Option<[f64; 2]> {
     frame.camera.project(p).map(|(u, v, _)| [u, v])
 }

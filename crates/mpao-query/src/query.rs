@@ -37,9 +37,9 @@ pub struct QuerySettings<'a> {
     pub max_tries: usize,
     /// Whether the internal check assumes the base support (`mpao_render::support`).
     pub base_support: bool,
-    /// Plan from what the geometric detector finds at the view's marker pixel instead of the
-    /// world's annotation of the target (the world then only judges the plan).
-    pub detect: bool,
+    /// Plan from what this detector finds at the view's marker pixel instead of the world's
+    /// annotation of the target (the world then only judges the plan).
+    pub detect: Option<&'a mpao_perceive::Detector>,
     /// The robot (`None`: the built-in Panda); it must be the one the model's Θ is for.
     pub robot: Option<&'a Robot>,
 }
@@ -53,7 +53,7 @@ impl Default for QuerySettings<'_> {
             seed: 0,
             max_tries: 100,
             base_support: true,
-            detect: false,
+            detect: None,
             robot: None,
         }
     }
@@ -124,7 +124,7 @@ pub struct PlanOutput {
 /// The detection a query planned from, against the world's annotation.
 #[derive(Clone, Debug, Serialize)]
 pub struct DetectionSummary {
-    /// The detector (`geometric`).
+    /// The detector (`geometric` or `learned`).
     pub detector: &'static str,
     /// The detected category.
     pub category: mpao_world::Category,
@@ -236,7 +236,7 @@ fn query_view(
     // task prior, the waypoints and Θ's bases come from the detected object.
     let (planned, detection) = planned_scene(scene, index, &view, settings.detect)?;
     let planned_object = &planned.objects[index];
-    if settings.detect && target_from_annotation {
+    if settings.detect.is_some() && target_from_annotation {
         // A frame without ids: its target pixels come from the detected part, not the world's.
         view.image.ids.fill(mpao_render::rgbd::NO_HIT);
         mark_target(&mut view, index, planned_object);
@@ -321,20 +321,20 @@ fn query_view(
     })
 }
 
-/// The scene the query plans in: `scene` itself, or with `detect` the scene whose target is what
-/// the geometric detector finds at the view's marker pixel (keeping the target's id), and that
-/// detection against the world's annotation.
+/// The scene the query plans in: `scene` itself, or with a detector the scene whose target is
+/// what it finds at the view's marker pixel (keeping the target's id), and that detection against
+/// the world's annotation.
 fn planned_scene<'s>(
     scene: &'s Scene,
     index: usize,
     view: &View,
-    detect: bool,
+    detect: Option<&mpao_perceive::Detector>,
 ) -> Result<(std::borrow::Cow<'s, Scene>, Option<DetectionSummary>), QueryError> {
-    if !detect {
+    let Some(detector) = detect else {
         return Ok((std::borrow::Cow::Borrowed(scene), None));
-    }
+    };
     let truth = &scene.objects[index];
-    let found = mpao_perceive::geometric::detect(
+    let found = detector.detect(
         &mpao_perceive::Frame::of_view(view),
         view.handle_pixel,
         &truth.id,

@@ -79,14 +79,9 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
     model: N,
     optim: ModuleOptimizer,
 ) -> Result<Resumed<N, T>, RankError> {
-    let state_path = checkpoint_dir(dir).join("state.json");
-    if !state_path.exists() {
+    let Some((state, state_path)) = read_checkpoint_state::<CheckpointState<T>>(dir)? else {
         return Ok((model, optim, 0, Vec::new()));
-    }
-    let text =
-        std::fs::read_to_string(&state_path).map_err(|e| crate::file_error(&state_path, e))?;
-    let state: CheckpointState<T> =
-        serde_json::from_str(&text).map_err(|e| crate::file_error(&state_path, e))?;
+    };
     if state.config != *config || state.train_samples != train_samples {
         return Err(record_err(
             &state_path,
@@ -112,25 +107,52 @@ pub(crate) fn resume<N: Module, T: serde::de::DeserializeOwned>(
             ),
         ));
     }
-    let (m, o) = epoch_files(dir, state.epochs_done);
+    let (model, optim) = load_checkpoint(dir, state.epochs_done, model, optim)?;
+    Ok((model, optim, state.epochs_done, state.metrics))
+}
+
+/// The state a checkpointed run of `dir` wrote last (`checkpoint/state.json`) and its path;
+/// `None` when the run has not checkpointed yet.
+pub fn read_checkpoint_state<S: serde::de::DeserializeOwned>(
+    dir: &Path,
+) -> Result<Option<(S, PathBuf)>, RankError> {
+    let state_path = checkpoint_dir(dir).join("state.json");
+    if !state_path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&state_path).map_err(|e| crate::file_error(&state_path, e))?;
+    let state = serde_json::from_str(&text).map_err(|e| crate::file_error(&state_path, e))?;
+    Ok(Some((state, state_path)))
+}
+
+/// The model and optimizer that `dir`'s checkpoint saved after `epoch`, loaded into `model` and
+/// `optim`.
+pub fn load_checkpoint<N: Module>(
+    dir: &Path,
+    epoch: usize,
+    model: N,
+    optim: ModuleOptimizer,
+) -> Result<(N, ModuleOptimizer), RankError> {
+    let (m, o) = epoch_files(dir, epoch);
     let record = ModuleRecord::load(&m).map_err(|e| crate::file_error(&m, e))?;
     let model = model
         .try_load_record(record)
         .map_err(|e| crate::file_error(&m, e))?;
     let optim = optim.load(&o).map_err(|e| crate::file_error(&o, e))?;
-    Ok((model, optim, state.epochs_done, state.metrics))
+    Ok((model, optim))
 }
 
 /// Initialises every parameter now, in module order. burn initialises parameters lazily, on first
 /// use, from the device's random stream; when that first use happens on worker threads the order
 /// (and so the weights) would differ from run to run.
-pub(crate) fn materialize<N: Module>(module: N) -> N {
+pub fn materialize<N: Module>(module: N) -> N {
     let record = module.clone().into_record();
     module.load_record(record)
 }
 
 /// Steps per epoch for `samples` samples, after telling `report` where the run (re)starts.
-pub(crate) fn announce(
+pub fn announce(
     report: &mut dyn FnMut(TrainEvent<'_>),
     start: usize,
     options: &TrainOptions,
@@ -147,7 +169,7 @@ pub(crate) fn announce(
 
 /// The random stream and sample order of `epoch` (seeded by `seed` and a trainer's `salt`, so a
 /// resumed run draws exactly what the uninterrupted one would).
-pub(crate) fn epoch_order(
+pub fn epoch_order(
     seed: u64,
     salt: u64,
     epoch: usize,
@@ -170,7 +192,7 @@ pub fn training_device() -> Device {
 }
 
 /// Adam's step size at training progress `t` ∈ [0, 1]: cosine decay from `base` to 5 % of it.
-pub(crate) fn cosine_lr(base: f64, t: f64) -> f64 {
+pub fn cosine_lr(base: f64, t: f64) -> f64 {
     base * (0.05 + 0.95 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
 }
 
@@ -246,7 +268,8 @@ pub fn evaluate(
     (scores, loss_sum / samples.len().max(1) as f64)
 }
 
-pub(crate) fn scalar(t: Tensor<1>) -> f32 {
+/// The value of a one-element tensor (NaN when it has none).
+pub fn scalar(t: Tensor<1>) -> f32 {
     t.into_data()
         .try_to_vec::<f32>()
         .ok()
@@ -358,8 +381,7 @@ pub fn train(
     Ok(metrics)
 }
 
-/// Writes the checkpoint after epoch `metrics.len()` (files first, `state.json` last, each
-/// atomically) and removes the previous epoch's files.
+/// Writes the checkpoint after epoch `metrics.len()` (see [`write_checkpoint`]).
 pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
     dir: &Path,
     model: &N,
@@ -369,7 +391,26 @@ pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
     train_samples: usize,
     metrics: &[T],
 ) -> Result<(), RankError> {
-    let epoch = metrics.len();
+    let state = CheckpointState {
+        config: *config,
+        options: options.clone(),
+        train_samples,
+        epochs_done: metrics.len(),
+        metrics: metrics.to_vec(),
+    };
+    write_checkpoint(dir, model, optim, metrics.len(), &state)
+}
+
+/// Writes `dir`'s checkpoint after `epoch`: the model's and the optimizer's records, then `state`
+/// as `checkpoint/state.json` (each atomically, the state last, so it only ever names complete
+/// files), and removes the previous epoch's files.
+pub fn write_checkpoint<N: Module, S: Serialize>(
+    dir: &Path,
+    model: &N,
+    optim: &ModuleOptimizer,
+    epoch: usize,
+    state: &S,
+) -> Result<(), RankError> {
     let (m, o) = epoch_files(dir, epoch);
     let c = checkpoint_dir(dir);
     std::fs::create_dir_all(&c).map_err(|e| crate::file_error(&c, e))?;
@@ -382,15 +423,8 @@ pub(crate) fn save_checkpoint<N: Module, T: Serialize + Clone>(
     std::fs::rename(tmp(&m), &m).map_err(|e| crate::file_error(&m, e))?;
     optim.save(tmp(&o)).map_err(|e| crate::file_error(&o, e))?;
     std::fs::rename(tmp(&o), &o).map_err(|e| crate::file_error(&o, e))?;
-    let state = CheckpointState {
-        config: *config,
-        options: options.clone(),
-        train_samples,
-        epochs_done: epoch,
-        metrics: metrics.to_vec(),
-    };
     let state_path = c.join("state.json");
-    let json = serde_json::to_vec_pretty(&state).map_err(|e| crate::file_error(&state_path, e))?;
+    let json = serde_json::to_vec_pretty(state).map_err(|e| crate::file_error(&state_path, e))?;
     std::fs::write(tmp(&state_path), json).map_err(|e| crate::file_error(&state_path, e))?;
     std::fs::rename(tmp(&state_path), &state_path)
         .map_err(|e| crate::file_error(&state_path, e))?;

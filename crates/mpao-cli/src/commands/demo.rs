@@ -316,7 +316,7 @@ fn detected_query(
         return Ok(None);
     };
     let settings = mpao_query::QuerySettings {
-        detect: true,
+        detect: Some(&mpao_perceive::Detector::Geometric),
         ..mpao_query::QuerySettings::default()
     };
     let run = match mpao_query::run_query(world, theta, ranker, &object.id, settings) {

@@ -62,8 +62,8 @@ pub struct PlanArgs {
     /// Plan from what this detector finds at the view's marker pixel instead of the world's
     /// annotation of the object (the world then only judges the plan); the JSON gains
     /// `detection` with the detection's waypoint error against the annotation.
-    #[arg(long, value_enum)]
-    pub(crate) detect: Option<super::detect::DetectorArg>,
+    #[arg(long, value_name = "DET|geometric")]
+    pub(crate) detect: Option<String>,
     /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
     #[command(flatten)]
     robot: crate::robot_arg::RobotDirArg,
@@ -149,6 +149,12 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
     let theta = theta_for_model(&args.world, &model_dir, &robot)?;
+    let detector = args
+        .detect
+        .as_deref()
+        .map(super::detect::open_detector)
+        .transpose()
+        .context("--detect")?;
     let run = run_query(
         &world,
         &theta,
@@ -160,7 +166,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             seed: args.seed,
             max_tries: args.max_tries,
             base_support: !args.no_base_support,
-            detect: args.detect.is_some(),
+            detect: detector.as_ref(),
             robot: Some(&robot),
         },
     )
