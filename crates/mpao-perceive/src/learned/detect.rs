@@ -315,6 +315,26 @@ mod tests {
     }
 
     #[test]
+    fn a_frame_without_depth_gives_no_part_rather_than_a_guess() {
+        let world = generate_world(Preset::Small, 0);
+        let config = DetectNetConfig::default();
+        let scene = &world.scenes[0];
+        let rs = RenderScene::new(scene);
+        let view = sample_views(scene, &rs, 2, 1, 0, ViewSettings::default())
+            .pop()
+            .unwrap();
+        let target = NetTarget::of_view(&view, 2, &scene.objects[2], &config).unwrap();
+        let mut frame = Frame::of_view(&view);
+        frame.depth.iter_mut().for_each(|z| *z = None);
+        let map = oracle_map(&target, config.output_size());
+        let e = detection_of_map(&frame, &map, view.handle_pixel, "d").unwrap_err();
+        assert!(
+            e.to_string().contains("0 pixels of the part have depth"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn a_perfect_mask_gives_the_true_part_within_centimetres() {
         let world = generate_world(Preset::Small, 0);
         let config = DetectNetConfig::default();

@@ -21,6 +21,11 @@ use std::path::PathBuf;
 
 pub use detect::LearnedDetector;
 
+/// Tests that build networks take turns: burn's device draws initial weights from one global
+/// stream, which a test seeding it must have to itself.
+#[cfg(test)]
+pub(crate) static DEVICE_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Errors of the learned detector's training and files.
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {

@@ -224,6 +224,9 @@ mod tests {
 
     #[test]
     fn the_output_map_is_half_the_input() {
+        let _turn = crate::learned::DEVICE_LOCK
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
         let device = Device::flex();
         let config = DetectNetConfig::default();
         let net = config.init(&device);

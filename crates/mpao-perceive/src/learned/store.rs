@@ -135,3 +135,54 @@ pub fn load_detector(dir: &Path, device: &Device) -> Result<(DetectNet, Detector
     let net = load_weights(info.config.init(device), &dir.join(WEIGHTS_FILE), false)?;
     Ok((net, info))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `detector.json` of the default network after `edit`, in a fresh directory.
+    fn info_dir(name: &str, edit: impl Fn(&mut serde_json::Value)) -> std::path::PathBuf {
+        let info = DetectorInfo {
+            format: FORMAT.into(),
+            config: DetectNetConfig::default(),
+            options: DetectOptions::default(),
+            world_hash: "h".into(),
+            metrics: Vec::new(),
+        };
+        let mut json = serde_json::to_value(&info).unwrap();
+        edit(&mut json);
+        let dir = std::env::temp_dir().join(format!("mpao_detector_{name}_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(INFO_FILE), json.to_string()).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_ranking_model_or_a_huge_network_is_refused_naming_the_field() {
+        let dir = info_dir("format", |j| j["format"] = "mpao-ranknet".into());
+        let e = read_info(&dir).unwrap_err().to_string();
+        assert!(e.contains("detector.json") && e.contains("format"), "{e}");
+        let dir = info_dir("huge", |j| j["config"]["widths"][3] = 100_000.into());
+        let e = read_info(&dir).unwrap_err().to_string();
+        assert!(e.contains("config.widths"), "{e}");
+        let dir = info_dir("typo", |j| j["config"]["widthz"] = 3.into());
+        assert!(read_info(&dir).is_err());
+    }
+
+    #[test]
+    fn weights_of_another_shape_are_refused() {
+        let _turn = crate::learned::DEVICE_LOCK
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        let device = Device::flex();
+        let small = DetectNetConfig {
+            widths: [4, 4, 4, 4],
+            ..DetectNetConfig::default()
+        };
+        let dir = info_dir("shape", |_| {});
+        let info = read_info(&dir).unwrap();
+        save_detector(&dir, &small.init(&device), &info).unwrap();
+        let e = load_detector(&dir, &device).unwrap_err().to_string();
+        assert!(e.contains("detector.safetensors"), "{e}");
+    }
+}

@@ -287,10 +287,10 @@ pub fn train_detector(
             val_kind_accuracy: kind_accuracy,
             seconds: t0.elapsed().as_secs_f64(),
         };
-        report(TrainEvent::Message(format!(
+        let line = format!(
             "epoch {}: train loss {:.4}, validation loss {:.4}, mask IoU {:.3}, kind accuracy {:.1} % ({:.0} s)",
             m.epoch, m.train_loss, m.val_loss, m.val_mask_iou, 100.0 * m.val_kind_accuracy, m.seconds
-        )));
+        );
         metrics.push(m);
         let state = DetectCheckpoint {
             config,
@@ -300,6 +300,7 @@ pub fn train_detector(
             metrics: metrics.clone(),
         };
         write_checkpoint(out, &net, &optim, metrics.len(), &state)?;
+        report(TrainEvent::Message(line));
     }
     let info = DetectorInfo {
         format: super::store::FORMAT.into(),
@@ -428,6 +429,59 @@ fn write_metrics(dir: &Path, metrics: &[DetectEpoch]) -> Result<(), LearnError> 
 mod tests {
     use super::*;
     use mpao_world::generate::{generate_world, Preset};
+
+    #[test]
+    fn a_killed_run_resumes_to_the_same_weights() {
+        let _turn = crate::learned::DEVICE_LOCK
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        let world = generate_world(Preset::Small, 0);
+        let dir = std::env::temp_dir().join(format!("mpao_detect_resume_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let training = DetectTraining {
+            config: DetectNetConfig {
+                widths: [4, 4, 4, 4],
+                ..DetectNetConfig::default()
+            },
+            options: DetectOptions {
+                epochs: 2,
+                batch_size: 8,
+                fixed_views: true,
+                ..DetectOptions::default()
+            },
+            init_weights: None,
+        };
+        let straight = train_detector(&world, "w", &dir.join("a"), &training, &mut |_| {}).unwrap();
+        // Run b is killed right after its first epoch's checkpoint, then rerun as it was.
+        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            train_detector(&world, "w", &dir.join("b"), &training, &mut |e| {
+                if let TrainEvent::Message(line) = e {
+                    if line.starts_with("epoch 1:") {
+                        panic!("killed");
+                    }
+                }
+            })
+        }));
+        assert!(killed.is_err());
+        let resumed = train_detector(&world, "w", &dir.join("b"), &training, &mut |_| {}).unwrap();
+        assert_eq!(straight[1].train_loss, resumed[1].train_loss);
+        // The tensors, not the files' bytes: burn writes its metadata map in any order.
+        let bytes = |run: &str| std::fs::read(dir.join(run).join("detector.safetensors")).unwrap();
+        let (a, b) = (bytes("a"), bytes("b"));
+        let (a, b) = (
+            safetensors::SafeTensors::deserialize(&a).unwrap(),
+            safetensors::SafeTensors::deserialize(&b).unwrap(),
+        );
+        assert_eq!(a.len(), b.len());
+        for (name, tensor) in a.tensors() {
+            assert_eq!(tensor.data(), b.tensor(&name).unwrap().data(), "{name}");
+        }
+        // Another world's checkpoint is refused.
+        let e =
+            train_detector(&world, "other", &dir.join("b"), &training, &mut |_| {}).unwrap_err();
+        assert!(e.to_string().contains("new --out"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn every_training_view_shows_its_part_on_the_mask() {
