@@ -215,7 +215,9 @@ const LOWEST_LID: f64 = 0.25;
 /// The longest side a lid has (m): a larger horizontal surface is a counter or a table.
 const LARGEST_LID: f64 = 0.8;
 
-pub(crate) fn in_plane_basis(
+/// The in-plane directions of a face on `plane` around `anchor`: world up projected onto a
+/// vertical face, the major axis of the planar segment on a horizontal one.
+fn in_plane_basis(
     frame: &Frame,
     plane: &Plane,
     anchor: Vector3<f64>,

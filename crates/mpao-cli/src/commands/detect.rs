@@ -54,7 +54,7 @@ pub struct DetectTrainArgs {
     #[arg(long)]
     out: PathBuf,
     /// Passes over the training objects, each with a fresh view.
-    #[arg(long, default_value_t = 8, value_parser = super::count_in(1, 10_000))]
+    #[arg(long, default_value_t = 14, value_parser = super::count_in(1, 10_000))]
     epochs: usize,
     /// Images per step.
     #[arg(long, default_value_t = 16, value_parser = super::count_in(1, 1024))]

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::tensor::Device;
-use mpao_render::lift::{fit_plane, ray_plane, Plane};
+use mpao_render::lift::{fit_plane, ray_plane};
 use mpao_world::{ArticulationType, HingeSide};
 use nalgebra::Vector3;
 
@@ -18,17 +18,18 @@ use super::store::{load_detector, DetectorInfo};
 use super::LearnError;
 use crate::detection::{DetectError, Detection};
 use crate::frame::Frame;
-use crate::geometric::{
-    in_plane_basis, lift_part, major_axis, Basis, Edges, Kind, HORIZONTAL, ON_PLANE,
-};
+use crate::geometric::{lift_part, major_axis, Basis, Edges, Kind, HORIZONTAL, ON_PLANE};
 
 /// Fewest frame pixels of a part's region, and fewest of them with depth on its plane.
 const MIN_REGION: usize = 30;
 /// How far from the target pixel the region may start when the pixel itself is off the mask
 /// (pixels of a 320-wide frame): a click beside a thin handle.
 const NEAR_TARGET: f64 = 4.0;
-/// Share of the region's in-plane extent trimmed at each end (stray mask pixels).
+/// Share of the region's in-plane extent trimmed at each end (stray mask pixels; nothing is
+/// trimmed from regions of fewer than 100 points).
 const TRIM: f64 = 0.005;
+/// Most depth points of a region the plane fit reads (a huge frame's region is subsampled).
+const MAX_POINTS: usize = 40_000;
 
 /// A trained detection network loaded for inference on the CPU.
 pub struct LearnedDetector {
@@ -233,9 +234,11 @@ struct Face {
 
 impl Face {
     fn fit(frame: &Frame, region: &Region, pixel: [f64; 2]) -> Result<Self, String> {
+        let stride = region.pixels.len().div_ceil(MAX_POINTS).max(1);
         let points: Vec<Vector3<f64>> = region
             .pixels
             .iter()
+            .step_by(stride)
             .filter_map(|&(x, y)| frame.point(x, y))
             .collect();
         if points.len() < MIN_REGION {
@@ -257,10 +260,15 @@ impl Face {
         }
         let anchor = ray_plane(&frame.camera, pixel, &plane)
             .ok_or_else(|| "the pixel's ray runs along the part's face".to_string())?;
-        let basis = if plane.normal.z.abs() < HORIZONTAL {
-            in_plane_basis(frame, &plane, anchor, frame.size().0 as f64 / 320.0)
+        let n = plane.normal;
+        let up = if n.z.abs() < HORIZONTAL {
+            (Vector3::z() - n * n.z).normalize()
         } else {
-            major_axis_basis(&plane, &on)
+            major_axis(&plane, &on)
+        };
+        let basis = Basis {
+            up,
+            right: up.cross(&n),
         };
         let extent = |dir: &Vector3<f64>| {
             let mut s: Vec<f64> = on.iter().map(|p| (p - anchor).dot(dir)).collect();
@@ -281,15 +289,6 @@ impl Face {
                 found_share: 1.0,
             },
         })
-    }
-}
-
-/// In-plane directions of a horizontal face: `up` along the principal axis of its points.
-fn major_axis_basis(plane: &Plane, points: &[Vector3<f64>]) -> Basis {
-    let up = major_axis(plane, points);
-    Basis {
-        up,
-        right: up.cross(&plane.normal),
     }
 }
 

@@ -12,7 +12,7 @@ use crate::frame::Frame;
 
 /// Standard deviation of the target channel's Gaussian (input pixels).
 const TARGET_SIGMA: f32 = 2.0;
-/// Depth the input's depth channel is centred on and divided by (m).
+/// Depth the input's depth channel is divided by (m; the channel is `z / 4 − 0.5`, 0 at 2 m).
 const DEPTH_SCALE: f32 = 4.0;
 
 /// One frame at the network's input size: area-averaged RGB, the mean of the valid depths

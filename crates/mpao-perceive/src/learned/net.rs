@@ -62,11 +62,13 @@ pub const OUTPUT_STRIDE: usize = 2;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DetectNetConfig {
-    /// Channels of the full-size stage and the three stride-2 stages.
+    /// Channels of the full-size first stage and of the three stride-2 stages (at most 64, so
+    /// a hostile file cannot ask for gigabytes of activations).
     pub widths: [usize; 4],
-    /// Input width (pixels; a multiple of 8).
+    /// Input width (pixels; a multiple of 8, at most 640). Frames of another aspect ratio are
+    /// resampled to it unevenly.
     pub input_width: usize,
-    /// Input height (pixels; a multiple of 8).
+    /// Input height (pixels; a multiple of 8, at most 480).
     pub input_height: usize,
 }
 
@@ -85,12 +87,12 @@ impl DetectNetConfig {
     /// Why this configuration cannot be built within bounded memory and time, naming the field
     /// and the bound; `None` when it can.
     pub fn problem(&self) -> Option<String> {
-        if let Some(w) = self.widths.iter().find(|w| !(4..=256).contains(*w)) {
-            return Some(format!("`config.widths`: {w} channels (4..=256 accepted)"));
+        if let Some(w) = self.widths.iter().find(|w| !(4..=64).contains(*w)) {
+            return Some(format!("`config.widths`: {w} channels (4..=64 accepted)"));
         }
         for (name, v, hi) in [
-            ("input_width", self.input_width, 1280),
-            ("input_height", self.input_height, 960),
+            ("input_width", self.input_width, 640),
+            ("input_height", self.input_height, 480),
         ] {
             if !(32..=hi).contains(&v) || v % 8 != 0 {
                 return Some(format!(

@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use burn::store::{ModuleSnapshot, SafetensorsStore};
-use burn::tensor::Device;
+use burn::store::{FloatCastAdapter, ModuleSnapshot, SafetensorsStore};
+use burn::tensor::{DType, Device};
 use serde::{Deserialize, Serialize};
 
 use super::net::{DetectNet, DetectNetConfig};
@@ -80,7 +80,9 @@ fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, LearnError> {
 pub fn load_weights(net: DetectNet, path: &Path, partial: bool) -> Result<DetectNet, LearnError> {
     let bytes = read_bounded(path, MAX_WEIGHTS_BYTES)?;
     mpao_rank::store::check_finite_weights(&bytes, path)?;
-    let mut store = SafetensorsStore::from_bytes(Some(bytes)).allow_partial(partial);
+    let mut store = SafetensorsStore::from_bytes(Some(bytes))
+        .allow_partial(partial)
+        .with_from_adapter(FloatCastAdapter::to(DType::F32));
     let mut net = net;
     let result = net
         .load_from(&mut store)
@@ -92,11 +94,13 @@ pub fn load_weights(net: DetectNet, path: &Path, partial: bool) -> Result<Detect
             ),
         })?;
     if (!partial && !result.missing.is_empty()) || result.applied.is_empty() {
+        let names: Vec<&str> = result.missing.iter().map(|(p, _)| p.as_str()).collect();
         return Err(LearnError::Detector {
             path: path.to_path_buf(),
             reason: format!(
-                "{} of the network's tensors are missing from the file",
-                result.missing.len()
+                "{} of the network's tensors are missing from the file: {}",
+                names.len(),
+                names.join(", ")
             ),
         });
     }

@@ -48,7 +48,7 @@ pub struct DetectOptions {
 impl Default for DetectOptions {
     fn default() -> Self {
         Self {
-            epochs: 8,
+            epochs: 14,
             batch_size: 16,
             learning_rate: 2e-3,
             seed: 0,
@@ -227,9 +227,6 @@ pub fn train_detector(
         &|| {},
     );
     let train_objects = objects_of(world, Split::Train).len();
-    if train_objects == 0 {
-        return Err(LearnError::NoSamples("train".into()));
-    }
     let steps = announce(
         report,
         start,
@@ -240,7 +237,6 @@ pub fn train_detector(
         },
         train_objects,
     );
-    let (ow, oh) = config.output_size();
     for epoch in start..options.epochs {
         let t0 = Instant::now();
         let train = render_samples(
@@ -250,38 +246,23 @@ pub fn train_detector(
             &config,
             &|| {},
         );
-        let (mut rng, order) = epoch_order(options.seed, 0x6A09_E667, epoch, train.len());
-        let mut loss_sum = 0.0;
-        let batches = order.chunks(options.batch_size.max(1)).collect::<Vec<_>>();
-        for (k, chunk) in batches.iter().enumerate() {
-            let t = (epoch * steps + k) as f64 / (options.epochs * steps).max(1) as f64;
-            let mut inputs = Vec::with_capacity(chunk.len());
-            let mut targets = Vec::with_capacity(chunk.len());
-            for &i in *chunk {
-                let flip = rng.random_bool(0.5);
-                let gain = rng.random_range(0.8f32..1.2);
-                let s = &train[i];
-                inputs.push((&s.input, flip, gain));
-                targets.push(if flip {
-                    s.target.mirrored(ow)
-                } else {
-                    s.target.clone()
-                });
-            }
-            let x = input_tensor(&inputs, &device);
-            let (m, kind, hinge) = target_tensors(&targets, (ow, oh), &device);
-            let l = loss(net.forward(x), m, kind, hinge);
-            let value = f64::from(scalar(l.clone()));
-            let grads = GradientsParams::from_grads(l.backward(), &net);
-            net = optim.step(cosine_lr(options.learning_rate, t), net, grads);
-            loss_sum += value;
-            report(TrainEvent::Step(value));
+        if train.is_empty() || val.is_empty() {
+            let split = if train.is_empty() { "train" } else { "val" };
+            return Err(LearnError::NoSamples(split.into()));
         }
-        let (val_loss, iou, kind_accuracy) =
-            validate(&net.valid(), &config, &val, options.batch_size);
+        let train_loss;
+        (net, optim, train_loss) =
+            train_epoch(net, optim, &train, &config, options, epoch, steps, report);
+        let (val_loss, iou, kind_accuracy) = validate(
+            &net.valid(),
+            &config,
+            &val,
+            options.batch_size,
+            &device.clone().inner(),
+        );
         let m = DetectEpoch {
             epoch: epoch + 1,
-            train_loss: loss_sum / batches.len().max(1) as f64,
+            train_loss,
             val_loss,
             val_mask_iou: iou,
             val_kind_accuracy: kind_accuracy,
@@ -314,6 +295,52 @@ pub fn train_detector(
     Ok(metrics)
 }
 
+/// One pass over `train` (epoch `epoch` of a run of `steps` steps an epoch): mirrored and
+/// colour-scaled batches, Adam at the cosine schedule's rate; the model, the optimizer and the
+/// mean loss.
+#[allow(clippy::too_many_arguments)]
+fn train_epoch(
+    mut net: DetectNet,
+    mut optim: ModuleOptimizer,
+    train: &[Sample],
+    config: &DetectNetConfig,
+    options: &DetectOptions,
+    epoch: usize,
+    steps: usize,
+    report: &mut dyn FnMut(TrainEvent<'_>),
+) -> (DetectNet, ModuleOptimizer, f64) {
+    let device = training_device();
+    let (ow, oh) = config.output_size();
+    let (mut rng, order) = epoch_order(options.seed, 0x6A09_E667, epoch, train.len());
+    let mut loss_sum = 0.0;
+    let batches = order.chunks(options.batch_size.max(1)).collect::<Vec<_>>();
+    for (k, chunk) in batches.iter().enumerate() {
+        let t = (epoch * steps + k) as f64 / (options.epochs * steps).max(1) as f64;
+        let mut inputs = Vec::with_capacity(chunk.len());
+        let mut targets = Vec::with_capacity(chunk.len());
+        for &i in *chunk {
+            let flip = rng.random_bool(0.5);
+            let gain = rng.random_range(0.8f32..1.2);
+            let s = &train[i];
+            inputs.push((&s.input, flip, gain));
+            targets.push(if flip {
+                s.target.mirrored(ow)
+            } else {
+                s.target.clone()
+            });
+        }
+        let x = input_tensor(&inputs, &device);
+        let (m, kind, hinge) = target_tensors(&targets, (ow, oh), &device);
+        let l = loss(net.forward(x), m, kind, hinge);
+        let value = f64::from(scalar(l.clone()));
+        let grads = GradientsParams::from_grads(l.backward(), &net);
+        net = optim.step(cosine_lr(options.learning_rate, t.min(1.0)), net, grads);
+        loss_sum += value;
+        report(TrainEvent::Step(value));
+    }
+    (net, optim, loss_sum / batches.len().max(1) as f64)
+}
+
 /// Loads `dir`'s checkpoint if there is one; refuses one of another architecture, options or
 /// world.
 fn resume(
@@ -327,23 +354,24 @@ fn resume(
     let Some((state, path)) = read_checkpoint_state::<DetectCheckpoint>(dir)? else {
         return Ok((net, optim, 0, Vec::new()));
     };
-    let same_run = DetectOptions {
-        epochs: state.options.epochs,
-        ..options.clone()
-    };
     let differs = if state.config != *config {
-        Some("another architecture")
-    } else if state.options != same_run {
-        Some("other options (batch size, learning rate or seed)")
+        Some("another architecture".to_string())
+    } else if state.options != *options {
+        Some(format!(
+            "other options ({:?}, this run {:?})",
+            state.options, options
+        ))
     } else if state.world_hash != world_hash {
-        Some("another world")
+        Some("another world".to_string())
     } else {
         None
     };
     if let Some(what) = differs {
         return Err(LearnError::Checkpoint {
             path,
-            reason: format!("the checkpoint is of {what}; use a new --out"),
+            reason: format!(
+                "the checkpoint is of {what}; resume with the run's own flags, or use a new --out"
+            ),
         });
     }
     let (net, optim) = load_checkpoint(dir, state.epochs_done, net, optim)?;
@@ -356,16 +384,16 @@ fn validate(
     config: &DetectNetConfig,
     samples: &[Sample],
     batch_size: usize,
+    device: &Device,
 ) -> (f64, f64, f64) {
-    let device = Device::flex();
     let (ow, oh) = config.output_size();
     let (mut loss_sum, mut iou_sum, mut right) = (0.0, 0.0, 0usize);
     for chunk in samples.chunks(batch_size.max(1)) {
         let inputs: Vec<(&NetInput, bool, f32)> =
             chunk.iter().map(|s| (&s.input, false, 1.0)).collect();
         let targets: Vec<NetTarget> = chunk.iter().map(|s| s.target.clone()).collect();
-        let out = net.forward(input_tensor(&inputs, &device));
-        let (m, kind, hinge) = target_tensors(&targets, (ow, oh), &device);
+        let out = net.forward(input_tensor(&inputs, device));
+        let (m, kind, hinge) = target_tensors(&targets, (ow, oh), device);
         loss_sum += f64::from(scalar(loss(out.clone(), m, kind, hinge))) * chunk.len() as f64;
         let flat: Vec<f32> = out.into_data().try_to_vec().unwrap_or_default();
         for (map, t) in OutputMap::split(&flat, ow, oh).iter().zip(&targets) {
