@@ -217,12 +217,7 @@ const LARGEST_LID: f64 = 0.8;
 
 /// The in-plane directions of a face on `plane` around `anchor`: world up projected onto a
 /// vertical face, the major axis of the planar segment on a horizontal one.
-fn in_plane_basis(
-    frame: &Frame,
-    plane: &Plane,
-    anchor: Vector3<f64>,
-    scale: f64,
-) -> Basis {
+fn in_plane_basis(frame: &Frame, plane: &Plane, anchor: Vector3<f64>, scale: f64) -> Basis {
     let n = plane.normal;
     let up = if n.z.abs() < HORIZONTAL {
         (Vector3::z() - n * n.z).normalize()
@@ -307,7 +302,13 @@ enum Stop {
 }
 
 impl Edges {
-    fn march(frame: &Frame, plane: &Plane, anchor: Vector3<f64>, basis: &Basis, dark: f64) -> Self {
+    pub(crate) fn march(
+        frame: &Frame,
+        plane: &Plane,
+        anchor: Vector3<f64>,
+        basis: &Basis,
+        dark: f64,
+    ) -> Self {
         let mut found = 0usize;
         let mut side = |along: Vector3<f64>, across: Vector3<f64>| -> f64 {
             let mut stops: Vec<f64> = LINE_OFFSETS
