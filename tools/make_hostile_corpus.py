@@ -75,6 +75,9 @@ def main():
     header += b" " * (-len(header) % 8)
     (OUT / "nan_model").mkdir(exist_ok=True)
     (OUT / "nan_model/model.safetensors").write_bytes(struct.pack("<Q", len(header)) + header + values)
+    # A detector whose weights hold a NaN, beside a valid detector.json.
+    (OUT / "nan_detector").mkdir(exist_ok=True)
+    (OUT / "nan_detector/detector.safetensors").write_bytes(struct.pack("<Q", len(header)) + header + values)
     text_files()
 
 
@@ -86,6 +89,14 @@ def model_json(**config_changes):
             "options": {"epochs": 1, "batch_size": 32, "learning_rate": 0.001, "seed": 0,
                         "listwise_weight": 0.0, "seqik_substeps": 3},
             "metrics": []}
+
+
+def detector_json(**config_changes):
+    config = {"widths": [12, 24, 32, 48], "input_width": 160, "input_height": 120}
+    config.update(config_changes)
+    return {"format": "mpao-detector", "config": config,
+            "options": {"epochs": 1, "batch_size": 16, "learning_rate": 0.002, "seed": 0, "fixed_views": False},
+            "world_hash": "corpus", "metrics": []}
 
 
 def urdf(joint_type, lower, upper, origin="0 0 0.1", extra_link=""):
@@ -117,6 +128,14 @@ def text_files():
         (OUT / name).mkdir(exist_ok=True)
         (OUT / name / "model.json").write_text(json.dumps(info, indent=1) + "\n")
         (OUT / name / "theta.json").write_text(json.dumps(theta, indent=1) + "\n")
+    detectors = {
+        "nan_detector": detector_json(),
+        "huge_detector": detector_json(widths=[12, 24, 32, 100000]),
+        "ranknet_as_detector": dict(detector_json(), format="mpao-ranknet"),
+    }
+    for name, info in detectors.items():
+        (OUT / name).mkdir(exist_ok=True)
+        (OUT / name / "detector.json").write_text(json.dumps(info, indent=1) + "\n")
     (OUT / "revolute_4_5.urdf").write_text(urdf("revolute", 4, 5))
     (OUT / "prismatic_4_5.urdf").write_text(urdf("prismatic", 4, 5))
     (OUT / "origin_1e308.urdf").write_text(urdf("revolute", -1, 1, origin="1e308 0 0"))
