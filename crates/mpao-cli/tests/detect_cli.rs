@@ -48,24 +48,29 @@ fn first_drawer(world: &Path, split: &str) -> serde_json::Value {
     panic!("no drawer in the {split} split");
 }
 
+/// Renders `object`'s first view of `world` into `frames`; its file prefix.
+fn render_first_view(world: &Path, object: &str, frames: &Path) -> PathBuf {
+    ok(&mpao(&[
+        "render",
+        "--world",
+        s(world),
+        "--object",
+        object,
+        "--views",
+        "1",
+        "--out",
+        s(frames),
+    ]));
+    frames.join(format!("{object}_view0"))
+}
+
 #[test]
 fn a_rendered_drawer_is_detected_lifted_and_planned_for() {
     let d = temp("rendered");
     let world = d.join("w");
     let drawer = world_and_drawer(&world);
     let frames = d.join("frames");
-    ok(&mpao(&[
-        "render",
-        "--world",
-        s(&world),
-        "--object",
-        &drawer,
-        "--views",
-        "1",
-        "--out",
-        s(&frames),
-    ]));
-    let prefix = frames.join(format!("{drawer}_view0"));
+    let prefix = render_first_view(&world, &drawer, &frames);
     let found: serde_json::Value =
         serde_json::from_str(&ok(&mpao(&["detect", "--rgbd", s(&prefix), "--json"]))).unwrap();
     assert_eq!(found["detector"], "geometric");
@@ -314,18 +319,7 @@ fn a_detector_trained_for_a_few_epochs_finds_the_marked_drawer_and_plans_from_it
 
     // The drawer's view (the one its training saw), at its marker.
     let frames = d.join("frames");
-    ok(&mpao(&[
-        "render",
-        "--world",
-        s(&world),
-        "--object",
-        id,
-        "--views",
-        "1",
-        "--out",
-        s(&frames),
-    ]));
-    let prefix = frames.join(format!("{id}_view0"));
+    let prefix = render_first_view(&world, id, &frames);
     let found: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
         "detect",
         "--model",

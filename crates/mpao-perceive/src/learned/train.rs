@@ -218,14 +218,20 @@ pub fn train_detector(
     let optim: ModuleOptimizer = AdamConfig::new().init();
     let (mut net, mut optim, start, mut metrics) =
         resume(out, &config, options, world_hash, net, optim)?;
-    report(TrainEvent::Message("rendering the validation views".into()));
-    let val = render_samples(
-        world,
-        Split::Val,
-        view_seed(options.seed, Split::Val),
-        &config,
-        &|| {},
-    );
+    // A finished run (a rerun after its last checkpoint) renders nothing: it only writes the
+    // detector's files again.
+    let val = if start < options.epochs {
+        report(TrainEvent::Message("rendering the validation views".into()));
+        render_samples(
+            world,
+            Split::Val,
+            view_seed(options.seed, Split::Val),
+            &config,
+            &|| {},
+        )
+    } else {
+        Vec::new()
+    };
     let train_objects = objects_of(world, Split::Train).len();
     let steps = announce(
         report,
