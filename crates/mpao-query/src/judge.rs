@@ -7,7 +7,8 @@ use mpao_robot::SerialChain;
 use mpao_search::search::TargetScene;
 
 /// Checks `trajectory` from `candidate`'s base against the full scene of `target` at
-/// `tolerances`: everything but SeqIK (the plan is judged as returned). With `whole_body`, the
+/// `tolerances`: everything but SeqIK (the plan is judged as returned). Every state is measured,
+/// also past the first failure, so the reported deviations are the whole plan's. With `whole_body`, the
 /// trajectory's states are whole-body (`[dx, dy, dheading, q…]`) and the base column is checked
 /// where the base moved.
 pub fn judge(
@@ -29,5 +30,97 @@ pub fn judge(
         tolerances,
     );
     checker.set_whole_body(whole_body);
+    checker.set_exhaustive(true);
     checker.check_trajectory(candidate, trajectory)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mpao_check::task::scene_task_path;
+    use mpao_robot::{panda, KinematicsData};
+    use mpao_world::generate::{generate_world, Preset};
+
+    /// The largest distance from the true path of the given states' tips (not densified).
+    fn deviation_of_states(
+        chain: &SerialChain,
+        candidate: &Candidate,
+        states: &[&[f64]],
+        target: &TargetScene,
+    ) -> f64 {
+        let path = scene_task_path(&target.scene.objects[target.index]);
+        let mut data = KinematicsData::new(chain);
+        states
+            .iter()
+            .map(|q| {
+                chain.forward_kinematics(&mut data, q);
+                path.deviation(&(candidate.scene_from_base() * data.tip()))
+                    .translation
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_plan_is_measured_past_its_first_failure() {
+        let chain = panda::chain(panda::TCP_LINK).unwrap();
+        let model = SphereModel::panda(&chain).unwrap();
+        let world = generate_world(Preset::Small, 0);
+        let along = |t: f64| -> Vec<f64> {
+            chain
+                .joints()
+                .iter()
+                .map(|j| j.lower + t * (j.upper - j.lower))
+                .collect()
+        };
+        let (a, b) = (along(0.35), along(0.65));
+        let mut judged = 0;
+        for (scene, index) in world
+            .scenes
+            .iter()
+            .flat_map(|s| (0..s.objects.len()).map(move |i| (s, i)))
+            .take(20)
+        {
+            let target = TargetScene::new(scene, index);
+            let object = &target.scene.objects[index];
+            let stand = object.handle.position + object.face.normal * 0.9;
+            let candidate = Candidate::facing(object, stand.x, stand.y, 0.25, a.clone());
+            // Both states lie far off the path; the one farther from it comes second, so a
+            // check that stops at the first failure would report the nearer one.
+            let near_first = deviation_of_states(&chain, &candidate, &[&a], &target)
+                < deviation_of_states(&chain, &candidate, &[&b], &target);
+            let states: Vec<&[f64]> = if near_first {
+                vec![&a, &b]
+            } else {
+                vec![&b, &a]
+            };
+            let trajectory = states.concat();
+            let verdict = judge(
+                &chain,
+                None,
+                &model,
+                &target,
+                &candidate,
+                &trajectory,
+                PlanTolerances::default(),
+            );
+            let Some(evaluation) = verdict.evaluation else {
+                continue; // the base cannot stand here
+            };
+            let first = deviation_of_states(&chain, &candidate, &states[..1], &target);
+            let whole = deviation_of_states(&chain, &candidate, &states, &target);
+            assert!(
+                first > PlanTolerances::default().path_translation,
+                "{first}"
+            );
+            assert!(whole > first + 0.01, "{whole} {first}");
+            assert!(
+                evaluation.max_translation_deviation >= whole - 1e-9,
+                "{} < {whole}",
+                evaluation.max_translation_deviation
+            );
+            assert!(verdict.failure.is_some());
+            judged += 1;
+        }
+        assert!(judged >= 3, "only {judged} bases stood");
+    }
 }
