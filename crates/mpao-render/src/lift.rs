@@ -351,7 +351,12 @@ pub fn lift(
         category: annotation.category,
         articulation: annotation.articulation,
         hinge_side: annotation.hinge_side,
-        hinge_offset: None,
+        // A hinge sits where the category's hinges sit (behind and beyond the face's edge), as in
+        // the generated worlds; an annotated axis line replaces it below.
+        hinge_offset: annotation
+            .articulation
+            .is_hinge()
+            .then_some(defaults.hinge_offset),
         direction: None,
         face,
         handle: Handle {
@@ -374,6 +379,7 @@ pub fn lift(
             -along
         };
         object.axis = Some(Axis { point, direction });
+        object.hinge_offset = None;
     }
     Ok(object)
 }

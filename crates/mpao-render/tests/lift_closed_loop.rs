@@ -5,7 +5,6 @@ use mpao_render::lift::{lift, Annotation};
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, ViewSettings};
 use mpao_world::generate::{generate_world, Preset};
-use mpao_world::ArticulatedObject;
 use mpao_world::{ArticulationType, Category};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -21,6 +20,7 @@ fn lifted_objects_match_the_ground_truth() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let (mut center, mut normal, mut handle) = (Vec::new(), Vec::new(), Vec::new());
     let (mut axes, mut axes_right, mut failed) = (0, 0, 0);
+    let mut axis_distance = Vec::new();
     for scene in world
         .scenes
         .iter()
@@ -82,13 +82,10 @@ fn lifted_objects_match_the_ground_truth() {
             handle.push((lifted.handle.position - gt.handle.position).norm());
             if gt.articulation != ArticulationType::Prismatic {
                 axes += 1;
-                // An annotation shows the face, not the hinge's pin: lifting puts the axis on the
-                // annotated edge, so it is compared with the ground truth's edge.
-                let gt_edge = ArticulatedObject {
-                    hinge_offset: None,
-                    ..gt.clone()
-                };
-                let (a, b) = (lifted.hinge_axis().unwrap(), gt_edge.hinge_axis().unwrap());
+                // An annotation shows the face, not the hinge's pin: lifting puts the axis where the
+                // category's hinges sit behind and beyond the annotated edge, as the generator
+                // does, so it is compared with the true axis itself.
+                let (a, b) = (lifted.hinge_axis().unwrap(), gt.hinge_axis().unwrap());
                 let angle = a
                     .direction
                     .normalize()
@@ -100,16 +97,20 @@ fn lifted_objects_match_the_ground_truth() {
                 let dist =
                     (off - b.direction.normalize() * off.dot(&b.direction.normalize())).norm();
                 axes_right += usize::from(angle < 5.0 && dist < 0.02);
+                axis_distance.push(dist);
             }
         }
     }
     let n = center.len();
     let (c, nrm, hd) = (median(center), median(normal), median(handle));
-    eprintln!("{n} objects lifted: median face-centre error {:.4} m, normal {:.2}°, handle {:.4} m; axes right {axes_right}/{axes}; {failed} failed to lift", c, nrm, hd);
+    let axis = median(axis_distance);
+    eprintln!("{n} objects lifted: median face-centre error {:.4} m, normal {:.2}°, handle {:.4} m; axes right {axes_right}/{axes}, median axis distance {axis:.4} m; {failed} failed to lift", c, nrm, hd);
     assert!(n >= 60, "{n}");
     assert!(c <= 0.01, "face centre {c}");
     assert!(nrm <= 1.0, "normal {nrm}");
     assert!(hd <= 0.01, "handle {hd}");
+    // With the hinge left on the face's edge this median is 1.2 cm (the pins sit behind it).
+    assert!(axis <= 0.009, "axis {axis}");
     assert!(
         axes_right as f64 >= 0.9 * axes as f64,
         "{axes_right}/{axes}"

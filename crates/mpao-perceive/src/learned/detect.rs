@@ -28,8 +28,6 @@ const NEAR_TARGET: f64 = 4.0;
 /// Share of the region's in-plane extent trimmed at each end (stray mask pixels; nothing is
 /// trimmed from regions of fewer than 100 points).
 const TRIM: f64 = 0.005;
-/// How far past the depth gap the geometric march finds a vertical face's mask may reach (m).
-const GAP_MARGIN: f64 = 0.01;
 /// Most depth points of a region the plane fit reads (a huge frame's region is subsampled).
 const MAX_POINTS: usize = 40_000;
 
@@ -281,11 +279,12 @@ impl Face {
         let (left, right) = extent(&basis.right);
         let (down, up) = extent(&basis.up);
         // On a vertical face the depth gaps bound the mask too: a mask that bleeds across the
-        // thin gap to a neighbouring front stops where the geometric detector's march does
-        // (plus a margin for its step). A lid's seat and bowl are no gap.
+        // thin gap to a neighbouring front stops where the geometric detector's march does (the
+        // march ends at most one step past the gap). A hinge lies on one of these edges, so a
+        // margin here would move the axis by as much. A lid's seat and bowl are no gap.
         let (left, right, down, up) = if n.z.abs() < HORIZONTAL {
             let m = Edges::march(frame, &plane, anchor, &basis, 0.0);
-            let bound = |mask: f64, gap: f64| mask.min(gap + GAP_MARGIN);
+            let bound = |mask: f64, gap: f64| mask.min(gap);
             (
                 bound(left, m.left),
                 bound(right, m.right),
