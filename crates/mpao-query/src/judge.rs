@@ -8,9 +8,9 @@ use mpao_search::search::TargetScene;
 
 /// Checks `trajectory` from `candidate`'s base against the full scene of `target` at
 /// `tolerances`: everything but SeqIK (the plan is judged as returned). Every state is measured,
-/// also past the first failure, so the reported deviations are the whole plan's. With `whole_body`, the
-/// trajectory's states are whole-body (`[dx, dy, dheading, q…]`) and the base column is checked
-/// where the base moved.
+/// also past the first failure, so the reported deviations are the whole plan's. With
+/// `whole_body`, the trajectory's states are whole-body (`[dx, dy, dheading, q…]`) and the base
+/// column is checked where the base moved.
 pub fn judge(
     chain: &SerialChain,
     whole_body: Option<&SerialChain>,
