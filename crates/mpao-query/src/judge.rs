@@ -86,13 +86,12 @@ mod tests {
             let candidate = Candidate::facing(object, stand.x, stand.y, 0.25, a.clone());
             // Both states lie far off the path; the one farther from it comes second, so a
             // check that stops at the first failure would report the nearer one.
-            let near_first = deviation_of_states(&chain, &candidate, &[&a], &target)
-                < deviation_of_states(&chain, &candidate, &[&b], &target);
-            let states: Vec<&[f64]> = if near_first {
-                vec![&a, &b]
-            } else {
-                vec![&b, &a]
-            };
+            let (off_a, off_b) = (
+                deviation_of_states(&chain, &candidate, &[&a], &target),
+                deviation_of_states(&chain, &candidate, &[&b], &target),
+            );
+            let states: [&[f64]; 2] = if off_a < off_b { [&a, &b] } else { [&b, &a] };
+            let (first, whole) = (off_a.min(off_b), off_a.max(off_b));
             let trajectory = states.concat();
             let verdict = judge(
                 &chain,
@@ -106,8 +105,6 @@ mod tests {
             let Some(evaluation) = verdict.evaluation else {
                 continue; // the base cannot stand here
             };
-            let first = deviation_of_states(&chain, &candidate, &states[..1], &target);
-            let whole = deviation_of_states(&chain, &candidate, &states, &target);
             assert!(
                 first > PlanTolerances::default().path_translation,
                 "{first}"
