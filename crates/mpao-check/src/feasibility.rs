@@ -348,6 +348,32 @@ impl<'a> FeasibilityChecker<'a> {
             .is_ok()
     }
 
+    /// Whether the straight joint-space chord from `a` to `b`, densified as the metric densifies a
+    /// plan, stays within the tolerances of the task path and free of collisions at every state,
+    /// from the base of the last [`FeasibilityChecker::prepare_configuration_checks`]: the edge
+    /// test of a Cartesian-path planner, with the metric's own per-state checks. `None` when the
+    /// chord passes, else the first failure (never the goal test: a chord need not end there).
+    pub fn chord_failure(&mut self, a: &[f64], b: &[f64]) -> Option<PlanFailure> {
+        let Some((_, path)) = self.single.as_ref() else {
+            return Some(PlanFailure::GoalNotReached {
+                translation: f64::INFINITY,
+                rotation: f64::INFINITY,
+            });
+        };
+        self.trajectory.clear();
+        self.trajectory.extend_from_slice(a);
+        self.trajectory.extend_from_slice(b);
+        let evaluation = self.plan.check(
+            &self.trajectory,
+            path,
+            &mut self.collisions,
+            CheckMode::FirstFailure,
+        );
+        evaluation
+            .failure
+            .filter(|f| !matches!(f, PlanFailure::GoalNotReached { .. }))
+    }
+
     /// The object's task path in the base frame prepared last (for planners that follow it).
     pub fn prepared_path(&self) -> Option<&TaskPath> {
         self.single.as_ref().map(|(_, p)| p)

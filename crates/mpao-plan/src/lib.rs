@@ -5,9 +5,12 @@
 //! - [`rrt`]: RRT-Connect with shortcutting over any validity predicate;
 //! - [`constrained`]: RRT-Connect on the task manifold, projected or tangent-bundle (OMPL's constrained state spaces);
 //! - [`baseline`]: the per-object baselines and their Table II rows;
-//! - [`crosscheck`]: free-space drawer and door problems for the OMPL cross-check.
+//! - [`crosscheck`]: free-space drawer and door problems for the OMPL cross-check;
+//! - [`ladder`]: a complete Cartesian-path planner (ladder graph), the ceiling of what any plan
+//!   following the task path can do.
 
 pub mod baseline;
 pub mod constrained;
 pub mod crosscheck;
+pub mod ladder;
 pub mod rrt;

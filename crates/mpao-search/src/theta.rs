@@ -118,12 +118,18 @@ pub fn grid_origin(object: &ArticulatedObject) -> Vector3<f64> {
 
 /// The scene position (x, y) of grid cell (`row`, `col`) for `object`.
 pub fn grid_position(object: &ArticulatedObject, row: usize, col: usize) -> (f64, f64) {
+    grid_position_at(object, row as f64, col as f64)
+}
+
+/// The scene position (x, y) at fractional grid coordinates (`row`, `col`) for `object`: between
+/// the cells of [`grid_position`] (a finer grid of base placements).
+pub fn grid_position_at(object: &ArticulatedObject, row: f64, col: f64) -> (f64, f64) {
     let x_axis = object.outward();
     let y_axis = Vector3::z().cross(&x_axis);
     let h = grid_origin(object);
     let p = Vector3::new(h.x, h.y, 0.0)
-        + x_axis * (FIRST_ROW + SPACING * row as f64)
-        + y_axis * (-0.75 + SPACING * col as f64);
+        + x_axis * (FIRST_ROW + SPACING * row)
+        + y_axis * (-0.75 + SPACING * col);
     (p.x, p.y)
 }
 

@@ -29,6 +29,8 @@ pub enum BaselineCommand {
     Constrained(RrtArgs),
     /// Free-space drawer/door problems for the OMPL cross-check: export them, or plan them.
     Crosscheck(CrosscheckArgs),
+    /// The complete Cartesian-path planner (ladder graph): the ceiling beside Table II.
+    Ladder(super::ladder::LadderArgs),
 }
 
 /// Arguments of `mpao baseline crosscheck`.
@@ -97,6 +99,7 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         BaselineCommand::Rrt(a) => (a, false),
         BaselineCommand::Constrained(a) => (a, true),
         BaselineCommand::Crosscheck(a) => return crosscheck(a),
+        BaselineCommand::Ladder(a) => return super::ladder::run(a),
     };
     let variant = parse_variant(&a.variant)?;
     if !constrained && variant != ConstrainedVariant::Projected {

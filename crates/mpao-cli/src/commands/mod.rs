@@ -8,6 +8,7 @@ mod demo_paper;
 pub mod detect;
 pub mod eval;
 pub mod label;
+pub mod ladder;
 pub mod plan;
 pub mod plan_picture;
 pub mod progress;
