@@ -76,6 +76,8 @@ pub struct FeasibilityChecker<'a> {
     base_model: BaseModel,
     /// The whole-body decoder, when the base moves during execution.
     whole_body: Option<WholeBody<'a>>,
+    /// Whether the grasp is turned half a turn about its approach axis.
+    grasp_turned: bool,
 }
 
 /// The whole-body chain with its solver, metric and the arm's workspace.
@@ -122,6 +124,7 @@ impl<'a> FeasibilityChecker<'a> {
             base_model: BaseModel::Column,
             whole_body: None,
             tolerances,
+            grasp_turned: false,
         }
     }
 
@@ -170,6 +173,19 @@ impl<'a> FeasibilityChecker<'a> {
         };
     }
 
+    /// Checks plans against the grasp turned half a turn about its approach axis (`true`) or as
+    /// the object states it (`false`, the default): the task path and its waypoints change, the
+    /// tolerances and every check stay (`TaskPath::with_grasp_turned`). Prepare configuration
+    /// checks again after turning.
+    pub fn set_grasp_turned(&mut self, turned: bool) {
+        if turned != self.grasp_turned {
+            self.scene_path = self.scene_path.with_grasp_turned();
+            self.scene_waypoints = self.scene_path.waypoints(10);
+            self.grasp_turned = turned;
+            self.single = None;
+        }
+    }
+
     /// The object's 10 waypoints in the scene frame.
     pub fn scene_waypoints(&self) -> &[Pose] {
         &self.scene_waypoints
@@ -179,6 +195,15 @@ impl<'a> FeasibilityChecker<'a> {
     /// trajectory sits at a waypoint.
     pub fn substeps(&self) -> usize {
         self.seqik_params.substeps
+    }
+
+    /// Sets the gain of SeqIK's null-space joint-limit avoidance (`IkSolver::set_joint_centering`;
+    /// 0, the default, is the paper's plain step).
+    pub fn set_joint_centering(&mut self, gain: f64) {
+        self.solver.set_joint_centering(gain);
+        if let Some(w) = &mut self.whole_body {
+            w.solver.set_joint_centering(gain);
+        }
     }
 
     /// Sets SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK; 0 counts as 1).

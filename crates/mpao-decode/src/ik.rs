@@ -107,6 +107,11 @@ pub struct IkSolver<'a> {
     inverse_weights: Vec<f64>,
     /// Per joint, the interval it is kept in: the chain's limits unless narrowed for one solve.
     bounds: Vec<(f64, f64)>,
+    /// Gain of the null-space step toward the middle of each joint's interval (0: the plain
+    /// step, the paper's).
+    centering: f64,
+    /// The null-space step's joint motion of the current iteration.
+    null_step: Vec<f64>,
 }
 
 /// Outcome of one attempt from one seed.
@@ -134,6 +139,8 @@ impl<'a> IkSolver<'a> {
             pinned: vec![false; n],
             inverse_weights: vec![1.0; n],
             bounds: chain.joints().iter().map(|j| (j.lower, j.upper)).collect(),
+            centering: 0.0,
+            null_step: vec![0.0; n],
         }
     }
 
@@ -150,6 +157,21 @@ impl<'a> IkSolver<'a> {
                 1.0
             };
         }
+    }
+
+    /// Adds a secondary task to every step: joint-limit avoidance in the null space of the pose
+    /// error's Jacobian (Liégeois' gradient projection). Each step also moves every free joint
+    /// `gain · (mid − q) / half-range` toward the middle of its interval (scaled by its inverse
+    /// weight, by `1/μ` while the damping is high and down with the pose error below 0.05),
+    /// projected so that it leaves the step's
+    /// effect on the pose error as it was: the pose error stays the primary task. `0` (the
+    /// default) is the plain step, bit for bit; negative or non-finite gains count as `0`.
+    pub fn set_joint_centering(&mut self, gain: f64) {
+        self.centering = if gain.is_finite() && gain > 0.0 {
+            gain
+        } else {
+            0.0
+        };
     }
 
     /// Keeps joint `i` within `lo..=hi` (intersected with its limits) until
@@ -297,6 +319,29 @@ impl<'a> IkSolver<'a> {
         )
     }
 
+    /// The error the damped step solves for: `e` itself, or with joint centering `e − J z`
+    /// for this iteration's centring motion `z` (left in `null_step`), so that the step
+    /// `Jᵀy + z` changes the pose as the plain step would (`J·Δq = e − λy` either way).
+    fn centred_error(&mut self, e: &Vector6<f64>, mu: f64) -> Vector6<f64> {
+        if self.centering == 0.0 {
+            return *e;
+        }
+        // The centring fades with the pose error (fully on beyond 5 cm ≙ 0.05 rad) and while the
+        // damping is high, so that it never holds the iteration off the target.
+        let gain = self.centering * mu.recip().min(1.0) * (e.norm() / 0.05).min(1.0);
+        let mut jz = Vector6::zeros();
+        for (i, &(lower, upper)) in self.bounds.iter().enumerate() {
+            let half = 0.5 * (upper - lower);
+            self.null_step[i] = if self.pinned[i] || !(half.is_finite() && half > 0.0) {
+                0.0
+            } else {
+                -gain * self.inverse_weights[i] * (self.q[i] - 0.5 * (upper + lower)) / half
+            };
+            jz += self.data.jacobian().column(i) * self.null_step[i];
+        }
+        e - jz
+    }
+
     /// One LM run from `self.q`; leaves the last accepted iterate in `self.q`.
     fn attempt(&mut self, target: &Pose) -> Attempt {
         let p = self.params;
@@ -324,12 +369,13 @@ impl<'a> IkSolver<'a> {
             let mut any_pinned = false;
             // Solve, pin joints the step pushes past a limit, re-solve once without them.
             for pass in 0..2 {
+                let e_step = self.centred_error(&e, mu);
                 let Some(y) = solve_damped(
                     self.data.jacobian(),
                     &self.pinned,
                     &self.inverse_weights,
                     lambda,
-                    &e,
+                    &e_step,
                 ) else {
                     // Not positive definite: treat as a rejected step (more damping next time).
                     stalled_singular = true;
@@ -340,6 +386,9 @@ impl<'a> IkSolver<'a> {
                 for (i, &(lower, upper)) in self.bounds.iter().enumerate() {
                     let dq = if self.pinned[i] {
                         0.0
+                    } else if self.centering > 0.0 {
+                        self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
+                            + self.null_step[i]
                     } else {
                         self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
                     };

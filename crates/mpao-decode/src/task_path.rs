@@ -100,6 +100,21 @@ impl TaskPath {
         }
     }
 
+    /// The same path with the grasp turned half a turn about its approach axis (the TCP's own
+    /// z): every pose `pose_at(s)` becomes `pose_at(s) · Rz(π)`. A hand whose fingers are the same
+    /// under that turn (the Panda's) can follow either.
+    pub fn with_grasp_turned(&self) -> Self {
+        let turn = Pose::from_parts(
+            Translation3::identity(),
+            Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+        );
+        let mut turned = self.clone();
+        match &mut turned {
+            Self::Line { start, .. } | Self::Arc { start, .. } => *start *= turn,
+        }
+        turned
+    }
+
     /// Deviation of `pose` from the closest point of the path (parameter clamped to [0, end]).
     ///
     /// "Closest" is in SE(3) with 1 m weighted like 1 rad (the paper's tolerances are 0.01 m and
@@ -300,5 +315,30 @@ mod tests {
         assert!((a.translation - b.translation).abs() < 1e-12);
         assert!((a.rotation - b.rotation).abs() < 1e-12);
         assert!((a.parameter - b.parameter).abs() < 1e-12);
+    }
+    #[test]
+    fn a_turned_grasp_keeps_the_positions_and_turns_the_hand_half_a_turn() {
+        let start = Pose::from_parts(
+            Translation3::new(0.7, 0.1, 0.8),
+            Rotation3::from_axis_angle(&Vector3::y_axis(), 1.2),
+        );
+        let path = TaskPath::Arc {
+            start,
+            axis_point: Vector3::new(0.9, -0.3, 0.0),
+            axis_direction: Vector3::z_axis(),
+            angle: 1.5,
+        };
+        let turned = path.with_grasp_turned();
+        for s in [0.0, 0.4, 1.5] {
+            let (a, b) = (path.pose_at(s), turned.pose_at(s));
+            assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
+            let relative = a.rotation.inverse() * b.rotation;
+            let expected = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+            assert!((relative.matrix() - expected.matrix()).norm() < 1e-12);
+            // On the turned path itself the turned pose deviates by nothing; from the original
+            // by the half turn.
+            assert!(turned.deviation(&b).rotation < 1e-9);
+            assert!((path.deviation(&b).rotation - std::f64::consts::PI).abs() < 1e-6);
+        }
     }
 }

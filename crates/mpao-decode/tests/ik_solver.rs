@@ -129,3 +129,54 @@ fn same_rng_seed_gives_the_same_cold_solution() {
     };
     assert_eq!(solve(), solve());
 }
+
+/// Σ ((q − mid) / half-range)² over the joints: 0 at the middle of every range, 7 at the limits.
+fn limit_cost(chain: &mpao_robot::SerialChain, q: &[f64]) -> f64 {
+    chain
+        .joints()
+        .iter()
+        .zip(q)
+        .map(|(j, v)| {
+            let half = 0.5 * (j.upper - j.lower);
+            ((v - 0.5 * (j.upper + j.lower)) / half).powi(2)
+        })
+        .sum()
+}
+
+#[test]
+fn joint_centering_keeps_the_pose_primary_and_moves_the_redundancy_toward_the_middle() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let mut plain = IkSolver::new(&chain, IkParams::default());
+    let mut centred = IkSolver::new(&chain, IkParams::default());
+    centred.set_joint_centering(0.2);
+    let mut zero = IkSolver::new(&chain, IkParams::default());
+    zero.set_joint_centering(0.0);
+    let mut data = KinematicsData::new(&chain);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut both, mut lower) = (0, 0);
+    for _ in 0..200 {
+        // A seed near the limits, a target a few centimetres from the seed's own pose: the
+        // plain step stays near the seed's joints, the centred one drifts inward.
+        let seed = common::random_config(&chain, &mut rng);
+        chain.forward_kinematics(&mut data, &seed);
+        let target = Translation3::new(0.03, -0.02, 0.02) * *data.tip();
+        let a = plain.solve(&target, &seed, &mut rng);
+        let b = centred.solve(&target, &seed, &mut rng);
+        let c = zero.solve(&target, &seed, &mut rng);
+        // Gain 0 is the plain step, bit for bit.
+        assert_eq!(c, a);
+        assert_eq!(zero.solution(), plain.solution());
+        if a.converged() && b.converged() {
+            both += 1;
+            assert!(chain.within_limits(centred.solution()));
+            chain.forward_kinematics(&mut data, centred.solution());
+            let dp = (data.tip().translation.vector - target.translation.vector).norm();
+            assert!(dp <= 1e-5, "{dp:e}");
+            if limit_cost(&chain, centred.solution()) < limit_cost(&chain, plain.solution()) {
+                lower += 1;
+            }
+        }
+    }
+    assert!(both >= 150, "{both}/200 converged both ways");
+    assert!(lower * 10 >= both * 9, "centred nearer the middle in {lower}/{both}");
+}

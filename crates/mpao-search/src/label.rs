@@ -221,6 +221,8 @@ pub struct ObjectLabeler<'a> {
     pub whole_body: Option<&'a SerialChain>,
     /// What the base is checked as.
     pub base_model: BaseModel,
+    /// Gain of SeqIK's null-space joint-limit avoidance (0: the paper's plain IK step).
+    pub joint_centering: f64,
 }
 
 impl<'a> ObjectLabeler<'a> {
@@ -246,6 +248,7 @@ impl<'a> ObjectLabeler<'a> {
             base_obstacles: &[],
             whole_body: None,
             base_model: BaseModel::Column,
+            joint_centering: 0.0,
         }
     }
 
@@ -262,6 +265,7 @@ impl<'a> ObjectLabeler<'a> {
         checker.add_base_obstacles(self.base_obstacles);
         checker.set_whole_body(self.whole_body);
         checker.set_base_model(self.base_model);
+        checker.set_joint_centering(self.joint_centering);
         checker
     }
 

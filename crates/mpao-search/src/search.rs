@@ -147,15 +147,18 @@ pub struct Decoding<'a> {
     pub whole_body: Option<&'a SerialChain>,
     /// The base as a column or not at all.
     pub base_model: BaseModel,
+    /// Gain of SeqIK's null-space joint-limit avoidance (0: the paper's plain IK step).
+    pub joint_centering: f64,
 }
 
 impl Decoding<'_> {
-    /// The default decoder (`substeps` per interval, fixed base, the column).
+    /// The default decoder (`substeps` per interval, fixed base, the column, the plain IK step).
     pub fn fixed(substeps: usize) -> Self {
         Self {
             substeps,
             whole_body: None,
             base_model: BaseModel::Column,
+            joint_centering: 0.0,
         }
     }
 }
@@ -189,6 +192,7 @@ pub fn search_split(
                     labeler.substeps = decoding.substeps;
                     labeler.whole_body = decoding.whole_body;
                     labeler.base_model = decoding.base_model;
+                    labeler.joint_centering = decoding.joint_centering;
                     let (found, tries) = labeler.first_feasible(order);
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);

@@ -35,6 +35,10 @@ pub struct LadderArgs {
     /// Base placements: Θ's grid, or `fine` (Θ's cells and the ones halfway between, 5 cm).
     #[arg(long, default_value = "theta")]
     bases: String,
+    /// Grasps tried at each base: as the object states it, or both it and the grasp turned half
+    /// a turn about the approach axis (the Panda's fingers are the same under that turn).
+    #[arg(long, default_value = "both")]
+    grasps: String,
     /// Rungs per interval between waypoints (3: one per SeqIK state).
     #[arg(long, default_value_t = LadderSettings::default().substeps, value_parser = super::count_in(1, 12))]
     substeps: usize,
@@ -65,6 +69,11 @@ fn settings(a: &LadderArgs) -> Result<LadderSettings> {
     if a.base_motion != super::BaseMotionArg::Fixed {
         bail!("--base-motion {:?}: the ladder plans with the base fixed during the motion; use --base-model floating for the arm without a base body", a.base_motion);
     }
+    let grasp_symmetry = match a.grasps.as_str() {
+        "stated" => false,
+        "both" => true,
+        other => bail!("--grasps {other:?}: expected stated or both"),
+    };
     let Some(bases) = BaseGrid::parse(&a.bases) else {
         bail!("--bases {:?}: expected theta or fine", a.bases);
     };
@@ -76,6 +85,7 @@ fn settings(a: &LadderArgs) -> Result<LadderSettings> {
         max_vertices: a.max_vertices,
         bases,
         base_model: a.base_model.model(),
+        grasp_symmetry,
         budget: Duration::from_secs_f64(a.budget),
         ..LadderSettings::default()
     })
@@ -120,13 +130,14 @@ pub fn run(a: LadderArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "ladder: {} rungs per path ({} per waypoint interval), redundancy swept at {} values × {} seeds, ≤ {} vertices per rung, bases {}, base {}, budget {} s per object\n",
+        "ladder: {} rungs per path ({} per waypoint interval), redundancy swept at {} values × {} seeds, ≤ {} vertices per rung, bases {}, grasps {}, base {}, budget {} s per object\n",
         results.first().map_or(0, |r| r.rungs),
         settings.substeps,
         settings.redundancy_steps,
         settings.sweep_attempts,
         settings.max_vertices,
         a.bases,
+        a.grasps,
         settings.base_model.as_str(),
         a.budget
     );

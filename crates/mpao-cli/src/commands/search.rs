@@ -77,6 +77,9 @@ pub struct SearchArgs {
     /// What the base is checked as: the column, or nothing (floating).
     #[arg(long, value_enum, default_value_t)]
     base_model: super::BaseModelArg,
+    /// Gain of a null-space joint-limit avoidance in SeqIK's IK steps (0: the paper's plain step).
+    #[arg(long, default_value_t = 0.0, value_parser = super::finite_in(0.0, 1.0))]
+    seqik_joint_centering: f64,
     #[command(flatten)]
     robot: RobotDirArg,
 }
@@ -235,6 +238,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         substeps: a.seqik_substeps,
         whole_body: whole_body.as_ref(),
         base_model: a.base_model.model(),
+        joint_centering: a.seqik_joint_centering,
     };
     let results = search_split(
         chain,

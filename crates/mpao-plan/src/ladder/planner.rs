@@ -66,6 +66,9 @@ pub struct LadderSettings {
     pub bases: BaseGrid,
     /// What the base is checked as.
     pub base_model: BaseModel,
+    /// Whether each base is also tried with the grasp turned half a turn about the approach axis
+    /// (the Panda's fingers are the same under that turn).
+    pub grasp_symmetry: bool,
     /// Wall-clock budget per object.
     #[serde(serialize_with = "seconds")]
     pub budget: Duration,
@@ -88,6 +91,7 @@ impl Default for LadderSettings {
             distinct: 0.005,
             bases: BaseGrid::Theta,
             base_model: BaseModel::Column,
+            grasp_symmetry: true,
             budget: Duration::from_secs(20),
         }
     }
@@ -148,6 +152,8 @@ pub struct LadderResult {
     pub bases_tried: usize,
     /// Whether the budget cut the object short.
     pub budget_exhausted: bool,
+    /// Whether the plan grasps the handle turned half a turn about the approach axis.
+    pub grasp_turned: bool,
     /// The plan's base (its `arm` is the plan's first state).
     pub base: Option<Candidate>,
     /// The plan, row-major, one state per rung.
@@ -390,8 +396,86 @@ fn seqik_verdicts(
         .collect()
 }
 
+/// The world an object's ladder is checked in.
+struct ObjectWorld<'a> {
+    chain: &'a SerialChain,
+    model: &'a SphereModel,
+    collider: &'a SceneCollider,
+    scene: &'a Scene,
+    object: &'a ArticulatedObject,
+}
+
+impl<'a> ObjectWorld<'a> {
+    /// A checker of this object with the base checked as `base_model`, the grasp as stated or
+    /// turned.
+    fn checker(&self, base_model: BaseModel, grasp_turned: bool) -> FeasibilityChecker<'a> {
+        let mut checker = FeasibilityChecker::new(
+            self.chain,
+            self.model,
+            self.collider,
+            self.scene,
+            self.object,
+            PlanTolerances::default(),
+        );
+        checker.set_base_model(base_model);
+        checker.set_grasp_turned(grasp_turned);
+        checker
+    }
+}
+
+/// A found path judged from `candidate`'s base: the plan's base (its arm the first state), the
+/// trajectory and the judge's deviations, or `None` when the judge refuses it.
+fn judged(
+    world: &ObjectWorld<'_>,
+    settings: &LadderSettings,
+    grasp_turned: bool,
+    candidate: &Candidate,
+    path: &[Vec<f64>],
+) -> Option<(Candidate, Vec<f64>, f64, f64)> {
+    let flat: Vec<f64> = path.iter().flatten().copied().collect();
+    let mut judge = world.checker(settings.base_model, grasp_turned);
+    judge.set_exhaustive(true);
+    let plan = Candidate {
+        arm: path[0].clone(),
+        ..candidate.clone()
+    };
+    let verdict = judge.check_trajectory(&plan, &flat);
+    let evaluation = verdict.evaluation.filter(|_| verdict.is_feasible())?;
+    Some((
+        plan,
+        flat,
+        evaluation.max_translation_deviation,
+        evaluation.max_rotation_deviation,
+    ))
+}
+
+/// A result with nothing found yet.
+fn empty_result(object: &ArticulatedObject, rungs: usize) -> LadderResult {
+    LadderResult {
+        object: object.id.clone(),
+        articulation: object.articulation,
+        solved: false,
+        seconds: 0.0,
+        failure: None,
+        furthest_rung: 0,
+        rungs,
+        bases_tried: 0,
+        budget_exhausted: false,
+        grasp_turned: false,
+        base: None,
+        trajectory: Vec::new(),
+        joint_motion_rad: None,
+        max_translation_deviation_m: None,
+        max_rotation_deviation_rad: None,
+        seqik_at_base: Vec::new(),
+        vertices: 0,
+        edges_tested: 0,
+    }
+}
+
 /// Plans `object` of `scene` (whose static boxes built `collider`) with the ladder, trying the
-/// base placements of `settings.bases` in the order Θ's `order` gives their cells.
+/// base placements of `settings.bases` in the order Θ's `order` gives their cells, at each the
+/// grasp as stated and then (with `settings.grasp_symmetry`) turned half a turn.
 #[allow(clippy::too_many_arguments)]
 pub fn plan_object(
     chain: &SerialChain,
@@ -405,115 +489,86 @@ pub fn plan_object(
 ) -> LadderResult {
     let start = Instant::now();
     let deadline = start + settings.budget;
-    let mut checker = FeasibilityChecker::new(
+    let world = ObjectWorld {
         chain,
         model,
         collider,
         scene,
         object,
-        PlanTolerances::default(),
-    );
-    checker.set_base_model(settings.base_model);
+    };
+    let grasps: &[bool] = if settings.grasp_symmetry {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    let mut checkers: Vec<FeasibilityChecker<'_>> = grasps
+        .iter()
+        .map(|&turned| world.checker(settings.base_model, turned))
+        .collect();
     let mut solver = IkSolver::new(chain, IkParams::default());
     let sweep = RedundancySweep::for_chain(chain, settings.redundancy_steps);
     let reach = reach_bound(chain);
-    let rungs = (checker.scene_waypoints().len() - 1) * settings.substeps.max(1) + 1;
-    let mut result = LadderResult {
-        object: object.id.clone(),
-        articulation: object.articulation,
-        solved: false,
-        seconds: 0.0,
-        failure: None,
-        furthest_rung: 0,
-        rungs,
-        bases_tried: 0,
-        budget_exhausted: false,
-        base: None,
-        trajectory: Vec::new(),
-        joint_motion_rad: None,
-        max_translation_deviation_m: None,
-        max_rotation_deviation_rad: None,
-        seqik_at_base: Vec::new(),
-        vertices: 0,
-        edges_tested: 0,
-    };
+    let rungs = (checkers[0].scene_waypoints().len() - 1) * settings.substeps.max(1) + 1;
+    let mut result = empty_result(object, rungs);
     let (mut free_bases, mut worst) = (0usize, None::<Stall>);
-    for (b, candidate) in base_placements(object, theta, order, settings.bases)
-        .into_iter()
-        .enumerate()
-    {
-        if Instant::now() >= deadline {
-            result.budget_exhausted = true;
-            break;
-        }
-        if !checker.prepare_configuration_checks(&candidate) {
-            continue;
-        }
-        free_bases += 1;
-        if waypoint_out_of_reach(&reach, checker.scene_waypoints(), &candidate) {
-            continue;
-        }
-        result.bases_tried += 1;
-        let mut ladder = BaseLadder {
-            checker: &mut checker,
-            solver: &mut solver,
-            sweep: sweep.as_ref(),
-            settings,
-            rng: ChaCha8Rng::seed_from_u64(seed_of(&object.id, b)),
-            vertices: 0,
-            edges_tested: 0,
-        };
-        let outcome = ladder.run(&candidate, &theta.arms, deadline);
-        result.vertices += ladder.vertices;
-        result.edges_tested += ladder.edges_tested;
-        match outcome {
-            Ok((path, cost)) => {
-                let flat: Vec<f64> = path.iter().flatten().copied().collect();
-                let mut judge_checker = FeasibilityChecker::new(
-                    chain,
-                    model,
-                    collider,
-                    scene,
-                    object,
-                    PlanTolerances::default(),
-                );
-                judge_checker.set_base_model(settings.base_model);
-                judge_checker.set_exhaustive(true);
-                let plan = Candidate {
-                    arm: path[0].clone(),
-                    ..candidate.clone()
-                };
-                let verdict = judge_checker.check_trajectory(&plan, &flat);
-                if !verdict.is_feasible() {
-                    // The edges passed the metric's own checks; a judge that disagrees is a bug,
-                    // reported as the chord failure it is rather than hidden.
-                    worst = worst.max_by_rung(Stall {
+    let bases = base_placements(object, theta, order, settings.bases);
+    'bases: for (b, candidate) in bases.iter().enumerate() {
+        for (g, checker) in checkers.iter_mut().enumerate() {
+            if Instant::now() >= deadline {
+                result.budget_exhausted = true;
+                break 'bases;
+            }
+            if !checker.prepare_configuration_checks(candidate) {
+                continue;
+            }
+            free_bases += 1;
+            if waypoint_out_of_reach(&reach, checker.scene_waypoints(), candidate) {
+                continue;
+            }
+            result.bases_tried += 1;
+            let mut ladder = BaseLadder {
+                checker,
+                solver: &mut solver,
+                sweep: sweep.as_ref(),
+                settings,
+                rng: ChaCha8Rng::seed_from_u64(seed_of(&object.id, 2 * b + g)),
+                vertices: 0,
+                edges_tested: 0,
+            };
+            let outcome = ladder.run(candidate, &theta.arms, deadline);
+            result.vertices += ladder.vertices;
+            result.edges_tested += ladder.edges_tested;
+            let stall = match outcome {
+                Ok((path, cost)) => match judged(&world, settings, grasps[g], candidate, &path) {
+                    Some((plan, flat, translation, rotation)) => {
+                        result.solved = true;
+                        result.grasp_turned = grasps[g];
+                        result.joint_motion_rad = Some(cost);
+                        result.max_translation_deviation_m = Some(translation);
+                        result.max_rotation_deviation_rad = Some(rotation);
+                        result.trajectory = flat;
+                        result.base = Some(plan);
+                        break 'bases;
+                    }
+                    // The edges passed the metric's own checks; a judge that disagrees is a
+                    // bug, counted as the chord failure it is rather than hidden.
+                    None => Stall {
                         rung: rungs - 1,
                         failure: LadderFailure::Chord,
-                    });
-                    continue;
-                }
-                let evaluation = verdict
-                    .evaluation
-                    .expect("a checked trajectory is measured");
-                result.solved = true;
-                result.furthest_rung = rungs - 1;
-                result.joint_motion_rad = Some(cost);
-                result.max_translation_deviation_m = Some(evaluation.max_translation_deviation);
-                result.max_rotation_deviation_rad = Some(evaluation.max_rotation_deviation);
-                result.seqik_at_base = seqik_verdicts(&mut checker, &candidate, &theta.arms);
-                result.trajectory = flat;
-                result.base = Some(plan);
-                result.seconds = start.elapsed().as_secs_f64();
-                return result;
-            }
-            Err(stall) => {
-                if stall.failure == LadderFailure::Budget {
-                    result.budget_exhausted = true;
-                }
-                worst = worst.max_by_rung(stall);
-            }
+                    },
+                },
+                Err(stall) => stall,
+            };
+            result.budget_exhausted |= stall.failure == LadderFailure::Budget;
+            worst = worst.max_by_rung(stall);
         }
+    }
+    if let Some(base) = &result.base {
+        // SeqIK as full search runs it (the grasp as stated) from Θ's arms at the plan's base.
+        result.furthest_rung = rungs - 1;
+        result.seqik_at_base = seqik_verdicts(&mut checkers[0], base, &theta.arms);
+        result.seconds = start.elapsed().as_secs_f64();
+        return result;
     }
     result.furthest_rung = worst.as_ref().map_or(0, |s| s.rung);
     result.failure = Some(if result.budget_exhausted {
