@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Cross-check of mpao against the Descartes ladder-graph planner of Tesseract (tesseract_robotics).
+"""Cross-check of mpao's planners against the Descartes ladder-graph planner of Tesseract (tesseract_robotics).
 
 On the free-space drawer and door problems that `mpao baseline crosscheck --export` writes (only
 the task constraint: no scene, no base column, no collision checks of any kind), this samples each
@@ -34,8 +34,14 @@ Each result (the N rung configurations) is measured with mpao's metric reimpleme
 closest-point rule, last state within 0.01 m / 0.01 rad of the goal pose), FK by pinocchio on
 example-robot-data's Panda (independent of both mpao and Tesseract; the script checks that
 Tesseract's panda_hand_tcp agrees with pinocchio's at every start and goal). Then it runs
-`mpao baseline crosscheck --problems ... --json` for mpao's constrained planner (both variants)
-on the same file, and writes RESULTS_DIR/results.json and the markdown report.
+`mpao baseline crosscheck --problems ... --json` on the same file for mpao's constrained planner
+(both variants, `--variant projected|tangent-bundle`) and for mpao's own ladder-graph planner
+(`--planner ladder`: rung 0 the problem's start configuration, as with Descartes; rungs on the
+task path, IK vertices spread over the redundancy, every chord tested against the metric, the
+cheapest joint motion; its resolution is the JSON's "ladder_settings"), one run each at
+`--mpao-budget`, and writes RESULTS_DIR/results.json and the markdown report. mpao's JSON holds
+no joint paths, so mpao's rows (constrained and ladder alike) are mpao's own figures, measured by
+its PlanChecker with the same metric, not re-measured here.
 
 Setup (once):  python3 -m venv .venv-descartes
                .venv-descartes/bin/pip install tesseract-robotics pin example-robot-data numpy
@@ -45,6 +51,10 @@ Build mpao:    cargo build --release -p mpao-cli
 Run:           .venv-descartes/bin/python tools/descartes_crosscheck.py --count 6 --poses 28,56 --runs 3
                (exports the problems with target/release/mpao first unless --problems is given;
                writes docs/results/descartes_crosscheck/{problems,results}.json and results.md)
+               .venv-descartes/bin/python tools/descartes_crosscheck.py \
+                   --problems docs/results/descartes_crosscheck/xc_4_problems/problems.json --poses 28,56 --runs 3 \
+                   --results-dir docs/results/descartes_crosscheck/xc_4_problems
+               (four problems; each run's command, joint1_resolution_* included, heads its results.md)
 """
 import argparse
 import json
@@ -54,6 +64,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 import xml.etree.ElementTree as ET
 from importlib import metadata
@@ -96,7 +107,12 @@ from crosscheck_metric import (  # noqa: E402  (the metric shared with tools/omp
 )
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-MPAO_VARIANTS = ["projected", "tangent-bundle"]
+# mpao's planners: key (row "mpao KEY", results.json "mpao"[KEY]) -> `mpao baseline crosscheck` arguments.
+MPAO_PLANNERS = {
+    "projected": ["--variant", "projected"],
+    "tangent-bundle": ["--variant", "tangent-bundle"],
+    "ladder": ["--planner", "ladder"],
+}
 NAMESPACE = "DescartesMotionPlannerTask"
 BASE, TIP, SHOULDER = "panda_link0", "panda_hand_tcp", "panda_link1"
 # --ik choices: the plugin name in the generated YAML and a label for the report.
@@ -351,8 +367,9 @@ def write_markdown(path, results):
     planners = results["planners"]
     problems = results["problems"]
     cfg = results["descartes"]
+    ladder = results["mpao"].get("ladder")
     lines = [
-        "# Descartes cross-check of the constrained planner",
+        "# Descartes cross-check of the constrained " + ("and ladder planners" if ladder else "planner"),
         "",
         "Free-space drawer and door problems (`mpao baseline crosscheck --export`): a Panda at the origin,",
         "only the task constraint — no scene, no base column, no collision checks of any kind. Descartes",
@@ -376,8 +393,26 @@ def write_markdown(path, results):
     ]
     if results["mpao"]:
         lines.append(
-            "mpao's rows are `mpao baseline crosscheck` (its constrained RRT-Connect on the task manifold, "
-            f"{results['mpao_budget_s']:g} s budget, one run, measured by its own `PlanChecker`)."
+            "mpao's rows are `mpao baseline crosscheck` (its constrained RRT-Connect on the task manifold"
+            + (" and, `mpao ladder`, its own ladder-graph planner" if ladder else "")
+            + f"; {results['mpao_budget_s']:g} s budget, one run, measured by its own `PlanChecker` with the"
+            " same metric: mpao's JSON holds no joint paths to re-measure)."
+        )
+    if ladder:
+        s = ladder["ladder_settings"]
+        lines += textwrap.wrap(
+            "mpao's ladder (`--planner ladder`) is a ladder graph like Descartes': rung 0 is the problem's start "
+            "configuration (fixed), then the poses of mpao's waypoints on the task path (evenly spaced in its "
+            f"parameter) with {s['substeps'] - 1} more on the screw motion between each pair, one state per rung "
+            "(its path poses), the last the goal pose. A rung's vertices are SeqIK's state from the start, IK "
+            "warm-started from each vertex reached on the rung before (free, and with the redundancy joint "
+            f"panda_joint7 locked {s['shift']:g} rad either side) and, every {s['sweep_every']} rungs, IK from "
+            f"random seeds with panda_joint7 locked at {s['redundancy_steps']} values over its range "
+            f"({s['sweep_attempts']} seeds each), up to {s['max_vertices']} vertices per rung besides SeqIK's. "
+            f"An edge moves no joint more than {s['max_chord']:g} rad, costs the joint distance and passes only if "
+            "its chord, densified as the metric does, stays within the metric's tolerances of the task path "
+            "(tested lazily, cheapest first); the search returns the cheapest path.",
+            width=100,
         )
     lines += [
         f"Descartes is deterministic; its time is the mean wall-clock time of `planner.solve` over {results['runs']}",
@@ -467,7 +502,9 @@ def write_markdown(path, results):
         "",
         "- Descartes checks nothing between rungs: its edges are valid whatever their length, so a path",
         "  that switches between IK branches (a large step) is returned as a solution and fails mpao's",
-        "  metric only after densification. mpao's planners check the constraint along every edge.",
+        "  metric only after densification. mpao's planners check the constraint along every edge"
+        + (" (the\n  ladder every chord between rungs), so a path they return passes the metric by construction."
+           if ladder else "."),
         "- Tesseract's Descartes sampler seeds the IK with the same fixed configuration for every pose and",
         "  keeps what the solver returns: with KDL that is one solution per joint-1 sample (ROPInvKin) or",
         "  per rung (plain KDL), not every branch of the 7-DOF arm's self-motion. From the zero seed KDL",
@@ -484,7 +521,8 @@ def write_markdown(path, results):
         "- The thread count of descartes_light's graph building is not exposed by these bindings; the CPU",
         "  column (process CPU time during `solve`) shows how much of the machine it used. Descartes' time",
         "  grows with poses × joint-1 samples (one KDL solve each); mpao's constrained planner plans the",
-        "  same problems in milliseconds, so compare success and deviation first.",
+        "  same problems in milliseconds" + (", its ladder in tens of milliseconds" if ladder else "")
+        + ", so compare success and deviation first.",
         f"- Tesseract's `{TIP}` (from mpao's URDF) agrees with pinocchio's (example-robot-data) to "
         f"{results['tcp_agreement']:.1e} m/rad at every start and goal.",
         "",
@@ -643,15 +681,16 @@ def main() -> int:
 
     mpao_runs, mpao_meta = {}, {}
     if not args.no_mpao:
-        for variant in MPAO_VARIANTS:
+        for key, planner_args in MPAO_PLANNERS.items():
             cmd = [str(args.mpao), "baseline", "crosscheck", "--problems", str(problems_path), "--budget",
-                   str(args.mpao_budget), "--runs", "1", "--variant", variant, "--json"]
+                   str(args.mpao_budget), "--runs", "1", *planner_args, "--json"]
             out = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
-            mpao_meta[variant] = {k: v for k, v in out.items() if k != "results"}
+            mpao_meta[key] = {k: v for k, v in out.items() if k != "results"}
+            # mpao's own figures (its PlanChecker, the same metric): its JSON has no joint path to re-measure.
             for r in out["results"]:
                 r["max_rung_step"] = None
-                mpao_runs.setdefault(f"mpao {variant}", {}).setdefault(r["problem"], []).append(r)
-                print(f"{r['problem']} mpao/{variant}: success={r['success']} t={r['seconds']:.4f}s",
+                mpao_runs.setdefault(f"mpao {key}", {}).setdefault(r["problem"], []).append(r)
+                print(f"{r['problem']} mpao/{key}: success={r['success']} t={r['seconds']:.4f}s",
                       file=sys.stderr, flush=True)
 
     planners = dict(descartes)

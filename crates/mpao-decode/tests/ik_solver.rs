@@ -178,5 +178,8 @@ fn joint_centering_keeps_the_pose_primary_and_moves_the_redundancy_toward_the_mi
         }
     }
     assert!(both >= 150, "{both}/200 converged both ways");
-    assert!(lower * 10 >= both * 9, "centred nearer the middle in {lower}/{both}");
+    assert!(
+        lower * 10 >= both * 9,
+        "centred nearer the middle in {lower}/{both}"
+    );
 }

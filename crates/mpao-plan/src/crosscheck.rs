@@ -576,10 +576,59 @@ pub fn run_problem(
         begin + budget,
     );
     let seconds = begin.elapsed().as_secs_f64();
+    let dof = chain.dof();
+    let states = found.map(|states| {
+        states
+            .into_iter()
+            .map(|mut x| {
+                x.truncate(dof);
+                x
+            })
+            .collect()
+    });
+    measured(chain, problem, run, seconds, states)
+}
+
+/// Plans `problem` in free space with the ladder (`crate::ladder::free_space`) from its start
+/// configuration within `budget`, measured with the metric as [`run_problem`]'s paths are.
+pub fn run_ladder_problem(
+    chain: &SerialChain,
+    problem: &PreparedProblem,
+    settings: &crate::ladder::LadderSettings,
+    budget: Duration,
+    run: usize,
+) -> CrosscheckOutcome {
+    let dof = chain.dof();
+    let seed = problem
+        .name
+        .bytes()
+        .fold(13u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b)))
+        .wrapping_add(run as u64 * 7919);
+    let begin = Instant::now();
+    let found = crate::ladder::free_space::plan_free_space(
+        chain,
+        &problem.path,
+        &problem.start[..dof],
+        settings,
+        seed,
+        begin + budget,
+    );
+    let seconds = begin.elapsed().as_secs_f64();
+    measured(chain, problem, run, seconds, found.ok())
+}
+
+/// The outcome of a planner's joint path (`None`: no path) measured with the metric in free space.
+fn measured(
+    chain: &SerialChain,
+    problem: &PreparedProblem,
+    run: usize,
+    seconds: f64,
+    states: Option<Vec<Vec<f64>>>,
+) -> CrosscheckOutcome {
     let mut outcome = CrosscheckOutcome {
         problem: problem.name.clone(),
         run,
-        planned: found.is_some(),
+        planned: states.is_some(),
         success: false,
         max_translation_deviation: None,
         max_rotation_deviation: None,
@@ -589,12 +638,8 @@ pub fn run_problem(
         densified_states: 0,
         seconds,
     };
-    if let Some(states) = found {
-        let dof = chain.dof();
-        let flat: Vec<f64> = states
-            .iter()
-            .flat_map(|x| x[..dof].iter().copied())
-            .collect();
+    if let Some(states) = states {
+        let flat: Vec<f64> = states.iter().flatten().copied().collect();
         let mut checker = PlanChecker::new(chain, PlanTolerances::default());
         let eval = checker.check(
             &flat,
@@ -643,5 +688,31 @@ mod tests {
         }
         let err = bad.prepare(&chain).unwrap_err().to_string();
         assert!(err.starts_with("problems[0].path.direction"), "{err}");
+    }
+
+    /// The free-space drawers and doors are solvable (each has a start and goal on its path):
+    /// the ladder solves every one within the metric, its path one state per rung.
+    #[test]
+    fn the_ladder_solves_every_free_space_problem() {
+        let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
+        let file = CrosscheckProblems {
+            format: FORMAT.into(),
+            version: VERSION,
+            tcp_frame: mpao_robot::panda::TCP_LINK.into(),
+            joints: vec![],
+            lower: vec![],
+            upper: vec![],
+            constraint: String::new(),
+            tolerances: PlanTolerances::default(),
+            problems: builtin_problems(&chain, 6).unwrap(),
+        };
+        let settings = crate::ladder::LadderSettings::default();
+        for problem in file.prepare(&chain).unwrap() {
+            let outcome =
+                run_ladder_problem(&chain, &problem, &settings, Duration::from_secs(60), 0);
+            assert!(outcome.success, "{}: {outcome:?}", problem.name);
+            assert_eq!(outcome.path_states, 9 * settings.substeps + 1);
+            assert!(outcome.max_translation_deviation.unwrap() <= 0.01);
+        }
     }
 }

@@ -27,6 +27,7 @@ pub mod model;
 pub mod model_dir;
 pub mod options;
 pub mod ranker;
+pub mod run_setup;
 pub mod shipped;
 pub mod store;
 pub mod task_prior;

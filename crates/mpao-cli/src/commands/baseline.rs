@@ -9,7 +9,9 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
 use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
-use mpao_plan::crosscheck::{builtin_problems, run_problem, CrosscheckProblems, FORMAT, VERSION};
+use mpao_plan::crosscheck::{
+    builtin_problems, run_ladder_problem, run_problem, CrosscheckProblems, FORMAT, VERSION,
+};
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
 use mpao_search::search::{fixed_order, TargetScene};
@@ -18,7 +20,6 @@ use mpao_world::Split;
 use rayon::prelude::*;
 
 use super::progress::bar;
-use super::search::load_or_select_theta;
 
 /// `mpao baseline` subcommands.
 #[derive(Subcommand, Debug)]
@@ -54,6 +55,10 @@ pub struct CrosscheckArgs {
     /// Edge walk: projected or tangent-bundle.
     #[arg(long, default_value = "projected")]
     variant: String,
+    /// The planner: mpao's constrained RRT-Connect, or the ladder (`mpao baseline ladder`'s
+    /// planner, from the problem's start configuration, its default resolution).
+    #[arg(long, default_value = "constrained")]
+    planner: String,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -123,7 +128,7 @@ pub fn run(command: BaselineCommand) -> Result<()> {
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
     let robot = a.robot.load()?;
-    let theta = load_or_select_theta(&robot, &world, &a.world)?;
+    let theta = super::world_theta(&robot, &world, &a.world)?;
     let (chain, model) = (&robot.chain, &robot.spheres);
     let scenes: Vec<_> = world.scenes.iter().filter(|s| s.split == split).collect();
     let mut jobs: Vec<(usize, usize)> = scenes
@@ -254,18 +259,30 @@ fn crosscheck(a: CrosscheckArgs) -> Result<()> {
         ..ConstrainedSettings::default()
     };
     let budget = Duration::from_secs_f64(a.budget);
+    let ladder = match a.planner.as_str() {
+        "constrained" => None,
+        "ladder" => Some(mpao_plan::ladder::LadderSettings::default()),
+        other => bail!("--planner {other:?}: expected constrained or ladder"),
+    };
     // One problem at a time on one thread, as OMPL's runs in the script.
     let mut results = Vec::new();
     for problem in &prepared {
         for run in 0..a.runs {
-            results.push(run_problem(&chain, problem, &settings, budget, run));
+            results.push(match &ladder {
+                Some(l) => run_ladder_problem(&chain, problem, l, budget, run),
+                None => run_problem(&chain, problem, &settings, budget, run),
+            });
         }
     }
     if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
-                "planner": format!("mpao constrained RRT-Connect ({})", variant.as_str()),
+                "planner": match &ladder {
+                    Some(_) => "mpao ladder".to_string(),
+                    None => format!("mpao constrained RRT-Connect ({})", variant.as_str()),
+                },
+                "ladder_settings": ladder,
                 "variant": variant.as_str(),
                 "budget_s": a.budget,
                 "runs": a.runs,

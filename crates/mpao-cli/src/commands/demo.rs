@@ -404,8 +404,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         robot: Default::default(),
     })?;
     // Picture one returned plan: the first test object MPAO solved.
-    let theta =
-        super::search::load_or_select_theta(&mpao_check::Robot::panda()?, &world, &world_dir)?;
+    let theta = super::world_theta(&mpao_check::Robot::panda()?, &world, &world_dir)?;
     let ranker = mpao_rank::ranker::Ranker::load(&model_dir)?;
     let pictured = report
         .results

@@ -223,10 +223,7 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         super::model_base_motion(None, Some(&dir))?;
         let ranker = mpao_rank::ranker::Ranker::open(&dir)?;
         let panda = mpao_check::Robot::panda()?;
-        Some((
-            super::search::theta_for_model(&a.world, &dir, &panda)?,
-            ranker,
-        ))
+        Some((super::model_theta(&a.world, &dir, &panda)?, ranker))
     };
     let pb = bar(n as u64, "detecting");
     let start = std::time::Instant::now();

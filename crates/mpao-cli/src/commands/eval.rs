@@ -12,7 +12,6 @@ use mpao_rank::ranker::Ranker;
 use mpao_world::io::load_world;
 
 use super::progress::bar;
-use super::search::{load_or_select_theta, theta_for_model};
 
 /// Arguments of `mpao eval`.
 #[derive(Args, Debug)]
@@ -198,9 +197,9 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let robot = args.robot.load()?;
     let theta = match &model_dir {
         Some(dir) if dir.has("model.json") || dir.has(mpao_rank::store::THETA_FILE) => {
-            theta_for_model(&args.world, dir, &robot)?
+            super::model_theta(&args.world, dir, &robot)?
         }
-        _ => load_or_select_theta(&robot, &world, &args.world)?,
+        _ => super::world_theta(&robot, &world, &args.world)?,
     };
     let prior: Option<Vec<f64>> = match (&model_dir, methods.contains(&Method::NoNetwork)) {
         (Some(dir), true) => Some(dir.prior()?),

@@ -11,7 +11,6 @@ use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
 use mpao_world::io::load_world;
 
 use super::progress::bar;
-use super::search::load_or_select_theta;
 use crate::robot_arg::RobotDirArg;
 
 /// Arguments of `mpao label`.
@@ -114,7 +113,7 @@ pub fn run(args: LabelArgs) -> Result<()> {
     let robot = a.robot.load()?;
     let world = load_world(&world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
-    let theta = load_or_select_theta(&robot, &world, &world_dir)?;
+    let theta = super::world_theta(&robot, &world, &world_dir)?;
     let settings = LabelSettings {
         substeps: a.seqik_substeps,
         early_rejection: !a.no_early_rejection,

@@ -12,7 +12,6 @@ use mpao_world::io::load_world;
 use mpao_world::Split;
 
 use super::progress::bar;
-use super::search::load_or_select_theta;
 
 /// Arguments of `mpao baseline ladder`.
 #[derive(Args, Debug)]
@@ -100,7 +99,7 @@ pub fn run(a: LadderArgs) -> Result<()> {
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
     let robot = a.robot.load()?;
-    let theta = load_or_select_theta(&robot, &world, &a.world)?;
+    let theta = super::world_theta(&robot, &world, &a.world)?;
     let objects = match a.per_type {
         Some(n) => mpao_eval::sample_per_type(&world, split, n),
         None => mpao_eval::sample_per_type(&world, split, usize::MAX),

@@ -110,29 +110,48 @@ impl BaseMotionArg {
     }
 }
 
-/// The base motion a command with a model decodes with: the one the model's labels were made
-/// with; `flag`, when given, must agree (a ranking learnt for one decoder is not mixed with
-/// another). Without a model, `flag` or fixed.
+/// The base motion a command with a model decodes with (`mpao_rank::run_setup::base_motion_for`).
 pub(crate) fn model_base_motion(
     flag: Option<BaseMotionArg>,
     model: Option<&mpao_rank::model_dir::ModelDir>,
 ) -> anyhow::Result<mpao_decode::whole_body::BaseMotion> {
-    let asked = flag.map(BaseMotionArg::motion);
-    let Some(dir) = model else {
-        return Ok(asked.unwrap_or_default());
-    };
-    let trained = dir.base_motion()?;
-    match asked {
-        Some(a) if a != trained => anyhow::bail!(
-            "--base-motion {}: the model in {} was trained on labels with base motion {}; use --base-motion {} or a model trained on `mpao label --base-motion {}` labels",
-            a.as_str(),
-            dir.describe(),
-            trained.as_str(),
-            trained.as_str(),
-            a.as_str()
-        ),
-        _ => Ok(trained),
+    Ok(mpao_rank::run_setup::base_motion_for(
+        flag.map(BaseMotionArg::motion),
+        model,
+    )?)
+}
+
+/// Prints a library's notes (warnings, files written) on stderr.
+pub(crate) fn print_notes(notes: &[String]) {
+    for note in notes {
+        eprintln!("{note}");
     }
+}
+
+/// The world's Θ for `robot`, selected first (with a progress bar) when it has none
+/// (`mpao_rank::run_setup::world_theta`).
+pub(crate) fn world_theta(
+    robot: &mpao_check::Robot,
+    world: &mpao_world::World,
+    dir: &std::path::Path,
+) -> anyhow::Result<mpao_search::theta::ThetaSet> {
+    let pb = progress::bar(0, "theta select: training objects");
+    pb.set_length(mpao_search::search::THETA_SELECTION.sample_objects as u64);
+    let choice = mpao_rank::run_setup::world_theta(robot, world, dir, &|| pb.inc(1))?;
+    pb.finish_and_clear();
+    print_notes(&choice.notes);
+    Ok(choice.theta)
+}
+
+/// The Θ `model` ranks for `robot` (`mpao_rank::run_setup::model_theta`), its notes printed.
+pub(crate) fn model_theta(
+    world_dir: &std::path::Path,
+    model: &mpao_rank::model_dir::ModelDir,
+    robot: &mpao_check::Robot,
+) -> anyhow::Result<mpao_search::theta::ThetaSet> {
+    let choice = mpao_rank::run_setup::model_theta(world_dir, model, robot)?;
+    print_notes(&choice.notes);
+    Ok(choice.theta)
 }
 
 /// The whole-body chain of `robot`, when `motion` asks for one.

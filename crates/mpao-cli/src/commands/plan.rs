@@ -13,8 +13,6 @@ use mpao_render::view_files::write_view;
 use mpao_search::theta::{COLS, ROWS, SIZE};
 use mpao_world::io::load_world;
 
-use super::search::theta_for_model;
-
 /// Arguments of `mpao plan`.
 #[derive(Args, Debug)]
 pub struct PlanArgs {
@@ -148,7 +146,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
-    let theta = theta_for_model(&args.world, &model_dir, &robot)?;
+    let theta = super::model_theta(&args.world, &model_dir, &robot)?;
     let detector = args
         .detect
         .as_deref()

@@ -8,14 +8,13 @@ use clap::{Args, Subcommand};
 use mpao_check::feasibility::FeasibilityChecker;
 use mpao_check::Robot;
 use mpao_decode::plan_check::PlanTolerances;
-use mpao_rank::model_dir::ModelDir;
 use mpao_search::search::{
-    fixed_order, search_split, select_theta, success_vs_threshold, table_two, Decoding,
-    ObjectSearch, TableTwoRow, TargetScene, THETA_SELECTION,
+    fixed_order, search_split, success_vs_threshold, table_two, Decoding, ObjectSearch,
+    TableTwoRow, TargetScene, THETA_SELECTION,
 };
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
-use mpao_world::{Split, World};
+use mpao_world::Split;
 
 use super::progress::bar;
 use crate::robot_arg::RobotDirArg;
@@ -91,126 +90,19 @@ pub fn run_theta(command: ThetaCommand) -> Result<()> {
             let world = load_world(&a.world)
                 .with_context(|| format!("loading the world in {}", a.world.display()))?;
             let robot = a.robot.load()?;
-            let theta = select_and_save(&robot, &world, &a.world, a.pool, a.objects, a.seed)?;
-            println!("{}", theta.provenance);
+            let pb = bar(a.objects as u64, "theta select: training objects");
+            let choice = mpao_rank::run_setup::select_and_save(
+                &robot,
+                &world,
+                &a.world,
+                (a.pool, a.objects, a.seed),
+                &|| pb.inc(1),
+            )?;
+            pb.finish_and_clear();
+            super::print_notes(&choice.notes);
+            println!("{}", choice.theta.provenance);
             Ok(())
         }
-    }
-}
-
-fn select_and_save(
-    robot: &Robot,
-    world: &World,
-    dir: &Path,
-    pool: usize,
-    objects: usize,
-    seed: u64,
-) -> Result<ThetaSet> {
-    let training: usize = world
-        .scenes
-        .iter()
-        .filter(|s| s.split == Split::Train)
-        .map(|s| s.objects.len())
-        .sum();
-    if training == 0 {
-        bail!(
-            "{}: no training objects: Θ's arm configurations are chosen by their successes on \
-             the train split, so the world needs at least one scene with split \"train\" \
-             (or copy theta.json from the world a model was trained on)",
-            dir.display()
-        );
-    }
-    let pb = bar(objects as u64, "theta select: training objects");
-    let (theta, _) = select_theta(robot, world, pool, objects, seed, &|| pb.inc(1));
-    pb.finish_and_clear();
-    let path = ThetaSet::path_in(dir, robot);
-    theta.write(&path)?;
-    eprintln!("wrote {}", path.display());
-    Ok(theta)
-}
-
-/// Loads the world's Θ for `robot` (`DIR/theta.json` for the built-in Panda,
-/// `DIR/theta-NAME.json` for another), selecting it first (with the defaults) if the world has none.
-pub fn load_or_select_theta(robot: &Robot, world: &World, dir: &Path) -> Result<ThetaSet> {
-    let path = ThetaSet::path_in(dir, robot);
-    if !path.exists() {
-        eprintln!(
-            "{} not found: selecting Θ's arm configurations first (mpao theta select)",
-            path.display()
-        );
-        let d = THETA_SELECTION;
-        return select_and_save(robot, world, dir, d.pool, d.sample_objects, d.seed);
-    }
-    // The robot first: another robot's Θ may also have another number of joints.
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let robot_of: Option<mpao_check::RobotIdentity> =
-        serde_json::from_str::<serde_json::Value>(&text)
-            .ok()
-            .and_then(|v| serde_json::from_value(v["robot"].clone()).ok());
-    if robot_of.is_some() || !robot.is_builtin_panda() {
-        let probe = ThetaSet {
-            robot: robot_of,
-            heights: robot.file.mount_heights_m,
-            ..Default::default()
-        };
-        probe.check_robot(&path, robot)?;
-    }
-    let theta = ThetaSet::parse(&text, &path, robot.chain.dof())?;
-    theta.check_robot(&path, robot)?;
-    Ok(theta)
-}
-
-/// The Θ a model ranks: the one its directory holds (a world's own `theta.json` that differs is
-/// named in a warning, and not used). A model trained before models carried their Θ ranks the
-/// world's `theta.json`, which must then exist: a freshly selected Θ would give the network's
-/// channels other arm configurations.
-/// The model's Θ must be for `robot`: a model of one robot never plans for another.
-pub fn theta_for_model(world_dir: &Path, model_dir: &ModelDir, robot: &Robot) -> Result<ThetaSet> {
-    let dof = robot.chain.dof();
-    let world_theta_path = ThetaSet::path_in(world_dir, robot);
-    let trained_for = model_dir.robot()?;
-    if trained_for != robot.recorded_identity() {
-        let name = |r: Option<mpao_check::RobotIdentity>| {
-            r.map_or("the built-in Panda".to_string(), |r| r.to_string())
-        };
-        bail!(
-            "{} ranks Θ for {}, but the robot asked for is {} (--robot): train a model on labels made with that robot",
-            model_dir.describe(),
-            name(trained_for),
-            name(robot.recorded_identity())
-        );
-    }
-    match model_dir.theta(dof)? {
-        Some(theta) => {
-            if world_theta_path.exists() {
-                let world_theta = ThetaSet::read(&world_theta_path, dof)?;
-                if world_theta.hash() != theta.hash() {
-                    eprintln!(
-                        "warning: {} (Θ {}) is not the Θ the model ranks; using the model's, {} (Θ {})",
-                        world_theta_path.display(),
-                        world_theta.hash(),
-                        model_dir.file(mpao_rank::store::THETA_FILE).display(),
-                        theta.hash()
-                    );
-                }
-            }
-            Ok(theta)
-        }
-        None if world_theta_path.exists() => {
-            eprintln!(
-                "warning: {} records no Θ (trained before models carried it); ranking {}",
-                model_dir.describe(),
-                world_theta_path.display()
-            );
-            Ok(ThetaSet::read(&world_theta_path, dof)?)
-        }
-        None => bail!(
-            "{} records no Θ and {} has no theta.json: copy the training world's theta.json \
-             into the model directory (or the world), or retrain the model",
-            model_dir.describe(),
-            world_dir.display()
-        ),
     }
 }
 
@@ -222,7 +114,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
     let robot = a.robot.load()?;
-    let theta = load_or_select_theta(&robot, &world, &a.world)?;
+    let theta = super::world_theta(&robot, &world, &a.world)?;
     let (chain, model) = (&robot.chain, &robot.spheres);
     let order = fixed_order(a.order_seed);
     let n: usize = world

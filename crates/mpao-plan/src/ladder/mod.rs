@@ -7,18 +7,23 @@
 //!   the vertices reached;
 //! - [`graph`]: the cheapest path in joint motion through the layers, edges tested lazily.
 //!
-//! [`planner`] puts them together on one object over Θ's base placements (or a finer grid), the
-//! edge test being the metric's own per-state check of the densified chord
-//! (`FeasibilityChecker::chord_failure`) and the returned plan judged like any SeqIK+θ0 plan;
-//! [`split`] runs many objects in parallel and summarises them per type.
+//! [`base_ladder`] runs them along one task path from one base, over any world's checks
+//! ([`LadderChecks`]); [`planner`] puts them together on one object over Θ's base placements (or
+//! a finer grid, [`settings`]), the edge test being the metric's own per-state check of the
+//! densified chord (`FeasibilityChecker::chord_failure`) and the returned plan judged like any
+//! SeqIK+θ0 plan; [`split`] runs many objects in parallel and summarises them per type;
+//! [`free_space`] plans a task path with no collisions at all (the cross-check problems).
 
+pub mod base_ladder;
+pub mod free_space;
 pub mod graph;
 pub mod planner;
 pub mod rungs;
 pub mod sampler;
+pub mod settings;
 pub mod split;
 
-pub use planner::{
-    plan_object, BaseGrid, LadderFailure, LadderResult, LadderSettings, SeqIkVerdict,
-};
+pub use base_ladder::{LadderChecks, LadderFailure};
+pub use planner::{plan_object, LadderResult, SeqIkVerdict};
+pub use settings::{BaseGrid, LadderSettings};
 pub use split::{plan_objects, summarize, TypeSummaries, TypeSummary};

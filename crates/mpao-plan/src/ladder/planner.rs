@@ -4,11 +4,11 @@
 //! cheapest path in joint motion; the first base with a path gives the plan, and the same judge
 //! as SeqIK+θ0's checks it.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use mpao_check::feasibility::CandidateFailure;
 use mpao_check::{BaseModel, Candidate, FeasibilityChecker, SceneCollider, SphereModel};
-use mpao_decode::{seqik, IkParams, IkSolver, PlanFailure, PlanTolerances, SeqIkParams};
+use mpao_decode::{IkParams, IkSolver, PlanFailure, PlanTolerances};
 use mpao_robot::pose::Pose;
 use mpao_robot::SerialChain;
 use mpao_search::label::{reach_bound, waypoint_out_of_reach};
@@ -18,102 +18,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::graph::LayeredSearch;
-use super::rungs::rung_poses;
-use super::sampler::{continue_vertex, push_distinct, sample_sweep, RedundancySweep};
-
-/// Where the planner stands the base.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BaseGrid {
-    /// Θ's 704 placements (11 × 16 cells at 10 cm, four mount heights), in the search's order.
-    Theta,
-    /// Θ's placements first, then the cells halfway between them (5 cm), the same heights.
-    Fine,
-}
-
-impl BaseGrid {
-    /// Parses `theta` or `fine`.
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "theta" => Some(Self::Theta),
-            "fine" => Some(Self::Fine),
-            _ => None,
-        }
-    }
-}
-
-/// The planner's resolution and budget.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct LadderSettings {
-    /// Rungs per interval between waypoints (3: one rung per SeqIK state; more: a finer ladder).
-    pub substeps: usize,
-    /// Values the redundancy joint is locked at in a sweep.
-    pub redundancy_steps: usize,
-    /// Random IK seeds per locked value.
-    pub sweep_attempts: usize,
-    /// A sweep runs at every `sweep_every`-th rung (0: the first rung only).
-    pub sweep_every: usize,
-    /// How far continuations shift the redundancy joint either way (rad).
-    pub shift: f64,
-    /// Vertices kept per rung besides SeqIK's own states.
-    pub max_vertices: usize,
-    /// Largest single-joint move of an edge worth testing (rad).
-    pub max_chord: f64,
-    /// Vertices closer than this in every joint count as one (rad).
-    pub distinct: f64,
-    /// Base placements.
-    pub bases: BaseGrid,
-    /// What the base is checked as.
-    pub base_model: BaseModel,
-    /// Whether each base is also tried with the grasp turned half a turn about the approach axis
-    /// (the Panda's fingers are the same under that turn).
-    pub grasp_symmetry: bool,
-    /// Wall-clock budget per object.
-    #[serde(serialize_with = "seconds")]
-    pub budget: Duration,
-}
-
-fn seconds<S: serde::Serializer>(d: &Duration, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_f64(d.as_secs_f64())
-}
-
-impl Default for LadderSettings {
-    fn default() -> Self {
-        Self {
-            substeps: mpao_decode::DEFAULT_SUBSTEPS,
-            redundancy_steps: 16,
-            sweep_attempts: 2,
-            sweep_every: mpao_decode::DEFAULT_SUBSTEPS,
-            shift: 0.15,
-            max_vertices: 48,
-            max_chord: 0.6,
-            distinct: 0.005,
-            bases: BaseGrid::Theta,
-            base_model: BaseModel::Column,
-            grasp_symmetry: true,
-            budget: Duration::from_secs(20),
-        }
-    }
-}
-
-/// Why no plan was found, at the furthest rung any base reached.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LadderFailure {
-    /// Every base placement overlaps the scene.
-    BasePlacement,
-    /// From every free base some waypoint is beyond the arm's reach.
-    OutOfReach,
-    /// No IK solution at a rung.
-    NoIkSolution,
-    /// IK solutions at a rung, every one in collision.
-    Collision,
-    /// Free vertices at a rung, but no chord from the rung before passes the metric.
-    Chord,
-    /// The budget ran out before every base was tried.
-    Budget,
-}
+use super::base_ladder::{BaseLadder, LadderFailure, Stall};
+use super::sampler::RedundancySweep;
+use super::settings::{BaseGrid, LadderSettings};
 
 /// How SeqIK from one of Θ's arms fares at the base where the ladder found a plan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -211,161 +118,6 @@ fn seed_of(object: &str, base: usize) -> u64 {
     object.bytes().fold(0x9e37_79b9_7f4a_7c15u64, |h, b| {
         h.wrapping_mul(0x100_0000_01b3).wrapping_add(u64::from(b))
     }) ^ (base as u64).wrapping_mul(0x2545_f491_4f6c_dd1d)
-}
-
-/// Where one base's ladder stopped.
-struct Stall {
-    rung: usize,
-    failure: LadderFailure,
-}
-
-/// One base's ladder: its cheapest path, or where it stalled.
-struct BaseLadder<'s, 'a> {
-    checker: &'s mut FeasibilityChecker<'a>,
-    solver: &'s mut IkSolver<'a>,
-    sweep: Option<&'s RedundancySweep>,
-    settings: &'s LadderSettings,
-    rng: ChaCha8Rng,
-    vertices: usize,
-    edges_tested: usize,
-}
-
-impl BaseLadder<'_, '_> {
-    /// SeqIK's states from each of `arms`, per rung (as far as each decode got).
-    fn seqik_tracks(
-        &mut self,
-        arms: &[Vec<f64>],
-        waypoints: &[Pose],
-        rungs: usize,
-    ) -> Vec<Vec<Vec<f64>>> {
-        let dof = self.solver.chain().dof();
-        let params = SeqIkParams {
-            substeps: self.settings.substeps,
-            ..SeqIkParams::default()
-        };
-        let mut tracks = vec![Vec::new(); rungs];
-        let mut trajectory = Vec::new();
-        for arm in arms {
-            let _ = seqik(self.solver, &params, arm, waypoints, &mut trajectory);
-            for (rung, q) in trajectory.chunks(dof).enumerate() {
-                push_distinct(&mut tracks[rung], q, 0.0);
-            }
-        }
-        tracks
-    }
-
-    /// The vertices of `rung`: SeqIK's free states, then continuations of `reached` and (on
-    /// sweep rungs) the sweep's, each free and distinct, up to the cap; also whether any IK
-    /// solution was found.
-    fn rung_vertices(
-        &mut self,
-        rung: usize,
-        pose: &Pose,
-        track: Vec<Vec<f64>>,
-        reached: &[Vec<f64>],
-    ) -> (Vec<Vec<f64>>, bool) {
-        let (checker, settings) = (&mut *self.checker, self.settings);
-        let mut vertices: Vec<Vec<f64>> = Vec::new();
-        let mut solved = !track.is_empty();
-        for q in track {
-            if checker.configuration_is_free(&q) {
-                vertices.push(q);
-            }
-        }
-        let cap = vertices.len() + settings.max_vertices;
-        let mut keep = |q: &[f64]| {
-            solved = true;
-            if vertices.len() < cap && checker.configuration_is_free(q) {
-                push_distinct(&mut vertices, q, settings.distinct);
-            }
-        };
-        for from in reached {
-            continue_vertex(
-                self.solver,
-                pose,
-                from,
-                self.sweep,
-                settings.shift,
-                &mut self.rng,
-                &mut keep,
-            );
-        }
-        let sweep_here =
-            rung == 0 || (settings.sweep_every > 0 && rung.is_multiple_of(settings.sweep_every));
-        if sweep_here {
-            let attempts = if self.sweep.is_some() {
-                settings.sweep_attempts
-            } else {
-                settings.sweep_attempts * settings.redundancy_steps
-            };
-            sample_sweep(
-                self.solver,
-                pose,
-                self.sweep,
-                attempts,
-                &mut self.rng,
-                &mut keep,
-            );
-        }
-        (vertices, solved)
-    }
-
-    /// Runs the ladder from `candidate`'s base (prepared in the checker).
-    fn run(
-        &mut self,
-        candidate: &Candidate,
-        arms: &[Vec<f64>],
-        deadline: Instant,
-    ) -> Result<(Vec<Vec<f64>>, f64), Stall> {
-        let base_from_scene = candidate.scene_from_base().inverse();
-        let waypoints: Vec<Pose> = self
-            .checker
-            .scene_waypoints()
-            .iter()
-            .map(|w| base_from_scene * w)
-            .collect();
-        let rungs = rung_poses(&waypoints, self.settings.substeps);
-        let mut tracks = self.seqik_tracks(arms, &waypoints, rungs.len());
-        let mut search = LayeredSearch::new();
-        for (rung, pose) in rungs.iter().enumerate() {
-            if Instant::now() >= deadline {
-                return Err(Stall {
-                    rung,
-                    failure: LadderFailure::Budget,
-                });
-            }
-            let reached: Vec<Vec<f64>> = search
-                .reachable_last()
-                .into_iter()
-                .map(<[f64]>::to_vec)
-                .collect();
-            let track = std::mem::take(&mut tracks[rung]);
-            let (vertices, solved) = self.rung_vertices(rung, pose, track, &reached);
-            self.vertices += vertices.len();
-            let empty = vertices.is_empty();
-            let reachable = if rung == 0 {
-                search.start(vertices)
-            } else {
-                let checker = &mut *self.checker;
-                let mut edge_ok = |a: &[f64], b: &[f64]| checker.chord_failure(a, b).is_none();
-                search.add_layer(vertices, self.settings.max_chord, &mut edge_ok)
-            };
-            if reachable == 0 {
-                self.edges_tested += search.edges_tested;
-                let failure = match (solved, empty) {
-                    (false, _) => LadderFailure::NoIkSolution,
-                    (true, true) => LadderFailure::Collision,
-                    (true, false) => LadderFailure::Chord,
-                };
-                return Err(Stall { rung, failure });
-            }
-        }
-        self.edges_tested += search.edges_tested;
-        search.cheapest_path().ok_or(Stall {
-            rung: rungs.len().saturating_sub(1),
-            failure: LadderFailure::Chord,
-        })
-    }
 }
 
 /// How SeqIK from each of `arms` fares from `candidate`'s base (the full check, SeqIK's default
@@ -526,8 +278,14 @@ pub fn plan_object(
                 continue;
             }
             result.bases_tried += 1;
+            let base_from_scene = candidate.scene_from_base().inverse();
+            let waypoints: Vec<Pose> = checker
+                .scene_waypoints()
+                .iter()
+                .map(|w| base_from_scene * w)
+                .collect();
             let mut ladder = BaseLadder {
-                checker,
+                checks: checker,
                 solver: &mut solver,
                 sweep: sweep.as_ref(),
                 settings,
@@ -535,7 +293,7 @@ pub fn plan_object(
                 vertices: 0,
                 edges_tested: 0,
             };
-            let outcome = ladder.run(candidate, &theta.arms, deadline);
+            let outcome = ladder.run(&waypoints, &theta.arms, None, deadline);
             result.vertices += ladder.vertices;
             result.edges_tested += ladder.edges_tested;
             let stall = match outcome {

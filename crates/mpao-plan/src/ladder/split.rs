@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use serde::ser::SerializeMap;
 use serde::Serialize;
 
-use super::planner::{plan_object, LadderResult, LadderSettings};
+use super::planner::{plan_object, LadderResult};
+use super::settings::LadderSettings;
 
 /// Plans each of `objects` (scene index, object index in `world`) with the ladder for `robot`; `progress` is
 /// called once per finished object.

@@ -1,0 +1,230 @@
+//! One answer to "which Θ, which model, which robot and which base motion does this run use",
+//! with every check on the way: the CLI, Python and the demo call these and print what they
+//! return.
+//!
+//! - [`world_theta`]: a world's Θ for a robot, chosen (and saved) first when the world has none;
+//! - [`model_theta`]: the Θ a model ranks, refused when the model is of another robot;
+//! - [`base_motion_for`]: the decoder's base motion, the model's when there is one.
+//!
+//! Warnings (a world's Θ that the model does not rank, a model from before models carried Θ)
+//! come back as notes for the caller to show; errors name both sides of a mismatch.
+
+use std::path::{Path, PathBuf};
+
+use mpao_check::{Robot, RobotIdentity};
+use mpao_decode::whole_body::BaseMotion;
+use mpao_search::search::{select_theta, THETA_SELECTION};
+use mpao_search::theta::ThetaSet;
+use mpao_search::DatasetError;
+use mpao_world::{Split, World};
+
+use crate::model_dir::ModelDir;
+use crate::RankError;
+
+/// Why a run's Θ, model or decoder cannot be settled.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// A Θ file could not be read or is of another robot.
+    #[error(transparent)]
+    Theta(#[from] DatasetError),
+    /// A model directory could not be read.
+    #[error(transparent)]
+    Model(#[from] RankError),
+    /// Θ must be chosen but the world has no training objects.
+    #[error("{}: no training objects: Θ's arm configurations are chosen by their successes on the train split, so the world needs at least one scene with split \"train\" (or copy theta.json from the world a model was trained on)", dir.display())]
+    NoTrainingObjects {
+        /// The world directory.
+        dir: PathBuf,
+    },
+    /// The model ranks Θ for another robot.
+    #[error("{model} ranks Θ for {trained_for}, but the robot asked for is {asked} (--robot): train a model on labels made with that robot")]
+    RobotMismatch {
+        /// The model, described.
+        model: String,
+        /// The robot it was trained for.
+        trained_for: String,
+        /// The robot of this run.
+        asked: String,
+    },
+    /// The model records no Θ and the world has none to fall back on.
+    #[error("{model} records no Θ and {} has no theta.json: copy the training world's theta.json into the model directory (or the world), or retrain the model", world.display())]
+    NoTheta {
+        /// The model, described.
+        model: String,
+        /// The world directory.
+        world: PathBuf,
+    },
+    /// The base motion asked for is not the one the model's labels were made with.
+    #[error("--base-motion {asked}: the model in {model} was trained on labels with base motion {trained}; use --base-motion {trained} or a model trained on `mpao label --base-motion {asked}` labels")]
+    BaseMotionMismatch {
+        /// What the run asked for.
+        asked: &'static str,
+        /// The model, described.
+        model: String,
+        /// What its labels used.
+        trained: &'static str,
+    },
+}
+
+/// A Θ and what the caller should be told about how it was found.
+#[derive(Clone, Debug)]
+pub struct ThetaChoice {
+    /// The candidate set.
+    pub theta: ThetaSet,
+    /// Warnings and what was done on the way (selection, a file written), one line each.
+    pub notes: Vec<String>,
+}
+
+fn robot_name(r: Option<RobotIdentity>) -> String {
+    r.map_or("the built-in Panda".to_string(), |r| r.to_string())
+}
+
+/// Chooses Θ's arm configurations for `robot` on `world`'s training split (the given pool,
+/// sample and seed; `progress` once per training object) and saves them in `dir`.
+pub fn select_and_save(
+    robot: &Robot,
+    world: &World,
+    dir: &Path,
+    (pool, objects, seed): (usize, usize, u64),
+    progress: &(dyn Fn() + Sync),
+) -> Result<ThetaChoice, SetupError> {
+    let training = world.scenes.iter().filter(|s| s.split == Split::Train);
+    if training.map(|s| s.objects.len()).sum::<usize>() == 0 {
+        return Err(SetupError::NoTrainingObjects {
+            dir: dir.to_path_buf(),
+        });
+    }
+    let (theta, _) = select_theta(robot, world, pool, objects, seed, progress);
+    let path = ThetaSet::path_in(dir, robot);
+    theta.write(&path)?;
+    Ok(ThetaChoice {
+        theta,
+        notes: vec![format!("wrote {}", path.display())],
+    })
+}
+
+/// The world's Θ for `robot` (`DIR/theta.json` for the built-in Panda, `DIR/theta-NAME.json`
+/// for another), refused when it is another robot's; when the world has none, selected first
+/// with `mpao theta select`'s defaults and saved.
+pub fn world_theta(
+    robot: &Robot,
+    world: &World,
+    dir: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<ThetaChoice, SetupError> {
+    let path = ThetaSet::path_in(dir, robot);
+    if !path.exists() {
+        let d = THETA_SELECTION;
+        let mut choice = select_and_save(
+            robot,
+            world,
+            dir,
+            (d.pool, d.sample_objects, d.seed),
+            progress,
+        )?;
+        choice.notes.insert(
+            0,
+            format!(
+                "{} not found: selected Θ's arm configurations first (mpao theta select)",
+                path.display()
+            ),
+        );
+        return Ok(choice);
+    }
+    // The robot first: another robot's Θ may also have another number of joints.
+    let text = std::fs::read_to_string(&path).map_err(|e| DatasetError::Io {
+        path: path.clone(),
+        source: e,
+    })?;
+    let robot_of: Option<RobotIdentity> = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| serde_json::from_value(v["robot"].clone()).ok());
+    if robot_of.is_some() || !robot.is_builtin_panda() {
+        let probe = ThetaSet {
+            robot: robot_of,
+            heights: robot.file.mount_heights_m,
+            ..Default::default()
+        };
+        probe.check_robot(&path, robot)?;
+    }
+    let theta = ThetaSet::parse(&text, &path, robot.chain.dof())?;
+    theta.check_robot(&path, robot)?;
+    Ok(ThetaChoice {
+        theta,
+        notes: Vec::new(),
+    })
+}
+
+/// The Θ `model` ranks for `robot`: the one its directory holds (a world's own Θ that differs
+/// is named in a note and not used); a model from before models carried Θ ranks the world's,
+/// which must then exist. A model of one robot never plans for another.
+pub fn model_theta(
+    world_dir: &Path,
+    model: &ModelDir,
+    robot: &Robot,
+) -> Result<ThetaChoice, SetupError> {
+    let dof = robot.chain.dof();
+    let world_theta_path = ThetaSet::path_in(world_dir, robot);
+    let trained_for = model.robot()?;
+    if trained_for != robot.recorded_identity() {
+        return Err(SetupError::RobotMismatch {
+            model: model.describe(),
+            trained_for: robot_name(trained_for),
+            asked: robot_name(robot.recorded_identity()),
+        });
+    }
+    let mut notes = Vec::new();
+    match model.theta(dof)? {
+        Some(theta) => {
+            if world_theta_path.exists() {
+                let world_theta = ThetaSet::read(&world_theta_path, dof)?;
+                if world_theta.hash() != theta.hash() {
+                    notes.push(format!(
+                        "warning: {} (Θ {}) is not the Θ the model ranks; using the model's, {} (Θ {})",
+                        world_theta_path.display(),
+                        world_theta.hash(),
+                        model.file(crate::store::THETA_FILE).display(),
+                        theta.hash()
+                    ));
+                }
+            }
+            Ok(ThetaChoice { theta, notes })
+        }
+        None if world_theta_path.exists() => {
+            notes.push(format!(
+                "warning: {} records no Θ (trained before models carried it); ranking {}",
+                model.describe(),
+                world_theta_path.display()
+            ));
+            Ok(ThetaChoice {
+                theta: ThetaSet::read(&world_theta_path, dof)?,
+                notes,
+            })
+        }
+        None => Err(SetupError::NoTheta {
+            model: model.describe(),
+            world: world_dir.to_path_buf(),
+        }),
+    }
+}
+
+/// The base motion a run with `model` decodes with: the one its labels were made with; `asked`,
+/// when given, must agree (a ranking learnt for one decoder is not mixed with another). Without
+/// a model, `asked` or fixed.
+pub fn base_motion_for(
+    asked: Option<BaseMotion>,
+    model: Option<&ModelDir>,
+) -> Result<BaseMotion, SetupError> {
+    let Some(dir) = model else {
+        return Ok(asked.unwrap_or_default());
+    };
+    let trained = dir.base_motion()?;
+    match asked {
+        Some(a) if a != trained => Err(SetupError::BaseMotionMismatch {
+            asked: a.as_str(),
+            model: dir.describe(),
+            trained: trained.as_str(),
+        }),
+        _ => Ok(trained),
+    }
+}
