@@ -338,7 +338,11 @@ mod tests {
             // On the turned path itself the turned pose deviates by nothing; from the original
             // by about the half turn (the closest point may trade a little of it for position).
             assert!(turned.deviation(&b).rotation < 1e-9);
-            assert!(path.deviation(&b).rotation > 2.5, "{}", path.deviation(&b).rotation);
+            assert!(
+                path.deviation(&b).rotation > 2.5,
+                "{}",
+                path.deviation(&b).rotation
+            );
         }
     }
 }

@@ -47,7 +47,7 @@ fn main() {
         let reach = reach_bound(&robot.chain);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         let mut tally: BTreeMap<String, usize> = BTreeMap::new();
-        for c in base_placements(
+        for (c, _) in base_placements(
             object,
             &theta,
             &fixed_order(0),

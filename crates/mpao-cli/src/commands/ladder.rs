@@ -23,8 +23,11 @@ pub struct LadderArgs {
     #[arg(long, default_value = "test")]
     split: String,
     /// At most N objects per articulation type, spread evenly over each type (default: all).
-    #[arg(long, value_parser = super::count_in(1, 1_000_000))]
+    #[arg(long, value_parser = super::count_in(1, 1_000_000), conflicts_with = "object")]
     per_type: Option<usize>,
+    /// Only these objects (ids of the split; repeat the flag for more).
+    #[arg(long)]
+    object: Vec<String>,
     /// Whether the base moves during execution: the ladder plans with it fixed.
     #[arg(long, value_enum, default_value_t)]
     base_motion: super::BaseMotionArg,
@@ -100,10 +103,22 @@ pub fn run(a: LadderArgs) -> Result<()> {
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
     let robot = a.robot.load()?;
     let theta = super::world_theta(&robot, &world, &a.world)?;
-    let objects = match a.per_type {
-        Some(n) => mpao_eval::sample_per_type(&world, split, n),
-        None => mpao_eval::sample_per_type(&world, split, usize::MAX),
-    };
+    let mut objects = mpao_eval::sample_per_type(&world, split, a.per_type.unwrap_or(usize::MAX));
+    if !a.object.is_empty() {
+        for id in &a.object {
+            if !objects
+                .iter()
+                .any(|&(si, oi)| &world.scenes[si].objects[oi].id == id)
+            {
+                bail!(
+                    "--object {id:?}: no such object in the {} split of {}",
+                    a.split,
+                    a.world.display()
+                );
+            }
+        }
+        objects.retain(|&(si, oi)| a.object.contains(&world.scenes[si].objects[oi].id));
+    }
     let pb = bar(objects.len() as u64, "ladder");
     let results = plan_objects(
         &robot,

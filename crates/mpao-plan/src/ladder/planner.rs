@@ -12,7 +12,7 @@ use mpao_decode::{IkParams, IkSolver, PlanFailure, PlanTolerances};
 use mpao_robot::pose::Pose;
 use mpao_robot::SerialChain;
 use mpao_search::label::{reach_bound, waypoint_out_of_reach};
-use mpao_search::theta::{grid_position_at, ThetaSet, COLS, HEIGHTS, ROWS};
+use mpao_search::theta::{grid_position_at, ThetaIndex, ThetaSet, COLS, HEIGHTS, ROWS};
 use mpao_world::{ArticulatedObject, ArticulationType, Scene};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -63,6 +63,8 @@ pub struct LadderResult {
     pub grasp_turned: bool,
     /// The plan's base (its `arm` is the plan's first state).
     pub base: Option<Candidate>,
+    /// Where that base stands on Θ's grid.
+    pub base_cell: Option<GridCell>,
     /// The plan, row-major, one state per rung.
     pub trajectory: Vec<f64>,
     /// Its joint motion (rad, summed Euclidean norms of the steps).
@@ -79,20 +81,38 @@ pub struct LadderResult {
     pub edges_tested: usize,
 }
 
-/// The object's base placements, as candidates whose `arm` is Θ's first (unused).
+/// Where a base stands on Θ's grid: row and column (halves on the fine grid) and height index.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GridCell {
+    /// Row, 0 nearest the object (0.3 m out), in steps of 0.1 m.
+    pub row: f64,
+    /// Column, 0 at −0.75 m across, in steps of 0.1 m.
+    pub col: f64,
+    /// Index of the mount height.
+    pub height: usize,
+}
+
+/// The object's base placements with their grid cells, as candidates whose `arm` is Θ's first
+/// (unused): Θ's cells in the order `order` first meets them, then (fine) the cells between.
 pub fn base_placements(
     object: &ArticulatedObject,
     theta: &ThetaSet,
     order: &[usize],
     grid: BaseGrid,
-) -> Vec<Candidate> {
+) -> Vec<(Candidate, GridCell)> {
     let cells = HEIGHTS.len() * ROWS * COLS;
     let mut seen = vec![false; cells];
     let mut bases = Vec::with_capacity(cells);
     for &i in order {
         let cell = i % cells;
         if !std::mem::replace(&mut seen[cell], true) {
-            bases.push(theta.candidate(object, cell));
+            let t = ThetaIndex::from_flat(cell);
+            let at = GridCell {
+                row: t.row as f64,
+                col: t.col as f64,
+                height: t.height,
+            };
+            bases.push((theta.candidate(object, cell), at));
         }
     }
     if grid == BaseGrid::Fine {
@@ -103,9 +123,14 @@ pub fn base_placements(
                     if row % 2 == 0 && col % 2 == 0 {
                         continue;
                     }
-                    let (x, y) = grid_position_at(object, row as f64 / 2.0, col as f64 / 2.0);
+                    let at = GridCell {
+                        row: row as f64 / 2.0,
+                        col: col as f64 / 2.0,
+                        height,
+                    };
+                    let (x, y) = grid_position_at(object, at.row, at.col);
                     let h = theta.heights[height];
-                    bases.push(Candidate::facing(object, x, y, h, arm.clone()));
+                    bases.push((Candidate::facing(object, x, y, h, arm.clone()), at));
                 }
             }
         }
@@ -215,6 +240,7 @@ fn empty_result(object: &ArticulatedObject, rungs: usize) -> LadderResult {
         budget_exhausted: false,
         grasp_turned: false,
         base: None,
+        base_cell: None,
         trajectory: Vec::new(),
         joint_motion_rad: None,
         max_translation_deviation_m: None,
@@ -264,7 +290,7 @@ pub fn plan_object(
     let mut result = empty_result(object, rungs);
     let (mut free_bases, mut worst) = (0usize, None::<Stall>);
     let bases = base_placements(object, theta, order, settings.bases);
-    'bases: for (b, candidate) in bases.iter().enumerate() {
+    'bases: for (b, (candidate, cell)) in bases.iter().enumerate() {
         for (g, checker) in checkers.iter_mut().enumerate() {
             if Instant::now() >= deadline {
                 result.budget_exhausted = true;
@@ -306,6 +332,7 @@ pub fn plan_object(
                         result.max_rotation_deviation_rad = Some(rotation);
                         result.trajectory = flat;
                         result.base = Some(plan);
+                        result.base_cell = Some(*cell);
                         break 'bases;
                     }
                     // The edges passed the metric's own checks; a judge that disagrees is a
