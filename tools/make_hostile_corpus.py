@@ -151,6 +151,8 @@ def text_files():
                   "face_polygon": [[4, 4], [28, 4], [28, 20], [4, 20]], "handle": [16, 8]}
     (OUT / "annotation.json").write_text(json.dumps(annotation, indent=1) + "\n")
     (OUT / "no_objects.json").write_text("[]\n")
+    # A valid ASCII STL without a single facet: with no objects, an empty world.
+    (OUT / "empty.stl").write_text("solid empty\nendsolid empty\n")
     # A robot directory whose name would make its Θ file `theta-../../x.json`, and a URDF whose
     # collision mesh is a device that never ends.
     robot = json.loads((ROOT / "robots/baxter/mpao/robot.json").read_text())

@@ -215,6 +215,14 @@ pub fn scene_from_scan(
     } else {
         Rotation3::identity()
     };
+    if triangles.is_empty() && objects.is_empty() {
+        return Err(WorldError::Mesh {
+            path: mesh_path.to_path_buf(),
+            reason: "no triangles and no objects: the import would be an empty world; give a mesh \
+                     with geometry, or objects to plan (--objects)"
+                .into(),
+        });
+    }
     let v = settings.voxel;
     if !(0.005..=0.5).contains(&v) {
         return Err(WorldError::invalid(
