@@ -128,6 +128,9 @@ def text_files():
         (OUT / name).mkdir(exist_ok=True)
         (OUT / name / "model.json").write_text(json.dumps(info, indent=1) + "\n")
         (OUT / name / "theta.json").write_text(json.dumps(theta, indent=1) + "\n")
+    # An imitation model's model.json (only its format matters: it is named before anything else).
+    (OUT / "imitation_model").mkdir(exist_ok=True)
+    (OUT / "imitation_model" / "model.json").write_text(json.dumps({"format": "mpao-imitation"}, indent=1) + "\n")
     detectors = {
         "nan_detector": detector_json(),
         "huge_detector": detector_json(widths=[12, 24, 32, 100000]),

@@ -322,6 +322,12 @@ impl Imitator {
     pub fn load(dir: &Path) -> Result<Self, RankError> {
         let path = dir.join("model.json");
         let text = std::fs::read_to_string(&path).map_err(|e| record_err(&path, e))?;
+        if crate::store::format_of(&text).as_deref() == Some("mpao-ranknet") {
+            return Err(record_err(
+                &path,
+                "this is a ranking model (format \"mpao-ranknet\", from `mpao train`), not an imitation model: pass it as --model",
+            ));
+        }
         let info: ImitationInfo = serde_json::from_str(&text).map_err(|e| record_err(&path, e))?;
         if info.format != "mpao-imitation" {
             return Err(record_err(

@@ -149,8 +149,24 @@ pub fn read_info(dir: &Path) -> Result<ModelInfo, RankError> {
     parse_info(&text, &json_path)
 }
 
+/// The `format` field of a `model.json`'s text, if it has one (read before the rest, so that a
+/// model of the other kind is named as such rather than by the first field it lacks).
+pub fn format_of(text: &str) -> Option<String> {
+    serde_json::from_str::<serde_json::Value>(text)
+        .ok()?
+        .get("format")?
+        .as_str()
+        .map(str::to_string)
+}
+
 /// Parses and checks the text of a `model.json`; `json_path` names it in errors.
 pub fn parse_info(text: &str, json_path: &Path) -> Result<ModelInfo, RankError> {
+    if format_of(text).as_deref() == Some("mpao-imitation") {
+        return Err(err(
+            json_path,
+            "this is an imitation model (format \"mpao-imitation\", from `mpao train --kind imitation`), not a ranking model: pass it as --imitation".to_string(),
+        ));
+    }
     let info: ModelInfo =
         serde_json::from_str(text).map_err(|e| crate::file_error(json_path, e))?;
     if info.format != "mpao-ranknet" {
