@@ -10,7 +10,6 @@ use mpao_rank::train::{TrainEvent, TrainOptions};
 use mpao_rank::train_job::{train_ranking, JobEvent, RankingSettings};
 use mpao_search::dataset::LabelSet;
 use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
-use mpao_search::search::{select_theta, THETA_SELECTION};
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
 use pyo3::exceptions::PyValueError;
@@ -39,21 +38,12 @@ fn notify(
 }
 
 /// `robot`'s Θ of a world directory (`theta.json`, another robot's `theta-NAME.json`), chosen
-/// first with `mpao theta select`'s defaults (and saved there) when it has none.
+/// first with `mpao theta select`'s defaults (and saved there) when it has none: the CLI's
+/// answer, with its checks (`mpao_rank::run_setup::world_theta`).
 fn world_theta(world: &mpao_world::World, dir: &Path, robot: &Robot) -> PyResult<ThetaSet> {
-    let path = ThetaSet::path_in(dir, robot);
-    if path.exists() {
-        let theta = ThetaSet::read(&path, robot.chain.dof())
-            .and_then(|t| t.check_robot(&path, robot).map(|()| t))
-            .map_err(|e| WorldError::new_err(chain(&e)))?;
-        return Ok(theta);
-    }
-    let d = THETA_SELECTION;
-    let (theta, _) = select_theta(robot, world, d.pool, d.sample_objects, d.seed, &|| {});
-    theta
-        .write(&path)
-        .map_err(|e| WorldError::new_err(chain(&e)))?;
-    Ok(theta)
+    mpao_rank::run_setup::world_theta(robot, world, dir, &|| {})
+        .map(|choice| choice.theta)
+        .map_err(|e| WorldError::new_err(chain(&e)))
 }
 
 /// Labels all 7040 candidates of every object of the world in `world_dir` into `out`, as

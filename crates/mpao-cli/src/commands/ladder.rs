@@ -69,7 +69,10 @@ pub struct LadderArgs {
 /// The settings the flags give.
 fn settings(a: &LadderArgs) -> Result<LadderSettings> {
     if a.base_motion != super::BaseMotionArg::Fixed {
-        bail!("--base-motion {:?}: the ladder plans with the base fixed during the motion; use --base-model floating for the arm without a base body", a.base_motion);
+        bail!(
+            "--base-motion {}: the ladder plans with the base fixed during the motion; use --base-model floating for the arm without a base body",
+            a.base_motion.motion().as_str()
+        );
     }
     let grasp_symmetry = match a.grasps.as_str() {
         "stated" => false,
