@@ -662,13 +662,9 @@ fn measured(
 mod tests {
     use super::*;
 
-    #[test]
-    fn builtin_problems_round_trip_and_prepare() {
-        let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
-        let problems = builtin_problems(&chain, 6).unwrap();
-        assert_eq!(problems.len(), 6);
-        assert_eq!(problems.iter().filter(|p| p.kind == "door").count(), 3);
-        let file = CrosscheckProblems {
+    /// A problem file of the six built-in problems.
+    fn builtin_file(chain: &SerialChain) -> CrosscheckProblems {
+        CrosscheckProblems {
             format: FORMAT.into(),
             version: VERSION,
             tcp_frame: mpao_robot::panda::TCP_LINK.into(),
@@ -677,8 +673,17 @@ mod tests {
             upper: vec![],
             constraint: String::new(),
             tolerances: PlanTolerances::default(),
-            problems,
-        };
+            problems: builtin_problems(chain, 6).unwrap(),
+        }
+    }
+
+    #[test]
+    fn builtin_problems_round_trip_and_prepare() {
+        let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
+        let file = builtin_file(&chain);
+        let problems = &file.problems;
+        assert_eq!(problems.len(), 6);
+        assert_eq!(problems.iter().filter(|p| p.kind == "door").count(), 3);
         let prepared = file.prepare(&chain).unwrap();
         assert_eq!(prepared.len(), 6);
         // A bad field is named.
@@ -695,17 +700,7 @@ mod tests {
     #[test]
     fn the_ladder_solves_every_free_space_problem() {
         let chain = mpao_robot::panda::chain(mpao_robot::panda::TCP_LINK).unwrap();
-        let file = CrosscheckProblems {
-            format: FORMAT.into(),
-            version: VERSION,
-            tcp_frame: mpao_robot::panda::TCP_LINK.into(),
-            joints: vec![],
-            lower: vec![],
-            upper: vec![],
-            constraint: String::new(),
-            tolerances: PlanTolerances::default(),
-            problems: builtin_problems(&chain, 6).unwrap(),
-        };
+        let file = builtin_file(&chain);
         let settings = crate::ladder::LadderSettings::default();
         for problem in file.prepare(&chain).unwrap() {
             let outcome =

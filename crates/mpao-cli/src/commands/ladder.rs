@@ -4,12 +4,10 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use mpao_plan::ladder::{plan_objects, summarize, BaseGrid, LadderSettings};
 use mpao_search::search::fixed_order;
-use mpao_world::io::load_world;
-use mpao_world::Split;
 
 use super::progress::bar;
 
@@ -99,11 +97,7 @@ fn settings(a: &LadderArgs) -> Result<LadderSettings> {
 /// Runs `mpao baseline ladder`.
 pub fn run(a: LadderArgs) -> Result<()> {
     let settings = settings(&a)?;
-    let Some(split) = Split::parse(&a.split) else {
-        bail!("--split {:?}: expected train, val or test", a.split);
-    };
-    let world = load_world(&a.world)
-        .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let (split, world) = super::split_and_world(&a.split, &a.world)?;
     let robot = a.robot.load()?;
     let theta = super::world_theta(&robot, &world, &a.world)?;
     let mut objects = mpao_eval::sample_per_type(&world, split, a.per_type.unwrap_or(usize::MAX));

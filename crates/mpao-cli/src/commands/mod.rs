@@ -121,6 +121,20 @@ pub(crate) fn model_base_motion(
     )?)
 }
 
+/// The split `--split` names and the world in `dir`, each refused with the flag or the directory.
+pub(crate) fn split_and_world(
+    split: &str,
+    dir: &std::path::Path,
+) -> anyhow::Result<(mpao_world::Split, mpao_world::World)> {
+    let Some(parsed) = mpao_world::Split::parse(split) else {
+        anyhow::bail!("--split {split:?}: expected train, val or test");
+    };
+    let world = anyhow::Context::with_context(mpao_world::io::load_world(dir), || {
+        format!("loading the world in {}", dir.display())
+    })?;
+    Ok((parsed, world))
+}
+
 /// Prints a library's notes (warnings, files written) on stderr.
 pub(crate) fn print_notes(notes: &[String]) {
     for note in notes {

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::feasibility::FeasibilityChecker;
 use mpao_check::Robot;
@@ -108,11 +108,7 @@ pub fn run_theta(command: ThetaCommand) -> Result<()> {
 
 /// Runs `mpao search`.
 pub fn run_search(a: SearchArgs) -> Result<()> {
-    let Some(split) = Split::parse(&a.split) else {
-        bail!("--split {:?}: expected train, val or test", a.split);
-    };
-    let world = load_world(&a.world)
-        .with_context(|| format!("loading the world in {}", a.world.display()))?;
+    let (split, world) = super::split_and_world(&a.split, &a.world)?;
     let robot = a.robot.load()?;
     let theta = super::world_theta(&robot, &world, &a.world)?;
     let (chain, model) = (&robot.chain, &robot.spheres);

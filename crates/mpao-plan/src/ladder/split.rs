@@ -2,7 +2,7 @@
 //! any thread count), and its per-type summary.
 
 use mpao_check::Robot;
-use mpao_search::search::TargetScene;
+use mpao_search::search::{median, TargetScene};
 use mpao_search::theta::ThetaSet;
 use mpao_world::{ArticulationType, World};
 use rayon::prelude::*;
@@ -70,20 +70,6 @@ impl Serialize for TypeSummaries {
     }
 }
 
-/// The median of `values` (NaN when empty).
-fn median(mut values: Vec<f64>) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        (values[n / 2 - 1] + values[n / 2]) / 2.0
-    }
-}
-
 /// Solved objects and median times per articulation type.
 pub fn summarize(results: &[LadderResult]) -> TypeSummaries {
     TypeSummaries(
@@ -107,16 +93,4 @@ pub fn summarize(results: &[LadderResult]) -> TypeSummaries {
             })
             .collect(),
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::median;
-
-    #[test]
-    fn medians_of_odd_and_even_counts() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert!(median(Vec::new()).is_nan());
-    }
 }
