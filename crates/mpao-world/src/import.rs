@@ -201,6 +201,23 @@ pub fn read_glb(bytes: &[u8], path: &Path) -> Result<Vec<[Vector3<f64>; 3]>, Wor
     Ok(out)
 }
 
+/// Refuses an import with neither geometry nor objects: it would be an empty world.
+fn refuse_empty(
+    triangles: &[[Vector3<f64>; 3]],
+    objects: &[ArticulatedObject],
+    mesh_path: &Path,
+) -> Result<(), WorldError> {
+    if triangles.is_empty() && objects.is_empty() {
+        return Err(WorldError::Mesh {
+            path: mesh_path.to_path_buf(),
+            reason: "no triangles and no objects: the import would be an empty world; give a mesh \
+                     with geometry, or objects to plan (--objects)"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 /// Builds a scene from mesh triangles (scene frame, metres) and lifted objects.
 pub fn scene_from_scan(
     id: &str,
@@ -215,14 +232,7 @@ pub fn scene_from_scan(
     } else {
         Rotation3::identity()
     };
-    if triangles.is_empty() && objects.is_empty() {
-        return Err(WorldError::Mesh {
-            path: mesh_path.to_path_buf(),
-            reason: "no triangles and no objects: the import would be an empty world; give a mesh \
-                     with geometry, or objects to plan (--objects)"
-                .into(),
-        });
-    }
+    refuse_empty(triangles, &objects, mesh_path)?;
     let v = settings.voxel;
     if !(0.005..=0.5).contains(&v) {
         return Err(WorldError::invalid(

@@ -304,12 +304,7 @@ pub fn plan_object(
                 continue;
             }
             result.bases_tried += 1;
-            let base_from_scene = candidate.scene_from_base().inverse();
-            let waypoints: Vec<Pose> = checker
-                .scene_waypoints()
-                .iter()
-                .map(|w| base_from_scene * w)
-                .collect();
+            let waypoints = base_frame_waypoints(checker, candidate);
             let mut ladder = BaseLadder {
                 checks: checker,
                 solver: &mut solver,
@@ -355,6 +350,27 @@ pub fn plan_object(
         result.seconds = start.elapsed().as_secs_f64();
         return result;
     }
+    unsolved(result, worst, free_bases, start)
+}
+
+/// The checker's waypoints in the frame of `candidate`'s arm base.
+fn base_frame_waypoints(checker: &FeasibilityChecker<'_>, candidate: &Candidate) -> Vec<Pose> {
+    let base_from_scene = candidate.scene_from_base().inverse();
+    checker
+        .scene_waypoints()
+        .iter()
+        .map(|w| base_from_scene * w)
+        .collect()
+}
+
+/// `result` of an object no base solved: the furthest stall's rung and why, or why no base was
+/// laddered at all.
+fn unsolved(
+    mut result: LadderResult,
+    worst: Option<Stall>,
+    free_bases: usize,
+    start: Instant,
+) -> LadderResult {
     result.furthest_rung = worst.as_ref().map_or(0, |s| s.rung);
     result.failure = Some(if result.budget_exhausted {
         LadderFailure::Budget
