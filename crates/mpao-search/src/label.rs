@@ -223,6 +223,8 @@ pub struct ObjectLabeler<'a> {
     pub base_model: BaseModel,
     /// Gain of SeqIK's null-space joint-limit avoidance (0: the paper's plain IK step).
     pub joint_centering: f64,
+    /// Whether the grasp is turned half a turn about its approach axis (`false`: as stated).
+    pub grasp_turned: bool,
 }
 
 impl<'a> ObjectLabeler<'a> {
@@ -249,6 +251,7 @@ impl<'a> ObjectLabeler<'a> {
             whole_body: None,
             base_model: BaseModel::Column,
             joint_centering: 0.0,
+            grasp_turned: false,
         }
     }
 
@@ -266,6 +269,7 @@ impl<'a> ObjectLabeler<'a> {
         checker.set_whole_body(self.whole_body);
         checker.set_base_model(self.base_model);
         checker.set_joint_centering(self.joint_centering);
+        checker.set_grasp_turned(self.grasp_turned);
         checker
     }
 

@@ -135,6 +135,10 @@ pub struct ObjectSearch {
     pub rotation_deviation: Option<f64>,
     /// Wall time of this object's search (s).
     pub seconds: f64,
+    /// Whether the found plan grasps the handle turned half a turn about the approach axis
+    /// (only with [`Decoding::grasp_symmetry`]).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub grasp_turned: bool,
 }
 
 /// How plans are decoded and checked: SeqIK's substeps, whether the base moves during execution,
@@ -149,6 +153,10 @@ pub struct Decoding<'a> {
     pub base_model: BaseModel,
     /// Gain of SeqIK's null-space joint-limit avoidance (0: the paper's plain IK step).
     pub joint_centering: f64,
+    /// Whether Θ is tried a second time with the grasp turned half a turn about the approach
+    /// axis when no candidate passes with the grasp as stated (the Panda's fingers are the same
+    /// under that turn); off: the paper's one grasp.
+    pub grasp_symmetry: bool,
 }
 
 impl Decoding<'_> {
@@ -159,6 +167,7 @@ impl Decoding<'_> {
             whole_body: None,
             base_model: BaseModel::Column,
             joint_centering: 0.0,
+            grasp_symmetry: false,
         }
     }
 }
@@ -193,7 +202,14 @@ pub fn search_split(
                     labeler.whole_body = decoding.whole_body;
                     labeler.base_model = decoding.base_model;
                     labeler.joint_centering = decoding.joint_centering;
-                    let (found, tries) = labeler.first_feasible(order);
+                    let (mut found, mut tries) = labeler.first_feasible(order);
+                    let mut grasp_turned = false;
+                    if found.is_none() && decoding.grasp_symmetry {
+                        labeler.grasp_turned = true;
+                        let (again, more) = labeler.first_feasible(order);
+                        grasp_turned = again.is_some();
+                        (found, tries) = (again, tries + more);
+                    }
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
                     ObjectSearch {
@@ -204,6 +220,7 @@ pub fn search_split(
                         translation_deviation: eval.map(|e| e.max_translation_deviation),
                         rotation_deviation: eval.map(|e| e.max_rotation_deviation),
                         seconds: start.elapsed().as_secs_f64(),
+                        grasp_turned,
                     }
                 })
                 .collect::<Vec<_>>()

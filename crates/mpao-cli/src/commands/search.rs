@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_check::feasibility::FeasibilityChecker;
 use mpao_check::Robot;
@@ -76,6 +76,10 @@ pub struct SearchArgs {
     /// What the base is checked as: the column, or nothing (floating).
     #[arg(long, value_enum, default_value_t)]
     base_model: super::BaseModelArg,
+    /// Grasps: as the object states it (the paper), or both it and, for objects no candidate
+    /// solves, the grasp turned half a turn about the approach axis (Θ tried a second time).
+    #[arg(long, default_value = "stated")]
+    grasps: String,
     /// Gain of a null-space joint-limit avoidance in SeqIK's IK steps (0: the paper's plain step).
     #[arg(long, default_value_t = 0.0, value_parser = super::finite_in(0.0, 1.0))]
     seqik_joint_centering: f64,
@@ -127,6 +131,11 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         whole_body: whole_body.as_ref(),
         base_model: a.base_model.model(),
         joint_centering: a.seqik_joint_centering,
+        grasp_symmetry: match a.grasps.as_str() {
+            "stated" => false,
+            "both" => true,
+            other => bail!("--grasps {other:?}: expected stated or both"),
+        },
     };
     let results = search_split(
         chain,
