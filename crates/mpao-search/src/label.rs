@@ -367,6 +367,25 @@ impl<'a> ObjectLabeler<'a> {
         )
     }
 
+    /// Goes down `candidates` (any strategies, not only Θ's) until one passes the full check,
+    /// skipping those out of reach (with `early_rejection`): its index and outcome.
+    pub fn first_feasible_among(
+        &self,
+        candidates: impl IntoIterator<Item = Candidate>,
+    ) -> Option<(usize, mpao_check::CandidateOutcome)> {
+        let mut checker = self.checker();
+        for (i, candidate) in candidates.into_iter().enumerate() {
+            if self.early_rejection && self.out_of_reach(&checker, &candidate) {
+                continue;
+            }
+            let out = checker.check(&candidate);
+            if out.is_feasible() {
+                return Some((i, out));
+            }
+        }
+        None
+    }
+
     /// Tries candidates in `order` and returns the first feasible one and the number of candidates
     /// tried: its position in `order` (candidates the reach bound rules out count as tried, as they
     /// would be decoded and fail without the bound).

@@ -139,6 +139,10 @@ pub struct ObjectSearch {
     /// (only with [`Decoding::grasp_symmetry`]).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub grasp_turned: bool,
+    /// Whether the found plan's base stands between Θ's cells (only with
+    /// [`Decoding::fine_bases`]; `found` is then `SIZE` plus its index among those candidates).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub between_cells: bool,
 }
 
 /// How plans are decoded and checked: SeqIK's substeps, whether the base moves during execution,
@@ -157,6 +161,9 @@ pub struct Decoding<'a> {
     /// axis when no candidate passes with the grasp as stated (the Panda's fingers are the same
     /// under that turn); off: the paper's one grasp.
     pub grasp_symmetry: bool,
+    /// Whether Θ's arms are also tried at the cells halfway between Θ's (5 cm) when none of Θ
+    /// passes (a larger candidate set for full search; MPAO ranks Θ's own).
+    pub fine_bases: bool,
 }
 
 impl Decoding<'_> {
@@ -168,6 +175,7 @@ impl Decoding<'_> {
             base_model: BaseModel::Column,
             joint_centering: 0.0,
             grasp_symmetry: false,
+            fine_bases: false,
         }
     }
 }
@@ -210,6 +218,14 @@ pub fn search_split(
                         grasp_turned = again.is_some();
                         (found, tries) = (again, tries + more);
                     }
+                    let mut between_cells = false;
+                    if found.is_none() && decoding.fine_bases {
+                        let (again, more) =
+                            between_cells_search(&mut labeler, theta, object, decoding);
+                        (grasp_turned, between_cells) =
+                            (again.is_some() && labeler.grasp_turned, again.is_some());
+                        (found, tries) = (again, tries + more);
+                    }
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
                     ObjectSearch {
@@ -221,11 +237,43 @@ pub fn search_split(
                         rotation_deviation: eval.map(|e| e.max_rotation_deviation),
                         seconds: start.elapsed().as_secs_f64(),
                         grasp_turned,
+                        between_cells,
                     }
                 })
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// Θ's arms at the cells between Θ's, every height, with the grasp as stated and (with
+/// `grasp_symmetry`) turned: the first that passes, as (`SIZE` + its index, outcome), and how many
+/// were tried. Leaves `labeler.grasp_turned` at the grasp of the plan found.
+fn between_cells_search(
+    labeler: &mut crate::label::ObjectLabeler<'_>,
+    theta: &ThetaSet,
+    object: &mpao_world::ArticulatedObject,
+    decoding: &Decoding,
+) -> (Option<(usize, mpao_check::CandidateOutcome)>, usize) {
+    let cells = crate::theta::cells_between();
+    let candidates: Vec<mpao_check::Candidate> = (0..ARMS)
+        .flat_map(|arm| (0..HEIGHTS.len()).map(move |h| (arm, h)))
+        .flat_map(|(arm, h)| cells.iter().map(move |&c| (arm, h, c)))
+        .map(|(arm, h, c)| theta.candidate_at(object, c, h, arm))
+        .collect();
+    let grasps: &[bool] = if decoding.grasp_symmetry {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    let mut tried = 0;
+    for &turned in grasps {
+        labeler.grasp_turned = turned;
+        if let Some((i, out)) = labeler.first_feasible_among(candidates.iter().cloned()) {
+            return (Some((SIZE + i, out)), tried + i + 1);
+        }
+        tried += candidates.len();
+    }
+    (None, tried)
 }
 
 /// One row of Table II.

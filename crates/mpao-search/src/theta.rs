@@ -223,6 +223,20 @@ impl ThetaSet {
         }
     }
 
+    /// The candidate for `object` with arm `arm` and mount height `height` (indices) at
+    /// fractional grid coordinates (`row`, `col`) ([`grid_position_at`]): Θ's own cells at whole
+    /// coordinates, the finer grid's between them.
+    pub fn candidate_at(
+        &self,
+        object: &ArticulatedObject,
+        (row, col): (f64, f64),
+        height: usize,
+        arm: usize,
+    ) -> Candidate {
+        let (x, y) = grid_position_at(object, row, col);
+        Candidate::facing(object, x, y, self.heights[height], self.arms[arm].clone())
+    }
+
     /// The candidate with flat index `i` for `object`.
     pub fn candidate(&self, object: &ArticulatedObject, i: usize) -> Candidate {
         let t = ThetaIndex::from_flat(i);
@@ -235,6 +249,16 @@ impl ThetaSet {
             self.arms[t.arm].clone(),
         )
     }
+}
+
+/// The cells of the grid at half Θ's spacing (5 cm) that are not Θ's own, as fractional grid
+/// coordinates (row, column), rows outermost: the finer grid of base placements.
+pub fn cells_between() -> Vec<(f64, f64)> {
+    (0..2 * ROWS - 1)
+        .flat_map(|r| (0..2 * COLS - 1).map(move |c| (r, c)))
+        .filter(|(r, c)| r % 2 == 1 || c % 2 == 1)
+        .map(|(r, c)| (r as f64 / 2.0, c as f64 / 2.0))
+        .collect()
 }
 
 /// `n` arm configurations drawn uniformly within the joint limits (the paper draws 20 and keeps 10).

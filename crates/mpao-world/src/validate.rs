@@ -313,6 +313,11 @@ fn validate_translation(o: &ArticulatedObject, field: &str, path: &Path) -> Resu
     Ok(())
 }
 
+/// The smallest face side accepted (m): slim and jewellery drawers have fronts of 2–4 cm.
+pub const MIN_FACE_SIZE: f64 = 0.02;
+/// The largest face side accepted (m).
+pub const MAX_FACE_SIZE: f64 = 4.0;
+
 /// Validates one object; `field` is its position in the manifest (`objects[3]`).
 pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
     let bad =
@@ -332,10 +337,12 @@ pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Resul
                 format!("{v} must be a positive length (a degenerate or inverted rectangle)"),
             ));
         }
-        if !(0.05..=4.0).contains(&v) {
+        if !(MIN_FACE_SIZE..=MAX_FACE_SIZE).contains(&v) {
             return Err(bad(
                 &format!("face.{name}"),
-                format!("{v} m is not a plausible face size (0.05–4 m): lengths are metres"),
+                format!(
+                    "{v} m is not a plausible face size ({MIN_FACE_SIZE}–{MAX_FACE_SIZE} m): lengths are metres"
+                ),
             ));
         }
     }
@@ -418,4 +425,36 @@ pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Resul
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::articulation::ArticulationType;
+    use crate::category::Category;
+
+    /// A slim drawer (a 4.1 cm front, as real slim drawers have) is accepted; a 1.5 cm one is
+    /// refused, naming the field and the accepted range.
+    #[test]
+    fn slim_faces_down_to_two_centimetres_are_accepted() {
+        let mut drawer = crate::furniture::pieces().remove(0);
+        drawer.category = Category::Drawer;
+        drawer.articulation = ArticulationType::Prismatic;
+        drawer.hinge_side = None;
+        drawer.hinge_offset = None;
+        drawer.range = 0.2;
+        drawer.face.height = 0.041;
+        drawer.handle.position = drawer.face.point(0.0, 0.0) + drawer.face.normal * 0.03;
+        drawer.handle.direction = drawer.face.right();
+        let path = Path::new("slim.json");
+        validate_object(&drawer, "objects[0]", path).unwrap();
+        drawer.face.height = 0.015;
+        let err = validate_object(&drawer, "objects[0]", path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("face.height") && err.contains("0.02–4 m"),
+            "{err}"
+        );
+    }
 }

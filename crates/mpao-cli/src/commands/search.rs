@@ -80,6 +80,10 @@ pub struct SearchArgs {
     /// solves, the grasp turned half a turn about the approach axis (Θ tried a second time).
     #[arg(long, default_value = "stated")]
     grasps: String,
+    /// Base placements: Θ's grid (the paper), or `fine`: for objects none of Θ solves, Θ's arms
+    /// again at the cells halfway between Θ's (5 cm), every height.
+    #[arg(long, default_value = "theta")]
+    bases: String,
     /// Gain of a null-space joint-limit avoidance in SeqIK's IK steps (0: the paper's plain step).
     #[arg(long, default_value_t = 0.0, value_parser = super::finite_in(0.0, 1.0))]
     seqik_joint_centering: f64,
@@ -135,6 +139,11 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
             "stated" => false,
             "both" => true,
             other => bail!("--grasps {other:?}: expected stated or both"),
+        },
+        fine_bases: match a.bases.as_str() {
+            "theta" => false,
+            "fine" => true,
+            other => bail!("--bases {other:?}: expected theta or fine"),
         },
     };
     let results = search_split(
@@ -258,6 +267,8 @@ impl ReportViews<'_> {
     fn write(&self, dir: &Path, results: &[ObjectSearch], limit: usize) -> Result<()> {
         let found: Vec<(&ObjectSearch, usize)> = results
             .iter()
+            // Plans from between Θ's cells are not Θ's candidates: their views are not redrawn.
+            .filter(|r| !r.between_cells)
             .filter_map(|r| r.found.map(|i| (r, i)))
             .take(limit)
             .collect();
@@ -284,6 +295,7 @@ impl ReportViews<'_> {
             checker.set_substeps(self.decoding.substeps);
             checker.set_whole_body(self.decoding.whole_body);
             checker.set_base_model(self.decoding.base_model);
+            checker.set_grasp_turned(r.grasp_turned);
             let outcome = checker.check(&candidate);
             let trajectory: Vec<Vec<f64>> = outcome
                 .trajectory

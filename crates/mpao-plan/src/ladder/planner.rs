@@ -12,7 +12,7 @@ use mpao_decode::{IkParams, IkSolver, PlanFailure, PlanTolerances};
 use mpao_robot::pose::Pose;
 use mpao_robot::SerialChain;
 use mpao_search::label::{reach_bound, waypoint_out_of_reach};
-use mpao_search::theta::{grid_position_at, ThetaIndex, ThetaSet, COLS, HEIGHTS, ROWS};
+use mpao_search::theta::{cells_between, ThetaIndex, ThetaSet, COLS, HEIGHTS, ROWS};
 use mpao_world::{ArticulatedObject, ArticulationType, Scene};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -116,22 +116,10 @@ pub fn base_placements(
         }
     }
     if grid == BaseGrid::Fine {
-        let arm = theta.arms[0].clone();
         for height in 0..HEIGHTS.len() {
-            for row in 0..2 * ROWS - 1 {
-                for col in 0..2 * COLS - 1 {
-                    if row % 2 == 0 && col % 2 == 0 {
-                        continue;
-                    }
-                    let at = GridCell {
-                        row: row as f64 / 2.0,
-                        col: col as f64 / 2.0,
-                        height,
-                    };
-                    let (x, y) = grid_position_at(object, at.row, at.col);
-                    let h = theta.heights[height];
-                    bases.push((Candidate::facing(object, x, y, h, arm.clone()), at));
-                }
+            for (row, col) in cells_between() {
+                let at = GridCell { row, col, height };
+                bases.push((theta.candidate_at(object, (row, col), height, 0), at));
             }
         }
     }
