@@ -279,6 +279,26 @@ pub fn random_arm_pool(chain: &SerialChain, n: usize, seed: u64) -> Vec<Vec<f64>
 mod tests {
     use super::*;
 
+    /// The finer grid: every cell at half spacing over Θ's extent except Θ's own, each once.
+    #[test]
+    fn the_cells_between_are_the_half_grid_without_thetas_own() {
+        let cells = cells_between();
+        assert_eq!(cells.len(), (2 * ROWS - 1) * (2 * COLS - 1) - ROWS * COLS);
+        for &(r, c) in &cells {
+            assert!(
+                r.fract() != 0.0 || c.fract() != 0.0,
+                "({r}, {c}) is Θ's own cell"
+            );
+            assert!(
+                (0.0..=(ROWS - 1) as f64).contains(&r) && (0.0..=(COLS - 1) as f64).contains(&c)
+            );
+        }
+        let mut sorted = cells.clone();
+        sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        sorted.dedup();
+        assert_eq!(sorted.len(), cells.len());
+    }
+
     #[test]
     fn theta_files_round_trip_and_bad_ones_name_the_file_and_field() {
         let dir = std::env::temp_dir().join(format!("mpao_theta_{}", std::process::id()));
