@@ -255,7 +255,9 @@ impl<'a> ObjectLabeler<'a> {
         }
     }
 
-    fn checker(&self) -> FeasibilityChecker<'a> {
+    /// The full checker this labeller decodes and checks with (its substeps, base obstacles,
+    /// base motion and model, joint centering and grasp), for callers that plan otherwise.
+    pub fn checker(&self) -> FeasibilityChecker<'a> {
         let mut checker = FeasibilityChecker::new(
             self.chain,
             self.model,

@@ -7,11 +7,11 @@
 use std::time::Instant;
 
 use mpao_check::feasibility::CandidateFailure;
-use mpao_check::{BaseModel, Candidate, FeasibilityChecker, SceneCollider, SphereModel};
-use mpao_decode::{IkParams, IkSolver, PlanFailure, PlanTolerances};
+use mpao_check::{Candidate, FeasibilityChecker, SceneCollider, SphereModel};
+use mpao_decode::{IkParams, IkSolver, PlanFailure};
 use mpao_robot::pose::Pose;
 use mpao_robot::SerialChain;
-use mpao_search::label::{reach_bound, waypoint_out_of_reach};
+use mpao_search::label::{reach_bound, waypoint_out_of_reach, ObjectLabeler};
 use mpao_search::theta::{cells_between, ThetaIndex, ThetaSet, COLS, HEIGHTS, ROWS};
 use mpao_world::{ArticulatedObject, ArticulationType, Scene};
 use rand::SeedableRng;
@@ -161,44 +161,20 @@ fn seqik_verdicts(
         .collect()
 }
 
-/// The world an object's ladder is checked in.
-struct ObjectWorld<'a> {
-    chain: &'a SerialChain,
-    model: &'a SphereModel,
-    collider: &'a SceneCollider,
-    scene: &'a Scene,
-    object: &'a ArticulatedObject,
-}
-
-impl<'a> ObjectWorld<'a> {
-    /// A checker of this object with the base checked as `base_model`, the grasp as stated or
-    /// turned.
-    fn checker(&self, base_model: BaseModel, grasp_turned: bool) -> FeasibilityChecker<'a> {
-        let mut checker = FeasibilityChecker::new(
-            self.chain,
-            self.model,
-            self.collider,
-            self.scene,
-            self.object,
-            PlanTolerances::default(),
-        );
-        checker.set_base_model(base_model);
-        checker.set_grasp_turned(grasp_turned);
-        checker
-    }
+/// The labeller's full checker with the grasp as stated or turned.
+fn checker_of<'a>(labeler: &mut ObjectLabeler<'a>, grasp_turned: bool) -> FeasibilityChecker<'a> {
+    labeler.grasp_turned = grasp_turned;
+    labeler.checker()
 }
 
 /// A found path judged from `candidate`'s base: the plan's base (its arm the first state), the
 /// trajectory and the judge's deviations, or `None` when the judge refuses it.
 fn judged(
-    world: &ObjectWorld<'_>,
-    settings: &LadderSettings,
-    grasp_turned: bool,
+    mut judge: FeasibilityChecker<'_>,
     candidate: &Candidate,
     path: &[Vec<f64>],
 ) -> Option<(Candidate, Vec<f64>, f64, f64)> {
     let flat: Vec<f64> = path.iter().flatten().copied().collect();
-    let mut judge = world.checker(settings.base_model, grasp_turned);
     judge.set_exhaustive(true);
     let plan = Candidate {
         arm: path[0].clone(),
@@ -255,13 +231,8 @@ pub fn plan_object(
 ) -> LadderResult {
     let start = Instant::now();
     let deadline = start + settings.budget;
-    let world = ObjectWorld {
-        chain,
-        model,
-        collider,
-        scene,
-        object,
-    };
+    let mut labeler = ObjectLabeler::new(chain, model, collider, scene, object, theta);
+    labeler.base_model = settings.base_model;
     let grasps: &[bool] = if settings.grasp_symmetry {
         &[false, true]
     } else {
@@ -269,7 +240,7 @@ pub fn plan_object(
     };
     let mut checkers: Vec<FeasibilityChecker<'_>> = grasps
         .iter()
-        .map(|&turned| world.checker(settings.base_model, turned))
+        .map(|&turned| checker_of(&mut labeler, turned))
         .collect();
     let mut solver = IkSolver::new(chain, IkParams::default());
     let sweep = RedundancySweep::for_chain(chain, settings.redundancy_steps);
@@ -306,25 +277,27 @@ pub fn plan_object(
             result.vertices += ladder.vertices;
             result.edges_tested += ladder.edges_tested;
             let stall = match outcome {
-                Ok((path, cost)) => match judged(&world, settings, grasps[g], candidate, &path) {
-                    Some((plan, flat, translation, rotation)) => {
-                        result.solved = true;
-                        result.grasp_turned = grasps[g];
-                        result.joint_motion_rad = Some(cost);
-                        result.max_translation_deviation_m = Some(translation);
-                        result.max_rotation_deviation_rad = Some(rotation);
-                        result.trajectory = flat;
-                        result.base = Some(plan);
-                        result.base_cell = Some(*cell);
-                        break 'bases;
+                Ok((path, cost)) => {
+                    match judged(checker_of(&mut labeler, grasps[g]), candidate, &path) {
+                        Some((plan, flat, translation, rotation)) => {
+                            result.solved = true;
+                            result.grasp_turned = grasps[g];
+                            result.joint_motion_rad = Some(cost);
+                            result.max_translation_deviation_m = Some(translation);
+                            result.max_rotation_deviation_rad = Some(rotation);
+                            result.trajectory = flat;
+                            result.base = Some(plan);
+                            result.base_cell = Some(*cell);
+                            break 'bases;
+                        }
+                        // The edges passed the metric's own checks; a judge that disagrees is a
+                        // bug, counted as the chord failure it is rather than hidden.
+                        None => Stall {
+                            rung: rungs - 1,
+                            failure: LadderFailure::Chord,
+                        },
                     }
-                    // The edges passed the metric's own checks; a judge that disagrees is a
-                    // bug, counted as the chord failure it is rather than hidden.
-                    None => Stall {
-                        rung: rungs - 1,
-                        failure: LadderFailure::Chord,
-                    },
-                },
+                }
                 Err(stall) => stall,
             };
             result.budget_exhausted |= stall.failure == LadderFailure::Budget;
