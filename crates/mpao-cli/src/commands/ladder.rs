@@ -99,7 +99,6 @@ pub fn run(a: LadderArgs) -> Result<()> {
     let settings = settings(&a)?;
     let (split, world) = super::split_and_world(&a.split, &a.world)?;
     let robot = a.robot.load()?;
-    let theta = super::world_theta(&robot, &world, &a.world)?;
     let mut objects = mpao_eval::sample_per_type(&world, split, a.per_type.unwrap_or(usize::MAX));
     if !a.object.is_empty() {
         for id in &a.object {
@@ -116,6 +115,7 @@ pub fn run(a: LadderArgs) -> Result<()> {
         }
         objects.retain(|&(si, oi)| a.object.contains(&world.scenes[si].objects[oi].id));
     }
+    let theta = super::world_theta(&robot, &world, &a.world)?;
     let pb = bar(objects.len() as u64, "ladder");
     let results = plan_objects(
         &robot,

@@ -116,6 +116,17 @@ pub fn run_theta(command: ThetaCommand) -> Result<()> {
 
 /// Runs `mpao search`.
 pub fn run_search(a: SearchArgs) -> Result<()> {
+    // Flags first: nothing is selected or written for a run that would be refused.
+    let grasp_symmetry = match a.grasps.as_str() {
+        "stated" => false,
+        "both" => true,
+        other => bail!("--grasps {other:?}: expected stated or both"),
+    };
+    let fine_bases = match a.bases.as_str() {
+        "theta" => false,
+        "fine" => true,
+        other => bail!("--bases {other:?}: expected theta or fine"),
+    };
     let (split, world) = super::split_and_world(&a.split, &a.world)?;
     let robot = a.robot.load()?;
     let theta = super::world_theta(&robot, &world, &a.world)?;
@@ -135,16 +146,8 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         whole_body: whole_body.as_ref(),
         base_model: a.base_model.model(),
         joint_centering: a.seqik_joint_centering,
-        grasp_symmetry: match a.grasps.as_str() {
-            "stated" => false,
-            "both" => true,
-            other => bail!("--grasps {other:?}: expected stated or both"),
-        },
-        fine_bases: match a.bases.as_str() {
-            "theta" => false,
-            "fine" => true,
-            other => bail!("--bases {other:?}: expected theta or fine"),
-        },
+        grasp_symmetry,
+        fine_bases,
     };
     let results = search_split(
         chain,
