@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use mpao_render::camera::Camera;
-use mpao_render::view_files::{read_frame, ViewFileError};
+use mpao_render::view_files::{read_frame, FrameFiles, ViewFileError};
 use mpao_render::views::View;
 use nalgebra::Vector3;
 
@@ -40,13 +40,17 @@ impl Frame {
     /// Reads `DIR/STEM_camera.json`, `_rgb.png` and `_depth.png` (as `mpao render` writes them,
     /// or a camera's own frame in the same files).
     pub fn read(dir: &Path, stem: &str) -> Result<Self, ViewFileError> {
-        let files = read_frame(dir, stem)?;
-        Ok(Self {
+        Ok(Self::of_files(&read_frame(dir, stem)?))
+    }
+
+    /// The frame a camera's files (or a request's images) hold.
+    pub fn of_files(files: &FrameFiles) -> Self {
+        Self {
             camera: files.camera,
-            rgb: files.rgb,
-            depth: files.depth.into_iter().map(valid).collect(),
+            rgb: files.rgb.clone(),
+            depth: files.depth.iter().map(|&z| valid(z)).collect(),
             marked_pixel: files.marked_pixel,
-        })
+        }
     }
 
     /// `Ok` when `pixel` lies in the image, else why not.

@@ -4,14 +4,19 @@
 //!
 //! - [`observation`]: the scene as one view shows it, and the decode-in-order loop;
 //! - [`query`]: [`query::run_query`] — settings in, [`query::QueryRun`] out (tries, times, plan);
+//! - [`frame`]: [`frame::plan_frame`] — a camera frame alone, no world: detected, planned, unjudged;
 //! - [`judge`]: the full-scene check every returned plan gets.
 
+pub mod frame;
 pub mod judge;
 pub mod observation;
 pub mod query;
 
+pub use frame::{plan_frame, FramePlanOutput, FrameRun, FrameSettings};
 pub use observation::{first_passing_plan, Observation, QueryPlan};
-pub use query::{run_query, run_query_on_view, PlanOutput, QueryRun, QuerySettings, QueryTimes};
+pub use query::{
+    run_query, run_query_on_view, PlanCore, PlanOutput, QueryRun, QuerySettings, QueryTimes,
+};
 
 use std::path::PathBuf;
 
@@ -50,6 +55,9 @@ pub enum QueryError {
     /// The model's Θ is for another robot.
     #[error("the robot")]
     OtherRobot(#[source] Box<mpao_search::dataset::DatasetError>),
+    /// A frame with no target pixel given and none recorded in its camera file.
+    #[error("no target pixel: give one (`--pixel U,V`, `pixel`), or record `handle_pixel` in the camera's JSON")]
+    NoTargetPixel,
     /// Planning from a detection, nothing was detected.
     #[error("detecting the target")]
     Detect(#[from] mpao_perceive::DetectError),

@@ -72,17 +72,10 @@ pub struct QueryTimes {
     pub total: f64,
 }
 
-/// A query's outcome (the JSON of `mpao plan --json`).
+/// What a query's plan is, with or without a world to judge it: the fields `mpao plan --json`
+/// shares with a plan from a camera frame alone.
 #[derive(Clone, Debug, Serialize)]
-pub struct PlanOutput {
-    /// Object id.
-    pub object: String,
-    /// View index.
-    pub view: usize,
-    /// The view's files, when it was read from files (`--rgbd`).
-    pub view_files: Option<String>,
-    /// Whether the target's pixels came from its annotated geometry (view files without ids).
-    pub target_from_annotation: bool,
+pub struct PlanCore {
     /// Whether a plan passed the internal check within the tries.
     pub found: bool,
     /// Candidates decoded (the query's tries).
@@ -107,6 +100,24 @@ pub struct PlanOutput {
     pub substeps: usize,
     /// Whether the internal check assumed the base support.
     pub base_support: bool,
+    /// Timings.
+    pub seconds: QueryTimes,
+}
+
+/// A query's outcome (the JSON of `mpao plan --json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanOutput {
+    /// Object id.
+    pub object: String,
+    /// View index.
+    pub view: usize,
+    /// The view's files, when it was read from files (`--rgbd`).
+    pub view_files: Option<String>,
+    /// Whether the target's pixels came from its annotated geometry (view files without ids).
+    pub target_from_annotation: bool,
+    /// The plan.
+    #[serde(flatten)]
+    pub plan: PlanCore,
     /// Whether the returned plan is feasible in the full simulator.
     pub full_check_feasible: Option<bool>,
     /// The full check's first failure, if any.
@@ -115,8 +126,6 @@ pub struct PlanOutput {
     pub max_translation_deviation: Option<f64>,
     /// Max rotational deviation (rad).
     pub max_rotation_deviation: Option<f64>,
-    /// Timings.
-    pub seconds: QueryTimes,
     /// What the detector found, when the plan was made from a detection (`--detect`).
     pub detection: Option<DetectionSummary>,
 }
@@ -203,7 +212,7 @@ pub fn run_query_on_view(
 }
 
 /// Gives the target's id to the pixels within 2 cm of its annotated closed geometry.
-fn mark_target(view: &mut View, index: usize, object: &ArticulatedObject) {
+pub(crate) fn mark_target(view: &mut View, index: usize, object: &ArticulatedObject) {
     let id = OBJECT_ID_BASE + index as u16;
     mark_pixels_near(view, &object.closed_boxes(), 0.02, id);
 }
@@ -218,7 +227,6 @@ fn query_view(
     target_from_annotation: bool,
     settings: QuerySettings<'_>,
 ) -> Result<QueryRun, QueryError> {
-    let object = &scene.objects[index];
     let builtin;
     let robot = match settings.robot {
         Some(r) => r,
@@ -227,25 +235,117 @@ fn query_view(
             &builtin
         }
     };
-    theta
-        .check_robot(Path::new("the model's theta.json"), robot)
-        .map_err(|e| QueryError::OtherRobot(Box::new(e)))?;
-    let (chain, model) = (&robot.chain, &robot.spheres);
     let start = Instant::now();
     // With detection the query knows the target only as the detector found it: the ranking's
     // task prior, the waypoints and Θ's bases come from the detected object.
     let (planned, detection) = planned_scene(scene, index, &view, settings.detect)?;
-    let planned_object = &planned.objects[index];
     if settings.detect.is_some() && target_from_annotation {
         // A frame without ids: its target pixels come from the detected part, not the world's.
         view.image.ids.fill(mpao_render::rgbd::NO_HIT);
-        mark_target(&mut view, index, planned_object);
+        mark_target(&mut view, index, &planned.objects[index]);
     }
-    let (scores, rank) =
-        ranker.query_scores(&input_of_view(&view, ranker.config()), planned_object);
+    let decoded = decode_in_order(
+        &planned,
+        index,
+        theta,
+        ranker,
+        &view,
+        DecodeSettings {
+            robot,
+            max_tries: settings.max_tries,
+            base_support: settings.base_support,
+            start,
+        },
+    )?;
+    let mut output = PlanOutput {
+        object: scene.objects[index].id.clone(),
+        view: settings.view,
+        view_files: settings.view_files.map(|p| p.display().to_string()),
+        target_from_annotation,
+        plan: decoded.core,
+        full_check_feasible: None,
+        full_check_failure: None,
+        max_translation_deviation: None,
+        max_rotation_deviation: None,
+        detection,
+    };
+    if let Some(c) = &decoded.candidate {
+        let verdict = judge(
+            &robot.chain,
+            decoded.whole_body.as_ref(),
+            &robot.spheres,
+            &TargetScene::new(scene, index),
+            c,
+            &decoded.flat_trajectory,
+            PlanTolerances::default(),
+        );
+        output.full_check_feasible = Some(verdict.failure.is_none());
+        output.full_check_failure = verdict
+            .failure
+            .map(|f| serde_json::to_value(f).unwrap_or_default());
+        output.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
+        output.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+    }
+    Ok(QueryRun {
+        output,
+        view,
+        scores: decoded.scores,
+        candidate: decoded.candidate,
+        observation: decoded.observation,
+    })
+}
+
+/// How [`decode_in_order`] decodes: with which robot, how many tries, which check, and when the
+/// query's clock started.
+#[derive(Clone, Copy)]
+pub(crate) struct DecodeSettings<'a> {
+    /// The robot; it must be the one `theta` is for.
+    pub robot: &'a Robot,
+    /// Tries before giving up.
+    pub max_tries: usize,
+    /// Whether the internal check assumes the base support.
+    pub base_support: bool,
+    /// When the query began (its total time counts from here).
+    pub start: Instant,
+}
+
+/// What [`decode_in_order`] found.
+pub(crate) struct Decoded {
+    /// The plan's fields.
+    pub core: PlanCore,
+    /// f's logits, shifted by the task prior.
+    pub scores: Vec<f32>,
+    /// The observation the plans were checked against.
+    pub observation: Observation,
+    /// The returned plan's candidate.
+    pub candidate: Option<Candidate>,
+    /// Its trajectory, state after state.
+    pub flat_trajectory: Vec<f64>,
+    /// The whole-body chain, when the base moves.
+    pub whole_body: Option<mpao_robot::SerialChain>,
+}
+
+/// Ranks `theta` for object `index` of `planned` from `view`'s RGB, builds the partial
+/// observation from its depth (the target's pixels left out) and decodes in ranking order until
+/// a plan passes it.
+pub(crate) fn decode_in_order(
+    planned: &Scene,
+    index: usize,
+    theta: &ThetaSet,
+    ranker: &Ranker,
+    view: &View,
+    settings: DecodeSettings<'_>,
+) -> Result<Decoded, QueryError> {
+    let robot = settings.robot;
+    theta
+        .check_robot(Path::new("the model's theta.json"), robot)
+        .map_err(|e| QueryError::OtherRobot(Box::new(e)))?;
+    let (chain, model) = (&robot.chain, &robot.spheres);
+    let planned_object = &planned.objects[index];
+    let (scores, rank) = ranker.query_scores(&input_of_view(view, ranker.config()), planned_object);
     let order = ranking(&scores);
     let t = Instant::now();
-    let observation = Observation::from_view_with(&planned, index, &view, settings.base_support);
+    let observation = Observation::from_view_with(planned, index, view, settings.base_support);
     let observe = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let substeps = ranker.info().options.seqik_substeps;
@@ -256,11 +356,7 @@ fn query_view(
     labeler.whole_body = whole_body.as_ref();
     let (plan, tries) = first_passing_plan(&labeler, &order, settings.max_tries);
     let decode = t.elapsed().as_secs_f64();
-    let mut output = PlanOutput {
-        object: object.id.clone(),
-        view: settings.view,
-        view_files: settings.view_files.map(|p| p.display().to_string()),
-        target_from_annotation,
+    let mut core = PlanCore {
         found: plan.is_some(),
         tries: tries.decoded,
         examined: tries.examined,
@@ -271,53 +367,36 @@ fn query_view(
         substeps,
         base_motion,
         base_support: settings.base_support,
-        full_check_feasible: None,
-        full_check_failure: None,
-        max_translation_deviation: None,
-        max_rotation_deviation: None,
         seconds: QueryTimes {
             rank,
             observe,
             decode,
-            total: start.elapsed().as_secs_f64(),
+            total: settings.start.elapsed().as_secs_f64(),
         },
-        detection,
     };
     let mut candidate = None;
-    if let Some(p) = &plan {
+    let mut flat_trajectory = Vec::new();
+    if let Some(p) = plan {
         let c = theta.candidate(planned_object, p.candidate);
-        let target = TargetScene::new(scene, index);
-        let trajectory = &p.outcome.trajectory;
-        let verdict = judge(
-            chain,
-            whole_body.as_ref(),
-            model,
-            &target,
-            &c,
-            trajectory,
-            PlanTolerances::default(),
-        );
-        output.candidate_index = Some(p.candidate);
-        output.base = Some([c.x, c.y, c.height, c.yaw]);
-        output.trajectory = trajectory
+        core.candidate_index = Some(p.candidate);
+        core.base = Some([c.x, c.y, c.height, c.yaw]);
+        core.trajectory = p
+            .outcome
+            .trajectory
             .chunks(whole_body.as_ref().unwrap_or(chain).dof())
             .map(<[f64]>::to_vec)
             .collect();
-        output.arm = Some(c.arm.clone());
-        output.full_check_feasible = Some(verdict.failure.is_none());
-        output.full_check_failure = verdict
-            .failure
-            .map(|f| serde_json::to_value(f).unwrap_or_default());
-        output.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
-        output.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+        core.arm = Some(c.arm.clone());
+        flat_trajectory = p.outcome.trajectory;
         candidate = Some(c);
     }
-    Ok(QueryRun {
-        output,
-        view,
+    Ok(Decoded {
+        core,
         scores,
-        candidate,
         observation,
+        candidate,
+        flat_trajectory,
+        whole_body,
     })
 }
 

@@ -47,12 +47,12 @@ pub enum SetupError {
         asked: String,
     },
     /// The model records no Θ and the world has none to fall back on.
-    #[error("{model} records no Θ and {} has no theta.json: copy the training world's theta.json into the model directory (or the world), or retrain the model", world.display())]
+    #[error("{model} records no Θ and {}: copy the training world's theta.json into the model directory (or the world), or retrain the model", world.as_ref().map_or("no world is given to fall back on".to_string(), |w| format!("{} has no theta.json", w.display())))]
     NoTheta {
         /// The model, described.
         model: String,
-        /// The world directory.
-        world: PathBuf,
+        /// The world directory, when the run has one.
+        world: Option<PathBuf>,
     },
     /// The base motion asked for is not the one the model's labels were made with.
     #[error("--base-motion {asked}: the model in {model} was trained on labels with base motion {trained}; use --base-motion {trained} or a model trained on `mpao label --base-motion {asked}` labels")]
@@ -157,14 +157,17 @@ pub fn world_theta(
 
 /// The Θ `model` ranks for `robot`: the one its directory holds (a world's own Θ that differs
 /// is named in a note and not used); a model from before models carried Θ ranks the world's,
-/// which must then exist. A model of one robot never plans for another.
+/// which must then exist. A model of one robot never plans for another. Without a world (a
+/// camera frame alone), the model's own Θ.
 pub fn model_theta(
-    world_dir: &Path,
+    world_dir: Option<&Path>,
     model: &ModelDir,
     robot: &Robot,
 ) -> Result<ThetaChoice, SetupError> {
     let dof = robot.chain.dof();
-    let world_theta_path = ThetaSet::path_in(world_dir, robot);
+    let world_theta_path = world_dir
+        .map(|w| ThetaSet::path_in(w, robot))
+        .filter(|p| p.exists());
     let trained_for = model.robot()?;
     if trained_for != robot.recorded_identity() {
         return Err(SetupError::RobotMismatch {
@@ -176,8 +179,8 @@ pub fn model_theta(
     let mut notes = Vec::new();
     match model.theta(dof)? {
         Some(theta) => {
-            if world_theta_path.exists() {
-                let world_theta = ThetaSet::read(&world_theta_path, dof)?;
+            if let Some(world_theta_path) = &world_theta_path {
+                let world_theta = ThetaSet::read(world_theta_path, dof)?;
                 if world_theta.hash() != theta.hash() {
                     notes.push(format!(
                         "warning: {} (Θ {}) is not the Θ the model ranks; using the model's, {} (Θ {})",
@@ -190,7 +193,13 @@ pub fn model_theta(
             }
             Ok(ThetaChoice { theta, notes })
         }
-        None if world_theta_path.exists() => {
+        None => {
+            let Some(world_theta_path) = world_theta_path else {
+                return Err(SetupError::NoTheta {
+                    model: model.describe(),
+                    world: world_dir.map(Path::to_path_buf),
+                });
+            };
             notes.push(format!(
                 "warning: {} records no Θ (trained before models carried it); ranking {}",
                 model.describe(),
@@ -201,10 +210,6 @@ pub fn model_theta(
                 notes,
             })
         }
-        None => Err(SetupError::NoTheta {
-            model: model.describe(),
-            world: world_dir.to_path_buf(),
-        }),
     }
 }
 

@@ -134,10 +134,30 @@ pub fn read_camera(path: &Path) -> Result<Camera, ViewFileError> {
 /// [`read_camera`] and the marker pixel the file records (`handle_pixel`, written by
 /// [`write_view`]; not checked here: whoever uses it checks it against the image), if any.
 pub fn read_camera_file(path: &Path) -> Result<(Camera, Option<[f64; 2]>), ViewFileError> {
-    let err = file_error;
     let text = std::fs::read_to_string(path).map_err(|e| caused(path, "cannot read", e))?;
     let file: CameraFile =
         serde_json::from_str(&text).map_err(|e| caused(path, "not a camera file", e))?;
+    checked_camera(file, path)
+}
+
+/// A camera given as the JSON a camera file holds (a service's request field): the camera and
+/// its marker pixel, checked as [`read_camera_file`] checks a file; errors name `what`.
+pub fn camera_from_json(
+    value: serde_json::Value,
+    what: &str,
+) -> Result<(Camera, Option<[f64; 2]>), ViewFileError> {
+    let path = Path::new(what);
+    let file: CameraFile =
+        serde_json::from_value(value).map_err(|e| caused(path, "not a camera file's fields", e))?;
+    checked_camera(file, path)
+}
+
+/// The camera a camera file's fields describe, once every field is checked.
+fn checked_camera(
+    file: CameraFile,
+    path: &Path,
+) -> Result<(Camera, Option<[f64; 2]>), ViewFileError> {
+    let err = file_error;
     let (w, h) = (file.width, file.height);
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(err(
@@ -168,6 +188,11 @@ pub fn read_camera_file(path: &Path) -> Result<(Camera, Option<[f64; 2]>), ViewF
             path,
             format!("scene_from_camera.rotation: not a rotation matrix (R Rᵀ − I up to {orthonormality:.1e}, det {:.3})", r.determinant()),
         ));
+    }
+    if let Some(p) = file.handle_pixel {
+        if !p.iter().all(|v| v.is_finite()) {
+            return Err(err(path, "handle_pixel: not every number is finite".into()));
+        }
     }
     let camera = Camera {
         width: w,
@@ -242,10 +267,40 @@ pub fn frame_view(
 /// Reads a 16-bit depth PNG in millimetres (0 = no depth, read as +∞) of a `w` × `h` camera, in
 /// metres. 8-bit or colour images are refused: their values are not millimetres.
 pub fn read_depth_png(path: &Path, w: u32, h: u32) -> Result<Vec<f32>, ViewFileError> {
-    let img = image::open(path).map_err(|e| caused(path, "cannot read the image", e))?;
+    depth_of(open_sized(path, w, h)?, path)
+}
+
+/// Decodes an image held in memory (a service's request field), its size checked against the
+/// camera's and its allocation bounded by [`MAX_IMAGE_SIDE`]; errors name `what`.
+fn decode_sized(
+    bytes: &[u8],
+    w: u32,
+    h: u32,
+    what: &Path,
+) -> Result<image::DynamicImage, ViewFileError> {
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| caused(what, "cannot read the image", e))?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    reader.limits(limits);
+    let img = reader
+        .decode()
+        .map_err(|e| caused(what, "cannot read the image", e))?;
+    check_size(img, w, h, what)
+}
+
+/// `img` when it is `w` × `h` pixels, else an error naming `p`.
+fn check_size(
+    img: image::DynamicImage,
+    w: u32,
+    h: u32,
+    p: &Path,
+) -> Result<image::DynamicImage, ViewFileError> {
     if (img.width(), img.height()) != (w, h) {
         return Err(file_error(
-            path,
+            p,
             format!(
                 "{} × {} pixels, but the camera says {w} × {h}",
                 img.width(),
@@ -253,6 +308,11 @@ pub fn read_depth_png(path: &Path, w: u32, h: u32) -> Result<Vec<f32>, ViewFileE
             ),
         ));
     }
+    Ok(img)
+}
+
+/// A 16-bit depth image in millimetres as metres (0 = +∞), or why it is not one.
+fn depth_of(img: image::DynamicImage, path: &Path) -> Result<Vec<f32>, ViewFileError> {
     match img {
         image::DynamicImage::ImageLuma16(b) => Ok(b
             .into_raw()
@@ -273,6 +333,39 @@ pub fn read_depth_png(path: &Path, w: u32, h: u32) -> Result<Vec<f32>, ViewFileE
             ),
         )),
     }
+}
+
+/// An 8-bit RGB image's pixels, or why it is not one.
+fn rgb_of(img: image::DynamicImage, path: &Path) -> Result<Vec<[u8; 3]>, ViewFileError> {
+    match img {
+        image::DynamicImage::ImageRgb8(b) => Ok(b.pixels().map(|p| p.0).collect()),
+        other => Err(file_error(
+            path,
+            format!("{:?} pixels, expected 8-bit RGB", other.color()),
+        )),
+    }
+}
+
+/// A camera's frame held in memory: the camera (with its marker pixel, if any) and the PNG
+/// bytes of its RGB image and 16-bit millimetre depth, each checked as [`read_frame`] checks the
+/// files; errors name the fields `rgb_png` and `depth_png`.
+pub fn frame_from_png(
+    camera: Camera,
+    marked_pixel: Option<[f64; 2]>,
+    rgb_png: &[u8],
+    depth_png: &[u8],
+) -> Result<FrameFiles, ViewFileError> {
+    let (w, h) = (camera.width, camera.height);
+    let rgb_field = Path::new("rgb_png");
+    let depth_field = Path::new("depth_png");
+    let rgb = rgb_of(decode_sized(rgb_png, w, h, rgb_field)?, rgb_field)?;
+    let depth = depth_of(decode_sized(depth_png, w, h, depth_field)?, depth_field)?;
+    Ok(FrameFiles {
+        camera,
+        marked_pixel,
+        rgb,
+        depth,
+    })
 }
 
 /// A view read by [`read_view`].
@@ -329,17 +422,7 @@ pub struct FrameFiles {
 /// Opens an image of a `w` × `h` camera, naming the file when it cannot or the size differs.
 fn open_sized(p: &Path, w: u32, h: u32) -> Result<image::DynamicImage, ViewFileError> {
     let img = image::open(p).map_err(|e| caused(p, "cannot read the image", e))?;
-    if (img.width(), img.height()) != (w, h) {
-        return Err(file_error(
-            p,
-            format!(
-                "{} × {} pixels, but the camera says {w} × {h}",
-                img.width(),
-                img.height()
-            ),
-        ));
-    }
-    Ok(img)
+    check_size(img, w, h, p)
 }
 
 /// A 16-bit greyscale PNG of a `w` × `h` camera (instance ids).
@@ -359,15 +442,7 @@ pub fn read_frame(dir: &Path, stem: &str) -> Result<FrameFiles, ViewFileError> {
     let (camera, marked_pixel) = read_camera_file(&dir.join(format!("{stem}_camera.json")))?;
     let (w, h) = (camera.width, camera.height);
     let rgb_path = dir.join(format!("{stem}_rgb.png"));
-    let rgb = match open_sized(&rgb_path, w, h)? {
-        image::DynamicImage::ImageRgb8(b) => b.pixels().map(|p| p.0).collect(),
-        other => {
-            return Err(file_error(
-                &rgb_path,
-                format!("{:?} pixels, expected 8-bit RGB", other.color()),
-            ))
-        }
-    };
+    let rgb = rgb_of(open_sized(&rgb_path, w, h)?, &rgb_path)?;
     let depth = read_depth_png(&dir.join(format!("{stem}_depth.png")), w, h)?;
     Ok(FrameFiles {
         camera,

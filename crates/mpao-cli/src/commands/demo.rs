@@ -332,7 +332,7 @@ fn detected_query(
         }
         other => other?,
     };
-    super::plan::write_pictures(&run, &mpao_check::Robot::panda()?, world, dir)?;
+    super::plan::write_query_pictures(&run, &mpao_check::Robot::panda()?, world, dir)?;
     let frame = mpao_perceive::Frame::of_view(&run.view);
     let found = mpao_perceive::geometric::detect(&frame, run.view.handle_pixel, &object.id)?;
     mpao_perceive::picture::write(&frame, &found, &dir.join("detection.png"))?;
@@ -340,7 +340,7 @@ fn detected_query(
     Ok(Some(DetectedQuery {
         object: out.object,
         detection: out.detection,
-        found: out.found,
+        found: out.plan.found,
         full_check_feasible: out.full_check_feasible,
         max_translation_deviation: out.max_translation_deviation,
         detection_failure: None,
@@ -420,7 +420,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             id,
             mpao_query::QuerySettings::default(),
         )?;
-        super::plan::write_pictures(&run, &mpao_check::Robot::panda()?, &world, &plan_dir)?;
+        super::plan::write_query_pictures(&run, &mpao_check::Robot::panda()?, &world, &plan_dir)?;
     }
     let detected = detected_query(&world, &theta, &ranker, &report_dir.join("detected"))?;
     let mut md = String::from("# mpao demo report\n\n");

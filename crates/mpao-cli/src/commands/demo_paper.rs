@@ -81,7 +81,7 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
 /// Runs the shipped model's query on `id` and writes its view, heat map and plan under `dir`.
 fn draw_query(world: &mpao_world::World, world_dir: &Path, id: &str, dir: &Path) -> Result<()> {
     let shipped = ModelDir::shipped();
-    let theta = super::model_theta(world_dir, &shipped, &mpao_check::Robot::panda()?)?;
+    let theta = super::model_theta(Some(world_dir), &shipped, &mpao_check::Robot::panda()?)?;
     let ranker = Ranker::open(&shipped)?;
     let run = mpao_query::run_query(
         world,
@@ -90,7 +90,7 @@ fn draw_query(world: &mpao_world::World, world_dir: &Path, id: &str, dir: &Path)
         id,
         mpao_query::QuerySettings::default(),
     )?;
-    super::plan::write_pictures(&run, &mpao_check::Robot::panda()?, world, dir)
+    super::plan::write_query_pictures(&run, &mpao_check::Robot::panda()?, world, dir)
 }
 
 fn readme(fig6: &str, pictured: Option<&str>, per_type: usize, curves: &[Curve]) -> String {

@@ -134,7 +134,7 @@ pub struct DetectEvalArgs {
 }
 
 /// Parses `U,V`.
-fn parse_pixel(text: &str) -> Result<[f64; 2]> {
+pub(crate) fn parse_pixel(text: &str) -> Result<[f64; 2]> {
     let values: Vec<&str> = text.split(',').collect();
     let [u, v] = values[..] else {
         bail!("--pixel {text:?}: expected U,V (two numbers, column then row)");
@@ -223,7 +223,7 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         super::model_base_motion(None, Some(&dir))?;
         let ranker = mpao_rank::ranker::Ranker::open(&dir)?;
         let panda = mpao_check::Robot::panda()?;
-        Some((super::model_theta(&a.world, &dir, &panda)?, ranker))
+        Some((super::model_theta(Some(&a.world), &dir, &panda)?, ranker))
     };
     let pb = bar(n as u64, "detecting");
     let start = std::time::Instant::now();

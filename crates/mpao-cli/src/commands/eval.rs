@@ -197,7 +197,7 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let robot = args.robot.load()?;
     let theta = match &model_dir {
         Some(dir) if dir.has("model.json") || dir.has(mpao_rank::store::THETA_FILE) => {
-            super::model_theta(&args.world, dir, &robot)?
+            super::model_theta(Some(&args.world), dir, &robot)?
         }
         _ => super::world_theta(&robot, &world, &args.world)?,
     };

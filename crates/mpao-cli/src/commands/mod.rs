@@ -159,7 +159,7 @@ pub(crate) fn world_theta(
 
 /// The Θ `model` ranks for `robot` (`mpao_rank::run_setup::model_theta`), its notes printed.
 pub(crate) fn model_theta(
-    world_dir: &std::path::Path,
+    world_dir: Option<&std::path::Path>,
     model: &mpao_rank::model_dir::ModelDir,
     robot: &mpao_check::Robot,
 ) -> anyhow::Result<mpao_search::theta::ThetaSet> {

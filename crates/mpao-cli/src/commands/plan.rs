@@ -1,27 +1,32 @@
 //! `mpao plan`: one MPAO query — rank Θ from a view's RGB image, decode in ranking order, return
 //! the first plan the view's partial observation accepts; then judge it in the full simulator.
+//! Without `--world`, a camera frame alone: the detected part planned, nothing judged.
 
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use mpao_check::Candidate;
 use mpao_query::query::{run_query, QueryRun, QuerySettings};
-use mpao_query::QueryError;
+use mpao_query::{plan_frame, FrameSettings, Observation, PlanCore, QueryError};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
-use mpao_render::view_files::write_view;
+use mpao_render::view_files::{read_frame, write_view};
+use mpao_render::views::View;
 use mpao_search::theta::{COLS, ROWS, SIZE};
 use mpao_world::io::load_world;
+use mpao_world::Scene;
 
 /// Arguments of `mpao plan`.
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// World directory.
-    #[arg(long)]
-    pub(crate) world: PathBuf,
-    /// Object id.
-    #[arg(long)]
-    pub(crate) object: String,
+    /// World directory (without it, `--rgbd` and `--detect` plan from the camera frame alone,
+    /// in its floor frame, and nothing judges the plan).
+    #[arg(long, requires = "object")]
+    pub(crate) world: Option<PathBuf>,
+    /// Object id (with `--world`).
+    #[arg(long, requires = "world")]
+    pub(crate) object: Option<String>,
     /// View index (views are drawn deterministically from --seed and the object's split).
     #[arg(long, default_value_t = 0)]
     pub(crate) view: usize,
@@ -29,8 +34,19 @@ pub struct PlanArgs {
     /// `PREFIX_depth.png` and, if present, `PREFIX_ids.png` (what `--out DIR` writes as
     /// `DIR/view_*`, or a camera's own frame posed in the world's frame, floor at z = 0).
     /// Without ids, the target's pixels are those within 2 cm of its annotated closed geometry.
+    /// Without `--world`, the camera's pose is in a floor frame (z up, floor at z = 0, e.g. the
+    /// robot's base footprint), and the detected part's pixels are left out of the observation.
     #[arg(long, value_name = "PREFIX", conflicts_with = "view")]
     pub(crate) rgbd: Option<PathBuf>,
+    /// The target pixel `U,V` (column, row) of a frame without `--world`; default: the
+    /// `handle_pixel` its camera file records.
+    #[arg(
+        long,
+        value_name = "U,V",
+        allow_hyphen_values = true,
+        conflicts_with = "world"
+    )]
+    pub(crate) pixel: Option<String>,
     /// Trained model directory (from `mpao train`); without it, the model that ships with mpao
     /// (trained on the `paper` preset, seed 0).
     #[arg(long)]
@@ -67,26 +83,70 @@ pub struct PlanArgs {
     robot: crate::robot_arg::RobotDirArg,
 }
 
-/// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
-/// when a plan was returned, the robot at four states of it (`plan_states.png`) into `dir`.
-pub fn write_pictures(
+/// What the pictures of one query show.
+pub struct Pictures<'a> {
+    /// The view the query saw.
+    pub view: &'a View,
+    /// f's scores over Θ.
+    pub scores: &'a [f32],
+    /// What the robot knew.
+    pub observation: &'a Observation,
+    /// The returned plan's candidate.
+    pub candidate: Option<&'a Candidate>,
+    /// The plan.
+    pub plan: &'a PlanCore,
+    /// The scene drawn around the target (the world's, or the observed one of a frame).
+    pub scene: &'a Scene,
+    /// The target's index in it.
+    pub index: usize,
+    /// The full check's verdict, when a world judged the plan.
+    pub feasible: Option<bool>,
+}
+
+/// Writes a world query's pictures ([`write_pictures`]) into `dir`.
+pub fn write_query_pictures(
     run: &QueryRun,
     robot: &mpao_check::Robot,
     world: &mpao_world::World,
     dir: &std::path::Path,
 ) -> Result<()> {
-    write_view(&run.view, dir, "view")?;
-    let probabilities: Vec<f64> = run
+    let (scene, index) = world
+        .object_index(&run.output.object)
+        .context("the planned object is in the world")?;
+    write_pictures(
+        &Pictures {
+            view: &run.view,
+            scores: &run.scores,
+            observation: &run.observation,
+            candidate: run.candidate.as_ref(),
+            plan: &run.output.plan,
+            scene,
+            index,
+            feasible: run.output.full_check_feasible,
+        },
+        robot,
+        dir,
+    )
+}
+
+/// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
+/// when a plan was returned, its 3D view and the robot at four states of it (`plan_states.png`)
+/// into `dir`.
+pub fn write_pictures(
+    p: &Pictures<'_>,
+    robot: &mpao_check::Robot,
+    dir: &std::path::Path,
+) -> Result<()> {
+    let object = &p.scene.objects[p.index].id;
+    write_view(p.view, dir, "view")?;
+    let probabilities: Vec<f64> = p
         .scores
         .iter()
         .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
         .collect();
     mpao_render::plot::heat_map(
         &dir.join("ranking_heatmap.png"),
-        &format!(
-            "MPAO ranking over the base grid: {} (best over arms and heights, ÷ max)",
-            run.output.object
-        ),
+        &format!("MPAO ranking over the base grid: {object} (best over arms and heights, ÷ max)"),
         "grid column (0.1 m steps across the object)",
         "grid row (0.1 m steps outward)",
         ROWS,
@@ -95,58 +155,52 @@ pub fn write_pictures(
     )?;
     super::plan_picture::draw_observation(
         robot,
-        world,
-        &run.output.object,
-        &run.observation,
-        run.candidate.as_ref(),
+        p.scene,
+        p.index,
+        p.observation,
+        p.candidate,
         &dir.join("observation.png"),
     )?;
-    if let (Some(c), false) = (&run.candidate, run.output.trajectory.is_empty()) {
-        let (scene, index) = world
-            .object_index(&run.output.object)
-            .context("the planned object is in the world")?;
+    let Some(c) = p.candidate else {
+        return Ok(());
+    };
+    if !p.plan.trajectory.is_empty() {
         super::view::write_plan_view(
             dir,
             robot,
-            scene,
-            index,
+            p.scene,
+            p.index,
             super::view::PlanToDraw {
                 candidate: c,
-                trajectory: &run.output.trajectory,
-                base_moves: !run.output.base_motion.is_fixed(),
-                feasible: run.output.full_check_feasible,
-                title: format!(
-                    "mpao plan: {} after {} tries",
-                    run.output.object, run.output.tries
-                ),
+                trajectory: &p.plan.trajectory,
+                base_moves: !p.plan.base_motion.is_fixed(),
+                feasible: p.feasible,
+                title: format!("mpao plan: {object} after {} tries", p.plan.tries),
             },
         )?;
     }
-    if let Some(c) = &run.candidate {
-        super::plan_picture::draw_plan_states(
-            robot,
-            world,
-            &run.output.object,
-            c,
-            &run.output.trajectory,
-            &dir.join("plan_states.png"),
-        )?;
-    }
-    Ok(())
+    super::plan_picture::draw_plan_states(
+        robot,
+        p.scene,
+        p.index,
+        c,
+        &p.plan.trajectory,
+        &dir.join("plan_states.png"),
+    )
 }
 
 /// Runs `mpao plan`.
 pub fn run(args: PlanArgs) -> Result<()> {
-    if args.max_tries == 0 {
-        bail!("--max-tries must be at least 1");
-    }
-    let world = load_world(&args.world)
-        .with_context(|| format!("loading the world in {}", args.world.display()))?;
+    let (Some(world_dir), Some(object)) = (&args.world, &args.object) else {
+        return run_frame(&args);
+    };
+    let world = load_world(world_dir)
+        .with_context(|| format!("loading the world in {}", world_dir.display()))?;
     let model_dir = ModelDir::or_shipped(args.model.as_deref());
     super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
-    let theta = super::model_theta(&args.world, &model_dir, &robot)?;
+    let theta = super::model_theta(Some(world_dir), &model_dir, &robot)?;
     let detector = args
         .detect
         .as_deref()
@@ -157,7 +211,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         &world,
         &theta,
         &ranker,
-        &args.object,
+        object,
         QuerySettings {
             view: args.view,
             view_files: args.rgbd.as_deref(),
@@ -168,48 +222,137 @@ pub fn run(args: PlanArgs) -> Result<()> {
             robot: Some(&robot),
         },
     )
-    .map_err(|e| {
-        let flag = match &e {
-            QueryError::NoSuchObject(_) => "--object",
-            QueryError::TooFewViews { .. } => "--view",
-            QueryError::NoStem(_) | QueryError::ViewFiles { .. } => "--rgbd",
-            QueryError::Detect(_) => "--detect",
-            _ => "mpao plan",
-        };
-        anyhow::Error::new(e).context(flag)
-    })?;
+    .map_err(|e| query_error(e, "--object"))?;
     if let Some(dir) = &args.out {
-        write_pictures(&run, &robot, &world, dir)?;
+        write_query_pictures(&run, &robot, &world, dir)?;
     }
     let out = &run.output;
-    let t = &out.seconds;
     if args.json {
         println!("{}", serde_json::to_string_pretty(out)?);
-    } else if let (Some(i), Some(b)) = (out.candidate_index, out.base) {
+    } else {
+        let verdict = match out.full_check_feasible {
+            Some(true) => "; full check: feasible",
+            _ => "; full check: infeasible",
+        };
+        println!("{}", summary(&out.object, &out.plan, verdict));
+    }
+    Ok(())
+}
+
+/// A query's error with the flag it concerns as context.
+fn query_error(e: QueryError, object_flag: &'static str) -> anyhow::Error {
+    let flag = match &e {
+        QueryError::NoSuchObject(_) => object_flag,
+        QueryError::TooFewViews { .. } => "--view",
+        QueryError::NoStem(_) | QueryError::ViewFiles { .. } => "--rgbd",
+        QueryError::NoTargetPixel => "--pixel",
+        QueryError::Detect(mpao_perceive::DetectError::PixelOutside { .. }) => "--pixel",
+        QueryError::Detect(_) => "--detect",
+        _ => "mpao plan",
+    };
+    anyhow::Error::new(e).context(flag)
+}
+
+/// `mpao plan --rgbd PREFIX --detect DET` without a world: the frame alone.
+fn run_frame(args: &PlanArgs) -> Result<()> {
+    let (Some(prefix), Some(detect)) = (&args.rgbd, &args.detect) else {
+        bail!(
+            "mpao plan needs --world W --object ID, or a camera frame alone: --rgbd PREFIX \
+             --detect DET|geometric (optionally --pixel U,V)"
+        );
+    };
+    let model_dir = ModelDir::or_shipped(args.model.as_deref());
+    super::model_base_motion(args.base_motion, Some(&model_dir))?;
+    let ranker = Ranker::open(&model_dir)?;
+    let robot = args.robot.load()?;
+    let theta = super::model_theta(None, &model_dir, &robot)?;
+    let detector = super::detect::open_detector(detect).context("--detect")?;
+    let pixel = args
+        .pixel
+        .as_deref()
+        .map(super::detect::parse_pixel)
+        .transpose()?;
+    let (dir, stem) = mpao_query::query::split_prefix(prefix).context("--rgbd")?;
+    let files = read_frame(dir, stem).context("--rgbd")?;
+    let mut run = plan_frame(
+        &files,
+        pixel,
+        &theta,
+        &ranker,
+        FrameSettings {
+            detector: &detector,
+            robot: &robot,
+            max_tries: args.max_tries,
+            base_support: !args.no_base_support,
+        },
+    )
+    .map_err(|e| query_error(e, "--rgbd"))?;
+    run.output.view_files = Some(prefix.display().to_string());
+    if let Some(dir) = &args.out {
+        write_pictures(
+            &Pictures {
+                view: &run.view,
+                scores: &run.scores,
+                observation: &run.observation,
+                candidate: run.candidate.as_ref(),
+                plan: &run.output.plan,
+                scene: &run.observation.scene,
+                index: 0,
+                feasible: None,
+            },
+            &robot,
+            dir,
+        )?;
+    }
+    let out = &run.output;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(out)?);
+    } else {
+        let d = &out.detection;
+        let found = format!(
+            "{} {} ({}, confidence {:.2}) at pixel ({:.0}, {:.0})",
+            d.detector,
+            d.object.category.as_str(),
+            d.object.articulation.as_str(),
+            d.confidence,
+            out.pixel[0],
+            out.pixel[1]
+        );
         println!(
-            "{}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries ({} candidates looked at); full check: {}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
-            out.object,
+            "{}",
+            summary(
+                &found,
+                &out.plan,
+                "; not judged (no world), in the camera floor frame"
+            )
+        );
+    }
+    Ok(())
+}
+
+/// One line on a query's plan for `what`, `verdict` after the base.
+fn summary(what: &str, plan: &PlanCore, verdict: &str) -> String {
+    let t = &plan.seconds;
+    match (plan.candidate_index, plan.base) {
+        (Some(i), Some(b)) => format!(
+            "{what}: plan from candidate {i} (base x {:.2} y {:.2} height {:.2} m) after {} tries ({} candidates looked at){verdict}; {:.1} ms (rank {:.1}, observe {:.1}, decode {:.1})",
             b[0],
             b[1],
             b[2],
-            out.tries,
-            out.examined,
-            if out.full_check_feasible == Some(true) { "feasible" } else { "infeasible" },
+            plan.tries,
+            plan.examined,
             1000.0 * t.total,
             1000.0 * t.rank,
             1000.0 * t.observe,
             1000.0 * t.decode
-        );
-    } else {
-        println!(
-            "{}: no plan passed the check within {} tries ({} candidates looked at; {:.1} ms)",
-            out.object,
-            out.tries,
-            out.examined,
+        ),
+        _ => format!(
+            "{what}: no plan passed the check within {} tries ({} candidates looked at; {:.1} ms)",
+            plan.tries,
+            plan.examined,
             1000.0 * t.total
-        );
+        ),
     }
-    Ok(())
 }
 
 /// Per base-grid cell, the best value over every arm and height channel.

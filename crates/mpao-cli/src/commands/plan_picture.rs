@@ -13,30 +13,24 @@ use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};
 use mpao_robot::KinematicsData;
-use mpao_world::{ArticulatedObject, ElementKind, Scene, World};
+use mpao_world::{ArticulatedObject, ElementKind, Scene};
 use nalgebra::{Rotation3, Vector3};
 
 /// Instance id of the robot in pictures.
 const ROBOT_ID: u16 = 60000;
 
 /// Draws `robot` at the first, two middle and last states of `trajectory` (its configurations,
-/// or whole-body states with base motion) for `object_id`, from a camera behind and beside the base.
+/// or whole-body states with base motion) for object `index` of `scene`, from a camera behind
+/// and beside the base.
 pub fn draw_plan_states(
     robot: &Robot,
-    world: &World,
-    object_id: &str,
+    scene: &Scene,
+    index: usize,
     candidate: &Candidate,
     trajectory: &[Vec<f64>],
     path: &Path,
 ) -> Result<()> {
-    let (scene, object) = world
-        .object(object_id)
-        .with_context(|| format!("no object {object_id}"))?;
-    let index = scene
-        .objects
-        .iter()
-        .position(|o| o.id == object.id)
-        .expect("object is in its scene");
+    let object = &scene.objects[index];
     let (chain, model) = (&robot.chain, &robot.spheres);
     let task = scene_task_path(object);
     let (w, hgt) = (480u32, 360u32);
@@ -96,15 +90,13 @@ pub fn draw_plan_states(
 /// returned `candidate`, its base column, from the camera of [`draw_plan_states`].
 pub fn draw_observation(
     robot: &Robot,
-    world: &World,
-    object_id: &str,
+    scene: &Scene,
+    index: usize,
     observation: &Observation,
     candidate: Option<&Candidate>,
     path: &Path,
 ) -> Result<()> {
-    let (scene, object) = world
-        .object(object_id)
-        .with_context(|| format!("no object {object_id}"))?;
+    let object = &scene.objects[index];
     let (w, hgt) = (640u32, 480u32);
     let camera = picture_camera(scene, object, candidate, w, hgt);
     // The known floor and the target's part (from the articulation model), as the check has them.
