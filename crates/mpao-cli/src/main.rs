@@ -68,6 +68,8 @@ enum Command {
         #[command(subcommand)]
         command: commands::baseline::BaselineCommand,
     },
+    /// MPAO as an HTTP JSON service on 127.0.0.1: camera frames in, plans out (`POST /v1/plan`).
+    Serve(commands::serve::ServeArgs),
     /// Serve an output directory's 3D plan view (plan.html) on 127.0.0.1 and print its URL.
     View(commands::view::ViewArgs),
     /// Run the main job on the built-in problems and print the result.
@@ -127,6 +129,7 @@ fn main() -> ExitCode {
         Command::Train(args) => commands::train::run(args),
         Command::Plan(args) => commands::plan::run(args),
         Command::Eval(args) => commands::eval::run(args),
+        Command::Serve(args) => commands::serve::run(args),
         Command::View(args) => commands::view::run(args),
     };
     match result {

@@ -118,6 +118,29 @@ impl ModelDir {
         }
     }
 
+    /// The content hash of what the model ranks with: `model.json`, its weights, its Θ and its
+    /// priors (each file's name and bytes, in a fixed order; absent files are skipped).
+    pub fn content_hash(&self) -> Result<String, RankError> {
+        let names = [
+            "model.json",
+            "model.safetensors",
+            crate::store::THETA_FILE,
+            PRIOR_FILE,
+            crate::task_prior::FILE,
+        ];
+        let mut chunks: Vec<(&str, Cow<'static, [u8]>)> = Vec::new();
+        for name in names {
+            if let Some(bytes) = self.read(name)? {
+                chunks.push((name, bytes));
+            }
+        }
+        Ok(mpao_robot::hash::fnv1a64(
+            chunks
+                .iter()
+                .flat_map(|(name, bytes)| [name.as_bytes(), bytes.as_ref()]),
+        ))
+    }
+
     /// Reads and checks `model.json`.
     pub fn info(&self) -> Result<ModelInfo, RankError> {
         parse_info(&self.required_text("model.json")?, &self.file("model.json"))

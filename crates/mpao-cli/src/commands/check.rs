@@ -22,14 +22,19 @@ pub struct CheckArgs {
     object: String,
     /// Base position and mount height: `X,Y,H` in metres, X and Y in the scene frame; the base
     /// faces the handle unless `--yaw` is given.
-    #[arg(long, value_name = "X,Y,H", allow_hyphen_values = true)]
-    base: String,
+    #[arg(long, value_name = "X,Y,H", allow_hyphen_values = true, required_unless_present = "plan")]
+    base: Option<String>,
     /// Base heading in radians (default: facing the object's handle).
     #[arg(long, allow_hyphen_values = true, value_parser = super::finite_in(-10.0, 10.0))]
     yaw: Option<f64>,
     /// Initial arm configuration θ0: `q1,…,q7` in radians.
-    #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true)]
-    arm: String,
+    #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true, required_unless_present = "plan")]
+    arm: Option<String>,
+    /// Judge a returned plan instead of decoding θ0: `mpao plan --json`'s output (its `base`,
+    /// `arm`, `trajectory` and `base_motion`; a plan from a camera frame alone must have been
+    /// made in this world's frame). The trajectory is checked as given: everything but SeqIK.
+    #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["base", "arm", "yaw", "seqik_substeps", "base_motion"])]
+    plan: Option<PathBuf>,
     /// SeqIK's IK solves per interval between waypoints (1: the paper's SeqIK), as in `mpao label`.
     #[arg(long, default_value_t = mpao_decode::DEFAULT_SUBSTEPS, value_parser = super::parse_substeps)]
     seqik_substeps: usize,
@@ -88,15 +93,24 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let object = &scene.objects[index];
     let robot = args.robot.load()?;
     let chain = &robot.chain;
-    let base = super::numbers(&args.base, "--base", 3)?;
-    let arm = super::numbers(&args.arm, "--arm", chain.dof())?;
-    let mut candidate = Candidate::facing(object, base[0], base[1], base[2], arm);
+    let given = args.plan.as_deref().map(|p| read_plan(p, chain.dof())).transpose()?;
+    let mut candidate = match &given {
+        Some(plan) => plan.candidate(object),
+        None => {
+            let base = super::numbers(args.base.as_deref().unwrap_or(""), "--base", 3)?;
+            let arm = super::numbers(args.arm.as_deref().unwrap_or(""), "--arm", chain.dof())?;
+            Candidate::facing(object, base[0], base[1], base[2], arm)
+        }
+    };
     if let Some(yaw) = args.yaw {
         candidate.yaw = yaw;
     }
     candidate.validate(chain.dof()).context("the candidate")?;
     let model = &robot.spheres;
-    let whole_body = super::whole_body_chain(&robot, args.base_motion)?;
+    let motion = given
+        .as_ref()
+        .map_or(args.base_motion.motion(), |p| p.base_motion);
+    let whole_body = robot.whole_body(motion)?;
     let start = std::time::Instant::now();
     // The other objects stay closed and solid while this one is articulated.
     let target = TargetScene::new(scene, index);
@@ -114,7 +128,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
     checker.set_whole_body(whole_body.as_ref());
     checker.set_base_model(args.base_model.model());
     let start = std::time::Instant::now();
-    let outcome = checker.check(&candidate);
+    let outcome = match &given {
+        Some(plan) => checker.check_trajectory(&candidate, &plan.flat_trajectory(checker.state_dof())?),
+        None => checker.check(&candidate),
+    };
     let micros = start.elapsed().as_secs_f64() * 1e6;
     let failure = outcome.failure.map(candidate_failure_json);
     let eval = outcome.evaluation;
@@ -195,4 +212,83 @@ pub fn run(args: CheckArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The plan `--plan` names: `mpao plan --json`'s fields that make a plan.
+#[derive(serde::Deserialize)]
+struct PlanFile {
+    /// x, y, height, heading.
+    base: Option<[f64; 4]>,
+    /// θ0.
+    arm: Option<Vec<f64>>,
+    /// One state per SeqIK target.
+    trajectory: Vec<Vec<f64>>,
+    /// Whether the base moves.
+    #[serde(default)]
+    base_motion: mpao_decode::whole_body::BaseMotion,
+}
+
+/// A plan read from `--plan`.
+struct GivenPlan {
+    base: [f64; 4],
+    arm: Vec<f64>,
+    trajectory: Vec<Vec<f64>>,
+    base_motion: mpao_decode::whole_body::BaseMotion,
+}
+
+/// Largest plan file read (bytes): a plan of 10⁵ states of 10 joints is about 20 MB.
+const MAX_PLAN_FILE: u64 = 64 * 1024 * 1024;
+
+/// Reads `--plan`: a returned plan, with a base, θ0 of `dof` joints and a trajectory.
+fn read_plan(path: &std::path::Path, dof: usize) -> Result<GivenPlan> {
+    let name = || format!("--plan {}", path.display());
+    let size = std::fs::metadata(path).with_context(name)?.len();
+    if size > MAX_PLAN_FILE {
+        bail!("{}: {size} bytes, larger than the {MAX_PLAN_FILE} a plan file may have", name());
+    }
+    let text = std::fs::read_to_string(path).with_context(name)?;
+    let file: PlanFile = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not `mpao plan --json`'s output", name()))?;
+    let (Some(base), Some(arm)) = (file.base, file.arm) else {
+        bail!("{}: the plan has no base or arm: its query found no plan", name());
+    };
+    if arm.len() != dof || file.trajectory.is_empty() {
+        bail!(
+            "{}: θ0 has {} joints and the trajectory {} states; expected {dof} joints and at least one state",
+            name(),
+            arm.len(),
+            file.trajectory.len()
+        );
+    }
+    if base.iter().chain(&arm).chain(file.trajectory.iter().flatten()).any(|v| !v.is_finite()) {
+        bail!("{}: not every number is finite", name());
+    }
+    Ok(GivenPlan {
+        base,
+        arm,
+        trajectory: file.trajectory,
+        base_motion: file.base_motion,
+    })
+}
+
+impl GivenPlan {
+    /// The plan's θ0 at its base, heading included.
+    fn candidate(&self, object: &mpao_world::ArticulatedObject) -> Candidate {
+        let [x, y, h, yaw] = self.base;
+        let mut c = Candidate::facing(object, x, y, h, self.arm.clone());
+        c.yaw = yaw;
+        c
+    }
+
+    /// The trajectory state after state, each of `state_dof` values.
+    fn flat_trajectory(&self, state_dof: usize) -> Result<Vec<f64>> {
+        if let Some(s) = self.trajectory.iter().find(|s| s.len() != state_dof) {
+            bail!(
+                "--plan: a state has {} values; this robot with base motion {} has {state_dof}",
+                s.len(),
+                self.base_motion.as_str()
+            );
+        }
+        Ok(self.trajectory.concat())
+    }
 }

@@ -17,6 +17,7 @@ pub mod robot;
 pub mod robot_import;
 pub mod search;
 pub mod seqik;
+pub mod serve;
 pub mod train;
 pub mod view;
 pub mod world;
