@@ -134,11 +134,9 @@ impl ModelDir {
                 chunks.push((name, bytes));
             }
         }
-        Ok(mpao_robot::hash::fnv1a64(
-            chunks
-                .iter()
-                .flat_map(|(name, bytes)| [name.as_bytes(), bytes.as_ref()]),
-        ))
+        Ok(mpao_robot::hash::fnv1a64(chunks.iter().flat_map(
+            |(name, bytes)| [name.as_bytes(), bytes.as_ref()],
+        )))
     }
 
     /// Reads and checks `model.json`.

@@ -69,12 +69,11 @@ pub fn serve(config: ServeConfig, on_ready: impl FnOnce(SocketAddr)) -> Result<(
         limits,
         health,
     });
-    let listener = std::net::TcpListener::bind(config.address).map_err(|source| {
-        ServeError::Bind {
+    let listener =
+        std::net::TcpListener::bind(config.address).map_err(|source| ServeError::Bind {
             address: config.address,
             source,
-        }
-    })?;
+        })?;
     let address = listener.local_addr().map_err(|source| ServeError::Bind {
         address: config.address,
         source,
@@ -101,8 +100,14 @@ pub fn serve(config: ServeConfig, on_ready: impl FnOnce(SocketAddr)) -> Result<(
 /// Refuses bounds that would make the service unusable or unbounded.
 fn check_limits(l: &Limits) -> Result<(), ServeError> {
     let problems = [
-        (l.workers == 0 || l.workers > 256, format!("workers: {} is not in 1…256", l.workers)),
-        (l.queue > 100_000, format!("queue: {} is not in 0…100000", l.queue)),
+        (
+            l.workers == 0 || l.workers > 256,
+            format!("workers: {} is not in 1…256", l.workers),
+        ),
+        (
+            l.queue > 100_000,
+            format!("queue: {} is not in 0…100000", l.queue),
+        ),
         (
             l.max_body == 0 || l.max_body > 256 * 1024 * 1024,
             format!("max body: {} bytes is not in 1 B…256 MiB", l.max_body),
@@ -208,7 +213,9 @@ async fn read_body(body: Body, limits: &Limits) -> Result<Bytes, ApiError> {
                     format!("the request body is larger than {} bytes", limits.max_body),
                 ))
             } else {
-                Err(ApiError::bad_request(format!("reading the request body: {cause}")))
+                Err(ApiError::bad_request(format!(
+                    "reading the request body: {cause}"
+                )))
             }
         }
         Ok(Ok(bytes)) => Ok(bytes),
@@ -232,14 +239,20 @@ async fn answer(app: &App, job: Job) -> Answer {
 }
 
 /// `POST /v1/plan`.
-async fn plan(State(app): State<Arc<App>>, body: Body) -> Result<Json<serde_json::Value>, ApiError> {
+async fn plan(
+    State(app): State<Arc<App>>,
+    body: Body,
+) -> Result<Json<serde_json::Value>, ApiError> {
     let bytes = read_body(body, &app.limits).await?;
     let request: PlanRequest = parse_body(&bytes)?;
     answer(&app, Job::Plan(request)).await.map(Json)
 }
 
 /// `POST /v1/detect`.
-async fn detect(State(app): State<Arc<App>>, body: Body) -> Result<Json<serde_json::Value>, ApiError> {
+async fn detect(
+    State(app): State<Arc<App>>,
+    body: Body,
+) -> Result<Json<serde_json::Value>, ApiError> {
     let bytes = read_body(body, &app.limits).await?;
     let request: FrameRequest = parse_body(&bytes)?;
     answer(&app, Job::Detect(request)).await.map(Json)

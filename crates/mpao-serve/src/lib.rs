@@ -79,10 +79,10 @@ pub enum ServeError {
     },
     /// The model could not be loaded or does not fit the robot.
     #[error("loading the model")]
-    Model(#[from] mpao_rank::RankError),
+    Model(#[source] Box<mpao_rank::RankError>),
     /// The model's Θ or robot does not fit.
     #[error("choosing Θ")]
-    Setup(#[from] mpao_rank::run_setup::SetupError),
+    Setup(#[source] Box<mpao_rank::run_setup::SetupError>),
     /// The detector could not be opened.
     #[error("opening the detector {choice:?} (`geometric`, or a directory from `mpao detect train --out DET`)")]
     Detector {
@@ -90,7 +90,7 @@ pub enum ServeError {
         choice: String,
         /// Why not.
         #[source]
-        source: mpao_perceive::learned::LearnError,
+        source: Box<mpao_perceive::learned::LearnError>,
     },
     /// A bound is out of its range.
     #[error("{0}")]
@@ -98,4 +98,16 @@ pub enum ServeError {
     /// The runtime could not start, or a worker could not.
     #[error("starting the service: {0}")]
     Runtime(String),
+}
+
+impl From<mpao_rank::run_setup::SetupError> for ServeError {
+    fn from(e: mpao_rank::run_setup::SetupError) -> Self {
+        Self::Setup(Box::new(e))
+    }
+}
+
+impl From<mpao_rank::RankError> for ServeError {
+    fn from(e: mpao_rank::RankError) -> Self {
+        Self::Model(Box::new(e))
+    }
 }

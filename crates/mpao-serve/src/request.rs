@@ -137,10 +137,15 @@ mod tests {
 
     #[test]
     fn unknown_fields_and_bad_json_are_refused_naming_them() {
-        let e = parse_body::<PlanRequest>(br#"{"rgb_png":"","depth_png":"","camera":{},"colour":1}"#)
-            .unwrap_err();
+        let e =
+            parse_body::<PlanRequest>(br#"{"rgb_png":"","depth_png":"","camera":{},"colour":1}"#)
+                .unwrap_err();
         assert_eq!(e.status, 400);
-        assert!(e.message.contains("unknown field `colour`"), "{}", e.message);
+        assert!(
+            e.message.contains("unknown field `colour`"),
+            "{}",
+            e.message
+        );
         let e = parse_body::<PlanRequest>(b"{\"rgb_png\": ").unwrap_err();
         assert!(e.message.starts_with("request body: EOF"), "{}", e.message);
     }
@@ -149,7 +154,10 @@ mod tests {
     fn max_tries_outside_theta_is_refused() {
         let r: PlanRequest =
             parse_body(br#"{"rgb_png":"","depth_png":"","camera":{},"max_tries":0}"#).unwrap();
-        assert_eq!(r.split().unwrap_err().message, "max_tries: 0 is not in 1…7040");
+        assert_eq!(
+            r.split().unwrap_err().message,
+            "max_tries: 0 is not in 1…7040"
+        );
     }
 
     #[test]
@@ -157,7 +165,15 @@ mod tests {
         let r: FrameRequest =
             parse_body(br#"{"rgb_png":"","depth_png":"","camera":{"width":4}}"#).unwrap();
         let e = r.decode().unwrap_err();
-        assert!(e.message.starts_with("camera: not a camera file's fields"), "{}", e.message);
-        assert!(e.message.contains("missing field `height`"), "{}", e.message);
+        assert!(
+            e.message.starts_with("camera: not a camera file's fields"),
+            "{}",
+            e.message
+        );
+        assert!(
+            e.message.contains("missing field `height`"),
+            "{}",
+            e.message
+        );
     }
 }

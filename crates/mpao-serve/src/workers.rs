@@ -113,7 +113,9 @@ impl Pool {
                 503,
                 "every worker is busy and the queue is full: retry later",
             )),
-            Err(TrySendError::Disconnected(_)) => Err(ApiError::new(503, "the service is stopping")),
+            Err(TrySendError::Disconnected(_)) => {
+                Err(ApiError::new(503, "the service is stopping"))
+            }
         }
     }
 
@@ -131,9 +133,9 @@ impl Worker {
     /// Loads this worker's network and detector.
     fn load(shared: Arc<Shared>) -> Result<Self, ServeError> {
         let ranker = Ranker::open(&shared.model)?;
-        let detector = Detector::open(&shared.detector).map_err(|source| ServeError::Detector {
+        let detector = Detector::open(&shared.detector).map_err(|e| ServeError::Detector {
             choice: shared.detector.clone(),
-            source,
+            source: Box::new(e),
         })?;
         Ok(Self {
             ranker,
@@ -219,6 +221,9 @@ fn query_error(e: QueryError) -> ApiError {
 fn detect_error(e: DetectError) -> ApiError {
     match e {
         DetectError::PixelOutside { .. } => ApiError::bad_request(format!("pixel: {e}")),
-        other => ApiError::new(422, format!("detecting the target: {}", error_chain(&other))),
+        other => ApiError::new(
+            422,
+            format!("detecting the target: {}", error_chain(&other)),
+        ),
     }
 }

@@ -22,13 +22,23 @@ pub struct CheckArgs {
     object: String,
     /// Base position and mount height: `X,Y,H` in metres, X and Y in the scene frame; the base
     /// faces the handle unless `--yaw` is given.
-    #[arg(long, value_name = "X,Y,H", allow_hyphen_values = true, required_unless_present = "plan")]
+    #[arg(
+        long,
+        value_name = "X,Y,H",
+        allow_hyphen_values = true,
+        required_unless_present = "plan"
+    )]
     base: Option<String>,
     /// Base heading in radians (default: facing the object's handle).
     #[arg(long, allow_hyphen_values = true, value_parser = super::finite_in(-10.0, 10.0))]
     yaw: Option<f64>,
     /// Initial arm configuration θ0: `q1,…,q7` in radians.
-    #[arg(long, value_name = "Q1,…,Q7", allow_hyphen_values = true, required_unless_present = "plan")]
+    #[arg(
+        long,
+        value_name = "Q1,…,Q7",
+        allow_hyphen_values = true,
+        required_unless_present = "plan"
+    )]
     arm: Option<String>,
     /// Judge a returned plan instead of decoding θ0: `mpao plan --json`'s output (its `base`,
     /// `arm`, `trajectory` and `base_motion`; a plan from a camera frame alone must have been
@@ -93,7 +103,11 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let object = &scene.objects[index];
     let robot = args.robot.load()?;
     let chain = &robot.chain;
-    let given = args.plan.as_deref().map(|p| read_plan(p, chain.dof())).transpose()?;
+    let given = args
+        .plan
+        .as_deref()
+        .map(|p| read_plan(p, chain.dof()))
+        .transpose()?;
     let mut candidate = match &given {
         Some(plan) => plan.candidate(object),
         None => {
@@ -129,7 +143,9 @@ pub fn run(args: CheckArgs) -> Result<()> {
     checker.set_base_model(args.base_model.model());
     let start = std::time::Instant::now();
     let outcome = match &given {
-        Some(plan) => checker.check_trajectory(&candidate, &plan.flat_trajectory(checker.state_dof())?),
+        Some(plan) => {
+            checker.check_trajectory(&candidate, &plan.flat_trajectory(checker.state_dof())?)
+        }
         None => checker.check(&candidate),
     };
     let micros = start.elapsed().as_secs_f64() * 1e6;
@@ -244,13 +260,19 @@ fn read_plan(path: &std::path::Path, dof: usize) -> Result<GivenPlan> {
     let name = || format!("--plan {}", path.display());
     let size = std::fs::metadata(path).with_context(name)?.len();
     if size > MAX_PLAN_FILE {
-        bail!("{}: {size} bytes, larger than the {MAX_PLAN_FILE} a plan file may have", name());
+        bail!(
+            "{}: {size} bytes, larger than the {MAX_PLAN_FILE} a plan file may have",
+            name()
+        );
     }
     let text = std::fs::read_to_string(path).with_context(name)?;
     let file: PlanFile = serde_json::from_str(&text)
         .with_context(|| format!("{}: not `mpao plan --json`'s output", name()))?;
     let (Some(base), Some(arm)) = (file.base, file.arm) else {
-        bail!("{}: the plan has no base or arm: its query found no plan", name());
+        bail!(
+            "{}: the plan has no base or arm: its query found no plan",
+            name()
+        );
     };
     if arm.len() != dof || file.trajectory.is_empty() {
         bail!(
@@ -260,7 +282,12 @@ fn read_plan(path: &std::path::Path, dof: usize) -> Result<GivenPlan> {
             file.trajectory.len()
         );
     }
-    if base.iter().chain(&arm).chain(file.trajectory.iter().flatten()).any(|v| !v.is_finite()) {
+    if base
+        .iter()
+        .chain(&arm)
+        .chain(file.trajectory.iter().flatten())
+        .any(|v| !v.is_finite())
+    {
         bail!("{}: not every number is finite", name());
     }
     Ok(GivenPlan {

@@ -35,6 +35,10 @@ pub struct ServeArgs {
     /// Longest a request may take in all, queue wait included (s); longer ones get 503.
     #[arg(long, default_value_t = 30, value_parser = super::count_in(1, 3600))]
     request_timeout: usize,
+    /// Longest a client may take to send its request head and body (s); slower ones get 408 or
+    /// are disconnected.
+    #[arg(long, default_value_t = 10, value_parser = super::count_in(1, 600))]
+    receive_timeout: usize,
     /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
     #[command(flatten)]
     robot: crate::robot_arg::RobotDirArg,
@@ -48,6 +52,7 @@ pub fn run(args: ServeArgs) -> Result<()> {
         workers: args.workers.unwrap_or(defaults.workers),
         queue: args.queue,
         request: Duration::from_secs(args.request_timeout as u64),
+        receive: Duration::from_secs(args.receive_timeout as u64),
         ..defaults
     };
     let model = ModelDir::or_shipped(args.model.as_deref());
