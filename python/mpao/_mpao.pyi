@@ -143,6 +143,19 @@ class Model:
     ) -> dict[str, Any]:
         """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, dof)``,
         ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw."""
+    def plan_frame(
+        self,
+        rgb: npt.NDArray[np.uint8],
+        depth: ArrayLike,
+        camera: dict[str, Any],
+        pixel: Optional[ArrayLike] = None,
+        detector: str = "geometric",
+        max_tries: int = 100,
+    ) -> dict[str, Any]:
+        """Plans from one camera frame alone, no world (``mpao plan --rgbd P --detect D``
+        without ``--world``): ``rgb`` ``(H, W, 3)`` uint8, ``depth`` ``(H, W)`` uint16 mm or
+        float m, ``camera`` the camera file's dict. Returns that command's JSON fields, with
+        ``frame`` = ``"camera floor frame"``, ``detection`` and ``trajectory`` ``(states, dof)``."""
 
 def label(
     world_dir: Union[str, PathLike[str]],

@@ -4,12 +4,15 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use mpao_query::{run_query, run_query_on_view, QueryRun, QuerySettings};
+use mpao_perceive::Detector;
+use mpao_query::{plan_frame, run_query, run_query_on_view, FrameSettings, QueryRun, QuerySettings};
 use mpao_rank::input::InputImage;
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
 use mpao_render::camera::Camera;
-use mpao_render::view_files::{frame_view, intrinsics_problem, MAX_IMAGE_SIDE};
+use mpao_render::view_files::{
+    camera_from_json, frame_view, intrinsics_problem, FrameFiles, MAX_IMAGE_SIDE,
+};
 use mpao_search::theta::{ThetaSet, COLS, ROWS, SIZE};
 use numpy::ndarray::{Array3, Axis};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray3, PyUntypedArrayMethods};
@@ -75,16 +78,25 @@ fn rgb_image(rgb: &Bound<'_, PyAny>) -> PyResult<(Vec<[u8; 3]>, usize, usize)> {
 fn run_dict<'py>(py: Python<'py>, run: &QueryRun, dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let json = serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
     let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
-    let flat: Vec<f64> = run.output.trajectory.iter().flatten().copied().collect();
-    let width = if run.output.base_motion.is_fixed() {
+    out.set_item("trajectory", trajectory_array(py, &run.output.plan, dof))?;
+    out.set_item("scores", scores_array(py, &run.scores))?;
+    out.set_item("view_images", view_dict(py, &run.view)?)?;
+    Ok(out)
+}
+
+/// A plan's trajectory as an array `(states, dof)`, or `(states, dof + 3)` with base motion.
+fn trajectory_array<'py>(
+    py: Python<'py>,
+    plan: &mpao_query::PlanCore,
+    dof: usize,
+) -> Bound<'py, PyArrayDyn<f64>> {
+    let flat: Vec<f64> = plan.trajectory.iter().flatten().copied().collect();
+    let width = if plan.base_motion.is_fixed() {
         dof
     } else {
         dof + mpao_decode::whole_body::BASE_DOF
     };
-    out.set_item("trajectory", matrix_array(py, flat, width))?;
-    out.set_item("scores", scores_array(py, &run.scores))?;
-    out.set_item("view_images", view_dict(py, &run.view)?)?;
-    Ok(out)
+    matrix_array(py, flat, width)
 }
 
 fn scores_array<'py>(py: Python<'py>, scores: &[f32]) -> Bound<'py, PyArrayDyn<f64>> {
@@ -237,9 +249,112 @@ impl Model {
         run_dict(py, &run, self.robot.chain.dof())
     }
 
+    /// Plans from one camera frame alone, with no world, as `mpao plan --rgbd PREFIX --detect
+    /// DET` without `--world` does: `rgb` `(H, W, 3)` uint8, `depth` `(H, W)` uint16 millimetres
+    /// (as the depth PNG holds them) or float metres (0 where nothing is seen), `camera` the dict
+    /// a camera file holds (`width`, `height`, `fx`, `fy`, `cx`, `cy`, `scene_from_camera` with
+    /// `translation` and `rotation` rows, in a floor frame; optionally `handle_pixel`), `pixel`
+    /// `(u, v)` (default: the camera's `handle_pixel`), `detector` `"geometric"` or a directory
+    /// from `mpao detect train`. Returns that command's JSON as a dict, `trajectory` an array.
+    #[pyo3(signature = (rgb, depth, camera, pixel = None, detector = "geometric", max_tries = 100))]
+    fn plan_frame<'py>(
+        &self,
+        py: Python<'py>,
+        rgb: &Bound<'py, PyAny>,
+        depth: &Bound<'py, PyAny>,
+        camera: &Bound<'py, PyDict>,
+        pixel: Option<&Bound<'py, PyAny>>,
+        detector: &str,
+        max_tries: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if !(1..=SIZE).contains(&max_tries) {
+            return Err(PyValueError::new_err(format!(
+                "max_tries: {max_tries} is not in 1..={SIZE}"
+            )));
+        }
+        let text: String = py
+            .import("json")?
+            .call_method1("dumps", (camera,))?
+            .extract()?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("camera: {e}")))?;
+        let (camera, marked_pixel) = camera_from_json(value, "camera")
+            .map_err(|e| PyValueError::new_err(chain(&e)))?;
+        let (pixels, w, h) = rgb_image(rgb)?;
+        if (w, h) != (camera.width as usize, camera.height as usize) {
+            return Err(PyValueError::new_err(format!(
+                "rgb: {w} × {h} pixels, but the camera says {} × {}",
+                camera.width, camera.height
+            )));
+        }
+        let files = FrameFiles {
+            camera,
+            marked_pixel,
+            rgb: pixels,
+            depth: frame_depth(depth, w, h)?,
+        };
+        let pixel = pixel
+            .map(|p| vector(p, "pixel", 2).map(|v| [v[0], v[1]]))
+            .transpose()?;
+        let detector = Detector::open(detector)
+            .map_err(|e| ModelError::new_err(format!("detector {detector:?}: {}", chain(&e))))?;
+        let run = py
+            .detach(|| {
+                let ranker = self.ranker();
+                plan_frame(
+                    &files,
+                    pixel,
+                    &self.theta,
+                    &ranker,
+                    FrameSettings {
+                        detector: &detector,
+                        robot: &self.robot,
+                        max_tries,
+                        base_support: true,
+                    },
+                )
+            })
+            .map_err(|e| QueryError::new_err(chain(&e)))?;
+        let json =
+            serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
+        let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
+        out.set_item(
+            "trajectory",
+            trajectory_array(py, &run.output.plan, self.robot.chain.dof()),
+        )?;
+        Ok(out)
+    }
+
     fn __repr__(&self) -> String {
         format!("Model({})", self.origin)
     }
+}
+
+/// A frame's depth `(h, w)`: uint16 millimetres, as a depth PNG holds them (0: nothing seen),
+/// or float metres in 0…100 (0: nothing seen); in metres, +∞ where nothing is seen.
+fn frame_depth(depth: &Bound<'_, PyAny>, w: usize, h: usize) -> PyResult<Vec<f32>> {
+    if let Ok(mm) = depth.extract::<numpy::PyReadonlyArray2<u16>>() {
+        if mm.shape() != [h, w] {
+            return Err(crate::arrays::shape_error("depth", &format!("({h}, {w}) as rgb"), mm.shape()));
+        }
+        return Ok(mm
+            .as_array()
+            .iter()
+            .map(|&v| if v == 0 { f32::INFINITY } else { f32::from(v) / 1000.0 })
+            .collect());
+    }
+    let d = f64_array(depth, "depth")?;
+    if d.shape() != [h, w] {
+        return Err(crate::arrays::shape_error("depth", &format!("({h}, {w}) as rgb"), d.shape()));
+    }
+    if let Some(v) = d.iter().find(|v| !(0.0..=100.0).contains(*v)) {
+        return Err(PyValueError::new_err(format!(
+            "depth: {v} is not a depth in 0…100 m (0: nothing seen)"
+        )));
+    }
+    Ok(d.iter()
+        .map(|&v| if v > 0.0 { v as f32 } else { f32::INFINITY })
+        .collect())
 }
 
 /// A camera frame from arrays, checked as `mpao plan --rgbd` checks its files.
