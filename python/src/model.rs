@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use mpao_perceive::Detector;
-use mpao_query::{plan_frame, run_query, run_query_on_view, FrameSettings, QueryRun, QuerySettings};
+use mpao_query::{
+    plan_frame, run_query, run_query_on_view, FrameSettings, QueryRun, QuerySettings,
+};
 use mpao_rank::input::InputImage;
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
@@ -257,6 +259,7 @@ impl Model {
     /// `(u, v)` (default: the camera's `handle_pixel`), `detector` `"geometric"` or a directory
     /// from `mpao detect train`. Returns that command's JSON as a dict, `trajectory` an array.
     #[pyo3(signature = (rgb, depth, camera, pixel = None, detector = "geometric", max_tries = 100))]
+    #[allow(clippy::too_many_arguments)]
     fn plan_frame<'py>(
         &self,
         py: Python<'py>,
@@ -276,10 +279,10 @@ impl Model {
             .import("json")?
             .call_method1("dumps", (camera,))?
             .extract()?;
-        let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("camera: {e}")))?;
-        let (camera, marked_pixel) = camera_from_json(value, "camera")
-            .map_err(|e| PyValueError::new_err(chain(&e)))?;
+        let value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| PyValueError::new_err(format!("camera: {e}")))?;
+        let (camera, marked_pixel) =
+            camera_from_json(value, "camera").map_err(|e| PyValueError::new_err(chain(&e)))?;
         let (pixels, w, h) = rgb_image(rgb)?;
         if (w, h) != (camera.width as usize, camera.height as usize) {
             return Err(PyValueError::new_err(format!(
@@ -335,17 +338,31 @@ impl Model {
 fn frame_depth(depth: &Bound<'_, PyAny>, w: usize, h: usize) -> PyResult<Vec<f32>> {
     if let Ok(mm) = depth.extract::<numpy::PyReadonlyArray2<u16>>() {
         if mm.shape() != [h, w] {
-            return Err(crate::arrays::shape_error("depth", &format!("({h}, {w}) as rgb"), mm.shape()));
+            return Err(crate::arrays::shape_error(
+                "depth",
+                &format!("({h}, {w}) as rgb"),
+                mm.shape(),
+            ));
         }
         return Ok(mm
             .as_array()
             .iter()
-            .map(|&v| if v == 0 { f32::INFINITY } else { f32::from(v) / 1000.0 })
+            .map(|&v| {
+                if v == 0 {
+                    f32::INFINITY
+                } else {
+                    f32::from(v) / 1000.0
+                }
+            })
             .collect());
     }
     let d = f64_array(depth, "depth")?;
     if d.shape() != [h, w] {
-        return Err(crate::arrays::shape_error("depth", &format!("({h}, {w}) as rgb"), d.shape()));
+        return Err(crate::arrays::shape_error(
+            "depth",
+            &format!("({h}, {w}) as rgb"),
+            d.shape(),
+        ));
     }
     if let Some(v) = d.iter().find(|v| !(0.0..=100.0).contains(*v)) {
         return Err(PyValueError::new_err(format!(
