@@ -185,7 +185,7 @@ impl Model {
     /// plan passes the check against what the depth image shows, and judge it in the full scene.
     /// The view is rendered (`view`, `seed`, as `mpao plan`), or given as a camera frame posed
     /// in the world's frame: `rgb` `(H, W, 3)` uint8 (without the marker: it is drawn), `depth`
-    /// `(H, W)` metres (0 where nothing is seen), `camera` a dict with `intrinsics` 3 × 3 and
+    /// `(H, W)` float metres or uint16 millimetres (0 where nothing is seen), `camera` a dict with `intrinsics` 3 × 3 and
     /// `scene_from_camera` 4 × 4 (x right, y down, z forward). Returns a dict with `mpao plan
     /// --json`'s fields.
     #[pyo3(signature = (world, object_id, view = 0, seed = 0, rgb = None, depth = None, camera = None, max_tries = 100, base_support = true))]
@@ -382,19 +382,7 @@ fn camera_frame(
     handle: &nalgebra::Vector3<f64>,
 ) -> PyResult<mpao_render::views::View> {
     let (pixels, w, h) = rgb_image(rgb)?;
-    let d = f64_array(depth, "depth")?;
-    if d.shape() != [h, w] {
-        return Err(crate::arrays::shape_error(
-            "depth",
-            &format!("({h}, {w}) as rgb"),
-            d.shape(),
-        ));
-    }
-    if let Some(v) = d.iter().find(|v| !(0.0..=100.0).contains(*v)) {
-        return Err(PyValueError::new_err(format!(
-            "depth: {v} is not a depth in 0…100 m (0: nothing seen)"
-        )));
-    }
+    let depth = frame_depth(depth, w, h)?;
     let item = |key: &str| {
         camera.get_item(key)?.ok_or_else(|| {
             PyValueError::new_err(format!(
@@ -425,10 +413,6 @@ fn camera_frame(
         cy,
         scene_from_camera: pose(&item("scene_from_camera")?, "camera['scene_from_camera']")?,
     };
-    let depth: Vec<f32> = d
-        .iter()
-        .map(|&v| if v > 0.0 { v as f32 } else { f32::INFINITY })
-        .collect();
     frame_view(camera, pixels, depth, None, handle)
         .map_err(|r| PyValueError::new_err(format!("camera: {r}")))
 }
