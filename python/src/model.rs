@@ -185,7 +185,8 @@ impl Model {
     /// plan passes the check against what the depth image shows, and judge it in the full scene.
     /// The view is rendered (`view`, `seed`, as `mpao plan`), or given as a camera frame posed
     /// in the world's frame: `rgb` `(H, W, 3)` uint8 (without the marker: it is drawn), `depth`
-    /// `(H, W)` float metres or uint16 millimetres (0 where nothing is seen), `camera` a dict with `intrinsics` 3 × 3 and
+    /// `(H, W)` float metres or uint16 millimetres (0 where nothing is seen), `camera` a dict
+    /// with `intrinsics` 3 × 3 and
     /// `scene_from_camera` 4 × 4 (x right, y down, z forward). Returns a dict with `mpao plan
     /// --json`'s fields.
     #[pyo3(signature = (world, object_id, view = 0, seed = 0, rgb = None, depth = None, camera = None, max_tries = 100, base_support = true))]
