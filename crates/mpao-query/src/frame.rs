@@ -70,6 +70,19 @@ pub struct FrameRun {
     pub observation: Observation,
 }
 
+/// The part `detector` finds under `pixel` of `files` (default: the frame's marked pixel), with
+/// id [`DETECTED_ID`]: what `POST /v1/detect` answers and [`plan_frame`] plans from.
+pub fn detect_frame(
+    files: &FrameFiles,
+    pixel: Option<[f64; 2]>,
+    detector: &Detector,
+) -> Result<Detection, QueryError> {
+    let pixel = pixel
+        .or(files.marked_pixel)
+        .ok_or(QueryError::NoTargetPixel)?;
+    Ok(detector.detect(&Frame::of_files(files), pixel, DETECTED_ID)?)
+}
+
 /// Plans from `files` alone: detects the part under `pixel` (default: the frame's marked pixel),
 /// ranks `theta` with `ranker`, and decodes in ranking order until a plan passes the check
 /// against what the depth image shows. Nothing judges the plan: there is no world.
@@ -81,12 +94,8 @@ pub fn plan_frame(
     settings: FrameSettings<'_>,
 ) -> Result<FrameRun, QueryError> {
     let start = Instant::now();
-    let frame = Frame::of_files(files);
-    let pixel = pixel
-        .or(files.marked_pixel)
-        .ok_or(QueryError::NoTargetPixel)?;
-    frame.check_pixel(pixel)?;
-    let detection = settings.detector.detect(&frame, pixel, DETECTED_ID)?;
+    let detection = detect_frame(files, pixel, settings.detector)?;
+    let pixel = detection.pixel;
     let scene = Scene {
         id: "frame".into(),
         split: Split::Test,

@@ -12,7 +12,7 @@ pub mod judge;
 pub mod observation;
 pub mod query;
 
-pub use frame::{plan_frame, FramePlanOutput, FrameRun, FrameSettings};
+pub use frame::{detect_frame, plan_frame, FramePlanOutput, FrameRun, FrameSettings};
 pub use observation::{first_passing_plan, Observation, QueryPlan};
 pub use query::{
     run_query, run_query_on_view, PlanCore, PlanOutput, QueryRun, QuerySettings, QueryTimes,

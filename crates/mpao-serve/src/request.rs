@@ -104,22 +104,15 @@ pub fn parse_body<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiE
 }
 
 impl FrameRequest {
-    /// The frame's camera and images, decoded and checked, and the target pixel asked for.
-    pub fn decode(&self) -> Result<(FrameFiles, Option<[f64; 2]>), ApiError> {
-        let (camera, marked) = camera_from_json(self.camera.clone(), "camera")
+    /// The frame's camera and images, decoded and checked, and the target pixel asked for (the
+    /// detectors check it against the image).
+    pub fn decode(self) -> Result<(FrameFiles, Option<[f64; 2]>), ApiError> {
+        let (camera, marked) = camera_from_json(self.camera, "camera")
             .map_err(|e| ApiError::bad_request(error_chain(&e)))?;
         let rgb = base64_field(&self.rgb_png, "rgb_png")?;
         let depth = base64_field(&self.depth_png, "depth_png")?;
         let files = frame_from_png(camera, marked, &rgb, &depth)
             .map_err(|e| ApiError::bad_request(error_chain(&e)))?;
-        if let Some([u, v]) = self.pixel {
-            let (w, h) = (f64::from(camera.width), f64::from(camera.height));
-            if !((0.0..w).contains(&u) && (0.0..h).contains(&v)) {
-                return Err(ApiError::bad_request(format!(
-                    "pixel: ({u}, {v}) is outside the {w} × {h} image (expected 0 ≤ u < {w}, 0 ≤ v < {h})"
-                )));
-            }
-        }
         Ok((files, self.pixel))
     }
 }

@@ -8,9 +8,8 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use mpao_check::Robot;
-use mpao_perceive::{DetectError, Detector, Frame};
-use mpao_query::frame::DETECTED_ID;
-use mpao_query::{plan_frame, FrameSettings, QueryError};
+use mpao_perceive::{DetectError, Detector};
+use mpao_query::{detect_frame, plan_frame, FrameSettings, QueryError};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
 use mpao_search::theta::ThetaSet;
@@ -168,7 +167,7 @@ impl Worker {
     fn run(&self, job: Job) -> Answer {
         match job {
             Job::Plan(request) => self.plan(request),
-            Job::Detect(request) => self.detect(&request),
+            Job::Detect(request) => self.detect(request),
         }
     }
 
@@ -193,16 +192,9 @@ impl Worker {
     }
 
     /// `POST /v1/detect`: the part under the pixel, as `mpao detect --json` prints it.
-    fn detect(&self, request: &FrameRequest) -> Answer {
+    fn detect(&self, request: FrameRequest) -> Answer {
         let (files, pixel) = request.decode()?;
-        let frame = Frame::of_files(&files);
-        let pixel = pixel
-            .or(files.marked_pixel)
-            .ok_or_else(|| query_error(QueryError::NoTargetPixel))?;
-        let detection = self
-            .detector
-            .detect(&frame, pixel, DETECTED_ID)
-            .map_err(detect_error)?;
+        let detection = detect_frame(&files, pixel, &self.detector).map_err(query_error)?;
         serde_json::to_value(&detection).map_err(|e| ApiError::new(500, e.to_string()))
     }
 }
@@ -220,7 +212,7 @@ fn query_error(e: QueryError) -> ApiError {
 /// under the pixel cannot be processed (422).
 fn detect_error(e: DetectError) -> ApiError {
     match e {
-        DetectError::PixelOutside { .. } => ApiError::bad_request(format!("pixel: {e}")),
+        DetectError::PixelOutside { .. } => ApiError::bad_request(e.to_string()),
         other => ApiError::new(
             422,
             format!("detecting the target: {}", error_chain(&other)),

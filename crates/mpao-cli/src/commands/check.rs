@@ -89,6 +89,33 @@ struct CheckOutput {
     micros: f64,
 }
 
+/// The candidate `--plan` or `--base`, `--arm` and `--yaw` give for `object`, checked, and the
+/// plan read from `--plan`.
+fn candidate_of(
+    args: &CheckArgs,
+    object: &mpao_world::ArticulatedObject,
+    dof: usize,
+) -> Result<(Candidate, Option<GivenPlan>)> {
+    let given = args
+        .plan
+        .as_deref()
+        .map(|p| read_plan(p, dof))
+        .transpose()?;
+    let mut candidate = match &given {
+        Some(plan) => plan.candidate(object),
+        None => {
+            let base = super::numbers(args.base.as_deref().unwrap_or(""), "--base", 3)?;
+            let arm = super::numbers(args.arm.as_deref().unwrap_or(""), "--arm", dof)?;
+            Candidate::facing(object, base[0], base[1], base[2], arm)
+        }
+    };
+    if let Some(yaw) = args.yaw {
+        candidate.yaw = yaw;
+    }
+    candidate.validate(dof).context("the candidate")?;
+    Ok((candidate, given))
+}
+
 /// Runs `mpao check`.
 pub fn run(args: CheckArgs) -> Result<()> {
     let world = load_world(&args.world)
@@ -103,23 +130,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let object = &scene.objects[index];
     let robot = args.robot.load()?;
     let chain = &robot.chain;
-    let given = args
-        .plan
-        .as_deref()
-        .map(|p| read_plan(p, chain.dof()))
-        .transpose()?;
-    let mut candidate = match &given {
-        Some(plan) => plan.candidate(object),
-        None => {
-            let base = super::numbers(args.base.as_deref().unwrap_or(""), "--base", 3)?;
-            let arm = super::numbers(args.arm.as_deref().unwrap_or(""), "--arm", chain.dof())?;
-            Candidate::facing(object, base[0], base[1], base[2], arm)
-        }
-    };
-    if let Some(yaw) = args.yaw {
-        candidate.yaw = yaw;
-    }
-    candidate.validate(chain.dof()).context("the candidate")?;
+    let (candidate, given) = candidate_of(&args, object, chain.dof())?;
     let model = &robot.spheres;
     let motion = given
         .as_ref()
@@ -202,32 +213,31 @@ pub fn run(args: CheckArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(&out)?);
     } else {
-        println!(
-            "object {} ({} in scene {}), base ({:.2}, {:.2}) at {:.2} m, yaw {:.2} rad",
-            out.object,
-            object.category.as_str(),
-            scene.id,
-            out.base[0],
-            out.base[1],
-            out.base[2],
-            out.yaw
-        );
-        match &out.failure {
-            None => println!(
-                "feasible: {} densified states, max deviation {:.4} m / {:.4} rad",
-                out.densified_states,
-                out.max_translation_deviation_m.unwrap_or(f64::NAN),
-                out.max_rotation_deviation_rad.unwrap_or(f64::NAN)
-            ),
-            Some(f) => println!("infeasible: {f}"),
-        }
-        println!(
-            "check {:.0} µs (scene collider built in {:.1} ms)",
-            micros,
-            build.as_secs_f64() * 1e3
-        );
+        print_human(&out, object.category.as_str(), &scene.id, build);
     }
     Ok(())
+}
+
+/// `mpao check`'s answer for people: the object, the verdict, the times.
+fn print_human(out: &CheckOutput, category: &str, scene: &str, build: std::time::Duration) {
+    println!(
+        "object {} ({} in scene {}), base ({:.2}, {:.2}) at {:.2} m, yaw {:.2} rad",
+        out.object, category, scene, out.base[0], out.base[1], out.base[2], out.yaw
+    );
+    match &out.failure {
+        None => println!(
+            "feasible: {} densified states, max deviation {:.4} m / {:.4} rad",
+            out.densified_states,
+            out.max_translation_deviation_m.unwrap_or(f64::NAN),
+            out.max_rotation_deviation_rad.unwrap_or(f64::NAN)
+        ),
+        Some(f) => println!("infeasible: {f}"),
+    }
+    println!(
+        "check {:.0} µs (scene collider built in {:.1} ms)",
+        out.micros,
+        build.as_secs_f64() * 1e3
+    );
 }
 
 /// The plan `--plan` names: `mpao plan --json`'s fields that make a plan.
