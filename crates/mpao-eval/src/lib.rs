@@ -6,15 +6,33 @@
 //! - [`ik_init`]: the IK-initialization baseline (IK over base and arm, then SeqIK);
 //! - [`proposers`]: each method as a [`proposers::Proposer`] of what to decode, try by try;
 //! - [`report`]: curves, the markdown table, CSV and the Fig. 6 plots;
-//! - [`detection`]: the detector on each object's view against the world's annotation (§V-C).
+//! - [`table_two_report`]: Table II and Fig. 5 of a full-information search as files;
+//! - [`detection`]: the detector on each object's view against the world's annotation (§V-C);
+//! - [`detection_report`]: its table, curves, CSV and Fig. 6 with detected waypoints.
 
 pub mod detection;
+pub mod detection_report;
 pub mod evaluate;
 pub mod ik_init;
 pub mod method;
 pub mod proposers;
 pub mod report;
+pub mod table_two_report;
 
 pub use evaluate::{
     evaluate_split, sample_per_type, EvalInputs, EvalSettings, Method, QueryResult,
 };
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("writing the report")]
+    Write(#[from] mpao_world::WorldError),
+    /// A chart could not be drawn.
+    #[error("drawing the chart")]
+    Plot(#[from] mpao_render::plot::PlotError),
+    /// The JSON could not be made.
+    #[error("the report's JSON")]
+    Json(#[from] serde_json::Error),
+}

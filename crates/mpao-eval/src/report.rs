@@ -10,6 +10,7 @@ use mpao_world::ArticulationType;
 use serde::Serialize;
 
 use crate::evaluate::{FullSearch, Method, QueryResult};
+use crate::ReportError;
 
 /// Tries shown in the markdown table.
 pub const TABLE_TRIES: [usize; 6] = [1, 5, 10, 20, 50, 100];
@@ -307,4 +308,37 @@ mod tests {
         let table = csv(std::slice::from_ref(c));
         assert!(table.contains("Mpao,prismatic,1,25.000,0.000\n"), "{table}");
     }
+}
+
+/// What an evaluation's report files hold besides its curves.
+#[derive(Serialize)]
+pub struct EvalRecord<'a> {
+    /// The command that made it.
+    pub command: &'a str,
+    /// Its wall time (s).
+    pub seconds: f64,
+    /// SeqIK's solves per interval.
+    pub seqik_substeps: usize,
+    /// Whether the base moved during the plans.
+    pub base_motion: mpao_decode::whole_body::BaseMotion,
+    /// Whether the internal check assumed the base support.
+    pub base_support: bool,
+    /// Success vs tries per method and type.
+    pub curves: &'a [Curve],
+    /// Every query.
+    pub results: &'a [QueryResult],
+    /// Full search per object (the ceiling of every curve).
+    pub full_search: &'a [FullSearch],
+}
+
+/// Writes Fig. 6 into `dir`: `fig6.md`, `fig6.csv`, `eval.json` (all of `record`) and the
+/// plots; returns the markdown.
+pub fn write_fig6(dir: &Path, record: &EvalRecord<'_>) -> Result<String, ReportError> {
+    let md = markdown(record.curves, record.full_search, record.command);
+    mpao_world::io::write_atomic(&dir.join("fig6.md"), md.as_bytes())?;
+    mpao_world::io::write_atomic(&dir.join("fig6.csv"), csv(record.curves).as_bytes())?;
+    let json = serde_json::to_string_pretty(record)?;
+    mpao_world::io::write_atomic(&dir.join("eval.json"), json.as_bytes())?;
+    plots(record.curves, record.full_search, dir)?;
+    Ok(md)
 }

@@ -5,6 +5,7 @@
 //! - [`label`]: decoding and checking every candidate of one object, with early rejection;
 //! - [`dataset`]: the on-disk label format, atomic per-object files, resume and shards;
 //! - [`hash`]: the content hashes that tie labels and models to their world and Θ;
+//! - [`label_stats`]: a dataset's verdicts per articulation type on a split;
 //! - [`job`]: the resumable, shardable labelling job over a world;
 //! - [`search`]: first-feasible search per object and its Table II / Fig. 5 aggregates.
 
@@ -13,6 +14,7 @@ mod error;
 pub mod hash;
 pub mod job;
 pub mod label;
+pub mod label_stats;
 pub mod search;
 pub mod theta;
 

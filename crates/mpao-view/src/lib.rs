@@ -6,6 +6,8 @@
 //!   clearance;
 //! - [`page`]: `plan.html`, a self-contained offline page (the viewer library inlined) with
 //!   orbit, play/pause and a time slider;
+//! - [`pictures`]: a query's pictures — its view, the ranking heat map, what the robot knew and
+//!   the plan at four states — beside its 3D view;
 //! - [`world_view`]: a whole scene as glTF (`mpao world show --glb`);
 //! - [`serve`]: `mpao view DIR`, the directory's files on 127.0.0.1;
 //! - [`glb`], [`scene_mesh`], [`robot_shape`]: the GLB writer, the scene's coloured meshes and
@@ -13,6 +15,7 @@
 
 pub mod glb;
 pub mod page;
+pub mod pictures;
 pub mod plan_view;
 pub mod robot_shape;
 pub mod scene_mesh;

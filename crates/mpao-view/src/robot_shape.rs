@@ -87,6 +87,16 @@ impl RobotShape {
         Ok(Self { links })
     }
 
+    /// How `robot` is drawn: the built-in Panda with its meshes, another robot as its collision
+    /// spheres.
+    pub fn of_robot(robot: &mpao_check::Robot) -> Result<Self, ViewError> {
+        if robot.is_builtin_panda() {
+            Self::panda(&robot.chain)
+        } else {
+            Ok(Self::spheres(&robot.chain, &robot.spheres))
+        }
+    }
+
     /// Any robot drawn as its collision spheres (each link's spheres in its frame).
     pub fn spheres(chain: &SerialChain, model: &SphereModel) -> Self {
         let links = model

@@ -245,42 +245,10 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    println!(
-        "| type | objects | detected | right type | median waypoint error (m) | p90 (m) | median rotation error (rad) | waypoints within 0.01 m | within 0.05 m | plan within 0.01 m | within 0.05 m | full metric |"
+    print!(
+        "{}",
+        mpao_eval::detection_report::detection_markdown(&report)
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let show = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
-    let percent = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{:.1} %", 100.0 * x));
-    for (t, s) in &report.types {
-        println!(
-            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {:.1} % | {:.1} % | {} | {} | {} |",
-            s.objects,
-            100.0 * s.detected,
-            100.0 * s.type_correct,
-            show(s.median_waypoint_error_m),
-            show(s.p90_waypoint_error_m),
-            show(s.median_rotation_error_rad),
-            100.0 * s.waypoints_within_0_01_m,
-            100.0 * s.waypoints_within_0_05_m,
-            percent(s.plan_within_0_01_m),
-            percent(s.plan_within_0_05_m),
-            percent(s.full_metric_success)
-        );
-    }
-    if !report.curves.is_empty() {
-        println!("\n| type | waypoints | success within 1 try | 10 tries | 100 tries |\n|---|---|---|---|---|");
-        for c in &report.curves {
-            let at = |k: usize| c.success_percent[k - 1];
-            println!(
-                "| {} | {} | {:.1} % | {:.1} % | {:.1} % |",
-                c.articulation,
-                c.waypoints,
-                at(1),
-                at(10),
-                at(mpao_eval::detection::MAX_TRIES)
-            );
-        }
-    }
     eprintln!(
         "{} targets in {seconds:.1} s ({:.1} ms each on average, rendering included)",
         report.results.len(),
@@ -337,51 +305,17 @@ fn train(a: &DetectTrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// Fig. 6 with detected beside known waypoints: one chart per type and the CSV of every curve.
+/// Fig. 6 with detected beside known waypoints: the CSV of every curve and one chart per type.
 fn write_curves(
     dir: &std::path::Path,
     curves: &[mpao_eval::detection::WaypointCurve],
 ) -> Result<()> {
+    use mpao_eval::detection_report::{curves_csv, plot_curves};
     std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
-    let mut csv = String::from("articulation,waypoints,tries,success_percent\n");
-    for c in curves {
-        for (k, v) in c.success_percent.iter().enumerate() {
-            csv.push_str(&format!(
-                "{},{},{},{v:.3}\n",
-                c.articulation,
-                c.waypoints,
-                k + 1
-            ));
-        }
-    }
     let path = dir.join("fig6_detected.csv");
-    std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))?;
-    let mut types: Vec<&str> = curves.iter().map(|c| c.articulation.as_str()).collect();
-    types.dedup();
-    for t in types {
-        let series: Vec<(String, Vec<(f64, f64)>)> = curves
-            .iter()
-            .filter(|c| c.articulation == t)
-            .map(|c| {
-                let points = c
-                    .success_percent
-                    .iter()
-                    .enumerate()
-                    .map(|(k, v)| ((k + 1) as f64, *v))
-                    .collect();
-                (format!("MPAO, {} waypoints", c.waypoints), points)
-            })
-            .collect();
-        let path = dir.join(format!("fig6_detected_{t}.png"));
-        mpao_render::plot::line_chart(
-            &path,
-            &format!("{t}: plans from detected and from known waypoints"),
-            "tries",
-            "success rate (%)",
-            &series,
-        )
+    std::fs::write(&path, curves_csv(curves))
         .with_context(|| format!("writing {}", path.display()))?;
-    }
+    plot_curves(curves, dir).with_context(|| format!("writing Fig. 6 into {}", dir.display()))?;
     eprintln!("wrote Fig. 6 with detected waypoints to {}", dir.display());
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_eval::report::{csv, curves, markdown, plots};
+use mpao_eval::report::curves;
 use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
@@ -144,6 +144,44 @@ pub struct EvalReport {
     pub seconds: f64,
 }
 
+/// The command line that reproduces `args`' evaluation.
+fn eval_command(
+    args: &EvalArgs,
+    split: mpao_world::Split,
+    method_list: &str,
+    base_motion: mpao_decode::whole_body::BaseMotion,
+) -> String {
+    format!(
+        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}{}",
+        args.world.display(),
+        split.as_str(),
+        args.model
+            .as_ref()
+            .map(|m| format!("--model {} ", m.display()))
+            .unwrap_or_default(),
+        args.imitation
+            .as_ref()
+            .map(|m| format!("--imitation {} ", m.display()))
+            .unwrap_or_default(),
+        method_list,
+        args.max_tries,
+        args.seed,
+        args.per_type
+            .map(|k| format!(" --per-type {k}"))
+            .unwrap_or_default(),
+        if args.no_base_support {
+            " --no-base-support"
+        } else {
+            ""
+        },
+        if base_motion.is_fixed() {
+            String::new()
+        } else {
+            format!(" --base-motion {}", base_motion.as_str())
+        }
+    )
+}
+
 /// Evaluates `args.methods` and writes the report under `args.out`.
 pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let method_args = args.methods.clone().unwrap_or_else(|| {
@@ -238,52 +276,21 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let curves = curves(&results, &methods, args.max_tries);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let command = format!(
-        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}{}",
-        args.world.display(),
-        split.as_str(),
-        args.model
-            .as_ref()
-            .map(|m| format!("--model {} ", m.display()))
-            .unwrap_or_default(),
-        args.imitation
-            .as_ref()
-            .map(|m| format!("--imitation {} ", m.display()))
-            .unwrap_or_default(),
-        method_list,
-        args.max_tries,
-        args.seed,
-        args.per_type
-            .map(|k| format!(" --per-type {k}"))
-            .unwrap_or_default(),
-        if args.no_base_support {
-            " --no-base-support"
-        } else {
-            ""
+    let command = eval_command(args, split, &method_list, base_motion);
+    let md = mpao_eval::report::write_fig6(
+        &args.out,
+        &mpao_eval::report::EvalRecord {
+            command: &command,
+            seconds,
+            seqik_substeps: substeps,
+            base_motion,
+            base_support: settings.base_support,
+            curves: &curves,
+            results: &results,
+            full_search: &full,
         },
-        if base_motion.is_fixed() {
-            String::new()
-        } else {
-            format!(" --base-motion {}", base_motion.as_str())
-        }
-    );
-    let md = markdown(&curves, &full, &command);
-    let write = |name: &str, text: &str| -> Result<()> {
-        let path = args.out.join(name);
-        mpao_search::dataset::write_atomic(&path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))
-    };
-    write("fig6.md", &md)?;
-    write("fig6.csv", &csv(&curves))?;
-    write(
-        "eval.json",
-        &serde_json::to_string_pretty(&serde_json::json!({
-            "command": command, "seconds": seconds, "seqik_substeps": substeps, "base_motion": base_motion, "base_support": settings.base_support, "curves": curves, "results": results, "full_search": full,
-        }))?,
-    )?;
-    plots(&curves, &full, &args.out)?;
+    )
+    .with_context(|| format!("writing the report into {}", args.out.display()))?;
     Ok(EvalReport {
         curves,
         markdown: md,

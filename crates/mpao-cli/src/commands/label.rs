@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use mpao_search::dataset::{self, Manifest};
+use mpao_search::dataset;
 use mpao_search::job::{LabelEvent, LabelJob, LabelSettings, Shard};
 use mpao_world::io::load_world;
 
@@ -157,59 +157,12 @@ pub fn run(args: LabelArgs) -> Result<()> {
 }
 
 fn stats(a: &StatsArgs) -> Result<()> {
-    use mpao_search::label::Reason;
-    use mpao_world::ArticulationType;
     let Some(split) = mpao_world::Split::parse(&a.split) else {
         bail!("--split {:?}: expected train, val or test", a.split);
     };
     let world = load_world(&a.world)
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
-    let manifest = Manifest::read(&a.out)?;
-    manifest.check_world(&a.out, &a.world)?;
-    let mut counts = vec![[0usize; Reason::ALL.len()]; ArticulationType::ALL.len()];
-    let mut objects_with_success = [0usize; ArticulationType::ALL.len()];
-    let mut objects = [0usize; ArticulationType::ALL.len()];
-    for scene in world.scenes.iter().filter(|s| s.split == split) {
-        for o in &scene.objects {
-            let labels = dataset::read_object_of(&a.out, &manifest, &o.id)?;
-            let t = ArticulationType::ALL
-                .iter()
-                .position(|x| *x == o.articulation)
-                .expect("known type");
-            for l in &labels {
-                counts[t][l.reason as usize] += 1;
-            }
-            objects[t] += 1;
-            objects_with_success[t] += usize::from(labels.iter().any(|l| l.feasible()));
-        }
-    }
-    print!("| type | objects | with a feasible candidate |");
-    for r in Reason::ALL {
-        print!(" {} |", r.as_str());
-    }
-    println!("\n|---|---|---|{}", "---|".repeat(Reason::ALL.len()));
-    let shown = ArticulationType::reported(
-        ArticulationType::ALL
-            .iter()
-            .copied()
-            .filter(|t| objects[*t as usize] > 0),
-    );
-    for (t, row) in counts
-        .iter()
-        .enumerate()
-        .filter(|(t, _)| shown.contains(&ArticulationType::ALL[*t]))
-    {
-        let total: usize = row.iter().sum::<usize>().max(1);
-        print!(
-            "| {} | {} | {:.1}% |",
-            ArticulationType::ALL[t].as_str(),
-            objects[t],
-            100.0 * objects_with_success[t] as f64 / objects[t].max(1) as f64
-        );
-        for c in row {
-            print!(" {:.2}% |", 100.0 * *c as f64 / total as f64);
-        }
-        println!();
-    }
+    let stats = mpao_search::label_stats::label_stats(&world, &a.world, split, &a.out)?;
+    print!("{}", stats.markdown());
     Ok(())
 }

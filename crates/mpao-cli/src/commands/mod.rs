@@ -10,7 +10,6 @@ pub mod eval;
 pub mod label;
 pub mod ladder;
 pub mod plan;
-pub mod plan_picture;
 pub mod progress;
 pub mod render;
 pub mod robot;

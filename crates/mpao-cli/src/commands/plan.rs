@@ -11,9 +11,9 @@ use mpao_query::query::{run_query, QueryRun, QuerySettings};
 use mpao_query::{plan_frame, FrameSettings, Observation, PlanCore, QueryError};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
-use mpao_render::view_files::{read_frame, write_view};
+use mpao_render::view_files::read_frame;
 use mpao_render::views::View;
-use mpao_search::theta::{COLS, ROWS, SIZE};
+use mpao_view::pictures::{write_query_pictures as write_query_pictures_into, QueryPictures};
 use mpao_world::io::load_world;
 use mpao_world::Scene;
 
@@ -83,110 +83,65 @@ pub struct PlanArgs {
     robot: crate::robot_arg::RobotDirArg,
 }
 
-/// What the pictures of one query show.
-pub struct Pictures<'a> {
-    /// The view the query saw.
-    pub view: &'a View,
-    /// f's scores over Θ.
-    pub scores: &'a [f32],
-    /// What the robot knew.
-    pub observation: &'a Observation,
-    /// The returned plan's candidate.
-    pub candidate: Option<&'a Candidate>,
-    /// The plan.
-    pub plan: &'a PlanCore,
-    /// The scene drawn around the target (the world's, or the observed one of a frame).
-    pub scene: &'a Scene,
-    /// The target's index in it.
-    pub index: usize,
-    /// The full check's verdict, when a world judged the plan.
-    pub feasible: Option<bool>,
+/// The pictures of a query that saw `view`, scored Θ as `scores`, checked against
+/// `observation` and returned `plan` from `candidate`, drawn around object `target.1` of
+/// `target.0`.
+fn pictures<'a>(
+    view: &'a View,
+    scores: &'a [f32],
+    observation: &'a Observation,
+    (candidate, plan): (Option<&'a Candidate>, &'a PlanCore),
+    target: (&'a Scene, usize),
+    feasible: Option<bool>,
+) -> QueryPictures<'a> {
+    QueryPictures {
+        view,
+        scores,
+        scene: target.0,
+        index: target.1,
+        observed: (&observation.scene, &observation.base_support),
+        candidate,
+        trajectory: &plan.trajectory,
+        base_moves: !plan.base_motion.is_fixed(),
+        tries: plan.tries,
+        feasible,
+    }
 }
 
-/// Writes a world query's pictures ([`write_pictures`]) into `dir`.
+/// Writes a world query's pictures (`mpao_view::pictures`) into `dir`.
 pub fn write_query_pictures(
     run: &QueryRun,
     robot: &mpao_check::Robot,
     world: &mpao_world::World,
     dir: &std::path::Path,
 ) -> Result<()> {
-    let (scene, index) = world
+    let target = world
         .object_index(&run.output.object)
         .context("the planned object is in the world")?;
-    write_pictures(
-        &Pictures {
-            view: &run.view,
-            scores: &run.scores,
-            observation: &run.observation,
-            candidate: run.candidate.as_ref(),
-            plan: &run.output.plan,
-            scene,
-            index,
-            feasible: run.output.full_check_feasible,
-        },
-        robot,
-        dir,
-    )
+    let p = pictures(
+        &run.view,
+        &run.scores,
+        &run.observation,
+        (run.candidate.as_ref(), &run.output.plan),
+        target,
+        run.output.full_check_feasible,
+    );
+    write_pictures(&p, robot, dir)
 }
 
-/// Writes the view (`view_*`), the ranking heat map, what the robot knew (`observation.png`) and,
-/// when a plan was returned, its 3D view and the robot at four states of it (`plan_states.png`)
-/// into `dir`.
-pub fn write_pictures(
-    p: &Pictures<'_>,
+/// Writes `p` into `dir` and says where its 3D view went.
+fn write_pictures(
+    p: &QueryPictures<'_>,
     robot: &mpao_check::Robot,
     dir: &std::path::Path,
 ) -> Result<()> {
-    let object = &p.scene.objects[p.index].id;
-    write_view(p.view, dir, "view")?;
-    let probabilities: Vec<f64> = p
-        .scores
-        .iter()
-        .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
-        .collect();
-    mpao_render::plot::heat_map(
-        &dir.join("ranking_heatmap.png"),
-        &format!("MPAO ranking over the base grid: {object} (best over arms and heights, ÷ max)"),
-        "grid column (0.1 m steps across the object)",
-        "grid row (0.1 m steps outward)",
-        ROWS,
-        COLS,
-        &relative(&grid_maximum(&probabilities)),
-    )?;
-    super::plan_picture::draw_observation(
-        robot,
-        p.scene,
-        p.index,
-        p.observation,
-        p.candidate,
-        &dir.join("observation.png"),
-    )?;
-    let Some(c) = p.candidate else {
-        return Ok(());
-    };
-    if !p.plan.trajectory.is_empty() {
-        super::view::write_plan_view(
-            dir,
-            robot,
-            p.scene,
-            p.index,
-            super::view::PlanToDraw {
-                candidate: c,
-                trajectory: &p.plan.trajectory,
-                base_moves: !p.plan.base_motion.is_fixed(),
-                feasible: p.feasible,
-                title: format!("mpao plan: {object} after {} tries", p.plan.tries),
-            },
-        )?;
+    let start = std::time::Instant::now();
+    let summary = write_query_pictures_into(p, robot, dir)
+        .with_context(|| format!("writing the pictures into {}", dir.display()))?;
+    if let Some(summary) = summary {
+        super::view::say_written(dir, &summary, start);
     }
-    super::plan_picture::draw_plan_states(
-        robot,
-        p.scene,
-        p.index,
-        c,
-        &p.plan.trajectory,
-        &dir.join("plan_states.png"),
-    )
+    Ok(())
 }
 
 /// Runs `mpao plan`.
@@ -289,20 +244,15 @@ fn run_frame(args: &PlanArgs) -> Result<()> {
     .map_err(|e| query_error(e, "--rgbd"))?;
     run.output.view_files = Some(prefix.display().to_string());
     if let Some(dir) = &args.out {
-        write_pictures(
-            &Pictures {
-                view: &run.view,
-                scores: &run.scores,
-                observation: &run.observation,
-                candidate: run.candidate.as_ref(),
-                plan: &run.output.plan,
-                scene: &run.observation.scene,
-                index: 0,
-                feasible: None,
-            },
-            &robot,
-            dir,
-        )?;
+        let p = pictures(
+            &run.view,
+            &run.scores,
+            &run.observation,
+            (run.candidate.as_ref(), &run.output.plan),
+            (&run.observation.scene, 0),
+            None,
+        );
+        write_pictures(&p, &robot, dir)?;
     }
     let out = &run.output;
     if args.json {
@@ -353,25 +303,4 @@ fn summary(what: &str, plan: &PlanCore, verdict: &str) -> String {
             1000.0 * t.total
         ),
     }
-}
-
-/// Per base-grid cell, the best value over every arm and height channel.
-pub fn grid_maximum(values: &[f64]) -> Vec<f64> {
-    let cells = ROWS * COLS;
-    (0..cells)
-        .map(|cell| {
-            (0..SIZE / cells)
-                .map(|ch| values[ch * cells + cell])
-                .fold(f64::NEG_INFINITY, f64::max)
-        })
-        .collect()
-}
-
-/// `values` divided by their maximum (for colour maps).
-fn relative(values: &[f64]) -> Vec<f64> {
-    let max = values.iter().copied().fold(0.0f64, f64::max);
-    values
-        .iter()
-        .map(|v| if max > 0.0 { v / max } else { 0.0 })
-        .collect()
 }

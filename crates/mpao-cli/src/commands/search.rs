@@ -9,8 +9,8 @@ use mpao_check::feasibility::FeasibilityChecker;
 use mpao_check::Robot;
 use mpao_decode::plan_check::PlanTolerances;
 use mpao_search::search::{
-    fixed_order, search_split, success_vs_threshold, table_two, Decoding, ObjectSearch,
-    TableTwoRow, TargetScene, THETA_SELECTION,
+    fixed_order, search_split, table_two, Decoding, ObjectSearch, TableTwoRow, TargetScene,
+    THETA_SELECTION,
 };
 use mpao_search::theta::ThetaSet;
 use mpao_world::io::load_world;
@@ -199,7 +199,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes Table II (markdown, JSON) and Fig. 5 (PNG, CSV) of `results` into `dir`.
+/// Writes Table II and Fig. 5 of `results` into `dir` (`mpao_eval::table_two_report`) and says so.
 pub fn write_report(
     dir: &Path,
     split: Split,
@@ -207,51 +207,8 @@ pub fn write_report(
     results: &[ObjectSearch],
     command: &str,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let md = format!(
-        "# Table II on split `{}`\n\nMade by `{command}`.\n\n{}",
-        split.as_str(),
-        mpao_eval::report::table_two_markdown(rows)
-    );
-    mpao_world::io::write_atomic(&dir.join("table_ii.md"), md.as_bytes())?;
-    mpao_world::io::write_atomic(
-        &dir.join("table_ii.json"),
-        serde_json::to_string_pretty(
-            &serde_json::json!({"command": command, "rows": rows, "objects": results}),
-        )?
-        .as_bytes(),
-    )?;
-    let thresholds: Vec<f64> = (0..=50).map(|i| 0.0002 * i as f64).collect();
-    let curves = success_vs_threshold(results, &thresholds);
-    let mut csv = String::from("threshold");
-    for (t, _) in &curves {
-        csv += &format!(",{}", t.as_str());
-    }
-    csv += "\n";
-    for (i, tau) in thresholds.iter().enumerate() {
-        csv += &format!("{tau:.4}");
-        for (_, c) in &curves {
-            csv += &format!(",{:.2}", c[i]);
-        }
-        csv += "\n";
-    }
-    mpao_world::io::write_atomic(&dir.join("fig5.csv"), csv.as_bytes())?;
-    let series: Vec<(String, Vec<(f64, f64)>)> = curves
-        .iter()
-        .map(|(t, c)| {
-            (
-                t.as_str().to_string(),
-                thresholds.iter().copied().zip(c.iter().copied()).collect(),
-            )
-        })
-        .collect();
-    mpao_render::plot::line_chart(
-        &dir.join("fig5.png"),
-        "Success rate vs deviation threshold (SeqIK+θ0, full information)",
-        "max deviation threshold (m / rad)",
-        "success rate (%)",
-        &series,
-    )?;
+    mpao_eval::table_two_report::write_table_two(dir, split, rows, results, command)
+        .with_context(|| format!("--report {}", dir.display()))?;
     eprintln!("wrote Table II and Fig. 5 to {}", dir.display());
     Ok(())
 }

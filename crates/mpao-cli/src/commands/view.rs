@@ -70,11 +70,7 @@ pub fn write_plan_view(
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let start = std::time::Instant::now();
     let (chain, spheres) = (&robot.chain, &robot.spheres);
-    let shape = if robot.is_builtin_panda() {
-        RobotShape::panda(chain)?
-    } else {
-        RobotShape::spheres(chain, spheres)
-    };
+    let shape = RobotShape::of_robot(robot)?;
     let summary = mpao_view::write_plan_view(
         dir,
         &PlanViewInput {
@@ -91,6 +87,12 @@ pub fn write_plan_view(
         },
     )
     .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
+    say_written(dir, &summary, start);
+    Ok(summary)
+}
+
+/// Says on stderr where the 3D view `summary` went, and how long since `start` it took.
+pub fn say_written(dir: &Path, summary: &PlanSummary, start: std::time::Instant) {
     eprintln!(
         "wrote {} and plan.html ({} states, {:.1} s of motion) in {:.0} ms; see it with `mpao view {}`",
         dir.join("plan.glb").display(),
@@ -99,5 +101,4 @@ pub fn write_plan_view(
         start.elapsed().as_secs_f64() * 1e3,
         dir.display()
     );
-    Ok(summary)
 }

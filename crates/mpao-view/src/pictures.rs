@@ -1,20 +1,146 @@
-//! A returned plan as a picture (paper Fig. 7c–e): the robot (its collision spheres and base
-//! column) at four states of the plan, the object opened to match, side by side.
+//! A query's pictures (paper Fig. 7): the view it saw, f's ranking over the base grid, what the
+//! robot knew when it checked plans, and the returned plan at four states beside its 3D view.
+//! What `mpao plan --out`, the demo and a program of its own write.
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
 use image::{ImageBuffer, Rgb};
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
 use mpao_check::{Candidate, Robot};
-use mpao_query::observation::Observation;
 use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};
+use mpao_render::view_files::write_view;
+use mpao_render::views::View;
 use mpao_robot::KinematicsData;
-use mpao_world::{ArticulatedObject, ElementKind, Scene};
+use mpao_search::theta::{COLS, ROWS, SIZE};
+use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene};
 use nalgebra::{Rotation3, Vector3};
+
+use crate::robot_shape::RobotShape;
+use crate::{PlanSummary, PlanViewInput, ViewError};
+
+/// What the pictures of one query show.
+pub struct QueryPictures<'a> {
+    /// The view the query saw.
+    pub view: &'a View,
+    /// f's scores over Θ.
+    pub scores: &'a [f32],
+    /// The scene drawn around the target (the world's, or the observed one of a camera frame).
+    pub scene: &'a Scene,
+    /// The target's index in it.
+    pub index: usize,
+    /// What the robot knew: the observed scene and the base support under seen surfaces.
+    pub observed: (&'a Scene, &'a [OrientedBox]),
+    /// The returned plan's θ0, if any.
+    pub candidate: Option<&'a Candidate>,
+    /// Its states (the whole body's when `base_moves`).
+    pub trajectory: &'a [Vec<f64>],
+    /// Whether the base moves during the plan.
+    pub base_moves: bool,
+    /// The query's tries.
+    pub tries: usize,
+    /// The full check's verdict, when a world judged the plan.
+    pub feasible: Option<bool>,
+}
+
+/// Writes the view (`view_*`), the ranking heat map (`ranking_heatmap.png`), what the robot knew
+/// (`observation.png`) and, when a plan was returned, the robot at four states of it
+/// (`plan_states.png`) and its 3D view (`plan.glb`, `plan.html`) into `dir`; the 3D view's
+/// summary when one was written.
+pub fn write_query_pictures(
+    p: &QueryPictures<'_>,
+    robot: &Robot,
+    dir: &Path,
+) -> Result<Option<PlanSummary>, ViewError> {
+    let object = &p.scene.objects[p.index].id;
+    write_view(p.view, dir, "view").map_err(|e| ViewError::Input(e.to_string()))?;
+    let probabilities: Vec<f64> = p
+        .scores
+        .iter()
+        .map(|&s| 1.0 / (1.0 + (-f64::from(s)).exp()))
+        .collect();
+    mpao_render::plot::heat_map(
+        &dir.join("ranking_heatmap.png"),
+        &format!("MPAO ranking over the base grid: {object} (best over arms and heights, ÷ max)"),
+        "grid column (0.1 m steps across the object)",
+        "grid row (0.1 m steps outward)",
+        ROWS,
+        COLS,
+        &relative(&grid_maximum(&probabilities)),
+    )
+    .map_err(|e| ViewError::Input(e.to_string()))?;
+    draw_observation(
+        robot,
+        p.scene,
+        p.index,
+        p.observed,
+        p.candidate,
+        &dir.join("observation.png"),
+    )?;
+    let Some(c) = p.candidate else {
+        return Ok(None);
+    };
+    draw_plan_states(
+        robot,
+        p.scene,
+        p.index,
+        c,
+        p.trajectory,
+        &dir.join("plan_states.png"),
+    )?;
+    if p.trajectory.is_empty() {
+        return Ok(None);
+    }
+    let shape = RobotShape::of_robot(robot)?;
+    let summary = crate::write_plan_view(
+        dir,
+        &PlanViewInput {
+            scene: p.scene,
+            index: p.index,
+            candidate: c,
+            trajectory: p.trajectory,
+            base_moves: p.base_moves,
+            chain: &robot.chain,
+            spheres: &robot.spheres,
+            shape: &shape,
+            title: format!("mpao plan: {object} after {} tries", p.tries),
+            feasible: p.feasible,
+        },
+    )?;
+    Ok(Some(summary))
+}
+
+/// Per base-grid cell, the best value over every arm and height channel.
+pub fn grid_maximum(values: &[f64]) -> Vec<f64> {
+    let cells = ROWS * COLS;
+    (0..cells)
+        .map(|cell| {
+            (0..SIZE / cells)
+                .map(|ch| values[ch * cells + cell])
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect()
+}
+
+/// `values` divided by their maximum (for colour maps).
+fn relative(values: &[f64]) -> Vec<f64> {
+    let max = values.iter().copied().fold(0.0f64, f64::max);
+    values
+        .iter()
+        .map(|v| if max > 0.0 { v / max } else { 0.0 })
+        .collect()
+}
+
+/// An image that could not be written to `path`.
+fn image_error(path: &Path, e: image::ImageError) -> ViewError {
+    ViewError::Io {
+        path: path.display().to_string(),
+        action: "cannot write",
+        source: std::io::Error::other(e),
+    }
+}
 
 /// Instance id of the robot in pictures.
 const ROBOT_ID: u16 = 60000;
@@ -29,7 +155,7 @@ pub fn draw_plan_states(
     candidate: &Candidate,
     trajectory: &[Vec<f64>],
     path: &Path,
-) -> Result<()> {
+) -> Result<(), ViewError> {
     let object = &scene.objects[index];
     let (chain, model) = (&robot.chain, &robot.spheres);
     let task = scene_task_path(object);
@@ -79,23 +205,20 @@ pub fn draw_plan_states(
             }
         }
     }
-    canvas
-        .save(path)
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    canvas.save(path).map_err(|e| image_error(path, e))
 }
 
-/// Draws what the robot knew when it checked plans (`observation`: the voxels of the view's
-/// depth image in grey, the base support in amber, the target object closed) and, with a
-/// returned `candidate`, its base column, from the camera of [`draw_plan_states`].
+/// Draws what the robot knew when it checked plans (`observed`: the voxels of the view's depth
+/// image in grey, `base_support` in amber, the target object closed) and, with a returned
+/// `candidate`, its base column, from the camera of [`draw_plan_states`].
 pub fn draw_observation(
     robot: &Robot,
     scene: &Scene,
     index: usize,
-    observation: &Observation,
+    (observed, base_support): (&Scene, &[OrientedBox]),
     candidate: Option<&Candidate>,
     path: &Path,
-) -> Result<()> {
+) -> Result<(), ViewError> {
     let object = &scene.objects[index];
     let (w, hgt) = (640u32, 480u32);
     let camera = picture_camera(scene, object, candidate, w, hgt);
@@ -113,10 +236,10 @@ pub fn draw_observation(
         objects: vec![object.clone()],
     };
     let mut rs = RenderScene::new(&known);
-    for e in &observation.scene.static_elements {
+    for e in &observed.static_elements {
         rs.push_box(&e.shape, ROBOT_ID + 2, Material::Observed);
     }
-    for b in &observation.base_support {
+    for b in base_support {
         rs.push_box(b, ROBOT_ID + 3, Material::Support);
     }
     if let Some(c) = candidate {
@@ -129,7 +252,7 @@ pub fn draw_observation(
     let img = render(&rs, &camera);
     ImageBuffer::from_fn(w, hgt, |x, y| Rgb(img.rgb[(y * w + x) as usize]))
         .save(path)
-        .with_context(|| format!("writing {}", path.display()))
+        .map_err(|e| image_error(path, e))
 }
 
 /// The pictures' camera: in free space inside the room, 1.9 m high, as far back and as much to
