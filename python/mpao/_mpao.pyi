@@ -97,8 +97,11 @@ class World:
     def load(path: Union[str, PathLike[str]]) -> "World":
         """A world directory (from ``mpao world generate`` or ``mpao world import``)."""
     @property
-    def objects(self) -> list[dict[str, Any]]:
-        """``id``, ``scene``, ``split``, ``type``, ``category``, ``range``, ``waypoints`` ``(10, 4, 4)``."""
+    def objects(self) -> tuple[dict[str, Any], ...]:
+        """``id``, ``scene``, ``split``, ``type``, ``category``, ``range``, ``waypoints`` ``(10, 4, 4)``;
+        built once per world and shared by every access (copy a dict before changing it)."""
+    def object(self, object_id: str) -> dict[str, Any]:
+        """The dict of ``object_id`` as ``objects`` holds it; ``WorldError`` naming an unknown id."""
     def render(self, object_id: str, view: int = 0, seed: int = 0) -> dict[str, Any]:
         """``rgb`` ``(H, W, 3)`` uint8 (with the target marker), ``depth`` ``(H, W)`` float32 m,
         ``ids`` uint16, ``intrinsics`` 3 × 3, ``scene_from_camera`` 4 × 4, ``handle_pixel``."""

@@ -197,3 +197,12 @@ pub fn set_evaluation(
         e.and_then(|e| finite(e.goal_rotation_error)),
     )
 }
+
+/// A seed given as a Python int: any integer in 0…2⁶⁴ − 1, else a `ValueError` naming `name`.
+pub fn seed(value: i128, name: &str) -> PyResult<u64> {
+    u64::try_from(value).map_err(|_| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "{name}: {value} is not a seed (expected an integer in 0…18446744073709551615)"
+        ))
+    })
+}

@@ -143,11 +143,12 @@ pub fn train<'py>(
     batch_size: usize,
     learning_rate: f64,
     views: usize,
-    seed: u64,
+    seed: i128,
     listwise_weight: f64,
     arch: &str,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let seed = crate::arrays::seed(seed, "seed")?;
     let config = RankNetConfig::by_name(arch).ok_or_else(|| {
         PyValueError::new_err(format!(
             "arch: {arch:?} is not resnet18-w16, resnet34-w16, resnet18 or resnet34"

@@ -13,31 +13,31 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
 create_exception!(
-    _mpao,
+    mpao,
     Error,
     PyException,
     "Every error mpao raises (besides ValueError for bad arrays)."
 );
 create_exception!(
-    _mpao,
+    mpao,
     RobotError,
     Error,
     "A robot could not be built or solved for (URDF, link, joints)."
 );
 create_exception!(
-    _mpao,
+    mpao,
     WorldError,
     Error,
     "A world could not be generated, read or queried (ids, files)."
 );
 create_exception!(
-    _mpao,
+    mpao,
     ModelError,
     Error,
     "A model directory could not be read or does not fit."
 );
 create_exception!(
-    _mpao,
+    mpao,
     QueryError,
     Error,
     "A query could not run (object, view, view files)."

@@ -197,13 +197,14 @@ impl Model {
         world: &World,
         object_id: &str,
         view: usize,
-        seed: u64,
+        seed: i128,
         rgb: Option<&Bound<'py, PyAny>>,
         depth: Option<&Bound<'py, PyAny>>,
         camera: Option<&Bound<'py, PyDict>>,
         max_tries: usize,
         base_support: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let seed = crate::arrays::seed(seed, "seed")?;
         if !(1..=SIZE).contains(&max_tries) {
             return Err(PyValueError::new_err(format!(
                 "max_tries: {max_tries} is not in 1..={SIZE}"

@@ -119,11 +119,12 @@ impl Robot {
         target: &Bound<'py, PyAny>,
         seed: Option<&Bound<'py, PyAny>>,
         restarts: usize,
-        rng_seed: u64,
+        rng_seed: i128,
         position_tolerance: f64,
         rotation_tolerance: f64,
         max_iterations: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let rng_seed = crate::arrays::seed(rng_seed, "rng_seed")?;
         let target = pose(target, "target")?;
         let seed = seed
             .map(|s| vector(s, "seed", self.chain.dof()))

@@ -21,7 +21,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays::{json_to_py, matrix, matrix_array, pose_array, set_evaluation, vector};
 use crate::{chain, ModelError, RobotError, WorldError};
@@ -32,6 +32,28 @@ pub struct World {
     pub(crate) inner: Arc<Inner>,
     /// The directory it was loaded from (its `theta.json`, if any, is Θ for `search`).
     pub(crate) dir: Option<PathBuf>,
+    /// `objects`, built on first use (its dicts and arrays cost about 0.1 s for `paper`).
+    objects: std::sync::OnceLock<Py<PyTuple>>,
+}
+
+/// One object as `World.objects` lists it.
+fn object_dict<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    object: &mpao_world::ArticulatedObject,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("id", &object.id)?;
+    d.set_item("scene", &scene.id)?;
+    d.set_item("split", scene.split.as_str())?;
+    d.set_item("type", object.articulation.as_str())?;
+    d.set_item("category", object.category.as_str())?;
+    d.set_item("range", object.range)?;
+    d.set_item(
+        "waypoints",
+        pose_array(py, &scene_task_path(object).waypoints(10)),
+    )?;
+    Ok(d)
 }
 
 impl World {
@@ -112,7 +134,8 @@ impl World {
     /// `"small"`; the same seed gives the same world.
     #[staticmethod]
     #[pyo3(signature = (preset = "small", seed = 0))]
-    fn generate(py: Python<'_>, preset: &str, seed: u64) -> PyResult<Self> {
+    fn generate(py: Python<'_>, preset: &str, seed: i128) -> PyResult<Self> {
+        let seed = crate::arrays::seed(seed, "seed")?;
         let preset = Preset::parse(preset).ok_or_else(|| {
             PyValueError::new_err(format!("preset: {preset:?} is not \"paper\" or \"small\""))
         })?;
@@ -120,6 +143,7 @@ impl World {
         Ok(Self {
             inner: Arc::new(inner),
             dir: None,
+            objects: std::sync::OnceLock::new(),
         })
     }
 
@@ -132,31 +156,40 @@ impl World {
         Ok(Self {
             inner: Arc::new(inner),
             dir: Some(path),
+            objects: std::sync::OnceLock::new(),
         })
     }
 
-    /// Every object: a list of dicts with `id`, `scene`, `split`, `type` (articulation),
-    /// `category`, `range` (m or rad) and `waypoints` `(10, 4, 4)` in the scene frame.
+    /// Every object, in world order: a tuple of dicts with `id`, `scene`, `split`, `type`
+    /// (articulation), `category`, `range` (m or rad) and `waypoints` `(10, 4, 4)` in the scene
+    /// frame. Built once per world and shared by every access (copy a dict before changing it).
     #[getter]
-    fn objects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let list = PyList::empty(py);
+    fn objects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        if let Some(t) = self.objects.get() {
+            return Ok(t.bind(py).clone());
+        }
+        let mut dicts = Vec::new();
         for scene in &self.inner.scenes {
             for object in &scene.objects {
-                let d = PyDict::new(py);
-                d.set_item("id", &object.id)?;
-                d.set_item("scene", &scene.id)?;
-                d.set_item("split", scene.split.as_str())?;
-                d.set_item("type", object.articulation.as_str())?;
-                d.set_item("category", object.category.as_str())?;
-                d.set_item("range", object.range)?;
-                d.set_item(
-                    "waypoints",
-                    pose_array(py, &scene_task_path(object).waypoints(10)),
-                )?;
-                list.append(d)?;
+                dicts.push(object_dict(py, scene, object)?);
             }
         }
-        Ok(list)
+        let tuple = PyTuple::new(py, dicts)?;
+        Ok(self.objects.get_or_init(|| tuple.unbind()).bind(py).clone())
+    }
+
+    /// The dict of object `object_id` (as `objects` holds it), or a `WorldError` naming it.
+    fn object<'py>(&self, py: Python<'py>, object_id: &str) -> PyResult<Bound<'py, PyAny>> {
+        let (scene, index) = self.locate(object_id)?;
+        let position = self
+            .inner
+            .scenes
+            .iter()
+            .take_while(|s| s.id != scene.id)
+            .map(|s| s.objects.len())
+            .sum::<usize>()
+            + index;
+        self.objects(py)?.get_item(position)
     }
 
     /// View `view` of object `object_id` (views are drawn from `seed` and the object's split, as
@@ -170,8 +203,9 @@ impl World {
         py: Python<'py>,
         object_id: &str,
         view: usize,
-        seed: u64,
+        seed: i128,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let seed = crate::arrays::seed(seed, "seed")?;
         let (scene, index) = self.locate(object_id)?;
         if view >= 64 {
             return Err(PyValueError::new_err(format!(

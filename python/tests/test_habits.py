@@ -1,0 +1,55 @@
+"""Habits a Python user relies on: exceptions that pickle (multiprocessing sends them back from
+workers), `World.objects` built once, lookup by id, and seeds refused with the argument's name."""
+
+import multiprocessing
+import pickle
+import time
+
+import pytest
+
+import mpao
+
+
+def test_exceptions_live_in_mpao_and_pickle():
+    for cls in (mpao.Error, mpao.RobotError, mpao.WorldError, mpao.ModelError, mpao.QueryError):
+        assert cls.__module__ == "mpao"
+        back = pickle.loads(pickle.dumps(cls("what went wrong")))
+        assert type(back) is cls and back.args == ("what went wrong",)
+
+
+def _unknown_object(_):
+    mpao.World.generate("small", 0).object("s999_o999")
+
+
+def test_an_error_raised_in_a_worker_process_comes_back_as_itself():
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        with pytest.raises(mpao.WorldError, match="s999_o999"):
+            pool.map(_unknown_object, [0])
+
+
+def test_objects_are_built_once_and_looked_up_by_id():
+    world = mpao.World.generate("small", 0)
+    first = world.objects
+    assert world.objects is first, "objects is rebuilt on every access"
+    start = time.perf_counter()
+    for k in range(len(first)):
+        assert world.objects[k]["id"] == first[k]["id"]
+    # Indexing in a loop stays linear: each access is a lookup, not a rebuild.
+    assert time.perf_counter() - start < 0.5
+    for o in first:
+        assert world.object(o["id"]) is o
+    with pytest.raises(mpao.WorldError, match='object_id "nope": no such object'):
+        world.object("nope")
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: mpao.World.generate("small", -1),
+        lambda: mpao.World.generate("small", 0).render("s000_o000", seed=-3),
+        lambda: mpao.Robot.panda().ik(mpao.Robot.panda().fk([0.0] * 7), rng_seed=-1),
+    ],
+)
+def test_a_negative_seed_is_refused_naming_the_argument(call):
+    with pytest.raises(ValueError, match=r"seed: -\d+ is not a seed \(expected an integer in 0…"):
+        call()
