@@ -31,8 +31,12 @@ class Robot:
     def panda(tip_link: str = "panda_hand_tcp") -> "Robot":
         """The built-in Franka Panda."""
     @staticmethod
-    def from_urdf(path: Union[str, PathLike[str]], tip_link: str) -> "Robot":
-        """A robot read from a URDF file, the chain from its root link to ``tip_link``."""
+    def from_urdf(path: Union[str, PathLike[str]], tip_link: str, root_link: Optional[str] = None) -> "Robot":
+        """A robot read from a URDF file, the chain from ``root_link`` (default: the URDF's root link)
+        to ``tip_link``; poses are in ``root_link``'s frame."""
+    @staticmethod
+    def load(path: Union[str, PathLike[str]]) -> "Robot":
+        """A robot directory from ``mpao robot import``: the chain the CLI's ``--robot DIR`` plans with."""
     @property
     def dof(self) -> int:
         """Number of moving joints."""

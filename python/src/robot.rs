@@ -37,12 +37,32 @@ impl Robot {
         })
     }
 
-    /// A robot read from a URDF file, the chain from its root link to `tip_link`.
+    /// A robot read from a URDF file, the chain from `root_link` (default: the URDF's root
+    /// link) to `tip_link`; poses are in `root_link`'s frame.
     #[staticmethod]
-    fn from_urdf(path: std::path::PathBuf, tip_link: &str) -> PyResult<Self> {
+    #[pyo3(signature = (path, tip_link, root_link = None))]
+    fn from_urdf(
+        path: std::path::PathBuf,
+        tip_link: &str,
+        root_link: Option<&str>,
+    ) -> PyResult<Self> {
+        if path.is_dir() {
+            return Err(RobotError::new_err(format!(
+                "path {}: a directory, not a URDF file; a robot directory from `mpao robot import` is read with Robot.load(DIR)",
+                path.display()
+            )));
+        }
         Ok(Self {
-            chain: SerialChain::from_urdf_file(&path, None, tip_link).map_err(robot_error)?,
+            chain: SerialChain::from_urdf_file(&path, root_link, tip_link).map_err(robot_error)?,
         })
+    }
+
+    /// A robot directory from `mpao robot import`: the chain every stage plans with (from the
+    /// directory's root to its grasp frame), the same as the CLI's `--robot DIR`.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        let robot = crate::load_robot(Some(&path))?;
+        Ok(Self { chain: robot.chain })
     }
 
     /// Number of moving joints.

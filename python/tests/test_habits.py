@@ -53,3 +53,25 @@ def test_objects_are_built_once_and_looked_up_by_id():
 def test_a_negative_seed_is_refused_naming_the_argument(call):
     with pytest.raises(ValueError, match=r"seed: -\d+ is not a seed \(expected an integer in 0…"):
         call()
+
+
+ROBOTS = __import__("pathlib").Path(__file__).resolve().parents[2] / "robots"
+
+
+def test_a_robot_directory_loads_as_the_cli_plans_with_it(cli):
+    import json
+
+    import numpy as np
+
+    robot_dir = ROBOTS / "baxter" / "mpao"
+    robot = mpao.Robot.load(robot_dir)
+    q = [0.0] * robot.dof
+    out = json.loads(cli(["robot", "fk", "--robot", str(robot_dir)], stdin=json.dumps({"q": q})))
+    np.testing.assert_allclose(robot.fk(q)[:3, 3], out["translation"], atol=1e-12)
+    # The URDF with the directory's root link gives the same frame; its own root, another.
+    urdf = ROBOTS / "baxter" / "baxter.urdf"
+    rooted = mpao.Robot.from_urdf(urdf, "right_gripper", root_link="right_arm_mount")
+    np.testing.assert_allclose(rooted.fk(q), robot.fk(q), atol=1e-12)
+    assert not np.allclose(mpao.Robot.from_urdf(urdf, "right_gripper").fk(q)[:3, 3], out["translation"])
+    with pytest.raises(mpao.RobotError, match=r"a directory, not a URDF file.*Robot\.load"):
+        mpao.Robot.from_urdf(robot_dir, "right_gripper")
