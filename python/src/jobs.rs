@@ -37,6 +37,17 @@ fn notify(
     });
 }
 
+/// Whether a job goes on: not after its callback raised, nor once a signal's handler (Ctrl-C's
+/// KeyboardInterrupt) raised, which is then kept in `failed`.
+fn go_on(failed: &mut Option<PyErr>) -> bool {
+    if failed.is_none() {
+        if let Err(e) = Python::attach(|py| py.check_signals()) {
+            *failed = Some(e);
+        }
+    }
+    failed.is_none()
+}
+
 /// `robot`'s Θ of a world directory (`theta.json`, another robot's `theta-NAME.json`), chosen
 /// first with `mpao theta select`'s defaults (and saved there) when it has none: the CLI's
 /// answer, with its checks (`mpao_rank::run_setup::world_theta`).
@@ -95,24 +106,28 @@ pub fn label<'py>(
         let job = LabelJob::prepare(&world, &world_dir, &theta, &out, shard, settings)
             .map_err(|e| WorldError::new_err(chain(&e)))?;
         let (mut labelled, mut in_shard, mut failed) = (0, 0, None);
-        job.run(&robot, |event| match event {
-            LabelEvent::Start { todo, in_shard: n } => {
-                in_shard = n;
-                notify(&progress, &mut failed, |d| {
-                    d.set_item("event", "start")?;
-                    d.set_item("todo", todo)?;
-                    d.set_item("in_shard", n)
-                });
+        // The job stops after the object in hand when the callback raises or Ctrl-C arrives.
+        job.run_while(&robot, |event| {
+            match event {
+                LabelEvent::Start { todo, in_shard: n } => {
+                    in_shard = n;
+                    notify(&progress, &mut failed, |d| {
+                        d.set_item("event", "start")?;
+                        d.set_item("todo", todo)?;
+                        d.set_item("in_shard", n)
+                    });
+                }
+                LabelEvent::Labelled { object, seconds } => {
+                    labelled += 1;
+                    notify(&progress, &mut failed, |d| {
+                        d.set_item("event", "labelled")?;
+                        d.set_item("object", object)?;
+                        d.set_item("seconds", seconds)
+                    });
+                }
+                LabelEvent::SkippedDoneElsewhere { .. } => {}
             }
-            LabelEvent::Labelled { object, seconds } => {
-                labelled += 1;
-                notify(&progress, &mut failed, |d| {
-                    d.set_item("event", "labelled")?;
-                    d.set_item("object", object)?;
-                    d.set_item("seconds", seconds)
-                });
-            }
-            LabelEvent::SkippedDoneElsewhere { .. } => {}
+            go_on(&mut failed)
         })
         .map_err(|e| WorldError::new_err(chain(&e)))?;
         match failed {

@@ -75,3 +75,34 @@ def test_a_robot_directory_loads_as_the_cli_plans_with_it(cli):
     assert not np.allclose(mpao.Robot.from_urdf(urdf, "right_gripper").fk(q)[:3, 3], out["translation"])
     with pytest.raises(mpao.RobotError, match=r"a directory, not a URDF file.*Robot\.load"):
         mpao.Robot.from_urdf(robot_dir, "right_gripper")
+
+
+def test_an_exception_in_the_progress_callback_stops_label_at_once_losing_nothing(small_world_dir, tmp_path):
+    out = tmp_path / "labels"
+
+    def stop(event):
+        if event["event"] == "labelled":
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        mpao.label(small_world_dir, out, progress=stop)
+    rest = mpao.label(small_world_dir, out)
+    # Only the object labelled before the callback raised was done; the rerun does the others.
+    assert rest["labelled"] == rest["in_shard"] - 1
+
+
+def test_ctrl_c_during_label_stops_it_after_the_object_in_hand(small_world_dir, tmp_path):
+    import os
+    import signal
+    import threading
+
+    out = tmp_path / "labels"
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            mpao.label(small_world_dir, out)
+    finally:
+        timer.cancel()
+    rest = mpao.label(small_world_dir, out)
+    assert 0 < rest["labelled"] < rest["in_shard"], rest

@@ -191,6 +191,21 @@ impl<'w> LabelJob<'w> {
         robot: &Robot,
         mut report: impl FnMut(LabelEvent<'_>),
     ) -> Result<(), DatasetError> {
+        self.run_while(robot, |event| {
+            report(event);
+            true
+        })
+        .map(drop)
+    }
+
+    /// [`LabelJob::run`], asking `report` after each event whether to go on: when it says no,
+    /// the job stops after the object it has just written (each object's file is whole, so a
+    /// later run resumes losing nothing). Returns whether it went through the whole shard.
+    pub fn run_while(
+        &self,
+        robot: &Robot,
+        mut report: impl FnMut(LabelEvent<'_>) -> bool,
+    ) -> Result<bool, DatasetError> {
         self.manifest
             .theta
             .check_robot(&self.out.join("manifest.json"), robot)?;
@@ -204,15 +219,19 @@ impl<'w> LabelJob<'w> {
             .copied()
             .filter(|&(si, oi)| !self.is_done(si, oi))
             .collect();
-        report(LabelEvent::Start {
+        if !report(LabelEvent::Start {
             todo: todo.len(),
             in_shard: shard.len(),
-        });
+        }) {
+            return Ok(false);
+        }
         for (si, oi) in todo {
             let scene = &self.world.scenes[si];
             let object = &scene.objects[oi];
             if self.is_done(si, oi) {
-                report(LabelEvent::SkippedDoneElsewhere { object: &object.id });
+                if !report(LabelEvent::SkippedDoneElsewhere { object: &object.id }) {
+                    return Ok(false);
+                }
                 continue;
             }
             let start = std::time::Instant::now();
@@ -224,12 +243,14 @@ impl<'w> LabelJob<'w> {
             let labels = labeler.label_all();
             let seconds = start.elapsed().as_secs_f64();
             dataset::write_object(&self.out, &self.manifest, &object.id, &labels)?;
-            report(LabelEvent::Labelled {
+            if !report(LabelEvent::Labelled {
                 object: &object.id,
                 seconds,
-            });
+            }) {
+                return Ok(false);
+            }
         }
-        Ok(())
+        Ok(true)
     }
 }
 
