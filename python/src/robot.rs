@@ -145,41 +145,21 @@ impl Robot {
         max_iterations: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
         let rng_seed = crate::arrays::seed(rng_seed, "rng_seed")?;
+        let params = ik_params(
+            restarts,
+            position_tolerance,
+            rotation_tolerance,
+            max_iterations,
+        )?;
+        if crate::arrays::f64_array(target, "target")?.ndim() == 3 {
+            return self.ik_batch(py, target, seed, params, rng_seed);
+        }
         let target = pose(target, "target")?;
         let seed = seed
             .map(|s| vector(s, "seed", self.chain.dof()))
             .transpose()?;
-        if restarts > 10_000 || max_iterations > 100_000 || max_iterations == 0 {
-            return Err(PyValueError::new_err(
-                "restarts: at most 10000; max_iterations: 1 to 100000",
-            ));
-        }
-        for (name, v) in [
-            ("position_tolerance", position_tolerance),
-            ("rotation_tolerance", rotation_tolerance),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 1.0) {
-                return Err(PyValueError::new_err(format!(
-                    "{name}: {v} is not in (0, 1]"
-                )));
-            }
-        }
-        let params = IkParams {
-            position_tolerance,
-            rotation_tolerance,
-            max_iterations,
-            restarts,
-            ..IkParams::default()
-        };
-        let (report, q) = py.detach(|| {
-            let mut solver = IkSolver::new(&self.chain, params);
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(rng_seed);
-            let report = match &seed {
-                Some(s) => solver.solve(&target, s, &mut rng),
-                None => solver.solve_cold(&target, &mut rng),
-            };
-            (report, solver.solution().to_vec())
-        });
+        let (report, q) =
+            py.detach(|| solve_one(&self.chain, params, &target, seed.as_deref(), rng_seed, 0));
         let out = PyDict::new(py);
         let converged = report.converged();
         if converged {
@@ -208,7 +188,148 @@ impl Robot {
     }
 }
 
+/// IK's parameters, each checked against its range.
+fn ik_params(
+    restarts: usize,
+    position_tolerance: f64,
+    rotation_tolerance: f64,
+    max_iterations: usize,
+) -> PyResult<IkParams> {
+    if restarts > 10_000 || max_iterations > 100_000 || max_iterations == 0 {
+        return Err(PyValueError::new_err(
+            "restarts: at most 10000; max_iterations: 1 to 100000",
+        ));
+    }
+    for (name, v) in [
+        ("position_tolerance", position_tolerance),
+        ("rotation_tolerance", rotation_tolerance),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= 1.0) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {v} is not in (0, 1]"
+            )));
+        }
+    }
+    Ok(IkParams {
+        position_tolerance,
+        rotation_tolerance,
+        max_iterations,
+        restarts,
+        ..IkParams::default()
+    })
+}
+
+/// One IK solve from `seed` (or cold), its random numbers from `rng_seed`'s stream `stream`
+/// (row `stream` of a batch; a single call is stream 0): the report and the last configuration.
+fn solve_one(
+    chain: &SerialChain,
+    params: IkParams,
+    target: &mpao_robot::Pose,
+    seed: Option<&[f64]>,
+    rng_seed: u64,
+    stream: u64,
+) -> (mpao_decode::IkReport, Vec<f64>) {
+    solve_with(
+        &mut IkSolver::new(chain, params),
+        target,
+        seed,
+        rng_seed,
+        stream,
+    )
+}
+
+/// [`solve_one`] with a solver (and its workspace) reused across solves.
+fn solve_with(
+    solver: &mut IkSolver<'_>,
+    target: &mpao_robot::Pose,
+    seed: Option<&[f64]>,
+    rng_seed: u64,
+    stream: u64,
+) -> (mpao_decode::IkReport, Vec<f64>) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(rng_seed);
+    rng.set_stream(stream);
+    let report = match seed {
+        Some(s) => solver.solve(target, s, &mut rng),
+        None => solver.solve_cold(target, &mut rng),
+    };
+    (report, solver.solution().to_vec())
+}
+
 impl Robot {
+    /// IK for a batch of targets `(n, 4, 4)` with seeds `(n, dof)` or none, rows solved in
+    /// parallel with the GIL released (row `i` draws its random numbers from `rng_seed`'s stream
+    /// `i`: the same answers for any thread count). Returns a dict of arrays.
+    fn ik_batch<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
+        params: IkParams,
+        rng_seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use rayon::prelude::*;
+        let targets = crate::arrays::poses(target, "target")?;
+        let dof = self.chain.dof();
+        let seeds = match seed {
+            None => None,
+            Some(s) => {
+                let a = crate::arrays::f64_array(s, "seed")?;
+                if a.shape() != [targets.len(), dof] {
+                    return Err(crate::arrays::shape_error(
+                        "seed",
+                        &format!("({}, {dof}) as target", targets.len()),
+                        a.shape(),
+                    ));
+                }
+                Some(a.iter().copied().collect::<Vec<f64>>())
+            }
+        };
+        let solved: Vec<(mpao_decode::IkReport, Vec<f64>)> = py.detach(|| {
+            targets
+                .par_iter()
+                .enumerate()
+                .map_init(
+                    || IkSolver::new(&self.chain, params),
+                    |solver, (i, t)| {
+                        let s = seeds.as_ref().map(|v| &v[i * dof..(i + 1) * dof]);
+                        solve_with(solver, t, s, rng_seed, i as u64)
+                    },
+                )
+                .collect()
+        });
+        let n = solved.len();
+        let mut q = Vec::with_capacity(n * dof);
+        for (report, solution) in &solved {
+            if report.converged() {
+                q.extend_from_slice(solution);
+            } else {
+                q.extend(std::iter::repeat_n(f64::NAN, dof));
+            }
+        }
+        let column = |f: &dyn Fn(&mpao_decode::IkReport) -> f64| {
+            numpy::ndarray::Array1::from_iter(solved.iter().map(|(r, _)| f(r)))
+                .into_dyn()
+                .into_pyarray(py)
+        };
+        let out = PyDict::new(py);
+        out.set_item("q", crate::arrays::matrix_array(py, q, dof))?;
+        let converged: Vec<bool> = solved.iter().map(|(r, _)| r.converged()).collect();
+        out.set_item(
+            "converged",
+            numpy::ndarray::Array1::from(converged).into_pyarray(py),
+        )?;
+        out.set_item("position_error_m", column(&|r| r.position_error))?;
+        out.set_item("rotation_error_rad", column(&|r| r.rotation_error))?;
+        out.set_item("iterations", column(&|r| r.iterations as f64))?;
+        out.set_item("restarts", column(&|r| r.restarts as f64))?;
+        let failures: Vec<Option<&str>> = solved
+            .iter()
+            .map(|(r, _)| r.failure.map(|f| f.as_str()))
+            .collect();
+        out.set_item("failure", failures)?;
+        Ok(out)
+    }
+
     /// `shape` numbers per configuration of `q` (one `(dof,)` or a batch `(n, dof)`), written by
     /// `f` with the GIL released: an array of `shape`, or `(n, …shape)` for a batch.
     fn per_state<'py>(

@@ -106,3 +106,35 @@ def test_ctrl_c_during_label_stops_it_after_the_object_in_hand(small_world_dir, 
         timer.cancel()
     rest = mpao.label(small_world_dir, out)
     assert 0 < rest["labelled"] < rest["in_shard"], rest
+
+
+def test_batched_ik_answers_each_row_as_a_single_call_would():
+    import numpy as np
+
+    robot = mpao.Robot.panda()
+    rng = np.random.default_rng(0)
+    lo, hi = robot.lower_limits, robot.upper_limits
+    q = lo + (hi - lo) * rng.uniform(0.1, 0.9, size=(64, 7))
+    targets = robot.fk(q)
+    seeds = np.clip(q + rng.normal(0, 0.05, size=q.shape), lo, hi)
+    batch = robot.ik(targets, seed=seeds, rng_seed=3)
+    assert batch["q"].shape == (64, 7) and batch["converged"].shape == (64,)
+    assert batch["converged"].mean() > 0.9
+    compared = 0
+    for i in range(64):
+        one = robot.ik(targets[i], seed=seeds[i], rng_seed=3)
+        assert one["converged"] == batch["converged"][i]
+        if one["converged"] and one["restarts"] == 0:
+            # Without restarts no random number is drawn: the same solve, bit for bit.
+            np.testing.assert_array_equal(one["q"], batch["q"][i])
+            compared += 1
+        if not one["converged"]:
+            assert np.isnan(batch["q"][i]).all() and batch["failure"][i] is not None
+    assert compared > 50
+    again = robot.ik(targets, seed=seeds, rng_seed=3)
+    np.testing.assert_array_equal(np.nan_to_num(again["q"]), np.nan_to_num(batch["q"]))
+    cold = robot.ik(targets[:8], rng_seed=1)
+    np.testing.assert_allclose(robot.fk(cold["q"][cold["converged"]])[:, :3, 3],
+                               targets[:8][cold["converged"]][:, :3, 3], atol=1e-4)
+    with pytest.raises(ValueError, match=r"seed.*\(64, 7\) as target"):
+        robot.ik(targets, seed=seeds[:10])
