@@ -138,3 +138,14 @@ def test_batched_ik_answers_each_row_as_a_single_call_would():
                                targets[:8][cold["converged"]][:, :3, 3], atol=1e-4)
     with pytest.raises(ValueError, match=r"seed.*\(64, 7\) as target"):
         robot.ik(targets, seed=seeds[:10])
+
+
+def test_ik_calls_a_target_beyond_reach_unreachable_at_once():
+    import numpy as np
+
+    robot = mpao.Robot.panda()
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 0.5]
+    sol = robot.ik(far)
+    assert sol["failure"] == "unreachable" and sol["iterations"] == 0 and sol["q"] is None
+    assert sol["position_error_m"] > 1.0

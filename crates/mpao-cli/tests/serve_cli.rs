@@ -304,7 +304,14 @@ fn every_bad_request_gets_its_status_and_message_and_the_service_goes_on() {
         // A fresh connection each time: the service closes one whose body it refused unread.
         let agent = ureq::AgentBuilder::new().build();
         let route = case.route.as_deref().unwrap_or("/v1/plan");
-        let (status, answer) = server.post(&agent, route, &body_of(case, &good));
+        let body = body_of(case, &good);
+        let (status, answer) = if body.len() > 32 * 1024 * 1024 {
+            // Refused from its Content-Length before the body is sent: a client that keeps
+            // sending it into a closed connection sees a reset instead of the answer.
+            head_only(server.port, route, body.len())
+        } else {
+            server.post(&agent, route, &body)
+        };
         assert_eq!(status, case.status, "{}: {answer}", case.name);
         let message = answer["error"].as_str().unwrap_or_default();
         for word in &case.error {
@@ -317,6 +324,25 @@ fn every_bad_request_gets_its_status_and_message_and_the_service_goes_on() {
         let (status, answer) = server.post(&agent, "/v1/plan", &good.to_string());
         assert_eq!(status, 200, "after {}: {answer}", case.name);
     }
+}
+
+/// Sends only the head of a POST of `length` bytes and returns the answer's status and JSON.
+fn head_only(port: u16, route: &str, length: usize) -> (u16, serde_json::Value) {
+    let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(10)))
+        .unwrap();
+    let head = format!("POST {route} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: {length}\r\n\r\n");
+    stream.write_all(head.as_bytes()).unwrap();
+    let mut answer = Vec::new();
+    let _ = stream.read_to_end(&mut answer);
+    let text = String::from_utf8_lossy(&answer);
+    let status = text.get(9..12).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let json = text.split("\r\n\r\n").nth(1).unwrap_or("null");
+    (
+        status,
+        serde_json::from_str(json).unwrap_or(serde_json::Value::Null),
+    )
 }
 
 /// `q` of sorted `values`.

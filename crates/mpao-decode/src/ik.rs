@@ -51,6 +51,9 @@ pub enum IkFailure {
     Singular,
     /// The target or the seed contains NaN or infinity.
     NonFiniteInput,
+    /// The target lies beyond any reach of the chain ([`mpao_robot::reach::reach_bound`]):
+    /// nothing was iterated.
+    Unreachable,
 }
 
 impl IkFailure {
@@ -61,6 +64,7 @@ impl IkFailure {
             Self::JointLimit => "joint_limit",
             Self::Singular => "singular",
             Self::NonFiniteInput => "non_finite_input",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -107,6 +111,8 @@ pub struct IkSolver<'a> {
     inverse_weights: Vec<f64>,
     /// Per joint, the interval it is kept in: the chain's limits unless narrowed for one solve.
     bounds: Vec<(f64, f64)>,
+    /// The sphere the tip cannot leave: centre (base frame) and radius (m).
+    reach: (nalgebra::Vector3<f64>, f64),
     /// Gain of the null-space step toward the middle of each joint's interval (0: the plain
     /// step, the paper's).
     centering: f64,
@@ -139,6 +145,7 @@ impl<'a> IkSolver<'a> {
             pinned: vec![false; n],
             inverse_weights: vec![1.0; n],
             bounds: chain.joints().iter().map(|j| (j.lower, j.upper)).collect(),
+            reach: mpao_robot::reach::reach_bound(chain),
             centering: 0.0,
             null_step: vec![0.0; n],
         }
@@ -273,6 +280,18 @@ impl<'a> IkSolver<'a> {
     }
 
     fn run_attempts<R: Rng>(&mut self, target: &Pose, rng: &mut R) -> IkReport {
+        // Beyond the sphere the tip cannot leave, no iterate can converge: say so at once.
+        let gap = (target.translation.vector - self.reach.0).norm() - self.reach.1;
+        if gap > self.params.position_tolerance {
+            self.best.copy_from_slice(&self.q);
+            return IkReport {
+                failure: Some(IkFailure::Unreachable),
+                position_error: gap,
+                rotation_error: f64::NAN,
+                iterations: 0,
+                restarts: 0,
+            };
+        }
         let mut iterations = 0;
         let mut best_cost = f64::INFINITY;
         let mut last = None;

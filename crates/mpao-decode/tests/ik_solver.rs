@@ -183,3 +183,27 @@ fn joint_centering_keeps_the_pose_primary_and_moves_the_redundancy_toward_the_mi
         "centred nearer the middle in {lower}/{both}"
     );
 }
+
+#[test]
+fn a_target_beyond_the_chains_reach_is_called_unreachable_without_iterating() {
+    let chain = panda::chain(panda::TCP_LINK).unwrap();
+    let (centre, radius) = mpao_robot::reach::reach_bound(&chain);
+    let mut solver = IkSolver::new(&chain, IkParams::default());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut far = Pose::identity();
+    far.translation = Translation3::new(3.0, 0.0, 0.5);
+    let report = solver.solve_cold(&far, &mut rng);
+    assert_eq!(report.failure, Some(IkFailure::Unreachable));
+    assert_eq!(report.iterations, 0);
+    // The error reported is the gap between the target and the reach sphere.
+    let gap = (far.translation.vector - centre).norm() - radius;
+    assert!(
+        (report.position_error - gap).abs() < 1e-12 && gap > 1.0,
+        "{report:?}"
+    );
+    // Every reachable pose lies inside the sphere, so none is called unreachable.
+    for t in targets(200, 9) {
+        let r = solver.solve_cold(&t, &mut rng);
+        assert_ne!(r.failure, Some(IkFailure::Unreachable));
+    }
+}

@@ -22,6 +22,7 @@ mod kinematics;
 pub mod mobile;
 pub mod panda;
 pub mod pose;
+pub mod reach;
 mod urdf_import;
 
 pub use chain::{ChainFrame, Joint, JointKind, SerialChain};

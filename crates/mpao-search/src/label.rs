@@ -83,6 +83,7 @@ impl Reason {
                 IkFailure::IterationCap | IkFailure::NonFiniteInput => Self::IkIterationCap,
                 IkFailure::JointLimit => Self::IkJointLimit,
                 IkFailure::Singular => Self::IkSingular,
+                IkFailure::Unreachable => Self::OutOfReach,
             },
             Some(CandidateFailure::Plan(PlanFailure::PathDeviation { .. })) => Self::PathDeviation,
             Some(CandidateFailure::Plan(PlanFailure::GoalNotReached { .. })) => Self::Goal,

@@ -6,7 +6,8 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
-use axum::body::{Body, Bytes};
+use axum::body::Bytes;
+use axum::extract::Request;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
@@ -194,8 +195,24 @@ async fn stop_signal() {
     }
 }
 
-/// The body, within the size and time bounds: 413 when too large, 408 when too slow.
-async fn read_body(body: Body, limits: &Limits) -> Result<Bytes, ApiError> {
+/// The body of `request`, within the size and time bounds: 413 when too large (at once when
+/// its `Content-Length` says so), 408 when too slow.
+async fn read_body(request: Request, limits: &Limits) -> Result<Bytes, ApiError> {
+    let too_large = || {
+        ApiError::new(
+            413,
+            format!("the request body is larger than {} bytes", limits.max_body),
+        )
+    };
+    let declared = request
+        .headers()
+        .get(axum::http::header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limits.max_body as u64) {
+        return Err(too_large());
+    }
+    let body = request.into_body();
     match tokio::time::timeout(limits.receive, axum::body::to_bytes(body, limits.max_body)).await {
         Err(_) => Err(ApiError::new(
             408,
@@ -206,12 +223,8 @@ async fn read_body(body: Body, limits: &Limits) -> Result<Bytes, ApiError> {
         )),
         Ok(Err(e)) => {
             let cause = e.into_inner();
-            let too_large = cause.is::<http_body_util::LengthLimitError>();
-            if too_large {
-                Err(ApiError::new(
-                    413,
-                    format!("the request body is larger than {} bytes", limits.max_body),
-                ))
+            if cause.is::<http_body_util::LengthLimitError>() {
+                Err(too_large())
             } else {
                 Err(ApiError::bad_request(format!(
                     "reading the request body: {cause}"
@@ -241,9 +254,9 @@ async fn answer(app: &App, job: Job) -> Answer {
 /// `POST /v1/plan`.
 async fn plan(
     State(app): State<Arc<App>>,
-    body: Body,
+    request: Request,
 ) -> Result<Json<serde_json::Value>, ApiError> {
-    let bytes = read_body(body, &app.limits).await?;
+    let bytes = read_body(request, &app.limits).await?;
     let request: PlanRequest = parse_body(&bytes)?;
     answer(&app, Job::Plan(request)).await.map(Json)
 }
@@ -251,9 +264,9 @@ async fn plan(
 /// `POST /v1/detect`.
 async fn detect(
     State(app): State<Arc<App>>,
-    body: Body,
+    request: Request,
 ) -> Result<Json<serde_json::Value>, ApiError> {
-    let bytes = read_body(body, &app.limits).await?;
+    let bytes = read_body(request, &app.limits).await?;
     let request: FrameRequest = parse_body(&bytes)?;
     answer(&app, Job::Detect(request)).await.map(Json)
 }
@@ -263,8 +276,10 @@ async fn health(State(app): State<Arc<App>>) -> Json<serde_json::Value> {
     Json(app.health.clone())
 }
 
-/// Any other path.
-async fn not_found() -> ApiError {
+/// Any other path (its body read first, within the bounds, so the client sees the answer
+/// rather than a connection reset mid-upload).
+async fn not_found(State(app): State<Arc<App>>, request: Request) -> ApiError {
+    let _ = read_body(request, &app.limits).await;
     ApiError::new(
         404,
         "no such route: the service answers POST /v1/plan, POST /v1/detect and GET /v1/health",
