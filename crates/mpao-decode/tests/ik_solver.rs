@@ -89,10 +89,8 @@ fn unreachable_pose_fails_with_a_reason_and_never_leaves_the_limits() {
     let report = solver.solve_cold(&far, &mut rng);
     assert!(!report.converged());
     assert!(report.position_error > 0.9, "{report:?}");
-    assert!(matches!(
-        report.failure,
-        Some(IkFailure::IterationCap | IkFailure::JointLimit | IkFailure::Singular)
-    ));
+    // 2 m out is beyond the sphere the Panda's tip cannot leave: named so, not iterated.
+    assert_eq!(report.failure, Some(IkFailure::Unreachable));
     assert!(chain.within_limits(solver.solution()));
 }
 
