@@ -39,3 +39,22 @@ __all__ = [
     "train",
 ]
 __version__ = "0.1.0"
+
+from . import _mpao
+
+# The constructors a pickled mpao object may be rebuilt with (what ``__reduce__`` names).
+_REBUILDERS = {
+    ("Robot", "_from_urdf_text"),
+    ("TaskPath", "line"),
+    ("TaskPath", "arc"),
+    ("World", "generate"),
+    ("World", "_load_verified"),
+    ("Model", "_load_verified"),
+}
+
+
+def _rebuild(cls: str, method: str, args: tuple):
+    """Unpickles an mpao object: calls ``cls.method(*args)``, one of ``_REBUILDERS``."""
+    if (cls, method) not in _REBUILDERS:
+        raise Error(f"cannot unpickle {cls}.{method}: not an mpao constructor")
+    return getattr(getattr(_mpao, cls), method)(*args)

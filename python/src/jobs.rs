@@ -2,6 +2,7 @@
 //! reaching Python as a callback. Both release the GIL; the callback takes it back for each call.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use mpao_check::Robot;
 use mpao_rank::data::world_of_labels;
@@ -145,7 +146,9 @@ pub fn label<'py>(
 /// `mpao train` does (resumes from `out/checkpoint`). `world_dir` defaults to the one the labels'
 /// manifest records. `progress`, if given, is called with `{"event": "start", "epoch", "epochs",
 /// "steps"}`, `{"event": "step", "loss"}` and `{"event": "epoch", …metrics}`. Returns the
-/// per-epoch metrics as a list of dicts.
+/// per-epoch metrics as a list of dicts. Ctrl-C, or an exception raised by `progress`, stops it
+/// within a training step (or an object's views while the samples are rendered) and is raised
+/// here; the model directory keeps its checkpoint, and the same call resumes from it.
 #[pyfunction]
 #[pyo3(signature = (data, out, world_dir = None, epochs = 12, batch_size = 32, learning_rate = 1e-3, views = 2, seed = 0, listwise_weight = 0.05, arch = "resnet18-w16", progress = None))]
 #[allow(clippy::too_many_arguments)]
@@ -200,7 +203,7 @@ pub fn train<'py>(
                 data.join("manifest.json").display()
             ))
         })?;
-    let settings = RankingSettings {
+    let mut settings = RankingSettings {
         config,
         options: TrainOptions {
             epochs,
@@ -212,46 +215,33 @@ pub fn train<'py>(
         },
         views,
         init_weights: None,
+        stop: None,
     };
-    let metrics = py.detach(|| -> PyResult<_> {
+    let stop = std::sync::Arc::new(AtomicBool::new(false));
+    settings.stop = Some(stop.clone());
+    let (metrics, raised) = crate::interrupt::run_watched(py, &stop, || -> PyResult<_> {
         let world = load_world(&world_dir).map_err(|e| WorldError::new_err(chain(&e)))?;
         let labels =
             LabelSet::open(&data, &world_dir).map_err(|e| ModelError::new_err(chain(&e)))?;
         let mut failed = None;
-        let metrics = train_ranking(&world, &labels, &data, &out, &settings, &|| {}, &mut |e| {
+        let result = train_ranking(&world, &labels, &data, &out, &settings, &|| {}, &mut |e| {
             if let JobEvent::Train(e) = e {
-                notify(&progress, &mut failed, |d| match e {
-                    TrainEvent::Start {
-                        epoch,
-                        epochs,
-                        steps,
-                    } => {
-                        d.set_item("event", "start")?;
-                        d.set_item("epoch", epoch)?;
-                        d.set_item("epochs", epochs)?;
-                        d.set_item("steps", steps)
-                    }
-                    TrainEvent::Step(loss) => {
-                        d.set_item("event", "step")?;
-                        d.set_item("loss", loss)
-                    }
-                    TrainEvent::Epoch(m) => {
-                        d.set_item("event", "epoch")?;
-                        epoch_fields(d, m)
-                    }
-                    TrainEvent::Message(line) => {
-                        d.set_item("event", "message")?;
-                        d.set_item("text", line)
-                    }
-                });
+                notify(&progress, &mut failed, |d| train_event_fields(d, e));
+                if failed.is_some() {
+                    stop.store(true, Ordering::Relaxed);
+                }
             }
-        })
-        .map_err(|e| ModelError::new_err(chain(&e)))?;
-        match failed {
-            Some(e) => Err(e),
-            None => Ok(metrics),
+        });
+        match (failed, result) {
+            (Some(e), _) => Err(e),
+            (None, result) => result.map_err(|e| ModelError::new_err(chain(&e))),
         }
-    })?;
+    });
+    // Ctrl-C's KeyboardInterrupt before the job's own "stopped on request".
+    let metrics = match raised {
+        Some(e) => return Err(e),
+        None => metrics?,
+    };
     let list = PyList::empty(py);
     for m in &metrics {
         let d = PyDict::new(py);
@@ -259,6 +249,34 @@ pub fn train<'py>(
         list.append(d)?;
     }
     Ok(list)
+}
+
+/// One training event as the progress callback's dict.
+fn train_event_fields(d: &Bound<'_, PyDict>, e: TrainEvent<'_>) -> PyResult<()> {
+    match e {
+        TrainEvent::Start {
+            epoch,
+            epochs,
+            steps,
+        } => {
+            d.set_item("event", "start")?;
+            d.set_item("epoch", epoch)?;
+            d.set_item("epochs", epochs)?;
+            d.set_item("steps", steps)
+        }
+        TrainEvent::Step(loss) => {
+            d.set_item("event", "step")?;
+            d.set_item("loss", loss)
+        }
+        TrainEvent::Epoch(m) => {
+            d.set_item("event", "epoch")?;
+            epoch_fields(d, m)
+        }
+        TrainEvent::Message(line) => {
+            d.set_item("event", "message")?;
+            d.set_item("text", line)
+        }
+    }
 }
 
 fn epoch_fields(d: &Bound<'_, PyDict>, m: &mpao_rank::options::EpochMetrics) -> PyResult<()> {

@@ -3,6 +3,7 @@
 //! MPAO's query, with numpy arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
 
 mod arrays;
+mod interrupt;
 mod jobs;
 mod model;
 mod robot;
@@ -60,7 +61,15 @@ fn _mpao(m: &Bound<'_, PyModule>) -> PyResult<()> {
     world::register(m)?;
     model::register(m)?;
     jobs::register(m)?;
+    m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     Ok(())
+}
+
+/// Runs the `mpao` command line `argv` (the program name first, as `sys.argv`) with the GIL
+/// released and returns its exit status: the `mpao` console script.
+#[pyfunction]
+fn run_cli(py: Python<'_>, argv: Vec<std::ffi::OsString>) -> u8 {
+    py.detach(|| mpao_cli::run_with_args(argv))
 }
 
 /// The robot of a `robot` argument: a robot directory from `mpao robot import` (checked as

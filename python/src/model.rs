@@ -16,11 +16,12 @@ use mpao_render::view_files::{
     camera_from_json, frame_view, intrinsics_problem, FrameFiles, MAX_IMAGE_SIDE,
 };
 use mpao_search::theta::{ThetaSet, COLS, ROWS, SIZE};
+use mpao_view::pictures::{write_query_pictures, QueryPictures};
 use numpy::ndarray::{Array3, Axis};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays::{f64_array, json_to_py, matrix_array, pose, vector};
 use crate::world::{view_dict, World};
@@ -34,6 +35,10 @@ pub struct Model {
     theta: ThetaSet,
     robot: mpao_check::Robot,
     origin: String,
+    /// What it was loaded from, `(path, robot)`, as `load` took them (for pickling).
+    source: (Option<PathBuf>, Option<PathBuf>),
+    /// The model directory's content hash when it was loaded.
+    hash: String,
 }
 
 fn model_error(e: mpao_rank::RankError) -> PyErr {
@@ -109,6 +114,18 @@ fn scores_array<'py>(py: Python<'py>, scores: &[f32]) -> Bound<'py, PyArrayDyn<f
         .into_pyarray(py)
 }
 
+/// Writes `pictures` into `dir` with the GIL released, naming `out` in its error.
+fn write_pictures(
+    py: Python<'_>,
+    pictures: &QueryPictures<'_>,
+    robot: &mpao_check::Robot,
+    dir: &std::path::Path,
+) -> PyResult<()> {
+    py.detach(|| write_query_pictures(pictures, robot, dir))
+        .map(|_| ())
+        .map_err(|e| QueryError::new_err(format!("out {}: {}", dir.display(), chain(&e))))
+}
+
 #[pymethods]
 impl Model {
     /// The model in directory `path` (from `mpao train`), or the model that ships with mpao
@@ -118,7 +135,8 @@ impl Model {
     #[staticmethod]
     #[pyo3(signature = (path = None, robot = None))]
     fn load(py: Python<'_>, path: Option<PathBuf>, robot: Option<PathBuf>) -> PyResult<Self> {
-        let robot = crate::load_robot(robot.as_deref())?;
+        let robot_dir = robot;
+        let robot = crate::load_robot(robot_dir.as_deref())?;
         let dir = ModelDir::or_shipped(path.as_deref());
         let trained_for = dir.robot().map_err(model_error)?;
         if trained_for != robot.recorded_identity() {
@@ -133,10 +151,10 @@ impl Model {
             )));
         }
         let dof = robot.chain.dof();
-        let (ranker, theta) = py
+        let (ranker, theta, hash) = py
             .detach(|| -> Result<_, mpao_rank::RankError> {
                 let ranker = Ranker::open(&dir)?;
-                Ok((ranker, dir.theta(dof)?))
+                Ok((ranker, dir.theta(dof)?, dir.content_hash()?))
             })
             .map_err(model_error)?;
         let theta = theta.ok_or_else(|| {
@@ -150,7 +168,42 @@ impl Model {
             theta,
             robot,
             origin: dir.describe(),
+            source: (path, robot_dir),
+            hash,
         })
+    }
+
+    /// The model `load(path, robot)` gives, refused unless its files and its robot's hash to
+    /// what they did when it was pickled.
+    #[staticmethod]
+    fn _load_verified(
+        py: Python<'_>,
+        path: Option<PathBuf>,
+        robot: Option<PathBuf>,
+        hash: String,
+        robot_hash: String,
+    ) -> PyResult<Self> {
+        let model = Self::load(py, path, robot)?;
+        if model.hash != hash || model.robot.hash() != robot_hash {
+            return Err(ModelError::new_err(format!(
+                "{}: its files or its robot's changed since the model was pickled",
+                model.origin
+            )));
+        }
+        Ok(model)
+    }
+
+    /// Pickles as where it was loaded from and the hashes of what it read there (checked when it
+    /// is unpickled).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let rebuild = py.import("mpao")?.getattr("_rebuild")?;
+        let args = (
+            self.source.0.clone(),
+            self.source.1.clone(),
+            self.hash.clone(),
+            self.robot.hash().to_string(),
+        );
+        (rebuild, ("Model", "_load_verified", args)).into_pyobject(py)
     }
 
     /// f's scores (logits) of the 7040 candidates for one RGB image `(H, W, 3)` uint8 with the
@@ -188,8 +241,9 @@ impl Model {
     /// `(H, W)` float metres or uint16 millimetres (0 where nothing is seen), `camera` a dict
     /// with `intrinsics` 3 × 3 and
     /// `scene_from_camera` 4 × 4 (x right, y down, z forward). Returns a dict with `mpao plan
-    /// --json`'s fields.
-    #[pyo3(signature = (world, object_id, view = 0, seed = 0, rgb = None, depth = None, camera = None, max_tries = 100, base_support = true))]
+    /// --json`'s fields. With `out`, also writes what `mpao plan --out` writes there: the view,
+    /// the ranking heat map, the observation, the plan's states and its 3D view (`plan.html`).
+    #[pyo3(signature = (world, object_id, view = 0, seed = 0, rgb = None, depth = None, camera = None, max_tries = 100, base_support = true, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn plan<'py>(
         &self,
@@ -203,6 +257,7 @@ impl Model {
         camera: Option<&Bound<'py, PyDict>>,
         max_tries: usize,
         base_support: bool,
+        out: Option<PathBuf>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let seed = crate::arrays::seed(seed, "seed")?;
         if !(1..=SIZE).contains(&max_tries) {
@@ -250,6 +305,11 @@ impl Model {
                 }
             })
             .map_err(|e| QueryError::new_err(chain(&e)))?;
+        if let Some(dir) = &out {
+            let pictures = QueryPictures::of_run(&run, inner)
+                .ok_or_else(|| QueryError::new_err("the planned object is not in the world"))?;
+            write_pictures(py, &pictures, &self.robot, dir)?;
+        }
         run_dict(py, &run, self.robot.chain.dof())
     }
 
@@ -260,7 +320,8 @@ impl Model {
     /// `translation` and `rotation` rows, in a floor frame; optionally `handle_pixel`), `pixel`
     /// `(u, v)` (default: the camera's `handle_pixel`), `detector` `"geometric"` or a directory
     /// from `mpao detect train`. Returns that command's JSON as a dict, `trajectory` an array.
-    #[pyo3(signature = (rgb, depth, camera, pixel = None, detector = "geometric", max_tries = 100))]
+    /// With `out`, also writes that command's `--out` pictures and 3D view there.
+    #[pyo3(signature = (rgb, depth, camera, pixel = None, detector = "geometric", max_tries = 100, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn plan_frame<'py>(
         &self,
@@ -271,6 +332,7 @@ impl Model {
         pixel: Option<&Bound<'py, PyAny>>,
         detector: &str,
         max_tries: usize,
+        out: Option<PathBuf>,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !(1..=SIZE).contains(&max_tries) {
             return Err(PyValueError::new_err(format!(
@@ -320,6 +382,9 @@ impl Model {
                 )
             })
             .map_err(|e| QueryError::new_err(chain(&e)))?;
+        if let Some(dir) = &out {
+            write_pictures(py, &QueryPictures::of_frame(&run), &self.robot, dir)?;
+        }
         let json =
             serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
         let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;

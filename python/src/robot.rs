@@ -20,6 +20,8 @@ use crate::{chain, RobotError};
 #[pyclass(module = "mpao", frozen)]
 pub struct Robot {
     pub(crate) chain: SerialChain,
+    /// The URDF text the chain was read from (what a pickled robot is rebuilt from).
+    urdf: std::sync::Arc<str>,
 }
 
 fn robot_error(e: mpao_robot::RobotError) -> PyErr {
@@ -34,6 +36,7 @@ impl Robot {
     fn panda(tip_link: &str) -> PyResult<Self> {
         Ok(Self {
             chain: panda::chain(tip_link).map_err(robot_error)?,
+            urdf: panda::URDF.into(),
         })
     }
 
@@ -52,9 +55,42 @@ impl Robot {
                 path.display()
             )));
         }
+        let chain = SerialChain::from_urdf_file(&path, root_link, tip_link).map_err(robot_error)?;
+        let urdf = std::fs::read_to_string(&path).map_err(|e| {
+            RobotError::new_err(format!("path {}: cannot read: {e}", path.display()))
+        })?;
         Ok(Self {
-            chain: SerialChain::from_urdf_file(&path, root_link, tip_link).map_err(robot_error)?,
+            chain,
+            urdf: urdf.into(),
         })
+    }
+
+    /// A robot from URDF text, the chain from `root_link` to `tip_link`: how a pickled robot
+    /// comes back.
+    #[staticmethod]
+    fn _from_urdf_text(text: &str, tip_link: &str, root_link: &str) -> PyResult<Self> {
+        Ok(Self {
+            chain: SerialChain::from_urdf_str(text, Some(root_link), tip_link)
+                .map_err(robot_error)?,
+            urdf: text.into(),
+        })
+    }
+
+    /// Pickles as its URDF text, root link and tip link.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let rebuild = py.import("mpao")?.getattr("_rebuild")?;
+        let args = (
+            &*self.urdf,
+            self.chain.tip_link.as_str(),
+            self.chain.base_link.as_str(),
+        );
+        (rebuild, ("Robot", "_from_urdf_text", args)).into_pyobject(py)
+    }
+
+    /// The chain's root link: the frame every pose of this robot is in.
+    #[getter]
+    fn root_link(&self) -> String {
+        self.chain.base_link.clone()
     }
 
     /// A robot directory from `mpao robot import`: the chain every stage plans with (from the
@@ -62,7 +98,10 @@ impl Robot {
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
         let robot = crate::load_robot(Some(&path))?;
-        Ok(Self { chain: robot.chain })
+        Ok(Self {
+            chain: robot.chain,
+            urdf: robot.urdf.into(),
+        })
     }
 
     /// Number of moving joints.
@@ -421,6 +460,43 @@ impl TaskPath {
                 angle,
             },
         })
+    }
+
+    /// Pickles as the constructor call that makes this path again.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let rows = |p: &mpao_robot::pose::Pose| -> Vec<Vec<f64>> {
+            crate::arrays::matrix(p)
+                .chunks(4)
+                .map(<[f64]>::to_vec)
+                .collect()
+        };
+        let rebuild = py.import("mpao")?.getattr("_rebuild")?;
+        let v = |v: &Vector3<f64>| vec![v.x, v.y, v.z];
+        match &self.path {
+            Path::Line {
+                start,
+                direction,
+                length,
+            } => (
+                rebuild,
+                ("TaskPath", "line", (rows(start), v(direction), *length)),
+            )
+                .into_pyobject(py),
+            Path::Arc {
+                start,
+                axis_point,
+                axis_direction,
+                angle,
+            } => (
+                rebuild,
+                (
+                    "TaskPath",
+                    "arc",
+                    (rows(start), v(axis_point), v(axis_direction), *angle),
+                ),
+            )
+                .into_pyobject(py),
+        }
     }
 
     /// `n` poses at evenly spaced parameters from closed to fully open, shape `(n, 4, 4)`.

@@ -12,10 +12,11 @@ use mpao_rank::model_dir::ModelDir;
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::panda;
+use mpao_search::dataset::world_hash;
 use mpao_search::search::{fixed_order, TargetScene};
 use mpao_search::theta::ThetaSet;
 use mpao_world::generate::{generate_world, Preset};
-use mpao_world::io::load_world;
+use mpao_world::io::{load_world, save_world};
 use mpao_world::{Scene, World as Inner};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::IntoPyArray;
@@ -32,6 +33,8 @@ pub struct World {
     pub(crate) inner: Arc<Inner>,
     /// The directory it was loaded from (its `theta.json`, if any, is Θ for `search`).
     pub(crate) dir: Option<PathBuf>,
+    /// The hash of `dir`'s files when it was loaded (what a pickled world is checked against).
+    pub(crate) hash: Option<String>,
     /// `objects`, built on first use (its dicts and arrays cost about 0.1 s for `paper`).
     objects: std::sync::OnceLock<Py<PyTuple>>,
 }
@@ -143,21 +146,77 @@ impl World {
         Ok(Self {
             inner: Arc::new(inner),
             dir: None,
+            hash: None,
             objects: std::sync::OnceLock::new(),
         })
     }
 
-    /// The world in directory `path` (from `mpao world generate` or `mpao world import`).
+    /// The world in directory `path` (from `mpao world generate`, `mpao world import` or
+    /// `World.save`).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = py
-            .detach(|| load_world(&path))
-            .map_err(|e| WorldError::new_err(chain(&e)))?;
+        if !path.is_dir() {
+            return Err(WorldError::new_err(format!(
+                "path {}: no such directory (a world directory holds world.json and scenes/)",
+                path.display()
+            )));
+        }
+        let (inner, hash) = py
+            .detach(|| -> Result<_, String> {
+                let inner = load_world(&path).map_err(|e| chain(&e))?;
+                let hash = world_hash(&path).map_err(|e| chain(&e))?;
+                Ok((inner, hash))
+            })
+            .map_err(WorldError::new_err)?;
         Ok(Self {
             inner: Arc::new(inner),
             dir: Some(path),
+            hash: Some(hash),
             objects: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The world in `path`, refused unless its files hash to `hash`: how a pickled world that
+    /// was loaded from a directory comes back.
+    #[staticmethod]
+    fn _load_verified(py: Python<'_>, path: PathBuf, hash: String) -> PyResult<Self> {
+        let world = Self::load(py, path.clone())?;
+        match &world.hash {
+            Some(now) if *now == hash => Ok(world),
+            now => Err(WorldError::new_err(format!(
+                "world {}: its files changed since the world was pickled ({hash}, now {})",
+                path.display(),
+                now.as_deref().unwrap_or("none")
+            ))),
+        }
+    }
+
+    /// Writes the world into directory `path` (created if needed) as `mpao world generate --out`
+    /// does, for `mpao.label` and the CLI to read; a directory holding another world is refused.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| save_world(&self.inner, &path))
+            .map_err(|e| WorldError::new_err(chain(&e)))
+    }
+
+    /// Pickles as the recipe that makes this world again: its preset and seed, or its
+    /// directory and the hash of its files (checked when it is unpickled).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let rebuild = py.import("mpao")?.getattr("_rebuild")?;
+        let args = match (&self.dir, &self.hash) {
+            (Some(dir), Some(hash)) => (
+                "World",
+                "_load_verified",
+                (dir.clone(), hash.clone()).into_pyobject(py)?.into_any(),
+            ),
+            _ => (
+                "World",
+                "generate",
+                (self.inner.preset.clone(), self.inner.seed)
+                    .into_pyobject(py)?
+                    .into_any(),
+            ),
+        };
+        (rebuild, args).into_pyobject(py)
     }
 
     /// Every object, in world order: a tuple of dicts with `id`, `scene`, `split`, `type`

@@ -104,6 +104,17 @@ pub fn map_objects_in<T: Send>(
         .collect()
 }
 
+/// How [`build_samples`] draws and encodes views.
+pub struct SampleSettings<'a> {
+    /// Seed of the views.
+    pub seed: u64,
+    /// The network's input encoding.
+    pub config: &'a RankNetConfig,
+    /// Set, the objects not yet rendered are skipped and the call ends with
+    /// [`RankError::Interrupted`].
+    pub stop: Option<&'a std::sync::atomic::AtomicBool>,
+}
+
 /// Samples of `split`: up to `views` views per object (objects with no valid view are skipped),
 /// labels from `labels`. `progress` is called once per object.
 pub fn build_samples(
@@ -111,12 +122,20 @@ pub fn build_samples(
     labels: &LabelSet,
     split: Split,
     views: usize,
-    seed: u64,
-    config: &RankNetConfig,
+    sampling: &SampleSettings<'_>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Sample>, RankError> {
     let settings = ViewSettings::default();
+    let (seed, config) = (sampling.seed, sampling.config);
+    let stopped = || {
+        sampling
+            .stop
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+    };
     let per_object = map_objects(world, split, &|scene, render_scene, i| {
+        if stopped() {
+            return Err(RankError::Interrupted);
+        }
         let object = &scene.objects[i];
         let labels = read_labels(labels, &object.id);
         let images: Vec<InputImage> = sample_views(

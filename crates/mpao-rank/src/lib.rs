@@ -39,6 +39,9 @@ use std::path::PathBuf;
 /// Errors of the learned ranking.
 #[derive(Debug, thiserror::Error)]
 pub enum RankError {
+    /// The run was asked to stop (its `stop` flag set); the checkpoint holds every finished epoch.
+    #[error("stopped on request; the checkpoint keeps every finished epoch and the same call resumes from it")]
+    Interrupted,
     /// An object has no label file.
     #[error("{path}: no labels for object {object} (run `mpao label` on this world first)")]
     MissingLabels {

@@ -34,6 +34,8 @@ pub struct TrainInit<'a> {
     pub prior_logits: Option<&'a [f32]>,
     /// Pretrained weights (safetensors; tensors the file lacks keep their initialisation).
     pub weights: Option<&'a Path>,
+    /// Set, the loop stops after the step in hand with [`RankError::Interrupted`].
+    pub stop: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 /// What the training loop reports as it goes.
@@ -353,6 +355,12 @@ pub fn train(
             model = optim.step(lr, model, grads);
             loss_sum += value;
             report(TrainEvent::Step(value));
+            if init
+                .stop
+                .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+            {
+                return Err(RankError::Interrupted);
+            }
         }
         let valid = model.valid();
         let (scores, val_loss) = evaluate(&valid, &config, val, options.batch_size, &plain);

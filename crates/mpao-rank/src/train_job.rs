@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use mpao_search::dataset::{write_atomic, LabelSet};
 use mpao_world::{Split, World};
 
-use crate::data::{build_samples, objects_of};
+use crate::data::{build_samples, objects_of, SampleSettings};
 use crate::model::{prior_logits, RankNetConfig};
 use crate::model_dir::PRIOR_FILE;
 use crate::options::{EpochMetrics, TrainOptions};
@@ -27,6 +27,9 @@ pub struct RankingSettings {
     pub views: usize,
     /// Pretrained weights to start from (tensors the file lacks keep their initialisation).
     pub init_weights: Option<PathBuf>,
+    /// Set, the run stops within a training step or an object's views, with
+    /// [`RankError::Interrupted`], its checkpoint left as the last finished epoch wrote it.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What a training run reports besides the loop's own events.
@@ -94,16 +97,21 @@ pub fn train_ranking(
 ) -> Result<Vec<EpochMetrics>, RankError> {
     let substeps = labels_substeps(labels, data)?;
     let (config, seed) = (settings.config, settings.options.seed);
+    let stop = settings.stop.as_deref();
+    let sampling = SampleSettings {
+        seed,
+        config: &config,
+        stop,
+    };
     let train_samples = build_samples(
         world,
         labels,
         Split::Train,
         settings.views,
-        seed,
-        &config,
+        &sampling,
         rendered,
     )?;
-    let val_samples = build_samples(world, labels, Split::Val, 1, seed, &config, rendered)?;
+    let val_samples = build_samples(world, labels, Split::Val, 1, &sampling, rendered)?;
     report(JobEvent::Samples {
         train: train_samples.len(),
         val: val_samples.len(),
@@ -126,6 +134,7 @@ pub fn train_ranking(
         &TrainInit {
             prior_logits: Some(&prior_logits(&prior, train_objects)),
             weights: settings.init_weights.as_deref(),
+            stop,
         },
         &mut |e| report(JobEvent::Train(e)),
     )?;

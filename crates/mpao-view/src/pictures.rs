@@ -8,6 +8,8 @@ use image::{ImageBuffer, Rgb};
 use mpao_check::posed_spheres::PosedSpheres;
 use mpao_check::task::scene_task_path;
 use mpao_check::{Candidate, Robot};
+use mpao_query::query::QueryRun;
+use mpao_query::FrameRun;
 use mpao_render::camera::Camera;
 use mpao_render::materials::Material;
 use mpao_render::rgbd::{render, RenderScene};
@@ -15,7 +17,7 @@ use mpao_render::view_files::write_view;
 use mpao_render::views::View;
 use mpao_robot::KinematicsData;
 use mpao_search::theta::{COLS, ROWS, SIZE};
-use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene};
+use mpao_world::{ArticulatedObject, ElementKind, OrientedBox, Scene, World};
 use nalgebra::{Rotation3, Vector3};
 
 use crate::robot_shape::RobotShape;
@@ -43,6 +45,42 @@ pub struct QueryPictures<'a> {
     pub tries: usize,
     /// The full check's verdict, when a world judged the plan.
     pub feasible: Option<bool>,
+}
+
+impl<'a> QueryPictures<'a> {
+    /// The pictures of `run`, a query on an object of `world`; `None` when the planned object is
+    /// not in `world`.
+    pub fn of_run(run: &'a QueryRun, world: &'a World) -> Option<Self> {
+        let (scene, index) = world.object_index(&run.output.object)?;
+        Some(Self {
+            view: &run.view,
+            scores: &run.scores,
+            scene,
+            index,
+            observed: (&run.observation.scene, &run.observation.base_support),
+            candidate: run.candidate.as_ref(),
+            trajectory: &run.output.plan.trajectory,
+            base_moves: !run.output.plan.base_motion.is_fixed(),
+            tries: run.output.plan.tries,
+            feasible: run.output.full_check_feasible,
+        })
+    }
+
+    /// The pictures of `run`, a plan from a camera frame alone, drawn in the observed scene.
+    pub fn of_frame(run: &'a FrameRun) -> Self {
+        Self {
+            view: &run.view,
+            scores: &run.scores,
+            scene: &run.observation.scene,
+            index: 0,
+            observed: (&run.observation.scene, &run.observation.base_support),
+            candidate: run.candidate.as_ref(),
+            trajectory: &run.output.plan.trajectory,
+            base_moves: !run.output.plan.base_motion.is_fixed(),
+            tries: run.output.plan.tries,
+            feasible: None,
+        }
+    }
 }
 
 /// Writes the view (`view_*`), the ranking heat map (`ranking_heatmap.png`), what the robot knew

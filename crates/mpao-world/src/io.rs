@@ -111,37 +111,41 @@ pub fn temporary_writer(path: &Path) -> Option<(String, u32)> {
     Some((host, pid))
 }
 
-/// Saves `world` under `dir` (created if needed).
+/// Refuses to save a world whose index is `index` into `dir` when `dir` already holds another
+/// world: its scenes, labels and models would be mixed with this one's.
+fn refuse_other_world(dir: &Path, index: &WorldFile) -> Result<(), WorldError> {
+    let path = dir.join("world.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let held: Option<serde_json::Value> = serde_json::from_str(&text).ok();
+    if held == serde_json::to_value(index).ok() {
+        return Ok(());
+    }
+    let what = held
+        .as_ref()
+        .map(|v| format!("preset {}, seed {}", v["preset"], v["seed"]))
+        .unwrap_or_else(|| "an unreadable index".into());
+    Err(WorldError::invalid(
+        &path,
+        "world.json",
+        format!(
+            "the directory already holds another world ({what}); save into an empty or new \
+             directory, or delete this one first"
+        ),
+    ))
+}
+
+/// Saves `world` under `dir` (created if needed). A directory that holds another world is
+/// refused; one that holds this same world is written again.
 pub fn save_world(world: &World, dir: &Path) -> Result<(), WorldError> {
     let mut entries = Vec::new();
     for scene in &world.scenes {
         check_id(&scene.id).map_err(|r| WorldError::invalid(dir, "scene id", r))?;
-        let rel = format!("scenes/{}/scene.json", scene.id);
-        let file = SceneFile {
-            id: scene.id.clone(),
-            split: scene.split,
-            units: "m".into(),
-            mesh: "static.obj".into(),
-            rooms: scene.rooms.clone(),
-            static_elements: scene.static_elements.clone(),
-            objects: scene.objects.clone(),
-        };
-        let json = serde_json::to_vec_pretty(&file).expect("scene serialises");
-        write_atomic(&dir.join(&rel), &json)?;
-        let obj = boxes_to_obj(
-            scene
-                .static_elements
-                .iter()
-                .map(|e| (e.name.as_str(), &e.shape)),
-        );
-        write_atomic(
-            &dir.join(format!("scenes/{}/static.obj", scene.id)),
-            obj.as_bytes(),
-        )?;
         entries.push(SceneEntry {
             id: scene.id.clone(),
             split: scene.split,
-            manifest: rel,
+            manifest: format!("scenes/{}/scene.json", scene.id),
         });
     }
     let index = WorldFile {
@@ -152,6 +156,30 @@ pub fn save_world(world: &World, dir: &Path) -> Result<(), WorldError> {
         seed: world.seed,
         scenes: entries,
     };
+    refuse_other_world(dir, &index)?;
+    for (scene, entry) in world.scenes.iter().zip(&index.scenes) {
+        let file = SceneFile {
+            id: scene.id.clone(),
+            split: scene.split,
+            units: "m".into(),
+            mesh: "static.obj".into(),
+            rooms: scene.rooms.clone(),
+            static_elements: scene.static_elements.clone(),
+            objects: scene.objects.clone(),
+        };
+        let json = serde_json::to_vec_pretty(&file).expect("scene serialises");
+        write_atomic(&dir.join(&entry.manifest), &json)?;
+        let obj = boxes_to_obj(
+            scene
+                .static_elements
+                .iter()
+                .map(|e| (e.name.as_str(), &e.shape)),
+        );
+        write_atomic(
+            &dir.join(format!("scenes/{}/static.obj", scene.id)),
+            obj.as_bytes(),
+        )?;
+    }
     write_atomic(
         &dir.join("world.json"),
         &serde_json::to_vec_pretty(&index).expect("index serialises"),

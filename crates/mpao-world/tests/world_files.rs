@@ -70,6 +70,21 @@ fn same_seed_same_bytes_other_seed_other_world() {
 }
 
 #[test]
+fn a_directory_holding_another_world_is_refused_and_kept() {
+    let dir = temp_dir("other");
+    save_world(&generate_world(Preset::Small, 5), &dir).unwrap();
+    let before = dir_bytes(&dir);
+    // The same world again is written again; another seed is refused before anything is written.
+    save_world(&generate_world(Preset::Small, 5), &dir).unwrap();
+    let e = with_causes(&save_world(&generate_world(Preset::Small, 6), &dir).unwrap_err());
+    assert!(
+        e.contains("world.json") && e.contains("another world") && e.contains("seed 5"),
+        "{e}"
+    );
+    assert_eq!(dir_bytes(&dir), before);
+}
+
+#[test]
 fn saved_world_loads_back_equal() {
     let dir = temp_dir("rt");
     let world = generate_world(Preset::Small, 9);

@@ -371,6 +371,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
         },
         views: args.train_views,
         init_weights: None,
+        stop: None,
     };
     let mut pb = None;
     mpao_rank::train_job::train_ranking(

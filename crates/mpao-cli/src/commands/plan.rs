@@ -6,16 +6,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::Candidate;
 use mpao_query::query::{run_query, QueryRun, QuerySettings};
-use mpao_query::{plan_frame, FrameSettings, Observation, PlanCore, QueryError};
+use mpao_query::{plan_frame, FrameSettings, PlanCore, QueryError};
 use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
 use mpao_render::view_files::read_frame;
-use mpao_render::views::View;
 use mpao_view::pictures::{write_query_pictures as write_query_pictures_into, QueryPictures};
 use mpao_world::io::load_world;
-use mpao_world::Scene;
 
 /// Arguments of `mpao plan`.
 #[derive(Args, Debug)]
@@ -83,31 +80,6 @@ pub struct PlanArgs {
     robot: crate::robot_arg::RobotDirArg,
 }
 
-/// The pictures of a query that saw `view`, scored Θ as `scores`, checked against
-/// `observation` and returned `plan` from `candidate`, drawn around object `target.1` of
-/// `target.0`.
-fn pictures<'a>(
-    view: &'a View,
-    scores: &'a [f32],
-    observation: &'a Observation,
-    (candidate, plan): (Option<&'a Candidate>, &'a PlanCore),
-    target: (&'a Scene, usize),
-    feasible: Option<bool>,
-) -> QueryPictures<'a> {
-    QueryPictures {
-        view,
-        scores,
-        scene: target.0,
-        index: target.1,
-        observed: (&observation.scene, &observation.base_support),
-        candidate,
-        trajectory: &plan.trajectory,
-        base_moves: !plan.base_motion.is_fixed(),
-        tries: plan.tries,
-        feasible,
-    }
-}
-
 /// Writes a world query's pictures (`mpao_view::pictures`) into `dir`.
 pub fn write_query_pictures(
     run: &QueryRun,
@@ -115,17 +87,7 @@ pub fn write_query_pictures(
     world: &mpao_world::World,
     dir: &std::path::Path,
 ) -> Result<()> {
-    let target = world
-        .object_index(&run.output.object)
-        .context("the planned object is in the world")?;
-    let p = pictures(
-        &run.view,
-        &run.scores,
-        &run.observation,
-        (run.candidate.as_ref(), &run.output.plan),
-        target,
-        run.output.full_check_feasible,
-    );
+    let p = QueryPictures::of_run(run, world).context("the planned object is in the world")?;
     write_pictures(&p, robot, dir)
 }
 
@@ -244,15 +206,7 @@ fn run_frame(args: &PlanArgs) -> Result<()> {
     .map_err(|e| query_error(e, "--rgbd"))?;
     run.output.view_files = Some(prefix.display().to_string());
     if let Some(dir) = &args.out {
-        let p = pictures(
-            &run.view,
-            &run.scores,
-            &run.observation,
-            (run.candidate.as_ref(), &run.output.plan),
-            (&run.observation.scene, 0),
-            None,
-        );
-        write_pictures(&p, &robot, dir)?;
+        write_pictures(&QueryPictures::of_frame(&run), &robot, dir)?;
     }
     let out = &run.output;
     if args.json {

@@ -183,6 +183,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         },
         views: args.views,
         init_weights: args.init_weights.clone(),
+        stop: None,
     };
     let mut bar_now: Option<indicatif::ProgressBar> = None;
     let metrics = train_ranking(
