@@ -44,6 +44,9 @@ class Robot:
     def tip_link(self) -> str:
         """The link FK reports and IK solves for."""
     @property
+    def root_link(self) -> str:
+        """The link whose frame poses are in (the chain's first link)."""
+    @property
     def joint_names(self) -> list[str]:
         """The moving joints' names, root to tip."""
     @property
@@ -100,6 +103,9 @@ class World:
     @staticmethod
     def load(path: Union[str, PathLike[str]]) -> "World":
         """A world directory (from ``mpao world generate`` or ``mpao world import``)."""
+    def save(self, path: Union[str, PathLike[str]]) -> None:
+        """Writes the world as ``mpao world generate --out`` does (created if needed); a directory
+        holding another world is refused with ``WorldError`` and left as it was."""
     @property
     def objects(self) -> tuple[dict[str, Any], ...]:
         """``id``, ``scene``, ``split``, ``type``, ``category``, ``range``, ``waypoints`` ``(10, 4, 4)``;
@@ -147,9 +153,11 @@ class Model:
         camera: Optional[dict[str, ArrayLike]] = None,
         max_tries: int = 100,
         base_support: bool = True,
+        out: Optional[Union[str, PathLike[str]]] = None,
     ) -> dict[str, Any]:
         """One MPAO query: ``mpao plan --json``'s fields, ``trajectory`` ``(states, dof)``,
-        ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw."""
+        ``scores`` ``(40, 11, 16)`` and the ``view_images`` it saw; with ``out``, writes there
+        what ``mpao plan --out`` writes (pictures, ``plan.glb`` and ``plan.html``)."""
     def plan_frame(
         self,
         rgb: npt.NDArray[np.uint8],
@@ -158,6 +166,7 @@ class Model:
         pixel: Optional[ArrayLike] = None,
         detector: str = "geometric",
         max_tries: int = 100,
+        out: Optional[Union[str, PathLike[str]]] = None,
     ) -> dict[str, Any]:
         """Plans from one camera frame alone, no world (``mpao plan --rgbd P --detect D``
         without ``--world``): ``rgb`` ``(H, W, 3)`` uint8, ``depth`` ``(H, W)`` uint16 mm or
@@ -193,4 +202,10 @@ def train(
     progress: Optional[Callable[[dict[str, Any]], None]] = None,
 ) -> list[dict[str, Any]]:
     """Trains the ranking network as ``mpao train`` does (resumable); ``progress`` gets
-    ``{"event": "start"|"step"|"epoch"|"message", …}``. Returns the per-epoch metrics."""
+    ``{"event": "start"|"step"|"epoch"|"message", …}``. Ctrl-C or an exception raised by
+    ``progress`` stops it after the step in hand, keeping every finished epoch for the same call
+    to resume from. Returns the per-epoch metrics."""
+
+def run_cli(argv: Sequence[str]) -> int:
+    """Runs the ``mpao`` command line in this process (``argv[0]`` is the program name) and
+    returns its exit status; the ``mpao`` console script calls it."""
