@@ -81,10 +81,16 @@ fn rgb_image(rgb: &Bound<'_, PyAny>) -> PyResult<(Vec<[u8; 3]>, usize, usize)> {
 
 /// The query's outcome as a dict (`mpao plan --json`'s fields), its `trajectory` an array
 /// `(states, dof)` (`(states, dof + 3)`, the base's move first, for a model trained with base
-/// motion), with the `view` it saw and the `scores` `(40, 11, 16)`.
+/// motion), with the `view` it saw and the `scores` `(40, 11, 16)`; a `mpao._results.Result`,
+/// which warns when a deprecated field name is read.
 fn run_dict<'py>(py: Python<'py>, run: &QueryRun, dof: usize) -> PyResult<Bound<'py, PyDict>> {
     let json = serde_json::to_value(&run.output).map_err(|e| QueryError::new_err(e.to_string()))?;
-    let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
+    let fields = json_to_py(py, &json)?;
+    let out = py
+        .import("mpao._results")?
+        .getattr("Result")?
+        .call1((fields,))?
+        .cast_into::<PyDict>()?;
     out.set_item("trajectory", trajectory_array(py, &run.output.plan, dof))?;
     out.set_item("scores", scores_array(py, &run.scores))?;
     out.set_item("view_images", view_dict(py, &run.view)?)?;

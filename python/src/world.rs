@@ -300,8 +300,9 @@ impl World {
 }
 
 /// The paper's feasibility check of one candidate θ0 on `object_id`: the base at `base`
-/// `(x, y, height)` facing the handle (or turned to `yaw`), the arm starting at `arm` `(7,)`.
-/// Returns a dict as `mpao check --json` prints, its `trajectory` an array `(states, 7)`.
+/// `(x, y, height, yaw)` (the `base` that `plan` and `search` return), or `(x, y, height)`
+/// facing the handle (or turned to `yaw`), the arm starting at `arm` `(7,)`. Returns a dict as
+/// `mpao check --json` prints, its `trajectory` an array `(states, 7)`.
 #[pyfunction]
 #[pyo3(signature = (world, object_id, base, arm, yaw = None, substeps = mpao_decode::DEFAULT_SUBSTEPS))]
 pub fn check<'py>(
@@ -315,9 +316,22 @@ pub fn check<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (scene, index) = world.locate(object_id)?;
     let object = &scene.objects[index];
-    let b = vector(base, "base", 3)?;
+    let b = crate::arrays::f64_array(base, "base")?;
+    let b: Vec<f64> = match b.shape() {
+        [3] | [4] => b.iter().copied().collect(),
+        s => return Err(crate::arrays::shape_error("base", "(4,) or (3,)", s)),
+    };
     let mut candidate =
         Candidate::facing(object, b[0], b[1], b[2], vector(arm, "arm", panda::DOF)?);
+    let yaw = match (b.get(3), yaw) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "yaw: base (x, y, height, yaw) gives the heading already; leave yaw out",
+            ))
+        }
+        (Some(&y), None) => Some(y),
+        (None, y) => y,
+    };
     if let Some(yaw) = yaw {
         if !yaw.is_finite() {
             return Err(PyValueError::new_err(format!(
@@ -356,7 +370,10 @@ pub fn check<'py>(
     let out = PyDict::new(py);
     out.set_item("object", &object.id)?;
     out.set_item("feasible", outcome.is_feasible())?;
-    out.set_item("base", vec![candidate.x, candidate.y, candidate.height])?;
+    out.set_item(
+        "base",
+        vec![candidate.x, candidate.y, candidate.height, candidate.yaw],
+    )?;
     out.set_item("yaw", candidate.yaw)?;
     out.set_item("arm", candidate.arm.clone())?;
     let failure = outcome

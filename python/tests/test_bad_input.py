@@ -82,3 +82,20 @@ def test_a_camera_frame_needs_consistent_arrays():
     bad = dict(camera, intrinsics=np.diag([1e6, 1e6, 1.0]))
     with pytest.raises(ValueError, match="fx"):
         model.plan(world, object_id, rgb=v["rgb"], depth=v["depth"], camera=bad)
+
+
+def test_a_view_that_sees_nothing_is_refused_with_the_reason():
+    world = mpao.World.generate("small", 0)
+    model = mpao.Model.load()
+    object_id = world.objects[0]["id"]
+    v = world.render(object_id)
+    camera = {"intrinsics": v["intrinsics"], "scene_from_camera": v["scene_from_camera"]}
+    black = np.zeros_like(v["rgb"])
+    with pytest.raises(mpao.QueryError, match="no valid value in any of its 76800 pixels"):
+        model.plan(world, object_id, rgb=black, depth=np.zeros_like(v["depth"]), camera=camera)
+    # Depth everywhere but around the target: its surroundings unseen.
+    u, w = (int(round(c)) for c in v["handle_pixel"])
+    holed = v["depth"].copy()
+    holed[max(w - 12, 0) : w + 13, max(u - 12, 0) : u + 13] = 0.0
+    with pytest.raises(mpao.QueryError, match="within 10 px of the target pixel"):
+        model.plan(world, object_id, rgb=v["rgb"], depth=holed, camera=camera)

@@ -50,15 +50,21 @@ def test_check_matches_the_cli(world, small_world_dir, cli):
                 break
     assert found and found["feasible"]
     base, arm = found["base"], found["arm"]
-    ours = mpao.check(world, found["object"], base[:3], arm, yaw=base[3])
+    # One base form everywhere: search's (x, y, height, yaw) goes straight into check, and back.
+    ours = mpao.check(world, found["object"], base, arm)
     out = json.loads(
         cli([
             "check", "--world", str(small_world_dir), "--object", found["object"],
-            "--base", ",".join(map(repr, base[:3])), "--yaw", repr(base[3]),
-            "--arm", ",".join(map(repr, arm)), "--json",
+            "--base", ",".join(map(repr, base)), "--arm", ",".join(map(repr, arm)), "--json",
         ])
     )
     assert ours["feasible"] is out["feasible"] is True
+    assert list(ours["base"]) == out["base"] == list(base)
+    # The three-number base with yaw= is the same candidate.
+    split = mpao.check(world, found["object"], base[:3], arm, yaw=base[3])
+    np.testing.assert_array_equal(split["trajectory"], ours["trajectory"])
+    with pytest.raises(ValueError, match="yaw: base .* gives the heading already"):
+        mpao.check(world, found["object"], base, arm, yaw=base[3])
     assert ours["densified_states"] == out["densified_states"]
     np.testing.assert_allclose(ours["trajectory"], out["trajectory"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(ours["trajectory"], found["trajectory"], rtol=0, atol=1e-12)
@@ -75,6 +81,12 @@ def test_a_plan_with_the_shipped_model_matches_the_cli(world, small_world_dir, c
             assert ours[key] == out[key], key
         np.testing.assert_allclose(ours["trajectory"].reshape(-1), np.ravel(out["trajectory"]), rtol=0, atol=1e-12)
         assert ours["scores"].shape == (40, 11, 16)
+        assert ours["max_translation_deviation_m"] == out["max_translation_deviation_m"]
+        # The old, unitless name still answers for one release, with a warning naming the new one.
+        with pytest.warns(DeprecationWarning, match="max_translation_deviation_m"):
+            assert ours["max_translation_deviation"] == ours["max_translation_deviation_m"]
+        with pytest.warns(DeprecationWarning, match="max_rotation_deviation_rad"):
+            assert ours.get("max_rotation_deviation") == ours["max_rotation_deviation_rad"]
         compared += ours["found"]
     assert compared >= 1, "at least one of the test objects gets a plan"
 

@@ -405,6 +405,18 @@ fn plan_without_a_model_ranks_with_the_shipped_one_on_a_fresh_paper_world() {
     assert_eq!(plan["object"], "s082_o020");
     assert_eq!(plan["full_check_feasible"], true, "{plan}");
     assert!(plan["tries"].as_u64().unwrap() >= 1);
+    // Deviations carry their units; the old names answer the same for one release.
+    let deviation = plan["max_translation_deviation_m"].as_f64().unwrap();
+    assert!((0.0..=0.01).contains(&deviation), "{plan}");
+    assert!(plan["max_rotation_deviation_rad"].as_f64().unwrap() <= 0.01);
+    assert_eq!(
+        plan["max_translation_deviation"],
+        plan["max_translation_deviation_m"]
+    );
+    assert_eq!(
+        plan["max_rotation_deviation"],
+        plan["max_rotation_deviation_rad"]
+    );
     assert!(
         !world.join("theta.json").exists(),
         "plan writes nothing into the world"

@@ -259,6 +259,23 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     assert_eq!(rec["feasible"], true, "{rec}");
     assert!(rec["max_translation_deviation_m"].as_f64().unwrap() <= 0.01);
     assert_eq!(rec["substeps"], mpao_decode::DEFAULT_SUBSTEPS as u64);
+    // The base comes back as x, y, height, yaw, the form --base also takes: the same check.
+    let four: Vec<String> = rec["base"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_string())
+        .collect();
+    assert_eq!(four.len(), 4);
+    assert_eq!(rec["base"][3], rec["yaw"]);
+    let mut again = args.to_vec();
+    let joined = four.join(",");
+    again[6] = &joined;
+    let same: serde_json::Value = serde_json::from_slice(&mpao(&again).stdout).unwrap();
+    assert_eq!(same["trajectory"], rec["trajectory"]);
+    let both = mpao(&[&again[..], &["--yaw", "0.1"]].concat());
+    assert_eq!(both.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&both.stderr).contains("leave out --yaw"));
     assert_eq!(
         rec["trajectory"].as_array().unwrap().len(),
         9 * mpao_decode::DEFAULT_SUBSTEPS + 1

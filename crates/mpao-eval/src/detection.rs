@@ -31,7 +31,7 @@ fn plan_on_view(
     match run_query_on_view(world, theta, ranker, &object.id, view, true, settings) {
         Ok(run) => PlanFigures {
             found: run.output.plan.found,
-            max_translation_deviation_m: run.output.max_translation_deviation,
+            max_translation_deviation_m: run.output.max_translation_deviation_m,
             full_metric_success: run.output.full_check_feasible == Some(true),
             tries: run.output.plan.tries,
         },

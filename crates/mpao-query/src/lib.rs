@@ -58,6 +58,20 @@ pub enum QueryError {
     /// A frame with no target pixel given and none recorded in its camera file.
     #[error("no target pixel: give one (`--pixel U,V`, `pixel`), or record `handle_pixel` in the camera's JSON")]
     NoTargetPixel,
+    /// The view's depth image holds no measurement at all.
+    #[error("the view's depth holds no valid value in any of its {pixels} pixels (all 0, non-finite or behind the camera): a plan is checked against what the depth shows, so none can be checked; give a depth image of the scene")]
+    NoDepth {
+        /// Pixels in the view.
+        pixels: usize,
+    },
+    /// The view's depth image shows nothing around the target.
+    #[error("the view's depth holds no valid value within {radius:.0} px of the target pixel ({u:.1}, {v:.1}): the target's surroundings are unseen, so no plan can be checked; give a depth image that sees the target, or the right target pixel", u = pixel[0], v = pixel[1])]
+    NoDepthNearTarget {
+        /// The target pixel (u, v).
+        pixel: [f64; 2],
+        /// The radius searched (pixels).
+        radius: f64,
+    },
     /// Planning from a detection, nothing was detected.
     #[error("detecting the target")]
     Detect(#[from] mpao_perceive::DetectError),

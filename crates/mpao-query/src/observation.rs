@@ -142,3 +142,45 @@ pub fn first_passing_plan(
         tries,
     )
 }
+
+/// Radius around the target pixel within which a query needs some valid depth (pixels of a
+/// 320-pixel-wide image; scaled with the width).
+pub const TARGET_DEPTH_RADIUS: f64 = 10.0;
+
+/// Whether a depth value is a measurement: finite and in front of the camera.
+fn is_valid_depth(d: f32) -> bool {
+    d.is_finite() && d > 0.0
+}
+
+/// Refuses a view whose depth image cannot be checked against: one with no valid depth at all,
+/// or none within [`TARGET_DEPTH_RADIUS`] of the target pixel (the plan's surroundings unseen).
+pub fn require_depth(view: &View) -> Result<(), crate::QueryError> {
+    let img = &view.image;
+    if !img.depth.iter().any(|&d| is_valid_depth(d)) {
+        return Err(crate::QueryError::NoDepth {
+            pixels: img.depth.len(),
+        });
+    }
+    let radius = TARGET_DEPTH_RADIUS * f64::from(img.width) / 320.0;
+    let [u, v] = view.handle_pixel;
+    let (w, h) = (i64::from(img.width), i64::from(img.height));
+    let span = |c: f64, n: i64| {
+        let lo = ((c - radius).floor() as i64).clamp(0, n);
+        let hi = ((c + radius).ceil() as i64 + 1).clamp(0, n);
+        lo..hi
+    };
+    let near = span(v, h).any(|y| {
+        span(u, w).any(|x| {
+            let (dx, dy) = (x as f64 - u, y as f64 - v);
+            dx * dx + dy * dy <= radius * radius && is_valid_depth(img.depth[(y * w + x) as usize])
+        })
+    });
+    if near {
+        Ok(())
+    } else {
+        Err(crate::QueryError::NoDepthNearTarget {
+            pixel: view.handle_pixel,
+            radius,
+        })
+    }
+}

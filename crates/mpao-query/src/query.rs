@@ -20,7 +20,7 @@ use mpao_world::{ArticulatedObject, Scene, World};
 use serde::Serialize;
 
 use crate::judge::judge;
-use crate::observation::{first_passing_plan, Observation};
+use crate::observation::{first_passing_plan, require_depth, Observation};
 use crate::QueryError;
 
 /// How one query runs: which view, and how it checks plans.
@@ -123,8 +123,12 @@ pub struct PlanOutput {
     /// The full check's first failure, if any.
     pub full_check_failure: Option<serde_json::Value>,
     /// Max translational deviation of the plan in the full check (m).
-    pub max_translation_deviation: Option<f64>,
+    pub max_translation_deviation_m: Option<f64>,
     /// Max rotational deviation (rad).
+    pub max_rotation_deviation_rad: Option<f64>,
+    /// `max_translation_deviation_m` under its old name, kept for one release (deprecated).
+    pub max_translation_deviation: Option<f64>,
+    /// `max_rotation_deviation_rad` under its old name, kept for one release (deprecated).
     pub max_rotation_deviation: Option<f64>,
     /// What the detector found, when the plan was made from a detection (`--detect`).
     pub detection: Option<DetectionSummary>,
@@ -265,6 +269,8 @@ fn query_view(
         plan: decoded.core,
         full_check_feasible: None,
         full_check_failure: None,
+        max_translation_deviation_m: None,
+        max_rotation_deviation_rad: None,
         max_translation_deviation: None,
         max_rotation_deviation: None,
         detection,
@@ -283,8 +289,11 @@ fn query_view(
         output.full_check_failure = verdict
             .failure
             .map(|f| serde_json::to_value(f).unwrap_or_default());
-        output.max_translation_deviation = verdict.evaluation.map(|e| e.max_translation_deviation);
-        output.max_rotation_deviation = verdict.evaluation.map(|e| e.max_rotation_deviation);
+        output.max_translation_deviation_m =
+            verdict.evaluation.map(|e| e.max_translation_deviation);
+        output.max_rotation_deviation_rad = verdict.evaluation.map(|e| e.max_rotation_deviation);
+        output.max_translation_deviation = output.max_translation_deviation_m;
+        output.max_rotation_deviation = output.max_rotation_deviation_rad;
     }
     Ok(QueryRun {
         output,
@@ -340,6 +349,7 @@ pub(crate) fn decode_in_order(
     theta
         .check_robot(Path::new("the model's theta.json"), robot)
         .map_err(|e| QueryError::OtherRobot(Box::new(e)))?;
+    require_depth(view)?;
     let (chain, model) = (&robot.chain, &robot.spheres);
     let planned_object = &planned.objects[index];
     let (scores, rank) = ranker.query_scores(&input_of_view(view, ranker.config()), planned_object);

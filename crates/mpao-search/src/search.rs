@@ -130,8 +130,12 @@ pub struct ObjectSearch {
     /// Candidates tried (including the successful one; all of Θ on failure).
     pub tries: usize,
     /// Max translational deviation of the found plan (m).
-    pub translation_deviation: Option<f64>,
+    pub max_translation_deviation_m: Option<f64>,
     /// Max rotational deviation of the found plan (rad).
+    pub max_rotation_deviation_rad: Option<f64>,
+    /// `max_translation_deviation_m` under its old name, kept for one release (deprecated).
+    pub translation_deviation: Option<f64>,
+    /// `max_rotation_deviation_rad` under its old name, kept for one release (deprecated).
     pub rotation_deviation: Option<f64>,
     /// Wall time of this object's search (s).
     pub seconds: f64,
@@ -228,13 +232,19 @@ pub fn search_split(
                     }
                     progress();
                     let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
+                    let (translation, rotation) = (
+                        eval.map(|e| e.max_translation_deviation),
+                        eval.map(|e| e.max_rotation_deviation),
+                    );
                     ObjectSearch {
                         object: object.id.clone(),
                         articulation: object.articulation,
                         found: found.map(|(i, _)| i),
                         tries,
-                        translation_deviation: eval.map(|e| e.max_translation_deviation),
-                        rotation_deviation: eval.map(|e| e.max_rotation_deviation),
+                        max_translation_deviation_m: translation,
+                        max_rotation_deviation_rad: rotation,
+                        translation_deviation: translation,
+                        rotation_deviation: rotation,
                         seconds: start.elapsed().as_secs_f64(),
                         grasp_turned,
                         between_cells,
@@ -332,11 +342,11 @@ pub fn table_two(results: &[ObjectSearch]) -> Vec<TableTwoRow> {
                     100.0 * ok.len() as f64 / rows.len() as f64
                 },
                 mean_translation_deviation_m: mean(
-                    &|r| r.translation_deviation.unwrap_or(f64::NAN),
+                    &|r| r.max_translation_deviation_m.unwrap_or(f64::NAN),
                     &ok,
                 ),
                 mean_rotation_deviation_rad: mean(
-                    &|r| r.rotation_deviation.unwrap_or(f64::NAN),
+                    &|r| r.max_rotation_deviation_rad.unwrap_or(f64::NAN),
                     &ok,
                 ),
                 median_initializations: median(ok.iter().map(|r| r.tries as f64).collect()),
@@ -367,9 +377,9 @@ pub fn success_vs_threshold(
                         .iter()
                         .filter(|r| {
                             r.found.is_some()
-                                && r.translation_deviation
+                                && r.max_translation_deviation_m
                                     .unwrap_or(f64::INFINITY)
-                                    .max(r.rotation_deviation.unwrap_or(f64::INFINITY))
+                                    .max(r.max_rotation_deviation_rad.unwrap_or(f64::INFINITY))
                                     <= tau
                         })
                         .count();

@@ -20,16 +20,17 @@ pub struct CheckArgs {
     /// Object id (e.g. `s000_o003`).
     #[arg(long)]
     object: String,
-    /// Base position and mount height: `X,Y,H` in metres, X and Y in the scene frame; the base
-    /// faces the handle unless `--yaw` is given.
+    /// Base position, mount height and heading: `X,Y,H,YAW` in metres and radians, X and Y in
+    /// the scene frame (the `base` that `mpao plan` and `mpao search` print); or `X,Y,H`, the
+    /// base facing the handle unless `--yaw` is given.
     #[arg(
         long,
-        value_name = "X,Y,H",
+        value_name = "X,Y,H[,YAW]",
         allow_hyphen_values = true,
         required_unless_present = "plan"
     )]
     base: Option<String>,
-    /// Base heading in radians (default: facing the object's handle).
+    /// Base heading in radians (default: facing the object's handle), with a 3-number `--base`.
     #[arg(long, allow_hyphen_values = true, value_parser = super::finite_in(-10.0, 10.0))]
     yaw: Option<f64>,
     /// Initial arm configuration θ0: `q1,…,q7` in radians.
@@ -71,7 +72,9 @@ pub struct CheckArgs {
 struct CheckOutput {
     object: String,
     feasible: bool,
-    base: [f64; 3],
+    /// x, y, height (m), heading (rad): the form `mpao plan` and `mpao search` print.
+    base: [f64; 4],
+    /// The heading again (kept for one release; `base[3]` holds it).
     yaw: f64,
     arm: Vec<f64>,
     failure: Option<serde_json::Value>,
@@ -104,9 +107,19 @@ fn candidate_of(
     let mut candidate = match &given {
         Some(plan) => plan.candidate(object),
         None => {
-            let base = super::numbers(args.base.as_deref().unwrap_or(""), "--base", 3)?;
+            let text = args.base.as_deref().unwrap_or("");
+            let n = if text.split(',').count() == 4 { 4 } else { 3 };
+            let base = super::numbers(text, "--base", n)?;
             let arm = super::numbers(args.arm.as_deref().unwrap_or(""), "--arm", dof)?;
-            Candidate::facing(object, base[0], base[1], base[2], arm)
+            let mut candidate = Candidate::facing(object, base[0], base[1], base[2], arm);
+            if let Some(&yaw) = base.get(3) {
+                anyhow::ensure!(
+                    args.yaw.is_none(),
+                    "--base gives the heading as its fourth number; leave out --yaw"
+                );
+                candidate.yaw = yaw;
+            }
+            candidate
         }
     };
     if let Some(yaw) = args.yaw {
@@ -166,7 +179,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let out = CheckOutput {
         object: object.id.clone(),
         feasible: outcome.is_feasible(),
-        base: [candidate.x, candidate.y, candidate.height],
+        base: [candidate.x, candidate.y, candidate.height, candidate.yaw],
         yaw: candidate.yaw,
         arm: candidate.arm.clone(),
         failure,

@@ -293,7 +293,7 @@ struct DetectedQuery {
     detection: Option<mpao_query::query::DetectionSummary>,
     found: bool,
     full_check_feasible: Option<bool>,
-    max_translation_deviation: Option<f64>,
+    max_translation_deviation_m: Option<f64>,
     /// Why the detector found nothing, when it did not.
     detection_failure: Option<String>,
 }
@@ -326,7 +326,7 @@ fn detected_query(
                 detection: None,
                 found: false,
                 full_check_feasible: None,
-                max_translation_deviation: None,
+                max_translation_deviation_m: None,
                 detection_failure: Some(mpao_world::error::with_causes(&e)),
             }))
         }
@@ -342,7 +342,7 @@ fn detected_query(
         detection: out.detection,
         found: out.plan.found,
         full_check_feasible: out.full_check_feasible,
-        max_translation_deviation: out.max_translation_deviation,
+        max_translation_deviation_m: out.max_translation_deviation_m,
         detection_failure: None,
     }))
 }
@@ -462,7 +462,7 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
             d.object,
             d.found,
             d.full_check_feasible.map_or("—".into(), |f| f.to_string()),
-            d.max_translation_deviation.map_or("—".into(), |m| format!("{:.1} mm", 1e3 * m)),
+            d.max_translation_deviation_m.map_or("—".into(), |m| format!("{:.1} mm", 1e3 * m)),
         ));
     }
     mpao_world::io::write_atomic(&report_dir.join("README.md"), md.as_bytes())?;
