@@ -65,7 +65,7 @@ fn world_theta(world: &mpao_world::World, dir: &Path, robot: &Robot) -> PyResult
 /// `"holonomic"` (whole-body SeqIK). `robot` is a robot directory from `mpao robot import`
 /// (default: the built-in Panda), as `mpao label --robot`. Returns `{"labelled", "in_shard"}`.
 #[pyfunction]
-#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = mpao_decode::DEFAULT_SUBSTEPS, early_rejection = true, progress = None, base_motion = "fixed", robot = None))]
+#[pyo3(signature = (world_dir, out, shard = "0/1", substeps = 3, early_rejection = true, progress = None, base_motion = "fixed", robot = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn label<'py>(
     py: Python<'py>,

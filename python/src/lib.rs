@@ -13,6 +13,27 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
+// Signatures spell their defaults as literals, so `help()` and `inspect.signature` show them; the
+// build fails if a literal ever stops being the library's value.
+const _: () = assert!(mpao_decode::DEFAULT_SUBSTEPS == 3);
+const _: () = assert!(same_str(mpao_robot::panda::TCP_LINK, "panda_hand_tcp"));
+
+/// Whether two strings are equal, at compile time.
+const fn same_str(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 create_exception!(
     mpao,
     Error,

@@ -32,7 +32,7 @@ fn robot_error(e: mpao_robot::RobotError) -> PyErr {
 impl Robot {
     /// The built-in Franka Panda, tip `panda_hand_tcp` (or `tip_link`).
     #[staticmethod]
-    #[pyo3(signature = (tip_link = panda::TCP_LINK))]
+    #[pyo3(signature = (tip_link = "panda_hand_tcp"))]
     fn panda(tip_link: &str) -> PyResult<Self> {
         Ok(Self {
             chain: panda::chain(tip_link).map_err(robot_error)?,
@@ -514,7 +514,7 @@ impl TaskPath {
 /// `(n, 4, 4)` replaces the path's 10 evenly spaced ones. Returns a dict as `mpao seqik` prints,
 /// its `trajectory` an array `(states, dof)`.
 #[pyfunction]
-#[pyo3(signature = (robot, theta0, path, waypoints = None, substeps = mpao_decode::DEFAULT_SUBSTEPS))]
+#[pyo3(signature = (robot, theta0, path, waypoints = None, substeps = 3))]
 pub fn seqik<'py>(
     py: Python<'py>,
     robot: &Robot,

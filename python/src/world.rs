@@ -251,6 +251,40 @@ impl World {
         self.objects(py)?.get_item(position)
     }
 
+    /// The task path of object `object_id` (its handle's grasp pulled along the articulation) as
+    /// an `mpao.TaskPath`: in the scene's frame, or, with `base` `(x, y, height, yaw)` (the form
+    /// `plan`, `search` and `check` give), in the frame of the arm's root on that base, where
+    /// `mpao.seqik` and `Robot.fk` work.
+    #[pyo3(signature = (object_id, base = None))]
+    fn task_path(
+        &self,
+        object_id: &str,
+        base: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::robot::TaskPath> {
+        let (scene, index) = self.locate(object_id)?;
+        let path = scene_task_path(&scene.objects[index]);
+        let Some(base) = base else {
+            return Ok(crate::robot::TaskPath { path });
+        };
+        let b = vector(base, "base", 4)?;
+        if let Some(v) = b.iter().find(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "base: {v} is not a finite number"
+            )));
+        }
+        let at = Candidate {
+            x: b[0],
+            y: b[1],
+            height: b[2],
+            yaw: b[3],
+            arm: Vec::new(),
+        };
+        let base_from_scene = at.scene_from_base().inverse();
+        Ok(crate::robot::TaskPath {
+            path: path.transformed(&base_from_scene),
+        })
+    }
+
     /// View `view` of object `object_id` (views are drawn from `seed` and the object's split, as
     /// `mpao plan` draws them): a dict with `rgb` `(H, W, 3)` uint8 with the red target marker,
     /// `depth` `(H, W)` float32 metres (0 where nothing is seen), `ids` `(H, W)` uint16,
@@ -304,7 +338,7 @@ impl World {
 /// facing the handle (or turned to `yaw`), the arm starting at `arm` `(7,)`. Returns a dict as
 /// `mpao check --json` prints, its `trajectory` an array `(states, 7)`.
 #[pyfunction]
-#[pyo3(signature = (world, object_id, base, arm, yaw = None, substeps = mpao_decode::DEFAULT_SUBSTEPS))]
+#[pyo3(signature = (world, object_id, base, arm, yaw = None, substeps = 3))]
 pub fn check<'py>(
     py: Python<'py>,
     world: &World,

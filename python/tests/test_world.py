@@ -135,3 +135,25 @@ def test_search_releases_the_gil(world):
     # With the GIL held for the whole search, this thread could not have counted while it ran.
     assert result["seconds"] > 0.01
     assert ticks > 1000, ticks
+
+
+def test_an_objects_task_path_in_a_plans_base_frame_replays_the_plan(world):
+    robot = mpao.Robot.panda()
+    found = None
+    for o in world.objects:
+        if o["split"] == "test" and o["type"] == "vertical_hinge":
+            found = mpao.search(world, o["id"])
+            if found["feasible"]:
+                break
+    assert found and found["feasible"]
+    # In the scene frame the path's waypoints are the object's own.
+    scene_path = world.task_path(found["object"])
+    np.testing.assert_allclose(scene_path.waypoints(10), world.object(found["object"])["waypoints"], atol=1e-12)
+    # In the base frame of search's plan, SeqIK from its θ0 decodes the very same trajectory.
+    path = world.task_path(found["object"], base=found["base"])
+    plan = mpao.seqik(robot, found["arm"], path)
+    np.testing.assert_allclose(plan["trajectory"], found["trajectory"], rtol=0, atol=1e-12)
+    # and its first state holds the hand at the path's first waypoint, in that frame.
+    np.testing.assert_allclose(robot.fk(plan["trajectory"][0])[:3, 3], path.waypoints(10)[0][:3, 3], atol=0.01)
+    with pytest.raises(ValueError, match=r"base: expected shape \(4,\)"):
+        world.task_path(found["object"], base=found["base"][:3])
