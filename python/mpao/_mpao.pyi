@@ -1,13 +1,30 @@
 """Type stubs of mpao's native module (re-exported by ``mpao``)."""
 
 from os import PathLike
-from typing import Any, Callable, Optional, Sequence, TypedDict, Union
+from typing import Any, Callable, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = Union[npt.ArrayLike, Sequence[float]]
-F64 = npt.NDArray[np.float64]
+from mpao.types import (
+    F64,
+    ArrayLike,
+    CheckResult,
+    EpochMetrics,
+    FramePlanResult,
+    IkResult,
+    LabelCounts,
+    ObjectInfo,
+    PlanResult,
+    SearchResult,
+    SeqikResult,
+    ViewImages,
+)
+
+__all__ = [
+    "Error", "RobotError", "WorldError", "ModelError", "QueryError", "Robot", "TaskPath", "World",
+    "Model", "seqik", "check", "search", "label", "train", "run_cli",
+]
 
 class Error(Exception):
     """Every error mpao raises (besides ValueError for bad arrays)."""
@@ -24,148 +41,7 @@ class ModelError(Error):
 class QueryError(Error):
     """A query could not run (object, view, view files)."""
 
-class IkResult(TypedDict):
-    """``Robot.ik`` on one target (on ``(n, 4, 4)`` targets each field is an array of ``n``)."""
-
-    q: Optional[F64]  # (dof,) rad; None (NaN rows in a batch) where not converged
-    converged: bool
-    position_error_m: float
-    rotation_error_rad: float
-    iterations: int
-    restarts: int
-    failure: Optional[str]  # "iteration_cap", "joint_limit", "singular", "non_finite_input", "unreachable"
-
-class SeqikResult(TypedDict):
-    """``seqik``: the decoded trajectory and the paper's metric of it."""
-
-    success: bool
-    trajectory: F64  # (states, dof) rad
-    waypoints: int
-    substeps: int
-    densified_states: int
-    max_translation_deviation_m: Optional[float]
-    max_rotation_deviation_rad: Optional[float]
-    goal_translation_error_m: Optional[float]
-    goal_rotation_error_rad: Optional[float]
-    failure: Any  # None, or {"stage": ..., ...}
-    micros: float
-
-class ObjectInfo(TypedDict):
-    """One entry of ``World.objects``."""
-
-    id: str
-    scene: str
-    split: str  # "train", "val" or "test"
-    type: str  # "prismatic", "vertical_hinge", "down_hinge", "up_hinge", "sliding"
-    category: str
-    range: float  # m or rad
-    waypoints: F64  # (10, 4, 4) in the scene frame
-
-class ViewImages(TypedDict):
-    """``World.render``: what one camera sees."""
-
-    rgb: npt.NDArray[np.uint8]  # (H, W, 3), with the red target marker
-    depth: npt.NDArray[np.float32]  # (H, W) m, 0 where nothing is seen
-    ids: npt.NDArray[np.uint16]  # (H, W)
-    intrinsics: F64  # (3, 3)
-    scene_from_camera: F64  # (4, 4), x right, y down, z forward
-    handle_pixel: F64  # (2,) u, v
-
-class CheckResult(TypedDict):
-    """``check``: ``mpao check --json``'s fields."""
-
-    object: str
-    feasible: bool
-    base: list[float]  # x, y, height (m), yaw (rad)
-    yaw: float  # base[3] again (kept one release)
-    arm: list[float]
-    failure: Any  # None, or {"stage": ..., ...}
-    densified_states: int
-    max_translation_deviation_m: Optional[float]
-    max_rotation_deviation_rad: Optional[float]
-    goal_translation_error_m: Optional[float]
-    goal_rotation_error_rad: Optional[float]
-    trajectory: F64  # (states, 7)
-    substeps: int
-    micros: float
-
-class SearchResult(TypedDict):
-    """``search``: the first feasible candidate of Θ, or None in each field."""
-
-    object: str
-    feasible: bool
-    tries: int
-    candidate_index: Optional[int]
-    base: Optional[list[float]]  # x, y, height (m), yaw (rad)
-    arm: Optional[list[float]]
-    trajectory: Optional[F64]  # (states, 7)
-    seconds: float
-
-class QueryTimes(TypedDict):
-    """A query's timings (s)."""
-
-    rank: float
-    observe: float
-    decode: float
-    total: float
-
-class PlanCore(TypedDict):
-    """What every plan says, with or without a world."""
-
-    found: bool
-    tries: int
-    examined: int
-    candidate_index: Optional[int]
-    base: Optional[list[float]]  # x, y, height (m), yaw (rad)
-    arm: Optional[list[float]]
-    trajectory: F64  # (states, dof); (states, dof + 3), the base's move first, with base motion
-    base_motion: str  # "fixed" or "holonomic"
-    substeps: int
-    base_support: bool
-    seconds: QueryTimes
-
-class PlanResult(PlanCore):
-    """``Model.plan``: ``mpao plan --json``'s fields, the scores and the view it saw."""
-
-    object: str
-    view: int
-    view_files: Optional[str]
-    target_from_annotation: bool
-    full_check_feasible: Optional[bool]
-    full_check_failure: Any
-    max_translation_deviation_m: Optional[float]
-    max_rotation_deviation_rad: Optional[float]
-    detection: Optional[dict[str, Any]]
-    scores: F64  # (40, 11, 16)
-    view_images: ViewImages
-
-class FramePlanResult(PlanCore):
-    """``Model.plan_frame``: a plan from a camera frame alone, in the camera's floor frame."""
-
-    object: str
-    frame: str  # "camera floor frame"
-    view_files: Optional[str]
-    pixel: list[float]
-    detection: dict[str, Any]
-
-class LabelCounts(TypedDict):
-    """``label``: objects labelled by this call, and in the shard."""
-
-    labelled: int
-    in_shard: int
-
-class EpochMetrics(TypedDict):
-    """One epoch of ``train``."""
-
-    epoch: int
-    train_loss: float
-    val_loss: float
-    val_average_precision: float
-    val_success_at_1: float
-    val_success_at_10: float
-    val_any_feasible: float
-    seconds: float
-
+@final
 class Robot:
     """A robot arm as a serial chain from its URDF's root link to a tip link."""
 
@@ -214,6 +90,7 @@ class Robot:
         """IK for the tip at ``target`` (4 × 4): ``q`` (None unless converged), ``converged``,
         ``position_error_m``, ``rotation_error_rad``, ``iterations``, ``restarts``, ``failure``."""
 
+@final
 class TaskPath:
     """An end-effector task path (line for drawers, arc for hinges) in the robot's base frame."""
 
@@ -236,6 +113,7 @@ def seqik(
     """SeqIK from ``theta0`` along the path's 10 waypoints (or ``waypoints`` ``(n, 4, 4)``), checked
     with the paper's metric; ``mpao seqik``'s fields, ``trajectory`` ``(states, dof)``."""
 
+@final
 class World:
     """An ArtObjSim world: scenes of static boxes with articulated objects."""
 
@@ -276,6 +154,7 @@ def check(
 def search(world: World, object_id: str, order_seed: int = 0) -> SearchResult:
     """Full-information search over Θ until the first feasible plan (releases the GIL)."""
 
+@final
 class Model:
     """A trained MPAO ranking network with the Θ it ranks."""
 
