@@ -67,12 +67,18 @@ def test_world_calls_name_a_bad_object_id():
         mpao.World.generate("huge", 0)
 
 
-def test_a_camera_frame_needs_consistent_arrays():
+@pytest.fixture(scope="module")
+def rendered():
+    """The small world, the shipped model, its first object, a view of it and that view's camera."""
     world = mpao.World.generate("small", 0)
-    model = mpao.Model.load()
     object_id = world.objects[0]["id"]
     v = world.render(object_id)
     camera = {"intrinsics": v["intrinsics"], "scene_from_camera": v["scene_from_camera"]}
+    return world, mpao.Model.load(), object_id, v, camera
+
+
+def test_a_camera_frame_needs_consistent_arrays(rendered):
+    world, model, object_id, v, camera = rendered
     with pytest.raises(ValueError, match="give all three or none"):
         model.plan(world, object_id, rgb=v["rgb"])
     with pytest.raises(ValueError, match=r"depth: expected shape"):
@@ -84,12 +90,8 @@ def test_a_camera_frame_needs_consistent_arrays():
         model.plan(world, object_id, rgb=v["rgb"], depth=v["depth"], camera=bad)
 
 
-def test_a_view_that_sees_nothing_is_refused_with_the_reason():
-    world = mpao.World.generate("small", 0)
-    model = mpao.Model.load()
-    object_id = world.objects[0]["id"]
-    v = world.render(object_id)
-    camera = {"intrinsics": v["intrinsics"], "scene_from_camera": v["scene_from_camera"]}
+def test_a_view_that_sees_nothing_is_refused_with_the_reason(rendered):
+    world, model, object_id, v, camera = rendered
     black = np.zeros_like(v["rgb"])
     with pytest.raises(mpao.QueryError, match="no valid value in any of its 76800 pixels"):
         model.plan(world, object_id, rgb=black, depth=np.zeros_like(v["depth"]), camera=camera)

@@ -41,14 +41,18 @@ def test_a_rendered_view_has_the_documented_arrays(world):
     assert (v["depth"] > 0).mean() > 0.9
 
 
-def test_check_matches_the_cli(world, small_world_dir, cli):
-    found = None
+def first_solved(world, articulation):
+    """Full search's plan for the first test object of this type that it solves."""
     for o in world.objects:
-        if o["split"] == "test" and o["type"] == "prismatic":
+        if o["split"] == "test" and o["type"] == articulation:
             found = mpao.search(world, o["id"])
             if found["feasible"]:
-                break
-    assert found and found["feasible"]
+                return found
+    pytest.fail(f"full search solves no {articulation} test object")
+
+
+def test_check_matches_the_cli(world, small_world_dir, cli):
+    found = first_solved(world, "prismatic")
     base, arm = found["base"], found["arm"]
     # One base form everywhere: search's (x, y, height, yaw) goes straight into check, and back.
     ours = mpao.check(world, found["object"], base, arm)
@@ -139,13 +143,7 @@ def test_search_releases_the_gil(world):
 
 def test_an_objects_task_path_in_a_plans_base_frame_replays_the_plan(world):
     robot = mpao.Robot.panda()
-    found = None
-    for o in world.objects:
-        if o["split"] == "test" and o["type"] == "vertical_hinge":
-            found = mpao.search(world, o["id"])
-            if found["feasible"]:
-                break
-    assert found and found["feasible"]
+    found = first_solved(world, "vertical_hinge")
     # In the scene frame the path's waypoints are the object's own.
     scene_path = world.task_path(found["object"])
     np.testing.assert_allclose(scene_path.waypoints(10), world.object(found["object"])["waypoints"], atol=1e-12)
