@@ -1,6 +1,7 @@
 //! Model files: weights as safetensors (`model.safetensors`, tensor names are the module paths,
 //! e.g. `blocks.0.conv1.weight`) and `model.json` (architecture, input, training metrics).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use burn::store::{FloatCastAdapter, HalfPrecisionAdapter, ModuleSnapshot, SafetensorsStore};
@@ -71,30 +72,79 @@ pub fn load_weights_from_bytes(
     partial: bool,
 ) -> Result<RankNet, RankError> {
     check_finite_weights(&bytes, path)?;
-    // Files written before the backbone became its own module name its tensors `stem.…`,
-    // `blocks.…`: map them to `backbone.…`.
+    let found = tensor_shapes(&bytes).map_err(|e| crate::file_error(path, e))?;
     let mut store = SafetensorsStore::from_bytes(Some(bytes))
         .allow_partial(partial)
         .with_from_adapter(FloatCastAdapter::to(DType::F32))
         .with_key_remapping(r"^(stem|stem_bn|pool|blocks)\.", "backbone.$1.");
-    let result = model.load_from(&mut store).map_err(|e| {
-        let detail: String = e.to_string().chars().take(300).collect();
-        err(
-            path,
-            format!(
-                "the weights do not fit the architecture model.json describes (the two files \
-                 come from different models, or one was edited): {detail}…"
-            ),
-        )
-    })?;
-    if !partial && !result.missing.is_empty() {
-        let names: Vec<&str> = result.missing.iter().map(|(p, _)| p.as_str()).collect();
-        return Err(err(path, format!("missing tensors: {}", names.join(", "))));
+    let loaded = model.load_from(&mut store);
+    let misfit = match &loaded {
+        Err(_) => true,
+        Ok(result) => !result.errors.is_empty() || (!partial && !result.missing.is_empty()),
+    };
+    if misfit {
+        return Err(err(path, weights_misfit(&model, &found, path, partial)));
     }
+    let result = loaded.map_err(|e| crate::file_error(path, e))?;
     if result.applied.is_empty() {
         return Err(err(path, "no tensor of the file matches the network"));
     }
     Ok(model)
+}
+
+/// The names and shapes of a safetensors file's tensors, with the names of files written before
+/// the backbone became its own module (`stem.…`, `blocks.…`) mapped to `backbone.…`, as loading
+/// maps them.
+fn tensor_shapes(
+    bytes: &[u8],
+) -> Result<BTreeMap<String, Vec<usize>>, safetensors::SafeTensorError> {
+    let tensors = safetensors::SafeTensors::deserialize(bytes)?;
+    let current = |name: &str| match name.split('.').next() {
+        Some("stem" | "stem_bn" | "pool" | "blocks") => format!("backbone.{name}"),
+        _ => name.to_string(),
+    };
+    Ok(tensors
+        .tensors()
+        .into_iter()
+        .map(|(name, view)| (current(&name), view.shape().to_vec()))
+        .collect())
+}
+
+/// Why weights with tensors `found` do not load into `model`: the first tensor (by name) that
+/// the architecture needs and the file lacks or holds in another shape, with both shapes and
+/// both files.
+fn weights_misfit(
+    model: &RankNet,
+    found: &BTreeMap<String, Vec<usize>>,
+    path: &Path,
+    partial: bool,
+) -> String {
+    let files = format!(
+        "the architecture in {} and the weights in {} come from different models, or one was \
+         edited",
+        path.with_file_name("model.json").display(),
+        path.display()
+    );
+    let mut store = SafetensorsStore::from_bytes(None);
+    let needed = model
+        .save_into(&mut store)
+        .ok()
+        .and_then(|()| store.get_bytes().ok())
+        .and_then(|bytes| tensor_shapes(&bytes).ok())
+        .unwrap_or_default();
+    let first = needed.iter().find_map(|(name, shape)| match found.get(name) {
+        Some(held) if held != shape => Some(format!(
+            "tensor `{name}` has shape {held:?} in the weights, but the architecture needs {shape:?}"
+        )),
+        None if !partial => Some(format!(
+            "tensor `{name}` (shape {shape:?}) is missing from the weights"
+        )),
+        _ => None,
+    });
+    match first {
+        Some(what) => format!("{what}: {files}"),
+        None => format!("the weights do not fit the architecture: {files}"),
+    }
 }
 
 /// Writes `model`'s weights as `path` in half precision (batch-norm statistics stay f32, which

@@ -208,7 +208,21 @@ fn training_resumes_exactly_and_weights_round_trip() {
     };
     let err =
         load_weights(other.init(&device), &dir.join("c/model.safetensors"), false).unwrap_err();
-    assert!(err.to_string().contains("model.safetensors"), "{err}");
+    let text = err.to_string();
+    assert!(text.contains("model.safetensors"), "{err}");
+    // It names the first tensor that differs (by name: `fc1.bias`, hidden 16 against 8), with both
+    // shapes and both files, and no library dump.
+    assert!(
+        text.contains(
+            "tensor `fc1.bias` has shape [16] in the weights, but the architecture needs [8]"
+        ),
+        "{err}"
+    );
+    assert!(
+        text.contains("model.json") && text.contains("different models"),
+        "{err}"
+    );
+    assert!(!text.contains('{') && !text.contains("burn"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
