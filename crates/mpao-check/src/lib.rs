@@ -7,6 +7,7 @@
 //! - [`moving_part`]: the articulated part placed at an articulation value;
 //! - [`base`]: the mobile base (a box from the floor to the mount height) and candidate poses;
 //! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions;
+//! - [`hand_fit`]: whether the hand's fingers can close around a handle at all;
 //! - [`report`]: failures as the JSON the front ends print;
 //! - [`robot`]: a robot as every stage uses it (chain, spheres, grasp links, base, mount
 //!   heights), the built-in Panda or a robot directory;
@@ -15,6 +16,7 @@
 pub mod base;
 mod error;
 pub mod feasibility;
+pub mod hand_fit;
 pub mod moving_base;
 pub mod moving_part;
 pub mod posed_spheres;
@@ -28,6 +30,7 @@ pub mod task;
 pub use base::{BaseBox, BaseModel, Candidate};
 pub use error::CheckError;
 pub use feasibility::{CandidateFailure, CandidateOutcome, FeasibilityChecker};
+pub use hand_fit::{HandFit, HandMisfit};
 pub use robot::{Robot, RobotIdentity};
 pub use scene_collider::SceneCollider;
 pub use sphere_model::SphereModel;

@@ -98,7 +98,6 @@ fn plan_key(v: &serde_json::Value) -> serde_json::Value {
 fn a_frame_plans_the_same_from_the_cli_the_service_and_with_the_world_and_is_judged_alike() {
     let f = frames();
     let server = Server::start(&["--workers", "2"]);
-    let agent = ureq::AgentBuilder::new().build();
     let (mut planned, mut judged_feasible) = (0, 0);
     for (id, prefix) in &f.frames {
         let cli = mpao(&[
@@ -121,7 +120,7 @@ fn a_frame_plans_the_same_from_the_cli_the_service_and_with_the_world_and_is_jud
             "geometric",
             "--json",
         ]);
-        let (status, served) = server.post(&agent, "/v1/plan", &frame_request(prefix).to_string());
+        let (status, served) = server.post("/v1/plan", &frame_request(prefix).to_string());
         if !cli.status.success() {
             // Nothing detected: the same for all three.
             assert!(
@@ -187,11 +186,8 @@ fn a_frame_plans_the_same_from_the_cli_the_service_and_with_the_world_and_is_jud
 #[test]
 fn health_names_the_model_the_robot_and_their_hashes() {
     let server = Server::start(&["--workers", "1"]);
-    let text = ureq::get(&server.url("/v1/health"))
-        .call()
-        .unwrap()
-        .into_string()
-        .unwrap();
+    let (status, text) = server.get("/v1/health");
+    assert_eq!(status, 200, "{text}");
     let health: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(health["robot"], "panda");
     assert_eq!(health["detector"], "geometric");
@@ -301,8 +297,6 @@ fn every_bad_request_gets_its_status_and_message_and_the_service_goes_on() {
     let server = Server::start(&["--workers", "1"]);
     let good = frame_request(good_frame());
     for case in &cases {
-        // A fresh connection each time: the service closes one whose body it refused unread.
-        let agent = ureq::AgentBuilder::new().build();
         let route = case.route.as_deref().unwrap_or("/v1/plan");
         let body = body_of(case, &good);
         let (status, answer) = if body.len() > 32 * 1024 * 1024 {
@@ -310,7 +304,7 @@ fn every_bad_request_gets_its_status_and_message_and_the_service_goes_on() {
             // sending it into a closed connection sees a reset instead of the answer.
             head_only(server.port, route, body.len())
         } else {
-            server.post(&agent, route, &body)
+            server.post(route, &body)
         };
         assert_eq!(status, case.status, "{}: {answer}", case.name);
         let message = answer["error"].as_str().unwrap_or_default();
@@ -321,7 +315,7 @@ fn every_bad_request_gets_its_status_and_message_and_the_service_goes_on() {
                 case.name
             );
         }
-        let (status, answer) = server.post(&agent, "/v1/plan", &good.to_string());
+        let (status, answer) = server.post("/v1/plan", &good.to_string());
         assert_eq!(status, 200, "after {}: {answer}", case.name);
     }
 }
@@ -396,11 +390,10 @@ fn load(server: &Server, body: &str, n: usize, clients: usize, garbage: bool) ->
         let workers: Vec<_> = (0..clients)
             .map(|_| {
                 scope.spawn(|| {
-                    let agent = ureq::AgentBuilder::new().build();
                     (0..n / clients)
                         .map(|_| {
                             let t = Instant::now();
-                            let (status, answer) = server.post(&agent, "/v1/plan", body);
+                            let (status, answer) = server.post("/v1/plan", body);
                             assert_eq!(status, 200, "{answer}");
                             t.elapsed().as_secs_f64()
                         })
@@ -478,7 +471,6 @@ fn head(length: usize) -> String {
 #[test]
 fn slow_clients_are_cut_off_while_others_are_served() {
     let server = Server::start(&["--workers", "1", "--receive-timeout", "1"]);
-    let agent = ureq::AgentBuilder::new().build();
     let body = frame_request(good_frame()).to_string();
     // One client stops halfway through its head, another halfway through its body.
     let mut in_head = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
@@ -488,7 +480,7 @@ fn slow_clients_are_cut_off_while_others_are_served() {
     let mut in_body = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
     in_body.write_all(head(body.len()).as_bytes()).unwrap();
     in_body.write_all(&body.as_bytes()[..100]).unwrap();
-    let (status, answer) = server.post(&agent, "/v1/plan", &body);
+    let (status, answer) = server.post("/v1/plan", &body);
     assert_eq!(status, 200, "{answer}");
     for stream in [&mut in_head, &mut in_body] {
         stream
@@ -511,7 +503,7 @@ fn slow_clients_are_cut_off_while_others_are_served() {
         "cut off only after {:?}",
         t.elapsed()
     );
-    let (status, _) = server.post(&agent, "/v1/plan", &body);
+    let (status, _) = server.post("/v1/plan", &body);
     assert_eq!(status, 200);
 }
 

@@ -72,6 +72,9 @@ pub enum QueryError {
         /// The radius searched (pixels).
         radius: f64,
     },
+    /// The robot's fingers cannot close around the target's handle: no candidate is tried.
+    #[error(transparent)]
+    HandDoesNotFit(#[from] mpao_check::HandMisfit),
     /// Planning from a detection, nothing was detected.
     #[error("detecting the target")]
     Detect(#[from] mpao_perceive::DetectError),

@@ -352,6 +352,7 @@ pub(crate) fn decode_in_order(
     require_depth(view)?;
     let (chain, model) = (&robot.chain, &robot.spheres);
     let planned_object = &planned.objects[index];
+    mpao_check::HandFit::of(robot).check(planned_object)?;
     let (scores, rank) = ranker.query_scores(&input_of_view(view, ranker.config()), planned_object);
     let order = ranking(&scores);
     let t = Instant::now();

@@ -262,7 +262,7 @@ fn serialize(
             ))
         })
         .collect::<Result<_, DatasetError>>()?;
-    safetensors::serialize(views, &metadata)
+    safetensors::serialize(views, metadata)
         .map_err(|e| crate::error::caused(path, "cannot serialise the labels", e))
 }
 

@@ -75,6 +75,23 @@ impl Reason {
         }
     }
 
+    /// The verdict most of `tally`'s decoded candidates got (index order of [`Self::ALL`]; the
+    /// first of equals): those the reach bound ruled out count only when no candidate was
+    /// decoded, as most of Θ's bases are out of reach of any one object. `None` when it counts
+    /// none.
+    pub fn dominant(tally: &[usize; Self::ALL.len()]) -> Option<Self> {
+        let most = |skip_reach: bool| {
+            tally
+                .iter()
+                .enumerate()
+                .filter(|&(i, &n)| n > 0 && !(skip_reach && Self::ALL[i] == Self::OutOfReach))
+                .rev()
+                .max_by_key(|&(_, &n)| n)
+                .map(|(i, _)| Self::ALL[i])
+        };
+        most(true).or_else(|| most(false))
+    }
+
     fn of(failure: Option<CandidateFailure>) -> Self {
         match failure {
             None => Self::Feasible,
@@ -396,17 +413,52 @@ impl<'a> ObjectLabeler<'a> {
         &self,
         order: &[usize],
     ) -> (Option<(usize, mpao_check::CandidateOutcome)>, usize) {
+        let (found, tries, _) = self.first_feasible_tallied(order);
+        (found, tries)
+    }
+
+    /// [`Self::first_feasible`], also counting the verdicts of the candidates that failed (index
+    /// order of [`Reason::ALL`]; those the reach bound rules out as [`Reason::OutOfReach`]).
+    pub fn first_feasible_tallied(
+        &self,
+        order: &[usize],
+    ) -> (
+        Option<(usize, mpao_check::CandidateOutcome)>,
+        usize,
+        [usize; Reason::ALL.len()],
+    ) {
         let mut checker = self.checker();
+        let mut tally = [0usize; Reason::ALL.len()];
         for (tries, &i) in order.iter().enumerate() {
             let candidate = self.theta.candidate(self.object, i);
             if self.early_rejection && self.out_of_reach(&checker, &candidate) {
+                tally[Reason::OutOfReach as usize] += 1;
                 continue;
             }
             let out = checker.check(&candidate);
             if out.is_feasible() {
-                return (Some((i, out)), tries + 1);
+                return (Some((i, out)), tries + 1, tally);
             }
+            tally[Reason::of(out.failure) as usize] += 1;
         }
-        (None, order.len())
+        (None, order.len(), tally)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Reason;
+
+    #[test]
+    fn the_dominant_verdict_is_among_the_decoded_candidates_first_of_equals() {
+        let mut tally = [0usize; Reason::ALL.len()];
+        assert_eq!(Reason::dominant(&tally), None);
+        tally[Reason::OutOfReach as usize] = 100;
+        assert_eq!(Reason::dominant(&tally), Some(Reason::OutOfReach));
+        tally[Reason::SceneCollision as usize] = 3;
+        tally[Reason::IkJointLimit as usize] = 3;
+        assert_eq!(Reason::dominant(&tally), Some(Reason::IkJointLimit));
+        tally[Reason::SceneCollision as usize] = 4;
+        assert_eq!(Reason::dominant(&tally), Some(Reason::SceneCollision));
     }
 }

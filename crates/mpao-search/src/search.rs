@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use mpao_check::{BaseModel, SceneCollider, SphereModel};
+use mpao_check::{BaseModel, HandFit, HandMisfit, SceneCollider, SphereModel};
 use mpao_robot::SerialChain;
 use mpao_world::{ArticulationType, OrientedBox, Scene, Split, World};
 use rand::seq::SliceRandom;
@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::label::ObjectLabeler;
+use crate::label::{ObjectLabeler, Reason};
 use crate::theta::{random_arm_pool, ThetaSet, ARMS, COLS, HEIGHTS, ROWS, SIZE};
 
 /// The fixed order in which search tries Θ: one seeded permutation, the same for every object.
@@ -147,6 +147,14 @@ pub struct ObjectSearch {
     /// [`Decoding::fine_bases`]; `found` is then `SIZE` plus its index among those candidates).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub between_cells: bool,
+    /// Why no candidate was tried: the hand's fingers cannot close around the handle
+    /// ([`mpao_check::HandFit`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refused: Option<String>,
+    /// When nothing passed: the verdict most of Θ's candidates (grasp as stated) stopped at, in
+    /// `mpao label stats`' names.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dominant_failure: Option<&'static str>,
 }
 
 /// How plans are decoded and checked: SeqIK's substeps, whether the base moves during execution,
@@ -199,6 +207,7 @@ pub fn search_split(
     progress: &(dyn Fn() + Sync),
 ) -> Vec<ObjectSearch> {
     let scenes: Vec<&Scene> = world.scenes.iter().filter(|s| s.split == split).collect();
+    let hand = HandFit::new(chain, model, "the hand's");
     scenes
         .par_iter()
         .flat_map_iter(|scene| {
@@ -207,52 +216,93 @@ pub fn search_split(
                 .iter()
                 .enumerate()
                 .map(|(index, object)| {
-                    let target = TargetScene::new(scene, index);
-                    let start = Instant::now();
-                    let mut labeler = target.labeler(chain, model, theta);
-                    labeler.substeps = decoding.substeps;
-                    labeler.whole_body = decoding.whole_body;
-                    labeler.base_model = decoding.base_model;
-                    labeler.joint_centering = decoding.joint_centering;
-                    let (mut found, mut tries) = labeler.first_feasible(order);
-                    let mut grasp_turned = false;
-                    if found.is_none() && decoding.grasp_symmetry {
-                        labeler.grasp_turned = true;
-                        let (again, more) = labeler.first_feasible(order);
-                        grasp_turned = again.is_some();
-                        (found, tries) = (again, tries + more);
-                    }
-                    let mut between_cells = false;
-                    if found.is_none() && decoding.fine_bases {
-                        let (again, more) =
-                            between_cells_search(&mut labeler, theta, object, decoding);
-                        (grasp_turned, between_cells) =
-                            (again.is_some() && labeler.grasp_turned, again.is_some());
-                        (found, tries) = (again, tries + more);
-                    }
+                    let result = match hand.check(object) {
+                        Err(misfit) => refused(object, misfit),
+                        Ok(()) => {
+                            search_object(chain, model, (scene, index), theta, order, decoding)
+                        }
+                    };
                     progress();
-                    let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
-                    let (translation, rotation) = (
-                        eval.map(|e| e.max_translation_deviation),
-                        eval.map(|e| e.max_rotation_deviation),
-                    );
-                    ObjectSearch {
-                        object: object.id.clone(),
-                        articulation: object.articulation,
-                        found: found.map(|(i, _)| i),
-                        tries,
-                        max_translation_deviation_m: translation,
-                        max_rotation_deviation_rad: rotation,
-                        translation_deviation: translation,
-                        rotation_deviation: rotation,
-                        seconds: start.elapsed().as_secs_f64(),
-                        grasp_turned,
-                        between_cells,
-                    }
+                    result
                 })
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// The outcome of an object the hand cannot grasp: nothing tried.
+fn refused(object: &mpao_world::ArticulatedObject, misfit: HandMisfit) -> ObjectSearch {
+    ObjectSearch {
+        object: object.id.clone(),
+        articulation: object.articulation,
+        found: None,
+        tries: 0,
+        max_translation_deviation_m: None,
+        max_rotation_deviation_rad: None,
+        translation_deviation: None,
+        rotation_deviation: None,
+        seconds: 0.0,
+        grasp_turned: false,
+        between_cells: false,
+        refused: Some(misfit.to_string()),
+        dominant_failure: None,
+    }
+}
+
+/// Searches object `index` of `scene` as [`search_split`] says.
+fn search_object(
+    chain: &SerialChain,
+    model: &SphereModel,
+    (scene, index): (&Scene, usize),
+    theta: &ThetaSet,
+    order: &[usize],
+    decoding: &Decoding,
+) -> ObjectSearch {
+    let object = &scene.objects[index];
+    let target = TargetScene::new(scene, index);
+    let start = Instant::now();
+    let mut labeler = target.labeler(chain, model, theta);
+    labeler.substeps = decoding.substeps;
+    labeler.whole_body = decoding.whole_body;
+    labeler.base_model = decoding.base_model;
+    labeler.joint_centering = decoding.joint_centering;
+    let (mut found, mut tries, tally) = labeler.first_feasible_tallied(order);
+    let mut grasp_turned = false;
+    if found.is_none() && decoding.grasp_symmetry {
+        labeler.grasp_turned = true;
+        let (again, more) = labeler.first_feasible(order);
+        grasp_turned = again.is_some();
+        (found, tries) = (again, tries + more);
+    }
+    let mut between_cells = false;
+    if found.is_none() && decoding.fine_bases {
+        let (again, more) = between_cells_search(&mut labeler, theta, object, decoding);
+        (grasp_turned, between_cells) = (again.is_some() && labeler.grasp_turned, again.is_some());
+        (found, tries) = (again, tries + more);
+    }
+    let eval = found.as_ref().and_then(|(_, o)| o.evaluation);
+    let (translation, rotation) = (
+        eval.map(|e| e.max_translation_deviation),
+        eval.map(|e| e.max_rotation_deviation),
+    );
+    ObjectSearch {
+        object: object.id.clone(),
+        articulation: object.articulation,
+        dominant_failure: found
+            .is_none()
+            .then(|| Reason::dominant(&tally).map(Reason::as_str))
+            .flatten(),
+        found: found.map(|(i, _)| i),
+        tries,
+        max_translation_deviation_m: translation,
+        max_rotation_deviation_rad: rotation,
+        translation_deviation: translation,
+        rotation_deviation: rotation,
+        seconds: start.elapsed().as_secs_f64(),
+        grasp_turned,
+        between_cells,
+        refused: None,
+    }
 }
 
 /// Θ's arms at the cells between Θ's, every height, with the grasp as stated and (with

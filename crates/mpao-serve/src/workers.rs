@@ -204,6 +204,10 @@ fn query_error(e: QueryError) -> ApiError {
     match e {
         QueryError::Detect(d) => detect_error(d),
         QueryError::NoTargetPixel => ApiError::bad_request(format!("pixel: {e}")),
+        // Well-formed requests whose frame or target cannot be planned for.
+        QueryError::NoDepth { .. }
+        | QueryError::NoDepthNearTarget { .. }
+        | QueryError::HandDoesNotFit(_) => ApiError::new(422, e.to_string()),
         other => ApiError::new(500, error_chain(&other)),
     }
 }

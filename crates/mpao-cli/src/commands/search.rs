@@ -160,6 +160,9 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
         &|| pb.inc(1),
     );
     pb.finish_and_clear();
+    for refusal in results.iter().filter_map(|r| r.refused.as_deref()) {
+        eprintln!("not searched: {refusal}");
+    }
     let rows = table_two(&results);
     eprintln!(
         "searched {} objects in {:.1} s",

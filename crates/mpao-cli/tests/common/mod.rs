@@ -89,28 +89,18 @@ impl Server {
         Self { child, port }
     }
 
-    /// `http://127.0.0.1:PORT/PATH`.
-    pub fn url(&self, path: &str) -> String {
-        format!("http://127.0.0.1:{}{path}", self.port)
-    }
-
     /// POSTs `body` to `path` and returns the status and the JSON answer.
-    pub fn post(&self, agent: &ureq::Agent, path: &str, body: &str) -> (u16, serde_json::Value) {
-        let answer = agent
-            .post(&self.url(path))
-            .set("Content-Type", "application/json")
-            .send_string(body);
-        let response = match answer {
-            Ok(r) => r,
-            Err(ureq::Error::Status(_, r)) => r,
-            Err(e) => panic!("POST {path}: {e}"),
-        };
-        let status = response.status();
-        let text = response.into_string().expect("a body");
+    pub fn post(&self, path: &str, body: &str) -> (u16, serde_json::Value) {
+        let (status, text) = http(self.port, "POST", path, body);
         (
             status,
             serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}")),
         )
+    }
+
+    /// GETs `path` and returns the status and the body.
+    pub fn get(&self, path: &str) -> (u16, String) {
+        http(self.port, "GET", path, "")
     }
 
     /// Sends SIGTERM.
@@ -121,6 +111,59 @@ impl Server {
             .expect("kill runs");
         assert!(status.success());
     }
+}
+
+/// One HTTP/1.1 exchange with the service on a fresh loopback connection (`Connection: close`,
+/// so the answer ends where the stream does): the status and the body. Written on `std::net`
+/// rather than with an HTTP client crate, whose URL stack would change the features of crates the
+/// binary shares with the tests and rebuild them.
+#[allow(dead_code)]
+pub fn http(port: u16, method: &str, path: &str, body: &str) -> (u16, String) {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).expect("connects");
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\
+         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    );
+    stream.write_all(head.as_bytes()).expect("the head is sent");
+    // The service may answer (and close) before reading a body it refuses: read its answer anyway.
+    let _ = stream.write_all(body.as_bytes());
+    let mut raw = Vec::new();
+    stream.read_to_end(&mut raw).expect("an answer");
+    let text = String::from_utf8_lossy(&raw).into_owned();
+    let (head, payload) = text
+        .split_once("\r\n\r\n")
+        .unwrap_or_else(|| panic!("{method} {path}: no end of head in {text:?}"));
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{method} {path}: no status in {head:?}"));
+    let chunked = head
+        .to_ascii_lowercase()
+        .contains("transfer-encoding: chunked");
+    let payload = if chunked {
+        dechunk(payload)
+    } else {
+        payload.to_owned()
+    };
+    (status, payload)
+}
+
+/// The body of a chunked transfer encoding.
+fn dechunk(mut rest: &str) -> String {
+    let mut body = String::new();
+    while let Some((size, after)) = rest.split_once("\r\n") {
+        let size = usize::from_str_radix(size.split(';').next().unwrap().trim(), 16)
+            .unwrap_or_else(|_| panic!("bad chunk size {size:?}"));
+        if size == 0 {
+            break;
+        }
+        body.push_str(&after[..size]);
+        rest = &after[size + 2..];
+    }
+    body
 }
 
 impl Drop for Server {
