@@ -162,10 +162,12 @@ class Model:
     def load(
         path: Optional[Union[str, PathLike[str]]] = None,
         robot: Optional[Union[str, PathLike[str]]] = None,
+        base_motion: Optional[str] = None,
     ) -> "Model":
-        """A model directory (from ``mpao train``), or the shipped model when None, planning for
-        ``robot`` (a directory from ``mpao robot import``; the built-in Panda when None), the
-        robot its Θ was made for."""
+        """A model directory (from ``mpao train``), or the shipped model when None (the fixed-base
+        one, or with ``base_motion="holonomic"`` the one trained with base motion; given with
+        ``path``, ``base_motion`` must be the model's), planning for ``robot`` (a directory from
+        ``mpao robot import``; the built-in Panda when None), the robot its Θ was made for."""
     def rank(self, rgb: npt.NDArray[np.uint8], handle_pixel: ArrayLike) -> F64:
         """f's scores of the 7040 candidates, ``(40, 11, 16)`` (arm × 4 + height, grid row, column)."""
     def plan(

@@ -79,16 +79,7 @@ pub fn label<'py>(
     robot: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let robot = crate::load_robot(robot.as_deref())?;
-    use mpao_decode::whole_body::BaseMotion;
-    let base_motion = match base_motion {
-        "fixed" => BaseMotion::Fixed,
-        "holonomic" => BaseMotion::Holonomic,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "base_motion: {other:?} is not \"fixed\" or \"holonomic\""
-            )))
-        }
-    };
+    let base_motion = crate::parse_base_motion(base_motion, "base_motion")?;
     let shard = Shard::parse(shard).map_err(|e| PyValueError::new_err(format!("shard: {e}")))?;
     if !mpao_decode::SUBSTEPS_RANGE.contains(&substeps) {
         return Err(PyValueError::new_err(format!(

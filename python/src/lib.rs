@@ -95,6 +95,22 @@ fn run_cli(py: Python<'_>, argv: Vec<std::ffi::OsString>) -> u8 {
 
 /// The robot of a `robot` argument: a robot directory from `mpao robot import` (checked as
 /// `--robot` is), or the built-in Panda for `None`.
+/// `"fixed"` or `"holonomic"` as the library's base motion; anything else is refused naming the
+/// argument `arg`.
+pub(crate) fn parse_base_motion(
+    value: &str,
+    arg: &str,
+) -> pyo3::PyResult<mpao_decode::whole_body::BaseMotion> {
+    use mpao_decode::whole_body::BaseMotion;
+    match value {
+        "fixed" => Ok(BaseMotion::Fixed),
+        "holonomic" => Ok(BaseMotion::Holonomic),
+        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{arg}: {other:?} is not \"fixed\" or \"holonomic\""
+        ))),
+    }
+}
+
 pub(crate) fn load_robot(path: Option<&std::path::Path>) -> pyo3::PyResult<mpao_check::Robot> {
     let Some(dir) = path else {
         return mpao_check::Robot::panda().map_err(|e| RobotError::new_err(chain(&e)));

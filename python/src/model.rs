@@ -35,8 +35,8 @@ pub struct Model {
     theta: ThetaSet,
     robot: mpao_check::Robot,
     origin: String,
-    /// What it was loaded from, `(path, robot)`, as `load` took them (for pickling).
-    source: (Option<PathBuf>, Option<PathBuf>),
+    /// What it was loaded from, `(path, robot, base_motion)`, as `load` took them (for pickling).
+    source: (Option<PathBuf>, Option<PathBuf>, Option<String>),
     /// The model directory's content hash when it was loaded.
     hash: String,
 }
@@ -135,15 +135,27 @@ fn write_pictures(
 #[pymethods]
 impl Model {
     /// The model in directory `path` (from `mpao train`), or the model that ships with mpao
-    /// (trained on the `paper` preset, seed 0) when `path` is None; it plans for `robot`, a
-    /// robot directory from `mpao robot import` (default: the built-in Panda), which must be the
-    /// robot its Θ was made for.
+    /// (trained on the `paper` preset, seed 0) when `path` is None: the fixed-base one, or the one
+    /// trained with base motion for `base_motion="holonomic"`; given with `path`, `base_motion`
+    /// must be the model's. It plans for `robot`, a robot directory from `mpao robot import`
+    /// (default: the built-in Panda), which must be the robot its Θ was made for.
     #[staticmethod]
-    #[pyo3(signature = (path = None, robot = None))]
-    fn load(py: Python<'_>, path: Option<PathBuf>, robot: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (path = None, robot = None, base_motion = None))]
+    fn load(
+        py: Python<'_>,
+        path: Option<PathBuf>,
+        robot: Option<PathBuf>,
+        base_motion: Option<String>,
+    ) -> PyResult<Self> {
         let robot_dir = robot;
         let robot = crate::load_robot(robot_dir.as_deref())?;
-        let dir = ModelDir::or_shipped(path.as_deref());
+        let asked = base_motion
+            .as_deref()
+            .map(|m| crate::parse_base_motion(m, "base_motion"))
+            .transpose()?;
+        let dir = ModelDir::or_shipped_for(path.as_deref(), asked);
+        mpao_rank::run_setup::base_motion_for(asked, Some(&dir))
+            .map_err(|e| ModelError::new_err(chain(&e)))?;
         let trained_for = dir.robot().map_err(model_error)?;
         if trained_for != robot.recorded_identity() {
             let name = |r: Option<mpao_check::RobotIdentity>| {
@@ -174,22 +186,24 @@ impl Model {
             theta,
             robot,
             origin: dir.describe(),
-            source: (path, robot_dir),
+            source: (path, robot_dir, base_motion),
             hash,
         })
     }
 
-    /// The model `load(path, robot)` gives, refused unless its files and its robot's hash to
-    /// what they did when it was pickled.
+    /// The model `load(path, robot, base_motion)` gives, refused unless its files and its
+    /// robot's hash to what they did when it was pickled.
     #[staticmethod]
+    #[pyo3(signature = (path, robot, hash, robot_hash, base_motion = None))]
     fn _load_verified(
         py: Python<'_>,
         path: Option<PathBuf>,
         robot: Option<PathBuf>,
         hash: String,
         robot_hash: String,
+        base_motion: Option<String>,
     ) -> PyResult<Self> {
-        let model = Self::load(py, path, robot)?;
+        let model = Self::load(py, path, robot, base_motion)?;
         if model.hash != hash || model.robot.hash() != robot_hash {
             return Err(ModelError::new_err(format!(
                 "{}: its files or its robot's changed since the model was pickled",
@@ -208,6 +222,7 @@ impl Model {
             self.source.1.clone(),
             self.hash.clone(),
             self.robot.hash().to_string(),
+            self.source.2.clone(),
         );
         (rebuild, ("Model", "_load_verified", args)).into_pyobject(py)
     }

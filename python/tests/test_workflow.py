@@ -210,3 +210,19 @@ def test_the_workflow_example_runs_end_to_end(tmp_path):
     assert (tmp_path / "model" / "model.safetensors").exists()
     assert (tmp_path / "plan" / "plan.html").exists()
     assert "plan found" in out.stdout
+
+
+def test_the_shipped_base_motion_model_loads_by_name_pickles_and_refuses_a_mismatch(small_world_dir, trained):
+    world = mpao.World.load(small_world_dir)
+    view = world.render(world.objects[0]["id"])
+    fixed, moving = mpao.Model.load(), mpao.Model.load(base_motion="holonomic")
+    pixel = view["handle_pixel"]
+    # Two networks: trained on other labels, they score the same image differently.
+    assert not np.array_equal(fixed.rank(view["rgb"], pixel), moving.rank(view["rgb"], pixel))
+    back = pickle.loads(pickle.dumps(moving))
+    np.testing.assert_array_equal(back.rank(view["rgb"], pixel), moving.rank(view["rgb"], pixel))
+    # A fixed-base model asked to decode with the base moving is refused, naming both.
+    with pytest.raises(mpao.ModelError, match="base motion fixed"):
+        mpao.Model.load(trained, base_motion="holonomic")
+    with pytest.raises(ValueError, match="base_motion"):
+        mpao.Model.load(base_motion="wheels")

@@ -417,6 +417,34 @@ fn plan_without_a_model_ranks_with_the_shipped_one_on_a_fresh_paper_world() {
         plan["max_rotation_deviation"],
         plan["max_rotation_deviation_rad"]
     );
+    assert_eq!(plan["base_motion"], "fixed");
+    // `--base-motion holonomic` without a model ranks with the shipped model trained on labels
+    // with base motion, and decodes with the base moving: a 122° microwave door.
+    let out = mpao(
+        &[
+            "plan",
+            "--world",
+            w,
+            "--object",
+            "s082_o008",
+            "--base-motion",
+            "holonomic",
+            "--json",
+        ],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let moving: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(moving["base_motion"], "holonomic", "{moving}");
+    assert_eq!(
+        moving["trajectory"][0].as_array().unwrap().len(),
+        3 + 7,
+        "whole-body states: the base's x, y, heading, then the arm"
+    );
     assert!(
         !world.join("theta.json").exists(),
         "plan writes nothing into the world"

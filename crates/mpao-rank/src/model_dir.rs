@@ -6,9 +6,11 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use burn::tensor::Device;
+use mpao_decode::whole_body::BaseMotion;
 use mpao_search::theta::{ThetaSet, SIZE};
 
 use crate::model::RankNet;
+use crate::shipped::Shipped;
 use crate::store::{load_weights_from_bytes, parse_info, ModelInfo, THETA_FILE};
 use crate::task_prior::{TaskPrior, FILE as TASK_PRIOR_FILE};
 use crate::RankError;
@@ -21,7 +23,7 @@ pub const PRIOR_FILE: &str = "prior.json";
 #[derive(Clone, Debug, PartialEq, Eq)]
 enum Source {
     Disk(PathBuf),
-    Shipped,
+    Shipped(Shipped),
 }
 
 /// A trained model's directory: on disk, or the shipped one.
@@ -38,28 +40,39 @@ impl ModelDir {
         }
     }
 
-    /// The model that ships inside mpao (trained on the `paper` preset, seed 0).
+    /// The fixed-base model that ships inside mpao (trained on the `paper` preset, seed 0).
     pub fn shipped() -> Self {
+        Self::shipped_for(BaseMotion::Fixed)
+    }
+
+    /// The shipped model trained on labels made with `motion`.
+    pub fn shipped_for(motion: BaseMotion) -> Self {
         Self {
-            source: Source::Shipped,
+            source: Source::Shipped(Shipped::for_motion(motion)),
         }
     }
 
-    /// `path`, or the shipped model when none is given (the default of `--model`).
+    /// `path`, or the fixed-base shipped model when none is given.
     pub fn or_shipped(path: Option<&Path>) -> Self {
         path.map_or_else(Self::shipped, Self::at)
     }
 
-    /// Whether this is the shipped model.
+    /// `path`, or when none is given the shipped model for the base motion asked for (the fixed
+    /// base when none is): the default of `--model` beside `--base-motion`.
+    pub fn or_shipped_for(path: Option<&Path>, motion: Option<BaseMotion>) -> Self {
+        path.map_or_else(|| Self::shipped_for(motion.unwrap_or_default()), Self::at)
+    }
+
+    /// Whether this is one of the shipped models.
     pub fn is_shipped(&self) -> bool {
-        self.source == Source::Shipped
+        matches!(self.source, Source::Shipped(_))
     }
 
     /// What to call the directory in messages.
     pub fn describe(&self) -> String {
         match &self.source {
             Source::Disk(p) => p.display().to_string(),
-            Source::Shipped => format!("the shipped model ({})", crate::shipped::NAME),
+            Source::Shipped(m) => format!("the shipped model ({})", m.name),
         }
     }
 
@@ -67,7 +80,7 @@ impl ModelDir {
     pub fn file(&self, name: &str) -> PathBuf {
         match &self.source {
             Source::Disk(p) => p.join(name),
-            Source::Shipped => PathBuf::from(format!("shipped:{}/{name}", crate::shipped::NAME)),
+            Source::Shipped(m) => PathBuf::from(format!("shipped:{}/{name}", m.name)),
         }
     }
 
@@ -75,7 +88,7 @@ impl ModelDir {
     pub fn has(&self, name: &str) -> bool {
         match &self.source {
             Source::Disk(p) => p.join(name).is_file(),
-            Source::Shipped => crate::shipped::file(name).is_some(),
+            Source::Shipped(m) => m.file(name).is_some(),
         }
     }
 
@@ -91,7 +104,7 @@ impl ModelDir {
                     .map(|b| Some(Cow::Owned(b)))
                     .map_err(|e| crate::file_error(&self.file(name), e))
             }
-            Source::Shipped => Ok(crate::shipped::file(name).map(Cow::Borrowed)),
+            Source::Shipped(m) => Ok(m.file(name).map(Cow::Borrowed)),
         }
     }
 

@@ -1,37 +1,76 @@
-//! The model that ships inside mpao: the ranking network trained on the `paper` preset (seed 0),
-//! its Θ and priors, embedded in the binary so `mpao plan` and `mpao eval` rank without a
-//! `--model` wherever the binary is copied. How it was made: `shipped/README.md` and
-//! docs/learning.md; `tests/shipped_model.rs` refuses it once the world generator, Θ or the
-//! decoder it was trained for no longer match what mpao produces.
+//! The models that ship inside mpao: the ranking network trained on the `paper` preset (seed 0),
+//! with its Θ and priors, once on fixed-base labels (the paper's setting) and once on labels with
+//! base motion (`mpao label --base-motion holonomic`). Both are embedded in the binary, so
+//! `mpao plan` and `mpao eval` rank without a `--model` wherever the binary is copied, with the
+//! base fixed or moving. How they were made: `shipped/README.md` and docs/learning.md;
+//! `tests/shipped_model.rs` refuses them once the world generator, Θ or the decoder they were
+//! trained for no longer match what mpao produces.
 
-/// The shipped model's name (a directory under `crates/mpao-rank/shipped/`).
-pub const NAME: &str = "paper-seed0";
+use mpao_decode::whole_body::BaseMotion;
 
-/// The shipped model's files, by name.
-const FILES: [(&str, &[u8]); 5] = [
-    (
-        "model.json",
-        include_bytes!("../shipped/paper-seed0/model.json"),
-    ),
-    (
-        "model.safetensors",
-        include_bytes!("../shipped/paper-seed0/model.safetensors"),
-    ),
-    (
-        "theta.json",
-        include_bytes!("../shipped/paper-seed0/theta.json"),
-    ),
-    (
-        "prior.json",
-        include_bytes!("../shipped/paper-seed0/prior.json"),
-    ),
-    (
-        "task_prior.json",
-        include_bytes!("../shipped/paper-seed0/task_prior.json"),
-    ),
-];
+/// A model that ships inside mpao: its name (a directory under `crates/mpao-rank/shipped/`) and
+/// its files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shipped {
+    /// The directory's name.
+    pub name: &'static str,
+    files: &'static [(&'static str, &'static [u8])],
+}
 
-/// The bytes of the shipped model's file `name`, if it has one.
-pub fn file(name: &str) -> Option<&'static [u8]> {
-    FILES.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+/// Embeds the five files of the shipped model directory `$dir`.
+macro_rules! shipped_files {
+    ($dir:literal) => {
+        &[
+            (
+                "model.json",
+                include_bytes!(concat!("../shipped/", $dir, "/model.json")),
+            ),
+            (
+                "model.safetensors",
+                include_bytes!(concat!("../shipped/", $dir, "/model.safetensors")),
+            ),
+            (
+                "theta.json",
+                include_bytes!(concat!("../shipped/", $dir, "/theta.json")),
+            ),
+            (
+                "prior.json",
+                include_bytes!(concat!("../shipped/", $dir, "/prior.json")),
+            ),
+            (
+                "task_prior.json",
+                include_bytes!(concat!("../shipped/", $dir, "/task_prior.json")),
+            ),
+        ]
+    };
+}
+
+/// The fixed-base model (the paper's setting; the default of `--model`).
+pub const FIXED: Shipped = Shipped {
+    name: "paper-seed0",
+    files: shipped_files!("paper-seed0"),
+};
+
+/// The model trained on labels with base motion (`--base-motion holonomic`).
+pub const HOLONOMIC: Shipped = Shipped {
+    name: "paper-seed0-holonomic",
+    files: shipped_files!("paper-seed0-holonomic"),
+};
+
+/// The fixed-base model's name.
+pub const NAME: &str = FIXED.name;
+
+impl Shipped {
+    /// The shipped model whose labels were made with `motion`.
+    pub fn for_motion(motion: BaseMotion) -> Self {
+        match motion {
+            BaseMotion::Fixed => FIXED,
+            BaseMotion::Holonomic => HOLONOMIC,
+        }
+    }
+
+    /// The bytes of this model's file `name`, if it has one.
+    pub fn file(&self, name: &str) -> Option<&'static [u8]> {
+        self.files.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+    }
 }

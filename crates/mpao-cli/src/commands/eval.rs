@@ -55,7 +55,8 @@ pub struct EvalArgs {
     #[arg(long)]
     pub(crate) no_base_support: bool,
     /// Whether the base moves during execution: the model's labels decide (`mpao label
-    /// --base-motion`); given, it must agree with them. The imitation baseline's base stays fixed.
+    /// --base-motion`); given with `--model`, it must agree with them; without `--model`, it
+    /// picks the shipped model trained that way. The imitation baseline's base stays fixed.
     #[arg(long, value_enum)]
     pub(crate) base_motion: Option<super::BaseMotionArg>,
     /// The robot (a directory from `mpao robot import`; default: the built-in Panda).
@@ -221,11 +222,15 @@ pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
     let needs_ranker = methods
         .iter()
         .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly));
-    // Without --model, methods that rank use the shipped model; the others rank nothing and
-    // take Θ from the world.
+    // Without --model, methods that rank use the shipped model of the base motion asked for;
+    // the others rank nothing and take Θ from the world.
     let model_dir = match (&args.model, needs_model) {
         (Some(dir), _) => Some(ModelDir::at(dir)),
-        (None, true) => Some(ModelDir::shipped()),
+        (None, true) => Some(ModelDir::shipped_for(
+            args.base_motion
+                .map(super::BaseMotionArg::motion)
+                .unwrap_or_default(),
+        )),
         (None, false) => None,
     };
     let ranker = match (&model_dir, needs_ranker) {

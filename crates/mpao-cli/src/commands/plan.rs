@@ -45,7 +45,8 @@ pub struct PlanArgs {
     )]
     pub(crate) pixel: Option<String>,
     /// Trained model directory (from `mpao train`); without it, the model that ships with mpao
-    /// (trained on the `paper` preset, seed 0).
+    /// (trained on the `paper` preset, seed 0) for `--base-motion`: fixed-base labels by default,
+    /// labels with base motion for `--base-motion holonomic`.
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
     /// Tries before giving up.
@@ -67,7 +68,8 @@ pub struct PlanArgs {
     #[arg(long)]
     pub(crate) no_base_support: bool,
     /// Whether the base moves during execution: the model's labels decide (`mpao label
-    /// --base-motion`); given, it must agree with them.
+    /// --base-motion`); given with `--model`, it must agree with them; without `--model`, it
+    /// picks the shipped model trained that way.
     #[arg(long, value_enum)]
     pub(crate) base_motion: Option<super::BaseMotionArg>,
     /// Plan from what this detector finds at the view's marker pixel instead of the world's
@@ -113,7 +115,10 @@ pub fn run(args: PlanArgs) -> Result<()> {
     };
     let world = load_world(world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
-    let model_dir = ModelDir::or_shipped(args.model.as_deref());
+    let model_dir = ModelDir::or_shipped_for(
+        args.model.as_deref(),
+        args.base_motion.map(super::BaseMotionArg::motion),
+    );
     super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
@@ -178,7 +183,10 @@ fn run_frame(args: &PlanArgs) -> Result<()> {
              --detect DET|geometric (optionally --pixel U,V)"
         );
     };
-    let model_dir = ModelDir::or_shipped(args.model.as_deref());
+    let model_dir = ModelDir::or_shipped_for(
+        args.model.as_deref(),
+        args.base_motion.map(super::BaseMotionArg::motion),
+    );
     super::model_base_motion(args.base_motion, Some(&model_dir))?;
     let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
