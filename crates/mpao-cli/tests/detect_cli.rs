@@ -5,13 +5,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{mpao, ok, s, small_world};
-
-fn temp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-detect-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{mpao, ok, s, small_world, temp};
 
 /// The `small` world of seed 0 and the id of its first test drawer.
 fn world_and_drawer(dir: &Path) -> String {

@@ -3,27 +3,15 @@
 //! returned plan is checked independently: FK of its trajectory against the handle moved
 //! analytically along the part's real motion.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
 use mpao_robot::{panda, KinematicsData};
 use mpao_search::theta::{random_arm_pool, ThetaSet};
 use mpao_world::furniture::{pieces, world_of};
 use mpao_world::{ArticulatedObject, ArticulationType, Axis, Category};
 use nalgebra::Vector3;
 
-fn mpao(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
-        .args(args)
-        .output()
-        .expect("mpao runs")
-}
+mod common;
 
-fn temp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-furniture-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{mpao, temp};
 
 /// Distance from `p` to the handle's path over the object's range (dense samples of the motion).
 fn distance_to_handle_path(object: &ArticulatedObject, p: &Vector3<f64>) -> f64 {

@@ -2,19 +2,11 @@
 //! uninterrupted run, on 1 and 2 threads; shards merge into the same dataset.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn mpao() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
-}
+mod common;
 
-fn temp(name: &str) -> PathBuf {
-    let d =
-        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-label-cli-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{mpao_command as mpao, temp};
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();

@@ -1,24 +1,13 @@
 //! End-to-end tests of `mpao world …` and `mpao check` on the real binary.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 use mpao_check::SphereModel;
 use mpao_robot::panda;
 
-fn mpao(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
-        .args(args)
-        .output()
-        .expect("mpao runs")
-}
+mod common;
 
-fn temp(name: &str) -> PathBuf {
-    let d =
-        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mpao-cli-world-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{mpao, temp};
 
 fn generate(preset: &str, seed: &str, dir: &Path) {
     let out = mpao(&[
@@ -167,7 +156,7 @@ fn view_serves_the_page_on_loopback_and_refuses_a_directory_without_one() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no plan.html"));
     std::fs::write(dir.join("plan.html"), "<p>the plan</p>").unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mpao"))
+    let mut child = common::mpao_command()
         .args(["view", dir.to_str().unwrap(), "--port", "0"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())

@@ -1,14 +1,43 @@
 //! What the end-to-end tests share: running the real binary and reading what it printed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs `mpao ARGS…` and returns what it printed and its status.
 pub fn mpao(args: &[&str]) -> Output {
+    mpao_command().args(args).output().expect("mpao runs")
+}
+
+/// The `mpao` binary under test, as a command to add arguments to.
+pub fn mpao_command() -> Command {
     Command::new(env!("CARGO_BIN_EXE_mpao"))
+}
+
+/// Runs `mpao ARGS…` with `stdin` on its standard input.
+#[allow(dead_code)] // Only the binaries that pipe a problem in call it.
+pub fn mpao_with_stdin(args: &[&str], stdin: &str) -> Output {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = mpao_command()
         .args(args)
-        .output()
-        .expect("mpao runs")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mpao starts");
+    // A run refused at its flags exits without reading its input: a closed pipe is its answer.
+    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
+    child.wait_with_output().unwrap()
+}
+
+/// An empty directory `NAME` of this test binary under cargo's temporary directory (removed
+/// first if a run before left it).
+#[allow(dead_code)] // Not every test binary writes files.
+pub fn temp(name: &str) -> PathBuf {
+    let d =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{}-{name}", env!("CARGO_CRATE_NAME")));
+    let _ = std::fs::remove_dir_all(&d);
+    d
 }
 
 /// The stdout of a run that must have succeeded (its stderr in the failure message).
