@@ -42,3 +42,14 @@ def small_world_dir(cli, tmp_path_factory):
 def json_lines(text):
     """Each non-empty line parsed as JSON."""
     return [json.loads(line) for line in text.splitlines() if line.strip()]
+
+
+@pytest.fixture
+def sigint_raises():
+    """SIGINT raises KeyboardInterrupt for the test's duration, as in an interactive session, even when the
+    test runner inherited SIGINT ignored (a job started in the background by a non-interactive shell)."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)

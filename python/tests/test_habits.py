@@ -91,19 +91,21 @@ def test_an_exception_in_the_progress_callback_stops_label_at_once_losing_nothin
     assert rest["labelled"] == rest["in_shard"] - 1
 
 
-def test_ctrl_c_during_label_stops_it_after_the_object_in_hand(small_world_dir, tmp_path):
+def test_ctrl_c_during_label_stops_it_after_the_object_in_hand(small_world_dir, tmp_path, sigint_raises):
     import os
     import signal
-    import threading
 
     out = tmp_path / "labels"
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            mpao.label(small_world_dir, out)
-    finally:
-        timer.cancel()
+    sent = []
+
+    def interrupt_after_the_first_object(event):
+        # Ctrl-C as the first object's labels are written: the job stops soon after, not at its end.
+        if event["event"] == "labelled" and not sent:
+            sent.append(event["object"])
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        mpao.label(small_world_dir, out, progress=interrupt_after_the_first_object)
     rest = mpao.label(small_world_dir, out)
     assert 0 < rest["labelled"] < rest["in_shard"], rest
 

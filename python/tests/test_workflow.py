@@ -164,7 +164,7 @@ def test_a_raising_callback_stops_training_at_once_and_the_same_call_resumes(lab
     assert metrics == [dict(m, seconds=s["seconds"]) for m, s in zip(straight, metrics)]
 
 
-def test_ctrl_c_stops_training_with_keyboard_interrupt(labels, small_world_dir, tmp_path):
+def test_ctrl_c_stops_training_with_keyboard_interrupt(labels, small_world_dir, tmp_path, sigint_raises):
     out = tmp_path / "model"
     steps = []
     timer = threading.Timer(0.0, lambda: None)
