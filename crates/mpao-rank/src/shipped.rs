@@ -57,9 +57,6 @@ pub const HOLONOMIC: Shipped = Shipped {
     files: shipped_files!("paper-seed0-holonomic"),
 };
 
-/// The fixed-base model's name.
-pub const NAME: &str = FIXED.name;
-
 impl Shipped {
     /// The shipped model whose labels were made with `motion`.
     pub fn for_motion(motion: BaseMotion) -> Self {

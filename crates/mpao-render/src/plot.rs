@@ -70,10 +70,7 @@ fn draw_lines(
     percent_axis: bool,
 ) -> Result<(), PlotError> {
     register_font();
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let err = |e: &dyn std::fmt::Display| plot_error(path, e);
     let finite = || {
         series
             .iter()
@@ -152,10 +149,7 @@ pub fn heat_map(
     values: &[f64],
 ) -> Result<(), PlotError> {
     register_font();
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let err = |e: &dyn std::fmt::Display| plot_error(path, e);
     if values.len() != rows * cols {
         return Err(err(&format!(
             "expected {} values, got {}",
@@ -195,6 +189,14 @@ pub fn heat_map(
     })
 }
 
+/// The error of drawing the chart at `path`.
+fn plot_error(path: &Path, reason: &dyn std::fmt::Display) -> PlotError {
+    PlotError {
+        path: path.display().to_string(),
+        reason: reason.to_string(),
+    }
+}
+
 /// Draws with `draw` on a white canvas of `size` in memory and writes it to `path` as PNG with
 /// `image`'s encoder (plotters' own encoder would build a second, older version of `image`).
 fn draw_png(
@@ -202,10 +204,7 @@ fn draw_png(
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
-    let err = |e: &dyn std::fmt::Display| PlotError {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let err = |e: &dyn std::fmt::Display| plot_error(path, e);
     let mut canvas = image::RgbImage::new(size.0, size.1);
     {
         let root = BitMapBackend::with_buffer(canvas.as_mut(), size).into_drawing_area();
