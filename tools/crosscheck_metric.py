@@ -175,10 +175,10 @@ def metric(panda, path, joints, tol):
     )
     return {
         "success": bool(success),
-        "max_translation_deviation": max_t,
-        "max_rotation_deviation": max_r,
-        "goal_translation_error": goal_t,
-        "goal_rotation_error": goal_r,
+        "max_translation_deviation_m": max_t,
+        "max_rotation_deviation_rad": max_r,
+        "goal_translation_error_m": goal_t,
+        "goal_rotation_error_rad": goal_r,
         "densified_states": len(dense),
     }
 

@@ -343,10 +343,10 @@ def summarize(runs):
         "runs": len(runs),
         "planned_rate": len(planned) / len(runs) if runs else None,
         "success_rate": sum(bool(r.get("success")) for r in runs) / len(runs) if runs else None,
-        "max_translation_deviation": stat("max_translation_deviation", np.max),
-        "max_rotation_deviation": stat("max_rotation_deviation", np.max),
-        "goal_translation_error": stat("goal_translation_error", np.max),
-        "goal_rotation_error": stat("goal_rotation_error", np.max),
+        "max_translation_deviation_m": stat("max_translation_deviation_m", np.max),
+        "max_rotation_deviation_rad": stat("max_rotation_deviation_rad", np.max),
+        "goal_translation_error_m": stat("goal_translation_error_m", np.max),
+        "goal_rotation_error_rad": stat("goal_rotation_error_rad", np.max),
         "max_rung_step": stat("max_rung_step", np.max),
         "path_states": stat("path_states", np.max),
         "mean_seconds": float(np.mean([r["seconds"] for r in runs])) if runs else None,
@@ -439,7 +439,7 @@ def write_markdown(path, results):
         t = results["totals"][name]
         lines.append(
             f"| {name} | {len(problems)} | {pct(t['planned_rate'])} | {pct(t['success_rate'])} | "
-            f"{fmt(t['max_translation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation'], '.5f')} | "
+            f"{fmt(t['max_translation_deviation_m'], '.5f')} | {fmt(t['max_rotation_deviation_rad'], '.5f')} | "
             f"{fmt(t['mean_seconds'], '.4f')} |"
         )
     lines += [
@@ -457,13 +457,13 @@ def write_markdown(path, results):
             t = results["per_problem"][p["name"]][name]
             if not t["runs"]:
                 continue
-            goal = ("—" if t["goal_translation_error"] is None else
-                    f"{t['goal_translation_error']:.1e} / {t['goal_rotation_error']:.1e}")
+            goal = ("—" if t["goal_translation_error_m"] is None else
+                    f"{t['goal_translation_error_m']:.1e} / {t['goal_rotation_error_rad']:.1e}")
             solved = "yes" if t["planned_rate"] == 1 else ("no" if t["planned_rate"] == 0 else pct(t["planned_rate"]) + " %")
             success = "yes" if t["success_rate"] == 1 else ("no" if t["success_rate"] == 0 else pct(t["success_rate"]) + " %")
             lines.append(
                 f"| {p['name']} | {name} | {fmt(t['path_states'], '.0f')} | {solved} | {success} | "
-                f"{fmt(t['max_translation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation'], '.5f')} | {goal} | "
+                f"{fmt(t['max_translation_deviation_m'], '.5f')} | {fmt(t['max_rotation_deviation_rad'], '.5f')} | {goal} | "
                 f"{fmt(t['max_rung_step'], '.3f')} | {fmt(t['mean_seconds'], '.4f')} | {fmt(t['mean_cpu_seconds'], '.4f')} |"
             )
     lines += ["", "## Descartes runs that failed", ""]
@@ -485,8 +485,8 @@ def write_markdown(path, results):
             else:
                 lo, hi = r["max_rung_step_at"]
                 why = (
-                    f"planned, but deviates {r['max_translation_deviation']:.4f} m / "
-                    f"{r['max_rotation_deviation']:.4f} rad (goal error {r['goal_translation_error']:.1e} m); "
+                    f"planned, but deviates {r['max_translation_deviation_m']:.4f} m / "
+                    f"{r['max_rotation_deviation_rad']:.4f} rad (goal error {r['goal_translation_error_m']:.1e} m); "
                     f"every rung is on the path (≤ {r['max_rung_pose_error']:.1e}) but the path moves up to "
                     f"{r['max_rung_step']:.2f} rad between the rungs at s = {lo:.3f} and {hi:.3f}, so the "
                     "linear densification between them leaves the task path"
@@ -669,8 +669,8 @@ def main() -> int:
                         runs.append(r)
                         print(
                             f"{p['name']} {label} run {run}: planned={r['planned']} success={r.get('success')} "
-                            f"dev=({fmt(r.get('max_translation_deviation'), '.5f')} m, "
-                            f"{fmt(r.get('max_rotation_deviation'), '.5f')} rad) "
+                            f"dev=({fmt(r.get('max_translation_deviation_m'), '.5f')} m, "
+                            f"{fmt(r.get('max_rotation_deviation_rad'), '.5f')} rad) "
                             f"step={fmt(r.get('max_rung_step'), '.3f')} t={r['seconds']:.3f}s cpu={r['cpu_seconds']:.3f}s "
                             f"vertices/rung={min(sizes)}–{max(sizes)}",
                             file=sys.stderr, flush=True,

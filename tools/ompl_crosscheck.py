@@ -151,10 +151,10 @@ def summarize(runs):
         "runs": len(runs),
         "planned_rate": len(planned) / len(runs) if runs else None,
         "success_rate": sum(bool(r.get("success")) for r in runs) / len(runs) if runs else None,
-        "mean_translation_deviation": stat("max_translation_deviation", np.mean),
-        "max_translation_deviation": stat("max_translation_deviation", np.max),
-        "mean_rotation_deviation": stat("max_rotation_deviation", np.mean),
-        "max_rotation_deviation": stat("max_rotation_deviation", np.max),
+        "mean_translation_deviation": stat("max_translation_deviation_m", np.mean),
+        "max_translation_deviation_m": stat("max_translation_deviation_m", np.max),
+        "mean_rotation_deviation": stat("max_rotation_deviation_rad", np.mean),
+        "max_rotation_deviation_rad": stat("max_rotation_deviation_rad", np.max),
         "mean_seconds": float(np.mean([r["seconds"] for r in runs])) if runs else None,
     }
 
@@ -208,8 +208,8 @@ def write_markdown(path, results, command):
         t = results["totals"][name]
         lines.append(
             f"| {name} | {t['runs']} | {100 * t['planned_rate']:.0f} | {100 * t['success_rate']:.0f} | "
-            f"{fmt(t['mean_translation_deviation'], '.5f')} | {fmt(t['max_translation_deviation'], '.5f')} | "
-            f"{fmt(t['mean_rotation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation'], '.5f')} | "
+            f"{fmt(t['mean_translation_deviation'], '.5f')} | {fmt(t['max_translation_deviation_m'], '.5f')} | "
+            f"{fmt(t['mean_rotation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation_rad'], '.5f')} | "
             f"{fmt(t['mean_seconds'], '.3f')} |"
         )
     lines += [
@@ -224,8 +224,8 @@ def write_markdown(path, results, command):
             t = results["per_problem"][p["name"]][name]
             lines.append(
                 f"| {p['name']} | {name} | {100 * t['planned_rate']:.0f} | {100 * t['success_rate']:.0f} | "
-                f"{fmt(t['mean_translation_deviation'], '.5f')} | {fmt(t['max_translation_deviation'], '.5f')} | "
-                f"{fmt(t['mean_rotation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation'], '.5f')} | "
+                f"{fmt(t['mean_translation_deviation'], '.5f')} | {fmt(t['max_translation_deviation_m'], '.5f')} | "
+                f"{fmt(t['mean_rotation_deviation'], '.5f')} | {fmt(t['max_rotation_deviation_rad'], '.5f')} | "
                 f"{fmt(t['mean_seconds'], '.3f')} |"
             )
     lines += ["", "## Runs that failed", ""]
@@ -240,8 +240,8 @@ def write_markdown(path, results, command):
                     why = f"no exact solution within the budget ({r.get('status', 'timeout')})"
                 else:
                     why = (
-                        f"planned, but deviates {r['max_translation_deviation']:.4f} m / "
-                        f"{r['max_rotation_deviation']:.4f} rad (goal error {r['goal_translation_error']:.1e} m)"
+                        f"planned, but deviates {r['max_translation_deviation_m']:.4f} m / "
+                        f"{r['max_rotation_deviation_rad']:.4f} rad (goal error {r['goal_translation_error_m']:.1e} m)"
                     )
                     lo, hi = r["s_range"]
                     end = results["path_ends"][pname]
@@ -355,7 +355,7 @@ def main() -> int:
                 runs.append(r)
                 print(
                     f"{p['name']} ompl/{space} run {run}: planned={r['planned']} success={r.get('success')} "
-                    f"dev=({fmt(r.get('max_translation_deviation'), '.5f')} m, {fmt(r.get('max_rotation_deviation'), '.5f')} rad) "
+                    f"dev=({fmt(r.get('max_translation_deviation_m'), '.5f')} m, {fmt(r.get('max_rotation_deviation_rad'), '.5f')} rad) "
                     f"t={r['seconds']:.2f}s",
                     file=sys.stderr,
                     flush=True,

@@ -11,6 +11,7 @@ from mpao.types import (
     ArrayLike,
     CheckResult,
     EpochMetrics,
+    EvalResult,
     FramePlanResult,
     IkResult,
     LabelCounts,
@@ -233,6 +234,28 @@ def train(
     ``{"event": "start"|"step"|"epoch"|"message", …}``. Ctrl-C or an exception raised by
     ``progress`` stops it after the step in hand, keeping every finished epoch for the same call
     to resume from. Returns the per-epoch metrics."""
+
+def eval(
+    world_dir: Union[str, PathLike[str]],
+    out: Union[str, PathLike[str]],
+    split: str = "test",
+    model: Optional[Union[str, PathLike[str]]] = None,
+    methods: Optional[Sequence[str]] = None,
+    imitation: Optional[Union[str, PathLike[str]]] = None,
+    max_tries: int = 100,
+    seed: int = 0,
+    per_type: Optional[int] = None,
+    base_support: bool = True,
+    base_motion: Optional[str] = None,
+    robot: Optional[Union[str, PathLike[str]]] = None,
+    progress: Optional[Callable[[dict[str, Any]], None]] = None,
+) -> EvalResult:
+    """MPAO and its baselines on ``split`` as ``mpao eval`` runs them, the same report written
+    into ``out``; ``methods`` are ``mpao eval --methods``' names (``"mpao"``, ``"mpao-image"``,
+    ``"no-nn"``, ``"random"``, ``"ik-init"``, ``"il"``, ``"il-loose"``), ``model`` the shipped
+    model of ``base_motion`` when None. ``progress`` gets ``{"event": "start"|"evaluated"|
+    "message", …}``. Ctrl-C or an exception raised by ``progress`` stops it after the objects in
+    hand, writing nothing. Returns ``eval.json``'s fields and ``markdown``."""
 
 def run_cli(argv: Sequence[str]) -> int:
     """Runs the ``mpao`` command line in this process (``argv[0]`` is the program name) and

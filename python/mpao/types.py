@@ -156,3 +156,51 @@ class EpochMetrics(TypedDict):
     val_success_at_10: float
     val_any_feasible: float
     seconds: float
+
+class EvalCurve(TypedDict):
+    """``eval``: success vs tries of one method on one articulation type."""
+
+    method: str
+    articulation: str
+    queries: int
+    success_percent: list[float]  # within k tries, k = 1 … max_tries
+    success_percent_examined: list[float]  # counting candidates ruled out before decoding
+    median_seconds: float
+    median_seconds_returned: Optional[float]
+    median_rank_seconds: float
+
+class EvalQuery(TypedDict):
+    """``eval``: one method's query on one object."""
+
+    object: str
+    articulation: str
+    method: str
+    tries: Optional[int]
+    examined: Optional[int]
+    success: bool
+    max_translation_deviation_m: Optional[float]
+    max_rotation_deviation_rad: Optional[float]
+    translation_deviation: Optional[float]  # deprecated: max_translation_deviation_m
+    rotation_deviation: Optional[float]  # deprecated: max_rotation_deviation_rad
+    seconds: float
+    rank_seconds: float
+
+class EvalFullSearch(TypedDict):
+    """``eval``: whether any candidate of Θ is feasible for an object."""
+
+    object: str
+    articulation: str
+    feasible: bool
+
+class EvalResult(TypedDict):
+    """``eval``: ``eval.json``'s fields and the markdown report."""
+
+    command: str
+    seconds: float
+    seqik_substeps: int
+    base_motion: str
+    base_support: bool
+    curves: list[EvalCurve]
+    results: list[EvalQuery]
+    full_search: list[EvalFullSearch]
+    markdown: str

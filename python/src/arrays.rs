@@ -206,3 +206,13 @@ pub fn seed(value: i128, name: &str) -> PyResult<u64> {
         ))
     })
 }
+
+/// A count given as a Python int: an integer in `lo…hi`, else a `ValueError` naming `name`.
+pub fn count_in(value: i128, name: &str, lo: usize, hi: usize) -> PyResult<usize> {
+    usize::try_from(value)
+        .ok()
+        .filter(|v| (lo..=hi).contains(v))
+        .ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!("{name}: {value} is not in {lo}…{hi}"))
+        })
+}

@@ -3,6 +3,7 @@
 //! MPAO's query, with numpy arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
 
 mod arrays;
+mod evaluation;
 mod interrupt;
 mod jobs;
 mod model;
@@ -82,6 +83,7 @@ fn _mpao(m: &Bound<'_, PyModule>) -> PyResult<()> {
     world::register(m)?;
     model::register(m)?;
     jobs::register(m)?;
+    evaluation::register(m)?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     Ok(())
 }
@@ -93,8 +95,6 @@ fn run_cli(py: Python<'_>, argv: Vec<std::ffi::OsString>) -> u8 {
     py.detach(|| mpao_cli::run_with_args(argv))
 }
 
-/// The robot of a `robot` argument: a robot directory from `mpao robot import` (checked as
-/// `--robot` is), or the built-in Panda for `None`.
 /// `"fixed"` or `"holonomic"` as the library's base motion; anything else is refused naming the
 /// argument `arg`.
 pub(crate) fn parse_base_motion(
@@ -111,6 +111,8 @@ pub(crate) fn parse_base_motion(
     }
 }
 
+/// The robot of a `robot` argument: a robot directory from `mpao robot import` (checked as
+/// `--robot` is), or the built-in Panda for `None`.
 pub(crate) fn load_robot(path: Option<&std::path::Path>) -> pyo3::PyResult<mpao_check::Robot> {
     let Some(dir) = path else {
         return mpao_check::Robot::panda().map_err(|e| RobotError::new_err(chain(&e)));

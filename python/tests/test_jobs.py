@@ -92,3 +92,64 @@ def test_another_robot_labels_trains_and_plans_and_is_never_mixed(small_world_di
         mpao.Model.load(model)
     with pytest.raises(mpao.ModelError, match="built-in Panda.*robot baxter"):
         mpao.Model.load(None, robot=robot)
+
+
+def without_times(report):
+    """An evaluation's per-query outcomes and verdicts, without wall times."""
+    queries = [{k: v for k, v in r.items() if k not in ("seconds", "rank_seconds")} for r in report["results"]]
+    return queries, report["full_search"]
+
+
+def test_eval_equals_the_cli_and_reports_progress(small_world_dir, cli, tmp_path):
+    events = []
+    methods = ["mpao", "no-nn", "random"]
+    ours = mpao.eval(small_world_dir, tmp_path / "eval_py", methods=methods, max_tries=20, progress=events.append)
+    cli(["eval", "--world", str(small_world_dir), "--methods", ",".join(methods), "--max-tries", "20", "--out", str(tmp_path / "eval_cli")])
+    theirs = json.loads((tmp_path / "eval_cli" / "eval.json").read_text())
+    assert without_times(ours) == without_times(theirs)
+    assert json.loads((tmp_path / "eval_py" / "eval.json").read_text())["command"] == ours["command"]
+    objects = len(ours["full_search"])
+    assert objects > 0 and len(ours["results"]) == 3 * objects
+    assert [e for e in events if e["event"] == "start"] == [{"event": "start", "objects": objects}]
+    assert sum(e["event"] == "evaluated" for e in events) == objects
+    assert "| type | method |" in ours["markdown"]
+    for r in ours["results"]:
+        assert r["max_translation_deviation_m"] == r["translation_deviation"]
+
+
+def test_eval_stops_at_a_callback_exception_and_writes_nothing(small_world_dir, tmp_path):
+    def stop(event):
+        if event["event"] == "evaluated":
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        mpao.eval(small_world_dir, tmp_path / "eval", methods=["random"], max_tries=5, progress=stop)
+    assert not (tmp_path / "eval" / "eval.json").exists()
+
+
+def test_ctrl_c_during_eval_stops_it(small_world_dir, tmp_path, sigint_raises):
+    import os
+    import signal
+
+    def interrupt(event):
+        if event["event"] == "start":
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        mpao.eval(small_world_dir, tmp_path / "eval", methods=["random"], max_tries=5, progress=interrupt)
+    assert not (tmp_path / "eval" / "eval.json").exists()
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"methods": ["mpao", "best"]}, r"methods: \"best\" is not a method"),
+        ({"max_tries": 0}, r"max_tries: 0 is not in 1…7040"),
+        ({"split": "dev"}, r"split: \"dev\""),
+        ({"per_type": -1}, r"per_type: -1"),
+        ({"methods": ["il"]}, r"need --imitation"),
+    ],
+)
+def test_eval_refuses_bad_arguments_by_name(small_world_dir, tmp_path, kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        mpao.eval(small_world_dir, tmp_path / "eval", **kwargs)

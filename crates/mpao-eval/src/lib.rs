@@ -1,6 +1,7 @@
 //! MPAO's evaluation (paper §V-B, Fig. 6): MPAO and its baselines in the same query loop on the
 //! test split, success vs number of tries per articulation type.
 //!
+//! - [`job`]: one evaluation as a job ([`job::run_eval`]): models and Θ settled, the report written;
 //! - [`evaluate`]: the query loop for every method, judged in the full simulator;
 //! - [`method`]: the methods, the settings and the inputs an evaluation runs with;
 //! - [`ik_init`]: the IK-initialization baseline (IK over base and arm, then SeqIK);
@@ -14,6 +15,7 @@ pub mod detection;
 pub mod detection_report;
 pub mod evaluate;
 pub mod ik_init;
+pub mod job;
 pub mod method;
 pub mod proposers;
 pub mod report;
@@ -22,6 +24,7 @@ pub mod table_two_report;
 pub use evaluate::{
     evaluate_split, sample_per_type, EvalInputs, EvalSettings, Method, QueryResult,
 };
+pub use job::{run_eval, EvalError, EvalEvent, EvalReport, EvalRequest};
 
 /// Why a report could not be written.
 #[derive(Debug, thiserror::Error)]

@@ -29,6 +29,65 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order Fig. 6 lists them.
+    pub const ALL: [Method; 7] = [
+        Self::Mpao,
+        Self::MpaoImageOnly,
+        Self::NoNetwork,
+        Self::RandomOrder,
+        Self::IkInitialization,
+        Self::ImitationLearning,
+        Self::ImitationLearningLoose,
+    ];
+
+    /// Its name on the command line (`mpao eval --methods`) and in Python (`mpao.eval`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mpao => "mpao",
+            Self::MpaoImageOnly => "mpao-image",
+            Self::NoNetwork => "no-nn",
+            Self::RandomOrder => "random",
+            Self::IkInitialization => "ik-init",
+            Self::ImitationLearning => "il",
+            Self::ImitationLearningLoose => "il-loose",
+        }
+    }
+
+    /// The method `name` names ([`Method::name`]), or `None`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The methods an evaluation runs when none are named: MPAO, MPAO (No NN), Random Order, IK
+    /// initialization, and both imitation methods when an imitation model is given.
+    pub fn defaults(with_imitation: bool) -> Vec<Method> {
+        let mut methods = vec![
+            Self::Mpao,
+            Self::NoNetwork,
+            Self::RandomOrder,
+            Self::IkInitialization,
+        ];
+        if with_imitation {
+            methods.extend([Self::ImitationLearning, Self::ImitationLearningLoose]);
+        }
+        methods
+    }
+
+    /// Whether it needs the imitation network.
+    pub fn imitates(self) -> bool {
+        matches!(self, Self::ImitationLearning | Self::ImitationLearningLoose)
+    }
+
+    /// Whether it needs the ranking network's forward pass.
+    pub fn ranks(self) -> bool {
+        matches!(self, Self::Mpao | Self::MpaoImageOnly)
+    }
+
+    /// Whether it needs a ranking model's directory (its network or its prior).
+    pub fn needs_model(self) -> bool {
+        self.ranks() || self == Self::NoNetwork
+    }
+
     /// Display name.
     pub fn label(self) -> &'static str {
         match self {

@@ -274,6 +274,8 @@ mod tests {
             tries,
             examined,
             success,
+            max_translation_deviation_m: None,
+            max_rotation_deviation_rad: None,
             translation_deviation: None,
             rotation_deviation: None,
             // 10 ms per candidate looked at; a query that gives up takes a second.

@@ -534,12 +534,20 @@ pub struct CrosscheckOutcome {
     /// Whether the path passes the metric (deviation, goal).
     pub success: bool,
     /// Largest translational deviation of the densified path (m).
-    pub max_translation_deviation: Option<f64>,
+    pub max_translation_deviation_m: Option<f64>,
     /// Largest rotational deviation of the densified path (rad).
-    pub max_rotation_deviation: Option<f64>,
+    pub max_rotation_deviation_rad: Option<f64>,
     /// Goal position error (m).
-    pub goal_translation_error: Option<f64>,
+    pub goal_translation_error_m: Option<f64>,
     /// Goal rotation error (rad).
+    pub goal_rotation_error_rad: Option<f64>,
+    /// `max_translation_deviation_m` under its old name, kept for one release (deprecated).
+    pub max_translation_deviation: Option<f64>,
+    /// `max_rotation_deviation_rad` under its old name, kept for one release (deprecated).
+    pub max_rotation_deviation: Option<f64>,
+    /// `goal_translation_error_m` under its old name, kept for one release (deprecated).
+    pub goal_translation_error: Option<f64>,
+    /// `goal_rotation_error_rad` under its old name, kept for one release (deprecated).
     pub goal_rotation_error: Option<f64>,
     /// States of the returned path.
     pub path_states: usize,
@@ -630,6 +638,10 @@ fn measured(
         run,
         planned: states.is_some(),
         success: false,
+        max_translation_deviation_m: None,
+        max_rotation_deviation_rad: None,
+        goal_translation_error_m: None,
+        goal_rotation_error_rad: None,
         max_translation_deviation: None,
         max_rotation_deviation: None,
         goal_translation_error: None,
@@ -648,10 +660,14 @@ fn measured(
             CheckMode::Exhaustive,
         );
         outcome.success = eval.is_success();
-        outcome.max_translation_deviation = Some(eval.max_translation_deviation);
-        outcome.max_rotation_deviation = Some(eval.max_rotation_deviation);
-        outcome.goal_translation_error = Some(eval.goal_translation_error);
-        outcome.goal_rotation_error = Some(eval.goal_rotation_error);
+        outcome.max_translation_deviation_m = Some(eval.max_translation_deviation);
+        outcome.max_rotation_deviation_rad = Some(eval.max_rotation_deviation);
+        outcome.goal_translation_error_m = Some(eval.goal_translation_error);
+        outcome.goal_rotation_error_rad = Some(eval.goal_rotation_error);
+        outcome.max_translation_deviation = outcome.max_translation_deviation_m;
+        outcome.max_rotation_deviation = outcome.max_rotation_deviation_rad;
+        outcome.goal_translation_error = outcome.goal_translation_error_m;
+        outcome.goal_rotation_error = outcome.goal_rotation_error_rad;
         outcome.path_states = states.len();
         outcome.densified_states = eval.states;
     }
@@ -707,7 +723,7 @@ mod tests {
                 run_ladder_problem(&chain, &problem, &settings, Duration::from_secs(60), 0);
             assert!(outcome.success, "{}: {outcome:?}", problem.name);
             assert_eq!(outcome.path_states, 9 * settings.substeps + 1);
-            assert!(outcome.max_translation_deviation.unwrap() <= 0.01);
+            assert!(outcome.max_translation_deviation_m.unwrap() <= 0.01);
         }
     }
 }

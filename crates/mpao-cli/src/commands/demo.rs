@@ -389,21 +389,11 @@ fn learn(args: &DemoArgs, w: &WorldPart) -> Result<LearnedPart> {
     )?;
     let train_seconds = t.elapsed().as_secs_f64();
     let eval_dir = report_dir.join("eval");
-    let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
-        world: world_dir.clone(),
-        split: super::eval::SplitArg::Test,
+    let request = mpao_eval::EvalRequest {
         model: Some(model_dir.clone()),
-        methods: None,
-        imitation: None,
-        max_tries: 100,
-        seed: 0,
-        out: eval_dir,
-        json: false,
-        no_base_support: false,
-        per_type: None,
-        base_motion: None,
-        robot: Default::default(),
-    })?;
+        ..mpao_eval::EvalRequest::new(&world_dir, mpao_world::Split::Test, eval_dir)
+    };
+    let report = super::eval::evaluate_and_report(&request, &Default::default())?;
     // Picture one returned plan: the first test object MPAO solved.
     let theta = super::world_theta(&mpao_check::Robot::panda()?, &world, &world_dir)?;
     let ranker = mpao_rank::ranker::Ranker::load(&model_dir)?;

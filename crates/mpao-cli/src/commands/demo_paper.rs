@@ -33,25 +33,12 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
     let world = generate_world(Preset::Paper, 0);
     mpao_world::io::save_world(&world, &world_dir)
         .with_context(|| format!("writing {}", world_dir.display()))?;
-    let report = super::eval::evaluate_and_report(&super::eval::EvalArgs {
-        world: world_dir.clone(),
-        split: super::eval::SplitArg::Test,
-        model: None,
-        methods: Some(vec![
-            super::eval::MethodArg::Mpao,
-            super::eval::MethodArg::NoNn,
-            super::eval::MethodArg::Random,
-        ]),
-        imitation: None,
-        max_tries: 100,
-        seed: 0,
-        out: report_dir.join("eval"),
-        json: false,
-        no_base_support: false,
+    let request = mpao_eval::EvalRequest {
+        methods: Some(vec![Method::Mpao, Method::NoNetwork, Method::RandomOrder]),
         per_type: Some(per_type),
-        base_motion: None,
-        robot: Default::default(),
-    })?;
+        ..mpao_eval::EvalRequest::new(&world_dir, mpao_world::Split::Test, report_dir.join("eval"))
+    };
+    let report = super::eval::evaluate_and_report(&request, &Default::default())?;
     let pictured = report
         .results
         .iter()
@@ -71,7 +58,7 @@ pub(super) fn paper_scale(out: &Path, per_type: usize) -> Result<PaperPart> {
         world_dir: world_dir.display().to_string(),
         report_dir: report_dir.display().to_string(),
         per_type,
-        objects: report.queries / 3,
+        objects: report.results.len() / 3,
         eval_seconds: report.seconds,
         curves: report.curves,
         pictured_object: pictured,

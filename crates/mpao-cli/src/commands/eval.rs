@@ -1,15 +1,11 @@
 //! `mpao eval`: MPAO and its baselines on one split, success vs number of tries (paper Fig. 6).
 
 use std::path::PathBuf;
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use clap::Args;
-use mpao_eval::report::curves;
-use mpao_eval::{evaluate_split, EvalInputs, EvalSettings, Method};
-use mpao_rank::model_dir::ModelDir;
-use mpao_rank::ranker::Ranker;
-use mpao_world::io::load_world;
+use mpao_eval::{run_eval, EvalEvent, EvalReport, EvalRequest, Method};
 
 use super::progress::bar;
 
@@ -29,8 +25,8 @@ pub struct EvalArgs {
     /// Methods, comma-separated: mpao, mpao-image (f's logits without the task prior), no-nn,
     /// random, ik-init, il, il-loose (default: mpao, no-nn, random, ik-init, plus il and il-loose
     /// with --imitation).
-    #[arg(long, value_enum, value_delimiter = ',')]
-    pub(crate) methods: Option<Vec<MethodArg>>,
+    #[arg(long, value_delimiter = ',', value_parser = method_names())]
+    pub(crate) methods: Option<Vec<Method>>,
     /// Trained imitation-learning model (from `mpao train --kind imitation`).
     #[arg(long)]
     pub(crate) imitation: Option<PathBuf>,
@@ -64,45 +60,11 @@ pub struct EvalArgs {
     pub(crate) robot: crate::robot_arg::RobotDirArg,
 }
 
-/// `--methods` values: each a Fig. 6 method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// MPAO: f's logits shifted by the task prior.
-    Mpao,
-    /// f's logits alone.
-    MpaoImage,
-    /// Θ ranked by training-split success.
-    NoNn,
-    /// Θ in a random order per object.
-    Random,
-    /// IK for base and arm, then SeqIK.
-    IkInit,
-    /// Imitation learning.
-    Il,
-    /// Imitation learning judged at 0.10 m / 0.10 rad.
-    IlLoose,
-}
-
-impl MethodArg {
-    /// The method it names.
-    fn method(self) -> Method {
-        match self {
-            Self::Mpao => Method::Mpao,
-            Self::MpaoImage => Method::MpaoImageOnly,
-            Self::NoNn => Method::NoNetwork,
-            Self::Random => Method::RandomOrder,
-            Self::IkInit => Method::IkInitialization,
-            Self::Il => Method::ImitationLearning,
-            Self::IlLoose => Method::ImitationLearningLoose,
-        }
-    }
-
-    /// Its name on the command line.
-    fn name(self) -> String {
-        clap::ValueEnum::to_possible_value(&self)
-            .map(|v| v.get_name().to_string())
-            .unwrap_or_default()
-    }
+/// `--methods` values: [`Method::name`]'s names, listed by clap as its possible values.
+fn method_names() -> impl clap::builder::TypedValueParser<Value = Method> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Method::ALL.map(Method::name))
+        .try_map(|name| Method::from_name(&name).ok_or("not a method"))
 }
 
 /// `--split` values.
@@ -127,196 +89,59 @@ impl SplitArg {
     }
 }
 
-/// What an evaluation produced.
-pub struct EvalReport {
-    /// Success-vs-tries curves.
-    pub curves: Vec<mpao_eval::report::Curve>,
-    /// The markdown report.
-    pub markdown: String,
-    /// Every query's outcome.
-    pub results: Vec<mpao_eval::QueryResult>,
-    /// The full-information search's verdict per object.
-    pub full: Vec<mpao_eval::evaluate::FullSearch>,
-    /// The command line the report names.
-    pub command: String,
-    /// Number of queries.
-    pub queries: usize,
-    /// Wall time (s).
-    pub seconds: f64,
-}
-
-/// The command line that reproduces `args`' evaluation.
-fn eval_command(
-    args: &EvalArgs,
-    split: mpao_world::Split,
-    method_list: &str,
-    base_motion: mpao_decode::whole_body::BaseMotion,
-) -> String {
-    format!(
-        "mpao eval --world {} --split {} {}{}--methods {} --max-tries {} --seed {}{}{}{}",
-        args.world.display(),
-        split.as_str(),
-        args.model
-            .as_ref()
-            .map(|m| format!("--model {} ", m.display()))
-            .unwrap_or_default(),
-        args.imitation
-            .as_ref()
-            .map(|m| format!("--imitation {} ", m.display()))
-            .unwrap_or_default(),
-        method_list,
-        args.max_tries,
-        args.seed,
-        args.per_type
-            .map(|k| format!(" --per-type {k}"))
-            .unwrap_or_default(),
-        if args.no_base_support {
-            " --no-base-support"
-        } else {
-            ""
-        },
-        if base_motion.is_fixed() {
-            String::new()
-        } else {
-            format!(" --base-motion {}", base_motion.as_str())
+impl EvalArgs {
+    /// The library's request for these flags.
+    fn request(&self) -> EvalRequest {
+        EvalRequest {
+            model: self.model.clone(),
+            imitation: self.imitation.clone(),
+            methods: self.methods.clone(),
+            max_tries: self.max_tries,
+            seed: self.seed,
+            per_type: self.per_type,
+            base_support: !self.no_base_support,
+            base_motion: self.base_motion.map(super::BaseMotionArg::motion),
+            ..EvalRequest::new(&self.world, self.split.split(), &self.out)
         }
-    )
-}
-
-/// Evaluates `args.methods` and writes the report under `args.out`.
-pub fn evaluate_and_report(args: &EvalArgs) -> Result<EvalReport> {
-    let method_args = args.methods.clone().unwrap_or_else(|| {
-        use MethodArg::*;
-        match args.imitation {
-            Some(_) => vec![Mpao, NoNn, Random, IkInit, Il, IlLoose],
-            None => vec![Mpao, NoNn, Random, IkInit],
-        }
-    });
-    let method_list: Vec<String> = method_args.iter().map(|m| m.name()).collect();
-    let method_list = method_list.join(",");
-    let methods: Vec<Method> = method_args.iter().map(|m| m.method()).collect();
-    let imitator = match (
-        &args.imitation,
-        methods.iter().any(|m| {
-            matches!(
-                m,
-                Method::ImitationLearning | Method::ImitationLearningLoose
-            )
-        }),
-    ) {
-        (Some(dir), true) => Some(mpao_rank::imitation_train::Imitator::load(dir)?),
-        (None, true) => bail!(
-            "methods il and il-loose need --imitation MODEL (from mpao train --kind imitation)"
-        ),
-        _ => None,
-    };
-    if args.max_tries == 0 {
-        bail!("--max-tries must be at least 1");
     }
-    let split = args.split.split();
-    let world = load_world(&args.world)
-        .with_context(|| format!("loading the world in {}", args.world.display()))?;
-    let needs_model = methods
-        .iter()
-        .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly | Method::NoNetwork));
-    let needs_ranker = methods
-        .iter()
-        .any(|m| matches!(m, Method::Mpao | Method::MpaoImageOnly));
-    // Without --model, methods that rank use the shipped model of the base motion asked for;
-    // the others rank nothing and take Θ from the world.
-    let model_dir = match (&args.model, needs_model) {
-        (Some(dir), _) => Some(ModelDir::at(dir)),
-        (None, true) => Some(ModelDir::shipped_for(
-            args.base_motion
-                .map(super::BaseMotionArg::motion)
-                .unwrap_or_default(),
-        )),
-        (None, false) => None,
-    };
-    let ranker = match (&model_dir, needs_ranker) {
-        (Some(dir), true) => Some(Ranker::open(dir)?),
-        _ => None,
-    };
-    let robot = args.robot.load()?;
-    let theta = match &model_dir {
-        Some(dir) if dir.has("model.json") || dir.has(mpao_rank::store::THETA_FILE) => {
-            super::model_theta(Some(&args.world), dir, &robot)?
+}
+
+/// Evaluates `request` for the robot `robot` names, with progress bars on stderr.
+pub fn evaluate_and_report(
+    request: &EvalRequest,
+    robot: &crate::robot_arg::RobotDirArg,
+) -> Result<EvalReport> {
+    let robot = robot.load()?;
+    let pb = bar(0, "evaluating");
+    let events = |event: EvalEvent<'_>| match event {
+        EvalEvent::Note(note) => pb.suspend(|| eprintln!("{note}")),
+        EvalEvent::ThetaObject => {
+            pb.set_message("theta select: training objects");
+            pb.set_length(mpao_search::search::THETA_SELECTION.sample_objects as u64);
+            pb.inc(1);
         }
-        _ => super::world_theta(&robot, &world, &args.world)?,
+        EvalEvent::Start { objects } => {
+            pb.set_message("evaluating");
+            pb.set_position(0);
+            pb.set_length(objects as u64);
+        }
+        EvalEvent::Evaluated { .. } => pb.inc(1),
     };
-    let prior: Option<Vec<f64>> = match (&model_dir, methods.contains(&Method::NoNetwork)) {
-        (Some(dir), true) => Some(dir.prior()?),
-        _ => None,
-    };
-    let base_motion = super::model_base_motion(args.base_motion, model_dir.as_ref())?;
-    let whole_body = robot.whole_body(base_motion)?;
-    let n = match args.per_type {
-        Some(k) => mpao_eval::sample_per_type(&world, split, k).len(),
-        None => mpao_rank::data::objects_of(&world, split).len(),
-    };
-    let pb = bar(n as u64, "evaluating");
-    let start = Instant::now();
-    let inputs = EvalInputs {
-        robot: &robot,
-        whole_body: whole_body.as_ref(),
-        theta: &theta,
-        ranker: ranker.as_ref(),
-        prior: prior.as_deref(),
-        imitator: imitator.as_ref(),
-    };
-    // Every method decodes with the SeqIK the model's labels were made with.
-    let substeps = match &model_dir {
-        Some(dir) => dir.substeps()?,
-        None => mpao_decode::DEFAULT_SUBSTEPS,
-    };
-    let settings = EvalSettings {
-        max_tries: args.max_tries,
-        seed: args.seed,
-        methods: methods.clone(),
-        substeps,
-        base_support: !args.no_base_support,
-        per_type: args.per_type,
-    };
-    let (results, full) = evaluate_split(&world, split, &inputs, &settings, &|| pb.inc(1));
+    let report = run_eval(request, &robot, &events, &AtomicBool::new(false));
     pb.finish_and_clear();
-    let seconds = start.elapsed().as_secs_f64();
-    let curves = curves(&results, &methods, args.max_tries);
-    let command = eval_command(args, split, &method_list, base_motion);
-    let md = mpao_eval::report::write_fig6(
-        &args.out,
-        &mpao_eval::report::EvalRecord {
-            command: &command,
-            seconds,
-            seqik_substeps: substeps,
-            base_motion,
-            base_support: settings.base_support,
-            curves: &curves,
-            results: &results,
-            full_search: &full,
-        },
-    )
-    .with_context(|| format!("writing the report into {}", args.out.display()))?;
-    Ok(EvalReport {
-        curves,
-        markdown: md,
-        queries: results.len(),
-        results,
-        full,
-        command,
-        seconds,
-    })
+    Ok(report?)
 }
 
 /// Runs `mpao eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
-    let report = evaluate_and_report(&args)?;
+    let report = evaluate_and_report(&args.request(), &args.robot)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report.curves)?);
     } else {
         print!("{}", report.markdown);
         eprintln!(
             "{} queries in {:.1} s; report in {}",
-            report.queries,
+            report.results.len(),
             report.seconds,
             args.out.display()
         );
