@@ -24,7 +24,7 @@ from mpao.types import (
 
 __all__ = [
     "Error", "RobotError", "WorldError", "ModelError", "QueryError", "Robot", "TaskPath", "World",
-    "Model", "seqik", "check", "search", "label", "train", "run_cli",
+    "Model", "seqik", "check", "search", "label", "train", "eval", "run_cli",
 ]
 
 class Error(Exception):
