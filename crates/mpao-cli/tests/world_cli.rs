@@ -526,7 +526,28 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
         "--out",
         imported.to_str().unwrap(),
     ]);
+    // The small preset's lid (seed 4, s000_o008) opens 6° past where it meets its tank: the
+    // import refuses it, naming both, unless asked to cut the range back.
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("s000_o008 (toilet_lid): its part meets static element")
+            && stderr.contains("--cap-ranges"),
+        "{stderr}"
+    );
+    let o = mpao(&[
+        "world",
+        "import",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--objects",
+        objects.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+        "--cap-ranges",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("capped the range of s000_o008"));
     let scan = mpao_world::io::load_world(&imported).unwrap();
     assert_eq!(scan.scenes[0].objects.len(), scene.objects.len());
     // A candidate that opens a drawer in the generated scene opens it in the scan too.

@@ -124,7 +124,8 @@ pub fn pieces() -> Vec<ArticulatedObject> {
 }
 
 /// `objects` as a world of test scenes, one per object, each on a floor in front of its own
-/// carcass (the box behind its face, 5 cm wider and 3 cm taller on every side).
+/// carcass (the box behind its part, at least 2 cm behind its face, 5 cm wider and 3 cm taller on
+/// every side).
 pub fn world_of(objects: Vec<ArticulatedObject>) -> World {
     let scenes = objects
         .into_iter()
@@ -145,7 +146,11 @@ pub fn world_of(objects: Vec<ArticulatedObject>) -> World {
                     StaticElement::aligned_box(
                         "carcass",
                         ElementKind::Carcass,
-                        [c.x + 0.02, c.y - w - 0.05, c.z - h - 0.03],
+                        [
+                            c.x + o.part.depth().max(0.02),
+                            c.y - w - 0.05,
+                            c.z - h - 0.03,
+                        ],
                         [2.0, c.y + w + 0.05, c.z + h + 0.03],
                     ),
                 ],

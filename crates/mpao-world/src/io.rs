@@ -190,7 +190,8 @@ fn read(path: &Path) -> Result<String, WorldError> {
     std::fs::read_to_string(path).map_err(|e| WorldError::io(path, e))
 }
 
-/// Loads and validates a world saved by [`save_world`] (or written by hand in the same format).
+/// Loads and validates a world saved by [`save_world`] (or written by hand in the same format),
+/// refusing one whose parts sweep into their scene ([`crate::sweep::check_world`]).
 pub fn load_world(dir: &Path) -> Result<World, WorldError> {
     let index_path = dir.join("world.json");
     let text = read(&index_path)?;
@@ -215,6 +216,7 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
     }
     check_units(&index.units, &index_path)?;
     let mut scenes = Vec::with_capacity(index.scenes.len());
+    let mut paths = Vec::with_capacity(index.scenes.len());
     for (i, entry) in index.scenes.iter().enumerate() {
         check_id(&entry.id)
             .map_err(|r| WorldError::invalid(&index_path, format!("scenes[{i}].id"), r))?;
@@ -245,6 +247,7 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
             ));
         }
         scenes.push(scene);
+        paths.push(path);
     }
     let mut seen = std::collections::HashSet::new();
     for scene in &scenes {
@@ -258,11 +261,13 @@ pub fn load_world(dir: &Path) -> Result<World, WorldError> {
             }
         }
     }
-    Ok(World {
+    let world = World {
         preset: index.preset,
         seed: index.seed,
         scenes,
-    })
+    };
+    crate::sweep::check_world(&world, &paths)?;
+    Ok(world)
 }
 
 /// The manifest's path when it lies under `dir/scenes/`, the part of the world its hash covers.

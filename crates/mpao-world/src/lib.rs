@@ -31,6 +31,7 @@ pub mod mesh_stl;
 pub mod object;
 pub mod scene;
 pub mod stats;
+pub mod sweep;
 pub mod validate;
 pub mod voxels;
 

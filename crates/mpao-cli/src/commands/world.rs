@@ -45,6 +45,10 @@ pub struct ImportArgs {
     /// The mesh is y-up (glTF, HM3D): rotate it to z-up.
     #[arg(long)]
     y_up: bool,
+    /// Where a part's sweep meets the scan, cut its range back to where it is clear (said on
+    /// stderr) instead of refusing the import.
+    #[arg(long)]
+    cap_ranges: bool,
 }
 
 /// Arguments of `mpao world generate`.
@@ -152,7 +156,7 @@ pub fn run(command: WorldCommand) -> Result<()> {
                 voxel: a.voxel,
                 y_up: a.y_up,
             };
-            let scene = mpao_world::import::scene_from_scan(
+            let mut scene = mpao_world::import::scene_from_scan(
                 &a.scene_id,
                 split,
                 &triangles,
@@ -160,6 +164,24 @@ pub fn run(command: WorldCommand) -> Result<()> {
                 settings,
                 &a.mesh,
             )?;
+            if a.cap_ranges {
+                for c in mpao_world::sweep::cap_ranges(&mut scene, &a.objects)? {
+                    eprintln!(
+                        "capped the range of {} from {:.3} to {:.3}: beyond, its part meets {:?}",
+                        c.object, c.from, c.to, c.obstacle
+                    );
+                }
+            } else {
+                mpao_world::sweep::check_world(
+                    &mpao_world::World {
+                        preset: "import".into(),
+                        seed: 0,
+                        scenes: vec![scene.clone()],
+                    },
+                    std::slice::from_ref(&a.objects),
+                )
+                .context("the import is refused (--cap-ranges cuts such ranges back instead)")?;
+            }
             let world = mpao_world::World {
                 preset: "import".into(),
                 seed: 0,
