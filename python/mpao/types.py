@@ -127,6 +127,7 @@ class PlanResult(PlanCore):
     max_translation_deviation_m: Optional[float]
     max_rotation_deviation_rad: Optional[float]
     detection: Optional[dict[str, Any]]
+    finger_opening_m: Optional[float]  # the widest free opening at the first state, up to the stroke
     scores: F64  # (40, 11, 16)
     view_images: ViewImages
 

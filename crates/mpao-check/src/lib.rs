@@ -8,6 +8,7 @@
 //! - [`base`]: the mobile base (a box from the floor to the mount height) and candidate poses;
 //! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions;
 //! - [`hand_fit`]: whether the hand's fingers can close around a handle at all;
+//! - [`finger_opening`]: how wide the hand can open at a plan's first state;
 //! - [`report`]: failures as the JSON the front ends print;
 //! - [`robot`]: a robot as every stage uses it (chain, spheres, grasp links, base, mount
 //!   heights), the built-in Panda or a robot directory;
@@ -16,6 +17,7 @@
 pub mod base;
 mod error;
 pub mod feasibility;
+pub mod finger_opening;
 pub mod hand_fit;
 pub mod moving_base;
 pub mod moving_part;

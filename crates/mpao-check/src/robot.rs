@@ -82,6 +82,10 @@ pub struct RobotFile {
     /// What the import decided that a user should know (links off the chain, joints held still).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// How far apart the fingers open (m), when known: plans then record how wide the hand can
+    /// open as it arrives (`finger_opening_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub finger_stroke_m: Option<f64>,
 }
 
 /// What identifies a robot in manifests, Θ files and model files.
@@ -218,6 +222,9 @@ impl Robot {
             skipped_pairs: skipped,
             fit: None,
             notes: Vec::new(),
+            // The built-in Panda's stroke comes from `Robot::finger_stroke_m`, so that its
+            // file, and the hash every dataset records, stay as they were.
+            finger_stroke_m: None,
         };
         let hash = robot_hash(panda::URDF, &file);
         Ok(Self {
@@ -299,6 +306,16 @@ impl Robot {
     /// The hash over both files that identifies this robot.
     pub fn hash(&self) -> &str {
         &self.hash
+    }
+
+    /// How far apart the hand's fingers open (m): the Panda's 8 cm for the built-in robot, a robot
+    /// directory's `finger_stroke_m` otherwise (`None` when it does not say).
+    pub fn finger_stroke_m(&self) -> Option<f64> {
+        if self.builtin {
+            Some(crate::finger_opening::PANDA_FINGER_STROKE_M)
+        } else {
+            self.file.finger_stroke_m
+        }
     }
 
     /// Whether this is the built-in Panda (whose data record no robot, as before robots were
@@ -395,6 +412,12 @@ fn check_file(file: &RobotFile, path: &Path) -> Result<(), RobotFileError> {
         return Err(bad(
             "reach_m",
             format!("{}: expected a length in [0, 10] m", file.reach_m),
+        ));
+    }
+    if let Some(stroke) = file.finger_stroke_m.filter(|s| !(*s > 0.0 && *s <= 0.5)) {
+        return Err(bad(
+            "finger_stroke_m",
+            format!("{stroke}: expected a length in (0, 0.5] m"),
         ));
     }
     let names: Vec<&str> = file.spheres.iter().map(|l| l.link.as_str()).collect();

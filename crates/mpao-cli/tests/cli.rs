@@ -391,6 +391,9 @@ fn plan_without_a_model_ranks_with_the_shipped_one_on_a_fresh_paper_world() {
     assert_eq!(plan["object"], "s082_o020");
     assert_eq!(plan["full_check_feasible"], true, "{plan}");
     assert!(plan["tries"].as_u64().unwrap() >= 1);
+    // The Panda's fingers open between their modelled closed width (1.8 cm) and the stroke.
+    let opening = plan["finger_opening_m"].as_f64().unwrap();
+    assert!((0.018..=0.08).contains(&opening), "{plan}");
     // Deviations carry their units; the old names answer the same for one release.
     let deviation = plan["max_translation_deviation_m"].as_f64().unwrap();
     assert!((0.0..=0.01).contains(&deviation), "{plan}");

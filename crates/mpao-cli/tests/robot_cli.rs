@@ -120,6 +120,8 @@ fn baxter_s_arm_labels_trains_and_plans_on_the_small_world() {
     .unwrap();
     assert_eq!(plan["found"], true);
     assert_eq!(plan["full_check_feasible"], true);
+    // robot.json states no finger stroke, so the plan records no opening.
+    assert!(plan["finger_opening_m"].is_null(), "{plan}");
     assert!(plan["trajectory"]
         .as_array()
         .unwrap()

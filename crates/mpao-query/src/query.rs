@@ -132,6 +132,10 @@ pub struct PlanOutput {
     pub max_rotation_deviation: Option<f64>,
     /// What the detector found, when the plan was made from a detection (`--detect`).
     pub detection: Option<DetectionSummary>,
+    /// How wide the fingers can open at the plan's first state, free of the full scene (m,
+    /// between their inner surfaces; at most the hand's stroke, `None` for a hand of unknown
+    /// stroke): the plans hold the fingers closed on the bar, a hand arriving open needs this.
+    pub finger_opening_m: Option<f64>,
 }
 
 /// The detection a query planned from, against the world's annotation.
@@ -274,17 +278,34 @@ fn query_view(
         max_translation_deviation: None,
         max_rotation_deviation: None,
         detection,
+        finger_opening_m: None,
     };
     if let Some(c) = &decoded.candidate {
+        let target = TargetScene::new(scene, index);
         let verdict = judge(
             &robot.chain,
             decoded.whole_body.as_ref(),
             &robot.spheres,
-            &TargetScene::new(scene, index),
+            &target,
             c,
             &decoded.flat_trajectory,
             PlanTolerances::default(),
         );
+        output.finger_opening_m = robot.finger_stroke_m().map(|stroke| {
+            // A whole-body state starts with the base's offsets, zero at the first state.
+            let skip = decoded
+                .whole_body
+                .as_ref()
+                .map_or(0, |w| w.dof() - robot.chain.dof());
+            mpao_check::finger_opening::widest_free_opening(
+                &robot.chain,
+                &robot.spheres,
+                &target.collider,
+                c,
+                &decoded.flat_trajectory[skip..skip + robot.chain.dof()],
+                stroke,
+            )
+        });
         output.full_check_feasible = Some(verdict.failure.is_none());
         output.full_check_failure = verdict
             .failure

@@ -223,6 +223,7 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         skipped_pairs: skipped,
         fit: Some(fit),
         notes: notes.notes,
+        finger_stroke_m: None,
     };
     Robot::from_parts(
         file,
