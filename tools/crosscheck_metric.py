@@ -77,7 +77,7 @@ class TaskPath:
 
     def __init__(self, spec, base_from_world):
         r_bw, t_bw = base_from_world
-        self.kind = spec["type"]
+        self.kind = spec["kind"]
         self.p0 = r_bw @ np.array(spec["start"]["translation"]) + t_bw
         self.r0 = r_bw @ np.array(spec["start"]["rotation"])
         if self.kind == "line":

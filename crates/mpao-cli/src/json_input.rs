@@ -1,7 +1,7 @@
 //! Reading JSON input with errors that name the line and the field.
 
 use anyhow::{anyhow, bail, Result};
-use mpao_robot::pose::{pose_from_parts, Pose};
+use mpao_robot::pose::Pose;
 use serde_json::{Map, Value};
 
 /// A JSON object from one input line (or document), with its location for error messages.
@@ -124,14 +124,15 @@ impl<'a> JsonObject<'a> {
 
     /// A pose from `translation` (m) and `rotation` fields of this object.
     pub fn pose(&self) -> Result<Pose> {
-        let t = self.vector3("translation")?;
-        if t.iter().any(|v| v.abs() > 100.0) {
-            return Err(self.error(
-                "translation",
-                format!("{t:?} is over 100 m from the base: translations are in metres"),
-            ));
-        }
-        Ok(pose_from_parts(t, self.rotation("rotation")?))
+        Ok(self.pose_spec()?.to_pose(&self.location)?)
+    }
+
+    /// This object as a pose's written form (`translation`, `rotation`), its rotation checked.
+    pub fn pose_spec(&self) -> Result<mpao_decode::PoseSpec> {
+        Ok(mpao_decode::PoseSpec {
+            translation: self.vector3("translation")?,
+            rotation: self.rotation("rotation")?,
+        })
     }
 
     /// A nested object field.

@@ -7,12 +7,14 @@
 //! - [`densify`]: interpolation to ≤ 0.01 rad joint steps;
 //! - [`task_path`]: the continuous end-effector path (line or arc) a part imposes;
 //! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions;
+//! - [`path_spec`]: the one JSON form of poses and task paths that files and requests carry;
 //! - [`problem`]: one SeqIK problem decoded and checked (no collisions);
 //! - [`whole_body`]: SeqIK over the base's planar motion and the arm together.
 
 pub mod builtin;
 pub mod densify;
 pub mod ik;
+pub mod path_spec;
 pub mod plan_check;
 pub mod problem;
 pub mod seqik;
@@ -20,6 +22,7 @@ pub mod task_path;
 pub mod whole_body;
 
 pub use ik::{IkFailure, IkParams, IkReport, IkSolver};
+pub use path_spec::{PathSpec, PoseSpec, SpecError};
 pub use plan_check::{
     CheckMode, NoCollisions, PlanChecker, PlanEvaluation, PlanFailure, PlanTolerances,
     StateValidator, StateViolation,

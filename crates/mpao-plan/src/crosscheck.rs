@@ -13,9 +13,10 @@ use std::time::{Duration, Instant};
 use mpao_decode::builtin::{grasp_rotation, panda_door, panda_drawer, PANDA_REACH_FORWARD};
 use mpao_decode::{
     seqik, CheckMode, IkParams, IkSolver, NoCollisions, PlanChecker, PlanTolerances, SeqIkParams,
-    TaskPath,
+    SpecError, TaskPath,
 };
-use mpao_robot::pose::{pose_from_parts, rotation_rows, Pose};
+pub use mpao_decode::{PathSpec, PoseSpec};
+use mpao_robot::pose::Pose;
 use mpao_robot::{KinematicsData, SerialChain};
 use nalgebra::{Rotation3, Translation3, Unit, Vector3};
 use rand::SeedableRng;
@@ -25,159 +26,9 @@ use crate::constrained::{constrained_rrt_connect, ConstrainedSettings, TaskManif
 
 /// `format` field of a problem file.
 pub const FORMAT: &str = "mpao-crosscheck-problems";
-/// `version` field of a problem file.
-pub const VERSION: u32 = 1;
-
-/// A pose as written in the file: translation (m) and row-major rotation matrix.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PoseSpec {
-    /// Translation (m).
-    pub translation: [f64; 3],
-    /// Rotation matrix, row-major.
-    pub rotation: [[f64; 3]; 3],
-}
-
-impl PoseSpec {
-    /// The file form of `pose`.
-    pub fn from_pose(pose: &Pose) -> Self {
-        let t = pose.translation.vector;
-        Self {
-            translation: [t.x, t.y, t.z],
-            rotation: rotation_rows(pose),
-        }
-    }
-
-    /// The pose, after checking that it is finite and its rotation orthonormal (1e-6).
-    pub fn to_pose(&self, field: &str) -> Result<Pose, CrosscheckError> {
-        let finite = self.translation.iter().all(|v| v.is_finite())
-            && self.rotation.iter().flatten().all(|v| v.is_finite());
-        if !finite {
-            return Err(CrosscheckError::field(field, "non-finite value"));
-        }
-        let pose = pose_from_parts(self.translation, self.rotation);
-        let m = pose.rotation.matrix();
-        let off = (m.transpose() * m - nalgebra::Matrix3::identity()).amax();
-        if off > 1e-6 || m.determinant() < 0.0 {
-            return Err(CrosscheckError::field(
-                field,
-                format!("rotation is not a rotation matrix (‖RᵀR − I‖∞ = {off:.2e})"),
-            ));
-        }
-        Ok(pose)
-    }
-}
-
-/// The task path as written in the file (in the world frame).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
-#[serde(deny_unknown_fields)]
-pub enum PathSpec {
-    /// Prismatic part: `pose(s) = translate(direction · s) · start`, `s ∈ [0, length]`.
-    Line {
-        /// Grasp pose at `s = 0`.
-        start: PoseSpec,
-        /// Unit direction of travel.
-        direction: [f64; 3],
-        /// Travel at full range (m).
-        length: f64,
-    },
-    /// Hinged part: `pose(s) = rotate(axis, s) about axis_point · start`, `s ∈ [0, angle]`.
-    Arc {
-        /// Grasp pose at `s = 0`; its distance from the axis is the radius.
-        start: PoseSpec,
-        /// A point on the hinge axis.
-        axis_point: [f64; 3],
-        /// Unit axis direction; positive `s` turns right-handed about it.
-        axis_direction: [f64; 3],
-        /// Opening angle at full range (rad).
-        angle: f64,
-    },
-}
-
-fn unit(v: &[f64; 3], field: &str) -> Result<Unit<Vector3<f64>>, CrosscheckError> {
-    let v = Vector3::from(*v);
-    if !v.iter().all(|x| x.is_finite()) || (v.norm() - 1.0).abs() > 1e-6 {
-        return Err(CrosscheckError::field(field, "not a unit vector"));
-    }
-    Ok(Unit::new_normalize(v))
-}
-
-impl PathSpec {
-    /// The file form of `path`.
-    pub fn from_task_path(path: &TaskPath) -> Self {
-        match path {
-            TaskPath::Line {
-                start,
-                direction,
-                length,
-            } => Self::Line {
-                start: PoseSpec::from_pose(start),
-                direction: [direction.x, direction.y, direction.z],
-                length: *length,
-            },
-            TaskPath::Arc {
-                start,
-                axis_point,
-                axis_direction,
-                angle,
-            } => Self::Arc {
-                start: PoseSpec::from_pose(start),
-                axis_point: [axis_point.x, axis_point.y, axis_point.z],
-                axis_direction: [axis_direction.x, axis_direction.y, axis_direction.z],
-                angle: *angle,
-            },
-        }
-    }
-
-    /// The task path, validated (`field` names it in errors).
-    pub fn to_task_path(&self, field: &str) -> Result<TaskPath, CrosscheckError> {
-        match self {
-            Self::Line {
-                start,
-                direction,
-                length,
-            } => {
-                if !(length.is_finite() && *length > 0.0) {
-                    return Err(CrosscheckError::field(
-                        &format!("{field}.length"),
-                        "must be positive",
-                    ));
-                }
-                Ok(TaskPath::Line {
-                    start: start.to_pose(&format!("{field}.start"))?,
-                    direction: unit(direction, &format!("{field}.direction"))?,
-                    length: *length,
-                })
-            }
-            Self::Arc {
-                start,
-                axis_point,
-                axis_direction,
-                angle,
-            } => {
-                if !(angle.is_finite() && *angle > 0.0) {
-                    return Err(CrosscheckError::field(
-                        &format!("{field}.angle"),
-                        "must be positive",
-                    ));
-                }
-                if !axis_point.iter().all(|v| v.is_finite()) {
-                    return Err(CrosscheckError::field(
-                        &format!("{field}.axis_point"),
-                        "non-finite value",
-                    ));
-                }
-                Ok(TaskPath::Arc {
-                    start: start.to_pose(&format!("{field}.start"))?,
-                    axis_point: Vector3::from(*axis_point),
-                    axis_direction: unit(axis_direction, &format!("{field}.axis_direction"))?,
-                    angle: *angle,
-                })
-            }
-        }
-    }
-}
+/// `version` field of a problem file (2: paths tagged `"kind"`, as every mpao file tags them;
+/// version 1 tagged them `"type"`).
+pub const VERSION: u32 = 2;
 
 /// One free-space problem.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -259,6 +110,15 @@ impl fmt::Display for CrosscheckError {
 
 impl std::error::Error for CrosscheckError {}
 
+impl From<SpecError> for CrosscheckError {
+    fn from(e: SpecError) -> Self {
+        Self::Field {
+            field: e.field,
+            message: e.message,
+        }
+    }
+}
+
 /// A problem checked and put in the chain's base frame.
 #[derive(Clone, Debug)]
 pub struct PreparedProblem {
@@ -284,7 +144,14 @@ impl CrosscheckProblems {
         if self.version != VERSION {
             return Err(CrosscheckError::field(
                 "version",
-                format!("expected {VERSION}, got {}", self.version),
+                if self.version == 1 {
+                    "1: version 1 files tag their paths \"type\"; re-export the problems with \
+                     `mpao baseline crosscheck --export`, or rename each path's \"type\" to \"kind\" \
+                     and set version 2"
+                        .to_string()
+                } else {
+                    format!("expected {VERSION}, got {}", self.version)
+                },
             ));
         }
         self.problems

@@ -18,10 +18,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_check::report::{plan_failure_json, seqik_failure_json};
 use mpao_decode::{
-    PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem, TaskPath,
+    PathSpec, PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem,
 };
 use mpao_robot::SerialChain;
-use nalgebra::{Unit, Vector3};
 use serde::Serialize;
 
 use crate::json_input::JsonObject;
@@ -159,48 +158,29 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
     ])?;
     let theta0 = doc.numbers("theta0", Some(chain.dof()))?;
     let path_obj = doc.object("path")?;
-    let kind = path_obj.string("kind")?;
-    let start = path_obj
-        .object("start")?
-        .only(&["translation", "rotation"])?
-        .pose()?;
-    let unit = |field: &str| -> Result<Unit<Vector3<f64>>> {
-        let v = Vector3::from(path_obj.vector3(field)?);
-        if v.norm() < 1e-9 {
-            return Err(path_obj.error(field, "must be a non-zero vector"));
-        }
-        Ok(Unit::new_normalize(v))
-    };
-    let path = match kind {
+    let spec = match path_obj.string("kind")? {
         "line" => {
             path_obj.only(&["kind", "start", "direction", "length"])?;
-            let length = path_obj.number("length")?;
-            if length <= 0.0 {
-                return Err(path_obj.error("length", format!("{length} must be positive (metres)")));
-            }
-            TaskPath::Line {
-                start,
-                direction: unit("direction")?,
-                length,
+            PathSpec::Line {
+                start: path_obj.object("start")?.pose_spec()?,
+                direction: path_obj.vector3("direction")?,
+                length: path_obj.number("length")?,
             }
         }
         "arc" => {
             path_obj.only(&["kind", "start", "axis_point", "axis_direction", "angle"])?;
-            let angle = path_obj.number("angle")?;
-            if angle <= 0.0 || angle > std::f64::consts::TAU {
-                return Err(path_obj.error("angle", format!("{angle} must be in (0, 2π] radians")));
-            }
-            TaskPath::Arc {
-                start,
-                axis_point: Vector3::from(path_obj.vector3("axis_point")?),
-                axis_direction: unit("axis_direction")?,
-                angle,
+            PathSpec::Arc {
+                start: path_obj.object("start")?.pose_spec()?,
+                axis_point: path_obj.vector3("axis_point")?,
+                axis_direction: path_obj.vector3("axis_direction")?,
+                angle: path_obj.number("angle")?,
             }
         }
         other => {
             return Err(path_obj.error("kind", format!("{other:?} is not \"line\" or \"arc\"")))
         }
     };
+    let path = spec.to_task_path("problem.path")?;
     let waypoints = match doc.get("waypoints") {
         Some(list) => {
             let items = list
