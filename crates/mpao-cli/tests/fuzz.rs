@@ -139,7 +139,7 @@ proptest! {
 
     #[test]
     fn glb_scans(e in edits()) {
-        let _ = mpao_world::import::read_glb(&mutate(&corpus("deep.glb"), &e), Path::new("fuzz.glb"));
+        let _ = mpao_world::mesh_glb::read_glb(&mutate(&corpus("deep.glb"), &e), Path::new("fuzz.glb"));
     }
 
     #[test]

@@ -14,7 +14,9 @@
 //! - [`generate`]: procedural kitchens and bathrooms, presets `paper` (Table I exactly) and `small`;
 //! - [`stats`]: Table I of a world;
 //! - [`id`]: the ids that become file names, checked where read and written;
-//! - [`import`]: real scans (OBJ/PLY meshes) with lifted objects as scenes.
+//! - [`import`]: real scans with lifted objects as scenes;
+//! - [`mesh_file`]: a mesh file of any format read (GLB, OBJ, PLY, STL: [`mesh_glb`],
+//!   [`mesh_obj`], [`mesh_ply`], [`mesh_stl`], sharing [`mesh`]'s limits).
 
 pub mod articulation;
 pub mod category;
@@ -25,6 +27,9 @@ pub mod generate;
 pub mod id;
 pub mod import;
 pub mod io;
+pub mod mesh;
+pub mod mesh_file;
+pub mod mesh_glb;
 pub mod mesh_obj;
 pub mod mesh_ply;
 pub mod mesh_stl;

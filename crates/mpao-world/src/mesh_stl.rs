@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::import::MAX_TRIANGLES;
+use crate::mesh::MAX_TRIANGLES;
 use crate::WorldError;
 
 /// The triangles of an STL file's bytes, in the file's units: binary when its length is the one

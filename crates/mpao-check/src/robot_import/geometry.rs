@@ -87,10 +87,10 @@ pub fn link_geometry(
                 return Err(bad(format!("collision {k}: the mesh has no triangles")));
             }
             total += shape.len();
-            if total > mpao_world::import::MAX_TRIANGLES {
+            if total > mpao_world::mesh::MAX_TRIANGLES {
                 return Err(bad(format!(
                     "the robot's collision meshes have more than {} triangles",
-                    mpao_world::import::MAX_TRIANGLES
+                    mpao_world::mesh::MAX_TRIANGLES
                 )));
             }
             for t in shape {
@@ -263,7 +263,7 @@ fn read_scaled(
             ),
         });
     }
-    let triangles = mpao_world::import::read_mesh(path).map_err(|source| ImportError::Mesh {
+    let triangles = mpao_world::mesh_file::read_mesh(path).map_err(|source| ImportError::Mesh {
         link: link.to_string(),
         source: Box::new(source),
     })?;

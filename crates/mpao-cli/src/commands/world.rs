@@ -151,7 +151,7 @@ pub fn run(command: WorldCommand) -> Result<()> {
                 .with_context(|| {
                     format!("{}: not a list of articulated objects", a.objects.display())
                 })?;
-            let triangles = mpao_world::import::read_mesh(&a.mesh)?;
+            let triangles = mpao_world::mesh_file::read_mesh(&a.mesh)?;
             let settings = mpao_world::import::ImportSettings {
                 voxel: a.voxel,
                 y_up: a.y_up,
