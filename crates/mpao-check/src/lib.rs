@@ -7,6 +7,7 @@
 //! - [`moving_part`]: the articulated part placed at an articulation value;
 //! - [`base`]: the mobile base (a box from the floor to the mount height) and candidate poses;
 //! - [`feasibility`]: SeqIK from a candidate θ0, densify, deviation, goal, collisions;
+//! - [`collision_validator`]: the per-state collision hook those checks run (self, base, scene, part);
 //! - [`hand_fit`]: whether the hand's fingers can close around a handle at all;
 //! - [`finger_opening`]: how wide the hand can open at a plan's first state;
 //! - [`report`]: failures as the JSON the front ends print;
@@ -15,6 +16,7 @@
 //! - [`robot_import`]: a robot directory made from a URDF's own collision geometry.
 
 pub mod base;
+pub mod collision_validator;
 mod error;
 pub mod feasibility;
 pub mod finger_opening;

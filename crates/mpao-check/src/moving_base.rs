@@ -11,7 +11,7 @@ use mpao_robot::{KinematicsData, SerialChain};
 use mpao_world::OrientedBox;
 
 use crate::base::{upright_boxes_overlap, BaseBox, Candidate};
-use crate::feasibility::CollisionValidator;
+use crate::collision_validator::CollisionValidator;
 
 /// Checks whole-body states with an arm's [`CollisionValidator`].
 pub struct MovingBaseValidator<'v, 'a> {

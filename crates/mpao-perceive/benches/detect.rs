@@ -5,8 +5,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mpao_perceive::learned::net::DetectNetConfig;
+use mpao_perceive::learned::options::DetectOptions;
 use mpao_perceive::learned::store::{save_detector, DetectorInfo, FORMAT};
-use mpao_perceive::learned::train::DetectOptions;
 use mpao_perceive::learned::LearnedDetector;
 use mpao_perceive::{geometric, Frame};
 use mpao_render::rgbd::RenderScene;

@@ -270,7 +270,7 @@ fn train(a: &DetectTrainArgs) -> Result<()> {
         .with_context(|| format!("hashing the world in {}", a.world.display()))?;
     let training = mpao_perceive::learned::train::DetectTraining {
         config: mpao_perceive::learned::net::DetectNetConfig::default(),
-        options: mpao_perceive::learned::train::DetectOptions {
+        options: mpao_perceive::learned::options::DetectOptions {
             epochs: a.epochs,
             batch_size: a.batch_size,
             learning_rate: a.learning_rate,

@@ -6,6 +6,7 @@
 //! - [`net`]: the network and the kinds it tells apart;
 //! - [`input`]: its input (RGB-D and a target channel) and training targets;
 //! - [`output`]: its output map read back;
+//! - [`options`]: how the detector trains and each epoch's figures;
 //! - [`train`]: training on a world's views, checkpoints and resume;
 //! - [`store`]: the detector directory's files;
 //! - [`detect`]: a loaded detector on one frame.
@@ -13,6 +14,7 @@
 pub mod detect;
 pub mod input;
 pub mod net;
+pub mod options;
 pub mod output;
 pub mod store;
 pub mod train;

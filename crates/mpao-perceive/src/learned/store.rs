@@ -9,7 +9,7 @@ use burn::tensor::{DType, Device};
 use serde::{Deserialize, Serialize};
 
 use super::net::{DetectNet, DetectNetConfig};
-use super::train::{DetectEpoch, DetectOptions};
+use super::options::{DetectEpoch, DetectOptions};
 use super::LearnError;
 
 /// `detector.json`'s `format`.
