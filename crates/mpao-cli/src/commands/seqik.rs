@@ -18,7 +18,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_check::report::{plan_failure_json, seqik_failure_json};
 use mpao_decode::{
-    PathSpec, PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem,
+    PathSpec, PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem, TaskPath,
 };
 use mpao_robot::SerialChain;
 use serde::Serialize;
@@ -181,7 +181,21 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
         }
     };
     let path = spec.to_task_path("problem.path")?;
-    let waypoints = match doc.get("waypoints") {
+    let waypoints = waypoints_of(&doc, &path)?;
+    let tolerances = tolerances_of(&doc)?;
+    let substeps = substeps_of(&doc)?;
+    Ok(SeqikProblem {
+        theta0,
+        path,
+        waypoints,
+        tolerances,
+        substeps,
+    })
+}
+
+/// The problem's `waypoints`, or `num_waypoints` (default 10) evenly spaced along `path`.
+fn waypoints_of(doc: &JsonObject<'_>, path: &TaskPath) -> Result<Vec<mpao_robot::Pose>> {
+    Ok(match doc.get("waypoints") {
         Some(list) => {
             let items = list
                 .as_array()
@@ -212,7 +226,11 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             }
             path.waypoints(n as usize)
         }
-    };
+    })
+}
+
+/// The metric's tolerances, the paper's unless `tolerances` overrides some, each bounded.
+fn tolerances_of(doc: &JsonObject<'_>) -> Result<PlanTolerances> {
     let mut tolerances = PlanTolerances::default();
     if let Some(t) = doc.get("tolerances") {
         let t = JsonObject::new(t, "problem.tolerances")?;
@@ -257,7 +275,12 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             }
         }
     }
-    let substeps = match doc.get("substeps") {
+    Ok(tolerances)
+}
+
+/// SeqIK's solves per interval: `substeps`, or the default.
+fn substeps_of(doc: &JsonObject<'_>) -> Result<usize> {
+    Ok(match doc.get("substeps") {
         Some(_) => {
             let n = doc.number("substeps")?;
             let range = mpao_decode::SUBSTEPS_RANGE;
@@ -267,12 +290,5 @@ pub fn parse_problem(value: &serde_json::Value, chain: &SerialChain) -> Result<S
             n as usize
         }
         None => SeqIkParams::default().substeps,
-    };
-    Ok(SeqikProblem {
-        theta0,
-        path,
-        waypoints,
-        tolerances,
-        substeps,
     })
 }

@@ -1,4 +1,4 @@
-//! `mpao world generate|stats|show`: ArtObjSim worlds on disk.
+//! `mpao world generate|stats|show|import`: ArtObjSim worlds on disk.
 
 use std::path::PathBuf;
 
@@ -101,131 +101,140 @@ pub struct ShowArgs {
 /// Runs a `mpao world` subcommand.
 pub fn run(command: WorldCommand) -> Result<()> {
     match command {
-        WorldCommand::Generate(a) => {
-            let Some(preset) = Preset::parse(&a.preset) else {
-                bail!("--preset {:?}: expected `paper` or `small`", a.preset);
-            };
-            let start = std::time::Instant::now();
-            let world = generate_world(preset, a.seed);
-            save_world(&world, &a.out)
-                .with_context(|| format!("writing the world to {}", a.out.display()))?;
-            let stats = world_stats(&world);
+        WorldCommand::Generate(a) => generate(a),
+        WorldCommand::Stats(a) => stats(a),
+        WorldCommand::Import(a) => import(a),
+        WorldCommand::Show(a) => show(a),
+    }
+}
+
+/// `mpao world generate`.
+fn generate(a: GenerateArgs) -> Result<()> {
+    let Some(preset) = Preset::parse(&a.preset) else {
+        bail!("--preset {:?}: expected `paper` or `small`", a.preset);
+    };
+    let start = std::time::Instant::now();
+    let world = generate_world(preset, a.seed);
+    save_world(&world, &a.out)
+        .with_context(|| format!("writing the world to {}", a.out.display()))?;
+    let stats = world_stats(&world);
+    eprintln!(
+        "generated {} scenes with {} objects ({} preset, seed {}) in {:.2} s into {}",
+        stats.total.scenes,
+        stats.total.objects,
+        preset.as_str(),
+        a.seed,
+        start.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `mpao world stats`.
+fn stats(a: StatsArgs) -> Result<()> {
+    let world =
+        load_world(&a.dir).with_context(|| format!("loading the world in {}", a.dir.display()))?;
+    let stats = world_stats(&world);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&stats)?);
+    } else {
+        print!("{}", stats_markdown(&stats));
+    }
+    Ok(())
+}
+
+/// `mpao world import`.
+fn import(a: ImportArgs) -> Result<()> {
+    mpao_world::id::check_id(&a.scene_id).map_err(|r| anyhow::anyhow!("--scene-id: {r}"))?;
+    let Some(split) = mpao_world::Split::parse(&a.split) else {
+        bail!("--split {:?}: expected train, val or test", a.split);
+    };
+    let text = std::fs::read_to_string(&a.objects)
+        .with_context(|| format!("reading {}", a.objects.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not valid JSON", a.objects.display()))?;
+    let list = if value.is_array() {
+        value
+    } else {
+        serde_json::Value::Array(vec![value])
+    };
+    let objects: Vec<mpao_world::ArticulatedObject> = serde_json::from_value(list)
+        .with_context(|| format!("{}: not a list of articulated objects", a.objects.display()))?;
+    let triangles = mpao_world::mesh_file::read_mesh(&a.mesh)?;
+    let settings = mpao_world::import::ImportSettings {
+        voxel: a.voxel,
+        y_up: a.y_up,
+    };
+    let mut scene = mpao_world::import::scene_from_scan(
+        &a.scene_id,
+        split,
+        &triangles,
+        objects,
+        settings,
+        &a.mesh,
+    )?;
+    if a.cap_ranges {
+        for c in mpao_world::sweep::cap_ranges(&mut scene, &a.objects)? {
             eprintln!(
-                "generated {} scenes with {} objects ({} preset, seed {}) in {:.2} s into {}",
-                stats.total.scenes,
-                stats.total.objects,
-                preset.as_str(),
-                a.seed,
-                start.elapsed().as_secs_f64(),
-                a.out.display()
+                "capped the range of {} from {:.3} to {:.3}: beyond, its part meets {:?}",
+                c.object, c.from, c.to, c.obstacle
             );
-            Ok(())
         }
-        WorldCommand::Stats(a) => {
-            let world = load_world(&a.dir)
-                .with_context(|| format!("loading the world in {}", a.dir.display()))?;
-            let stats = world_stats(&world);
-            if a.json {
-                println!("{}", serde_json::to_string_pretty(&stats)?);
-            } else {
-                print!("{}", stats_markdown(&stats));
-            }
-            Ok(())
-        }
-        WorldCommand::Import(a) => {
-            mpao_world::id::check_id(&a.scene_id)
-                .map_err(|r| anyhow::anyhow!("--scene-id: {r}"))?;
-            let Some(split) = mpao_world::Split::parse(&a.split) else {
-                bail!("--split {:?}: expected train, val or test", a.split);
-            };
-            let text = std::fs::read_to_string(&a.objects)
-                .with_context(|| format!("reading {}", a.objects.display()))?;
-            let value: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{}: not valid JSON", a.objects.display()))?;
-            let list = if value.is_array() {
-                value
-            } else {
-                serde_json::Value::Array(vec![value])
-            };
-            let objects: Vec<mpao_world::ArticulatedObject> = serde_json::from_value(list)
-                .with_context(|| {
-                    format!("{}: not a list of articulated objects", a.objects.display())
-                })?;
-            let triangles = mpao_world::mesh_file::read_mesh(&a.mesh)?;
-            let settings = mpao_world::import::ImportSettings {
-                voxel: a.voxel,
-                y_up: a.y_up,
-            };
-            let mut scene = mpao_world::import::scene_from_scan(
-                &a.scene_id,
-                split,
-                &triangles,
-                objects,
-                settings,
-                &a.mesh,
-            )?;
-            if a.cap_ranges {
-                for c in mpao_world::sweep::cap_ranges(&mut scene, &a.objects)? {
-                    eprintln!(
-                        "capped the range of {} from {:.3} to {:.3}: beyond, its part meets {:?}",
-                        c.object, c.from, c.to, c.obstacle
-                    );
-                }
-            } else {
-                mpao_world::sweep::check_world(
-                    &mpao_world::World {
-                        preset: "import".into(),
-                        seed: 0,
-                        scenes: vec![scene.clone()],
-                    },
-                    std::slice::from_ref(&a.objects),
-                )
-                .context("the import is refused (--cap-ranges cuts such ranges back instead)")?;
-            }
-            let world = mpao_world::World {
+    } else {
+        mpao_world::sweep::check_world(
+            &mpao_world::World {
                 preset: "import".into(),
                 seed: 0,
-                scenes: vec![scene],
-            };
-            save_world(&world, &a.out)
-                .with_context(|| format!("writing the world to {}", a.out.display()))?;
-            eprintln!(
-                "imported {} triangles as {} static boxes with {} objects into {}",
-                triangles.len(),
-                world.scenes[0].static_elements.len(),
-                world.scenes[0].objects.len(),
-                a.out.display()
-            );
-            Ok(())
-        }
-        WorldCommand::Show(a) => {
-            let world = load_world(&a.dir)
-                .with_context(|| format!("loading the world in {}", a.dir.display()))?;
-            let Some(scene) = world.scene(&a.scene) else {
-                let ids: Vec<&str> = world.scenes.iter().map(|s| s.id.as_str()).collect();
-                bail!(
-                    "--scene {}: no such scene (there are {}: {} … {})",
-                    a.scene,
-                    ids.len(),
-                    ids.first().unwrap_or(&""),
-                    ids.last().unwrap_or(&"")
-                );
-            };
-            for path in a.out.iter().chain(&a.glb) {
-                if Some(path) == a.out.as_ref() {
-                    mpao_render::render_overview(scene, path, a.width, a.height)?;
-                } else {
-                    let glb = mpao_view::world_view::scene_glb(scene)?;
-                    mpao_view::write_atomically(path, &glb)?;
-                }
-                eprintln!(
-                    "wrote {} ({} objects, {} static elements)",
-                    path.display(),
-                    scene.objects.len(),
-                    scene.static_elements.len()
-                );
-            }
-            Ok(())
-        }
+                scenes: vec![scene.clone()],
+            },
+            std::slice::from_ref(&a.objects),
+        )
+        .context("the import is refused (--cap-ranges cuts such ranges back instead)")?;
     }
+    let world = mpao_world::World {
+        preset: "import".into(),
+        seed: 0,
+        scenes: vec![scene],
+    };
+    save_world(&world, &a.out)
+        .with_context(|| format!("writing the world to {}", a.out.display()))?;
+    eprintln!(
+        "imported {} triangles as {} static boxes with {} objects into {}",
+        triangles.len(),
+        world.scenes[0].static_elements.len(),
+        world.scenes[0].objects.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `mpao world show`.
+fn show(a: ShowArgs) -> Result<()> {
+    let world =
+        load_world(&a.dir).with_context(|| format!("loading the world in {}", a.dir.display()))?;
+    let Some(scene) = world.scene(&a.scene) else {
+        let ids: Vec<&str> = world.scenes.iter().map(|s| s.id.as_str()).collect();
+        bail!(
+            "--scene {}: no such scene (there are {}: {} … {})",
+            a.scene,
+            ids.len(),
+            ids.first().unwrap_or(&""),
+            ids.last().unwrap_or(&"")
+        );
+    };
+    for path in a.out.iter().chain(&a.glb) {
+        if Some(path) == a.out.as_ref() {
+            mpao_render::render_overview(scene, path, a.width, a.height)?;
+        } else {
+            let glb = mpao_view::world_view::scene_glb(scene)?;
+            mpao_view::write_atomically(path, &glb)?;
+        }
+        eprintln!(
+            "wrote {} ({} objects, {} static elements)",
+            path.display(),
+            scene.objects.len(),
+            scene.static_elements.len()
+        );
+    }
+    Ok(())
 }
