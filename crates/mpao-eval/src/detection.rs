@@ -1,7 +1,9 @@
 //! The detection evaluation (paper §V-C): on the view each object's query sees, the detector's
 //! answer at the target's marker pixel, against the world's annotation.
 
-use mpao_perceive::eval::{summarise, waypoint_error, PlanFigures, TargetResult, TypeSummary};
+use mpao_perceive::eval::{
+    summarise, waypoint_error, waypoint_error_at_true_range, PlanFigures, TargetResult, TypeSummary,
+};
 use mpao_perceive::{Detector, Frame};
 use mpao_query::query::{run_query_on_view, QuerySettings};
 use mpao_rank::data::{map_objects_in, objects_of, view_seed};
@@ -137,6 +139,7 @@ pub fn evaluate_detection(
             articulation: object.articulation,
             detected_articulation: None,
             error: None,
+            error_at_true_range: None,
             confidence: None,
             failure: None,
             detected: None,
@@ -153,6 +156,7 @@ pub fn evaluate_detection(
             Ok(d) => {
                 result.detected_articulation = Some(d.object.articulation);
                 result.error = Some(waypoint_error(&d.object, object));
+                result.error_at_true_range = Some(waypoint_error_at_true_range(&d.object, object));
                 result.confidence = Some(d.confidence);
                 result.detected = Some(d.object);
                 result.plan = planner.map(|p| plan_on_view(world, p, object, view, Some(detector)));

@@ -12,17 +12,18 @@ use crate::detection::{DetectionReport, WaypointCurve, MAX_TRIES};
 /// as markdown.
 pub fn detection_markdown(report: &DetectionReport) -> String {
     let mut md = String::from(
-        "| type | objects | detected | right type | median waypoint error (m) | p90 (m) | median rotation error (rad) | waypoints within 0.01 m | within 0.05 m | plan within 0.01 m | within 0.05 m | full metric |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| type | objects | detected | right type | median waypoint error (m) | at the true range (m) | p90 (m) | median rotation error (rad) | waypoints within 0.01 m | within 0.05 m | plan within 0.01 m | within 0.05 m | full metric |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let show = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
     let percent = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{:.1} %", 100.0 * x));
     for (t, s) in &report.types {
         md.push_str(&format!(
-            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {:.1} % | {:.1} % | {} | {} | {} |\n",
+            "| {t} | {} | {:.1} % | {:.1} % | {} | {} | {} | {} | {:.1} % | {:.1} % | {} | {} | {} |\n",
             s.objects,
             100.0 * s.detected,
             100.0 * s.type_correct,
             show(s.median_waypoint_error_m),
+            show(s.median_waypoint_error_at_true_range_m),
             show(s.p90_waypoint_error_m),
             show(s.median_rotation_error_rad),
             100.0 * s.waypoints_within_0_01_m,

@@ -18,6 +18,19 @@ pub struct Detection {
     /// How sure the detector is, in 0–1 (for the geometric detector: the share of depth points
     /// around the pixel on the face's plane times the share of the face's edges found at a gap).
     pub confidence: f64,
+    /// How far the part is taken to open (m or rad): `object.range`.
+    pub range: f64,
+    /// Where that range comes from.
+    pub range_source: RangeSource,
+}
+
+/// Where a detection's range (how far the part opens) comes from: a closed part does not show it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RangeSource {
+    /// The detected category's documented default (`Category::defaults`: 0.35 m for a drawer,
+    /// 90° for a cabinet door, …), whatever the frame shows beside the part.
+    CategoryDefault,
 }
 
 /// Why a frame gives no detection at a pixel.

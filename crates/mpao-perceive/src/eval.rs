@@ -14,6 +14,16 @@ pub struct WaypointError {
     pub rotation_rad: f64,
 }
 
+/// [`waypoint_error`] of `detected` with its range replaced by `truth`'s.
+pub fn waypoint_error_at_true_range(
+    detected: &ArticulatedObject,
+    truth: &ArticulatedObject,
+) -> WaypointError {
+    let mut known = detected.clone();
+    known.range = truth.range;
+    waypoint_error(&known, truth)
+}
+
 /// The paper's waypoints per task path.
 const WAYPOINTS: usize = 10;
 
@@ -44,6 +54,9 @@ pub struct TargetResult {
     pub detected_articulation: Option<ArticulationType>,
     /// The waypoint error of the detection.
     pub error: Option<WaypointError>,
+    /// The same with the detection's range replaced by the true one: what the rest of the
+    /// detection is worth once the range is known.
+    pub error_at_true_range: Option<WaypointError>,
     /// The detector's confidence.
     pub confidence: Option<f64>,
     /// Why nothing was detected.
@@ -83,6 +96,8 @@ pub struct TypeSummary {
     pub type_correct: f64,
     /// Median waypoint error over the detected ones (m).
     pub median_waypoint_error_m: Option<f64>,
+    /// Median waypoint error with each detection's range replaced by the true one (m).
+    pub median_waypoint_error_at_true_range_m: Option<f64>,
     /// 90th percentile of it (m).
     pub p90_waypoint_error_m: Option<f64>,
     /// Median rotation error over the detected ones (rad).
@@ -120,8 +135,13 @@ pub fn summarise(results: &[&TargetResult]) -> TypeSummary {
         .iter()
         .filter_map(|r| r.error.map(|e| e.rotation_rad))
         .collect();
+    let mut at_true_range: Vec<f64> = results
+        .iter()
+        .filter_map(|r| r.error_at_true_range.map(|e| e.translation_m))
+        .collect();
     t.sort_by(f64::total_cmp);
     r.sort_by(f64::total_cmp);
+    at_true_range.sort_by(f64::total_cmp);
     TypeSummary {
         objects: n,
         detected: share(t.len()),
@@ -132,6 +152,7 @@ pub fn summarise(results: &[&TargetResult]) -> TypeSummary {
                 .count(),
         ),
         median_waypoint_error_m: quantile(&t, 0.5),
+        median_waypoint_error_at_true_range_m: quantile(&at_true_range, 0.5),
         p90_waypoint_error_m: quantile(&t, 0.9),
         median_rotation_error_rad: quantile(&r, 0.5),
         waypoints_within_0_01_m: share(t.iter().filter(|e| **e <= 0.01).count()),
@@ -166,6 +187,32 @@ fn plan_share(results: &[&TargetResult], test: &dyn Fn(&PlanFigures) -> bool) ->
 mod tests {
     use super::*;
     use mpao_world::generate::{generate_world, Preset};
+
+    /// A drawer planned for 0.35 m that pulls 0.30 m: its waypoints err by the mean of the
+    /// 10 evenly spaced extra pulls, 0.05 · (0 + 1 + … + 9) / 9 / 10 = 0.025 m; at the true range
+    /// by nothing.
+    #[test]
+    fn the_true_range_takes_the_range_out_of_the_error() {
+        let world = generate_world(Preset::Small, 0);
+        let truth = world
+            .scenes
+            .iter()
+            .flat_map(|s| &s.objects)
+            .find(|o| o.articulation == ArticulationType::Prismatic)
+            .unwrap()
+            .clone();
+        let mut truth = truth;
+        truth.range = 0.30;
+        let mut detected = truth.clone();
+        detected.range = 0.35;
+        let e = waypoint_error(&detected, &truth);
+        assert!((e.translation_m - 0.025).abs() < 1e-12, "{e:?}");
+        let known = waypoint_error_at_true_range(&detected, &truth);
+        assert!(
+            known.translation_m < 1e-12 && known.rotation_rad < 1e-7,
+            "{known:?}"
+        );
+    }
 
     #[test]
     fn an_object_is_zero_from_itself_and_a_shift_is_its_length() {

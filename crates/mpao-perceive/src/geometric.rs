@@ -153,6 +153,8 @@ pub(crate) fn lift_part(
         detector,
         pixel,
         annotation,
+        range: object.range,
+        range_source: crate::detection::RangeSource::CategoryDefault,
         object,
         confidence,
     })

@@ -151,6 +151,10 @@ pub struct DetectionSummary {
     pub confidence: f64,
     /// Mean distance of its waypoints from the world's (m).
     pub waypoint_error_m: f64,
+    /// How far the part was taken to open (m or rad), the detection's.
+    pub range: f64,
+    /// Where that range came from (`category_default`).
+    pub range_source: mpao_perceive::detection::RangeSource,
     /// Mean rotation of its waypoints from the world's (rad).
     pub waypoint_rotation_error_rad: f64,
 }
@@ -458,6 +462,8 @@ fn planned_scene<'s>(
         confidence: found.confidence,
         waypoint_error_m: error.translation_m,
         waypoint_rotation_error_rad: error.rotation_rad,
+        range: found.range,
+        range_source: found.range_source,
     };
     let mut planned = scene.clone();
     planned.objects[index] = found.object;
