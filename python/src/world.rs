@@ -3,15 +3,14 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use mpao_check::report::candidate_failure_json;
 use mpao_check::task::scene_task_path;
-use mpao_check::{Candidate, FeasibilityChecker, SphereModel};
-use mpao_decode::PlanTolerances;
+use mpao_check::{Candidate, SphereModel};
 use mpao_rank::data::view_seed;
 use mpao_rank::model_dir::ModelDir;
 use mpao_render::rgbd::RenderScene;
 use mpao_render::views::{sample_views, View, ViewSettings};
 use mpao_robot::panda;
+use mpao_search::check_one::{candidate_from_base, check_candidate, CheckSettings};
 use mpao_search::dataset::world_hash;
 use mpao_search::search::{fixed_order, TargetScene};
 use mpao_search::theta::ThetaSet;
@@ -24,7 +23,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::arrays::{json_to_py, matrix, matrix_array, pose_array, set_evaluation, vector};
+use crate::arrays::{json_to_py, matrix, matrix_array, pose_array, vector};
 use crate::{chain, ModelError, RobotError, WorldError};
 
 /// An ArtObjSim world: scenes of static boxes with articulated objects.
@@ -355,24 +354,10 @@ pub fn check<'py>(
         [3] | [4] => b.iter().copied().collect(),
         s => return Err(crate::arrays::shape_error("base", "(4,) or (3,)", s)),
     };
-    let mut candidate =
-        Candidate::facing(object, b[0], b[1], b[2], vector(arm, "arm", panda::DOF)?);
-    let yaw = match (b.get(3), yaw) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "yaw: base (x, y, height, yaw) gives the heading already; leave yaw out",
-            ))
-        }
-        (Some(&y), None) => Some(y),
-        (None, y) => y,
-    };
-    if let Some(yaw) = yaw {
-        if !yaw.is_finite() {
-            return Err(PyValueError::new_err(format!(
-                "yaw: {yaw} is not a finite number"
-            )));
-        }
-        candidate.yaw = yaw;
+    if let Some(yaw) = yaw.filter(|y| !y.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "yaw: {yaw} is not a finite number"
+        )));
     }
     if !mpao_decode::SUBSTEPS_RANGE.contains(&substeps) {
         return Err(PyValueError::new_err(format!(
@@ -380,48 +365,43 @@ pub fn check<'py>(
             mpao_decode::SUBSTEPS_RANGE
         )));
     }
-    candidate
-        .validate(panda::DOF)
-        .map_err(|e| PyValueError::new_err(chain(&e)))?;
-    let chain_ = panda::chain(panda::TCP_LINK).map_err(|e| RobotError::new_err(chain(&e)))?;
-    let model = SphereModel::panda(&chain_).map_err(|e| RobotError::new_err(chain(&e)))?;
-    let (outcome, micros) = py.detach(|| {
-        let target = TargetScene::new(scene, index);
-        let mut checker = FeasibilityChecker::new(
-            &chain_,
-            &model,
-            &target.collider,
-            &target.scene,
-            object,
-            PlanTolerances::default(),
-        );
-        checker.set_substeps(substeps);
-        checker.set_exhaustive(true);
-        let start = std::time::Instant::now();
-        let outcome = checker.check(&candidate);
-        (outcome, start.elapsed().as_secs_f64() * 1e6)
-    });
+    let candidate =
+        candidate_from_base(object, &b, yaw, vector(arm, "arm", panda::DOF)?, panda::DOF)
+            .map_err(|e| PyValueError::new_err(chain(&e)))?;
+    let robot = mpao_check::Robot::panda().map_err(|e| RobotError::new_err(chain(&e)))?;
+    let settings = CheckSettings {
+        substeps,
+        base_motion: mpao_decode::whole_body::BaseMotion::Fixed,
+        base_model: mpao_check::BaseModel::Column,
+    };
+    let checked = py
+        .detach(|| check_candidate(&robot, scene, index, &candidate, None, settings))
+        .map_err(|e| RobotError::new_err(chain(&e)))?;
     let out = PyDict::new(py);
-    out.set_item("object", &object.id)?;
-    out.set_item("feasible", outcome.is_feasible())?;
+    out.set_item("object", &checked.object)?;
+    out.set_item("feasible", checked.feasible)?;
+    out.set_item("base", checked.base.to_vec())?;
+    out.set_item("yaw", checked.yaw)?;
+    out.set_item("arm", checked.arm.clone())?;
     out.set_item(
-        "base",
-        vec![candidate.x, candidate.y, candidate.height, candidate.yaw],
+        "failure",
+        json_to_py(py, &checked.failure.clone().unwrap_or_default())?,
     )?;
-    out.set_item("yaw", candidate.yaw)?;
-    out.set_item("arm", candidate.arm.clone())?;
-    let failure = outcome
-        .failure
-        .map(candidate_failure_json)
-        .unwrap_or_default();
-    out.set_item("failure", json_to_py(py, &failure)?)?;
-    set_evaluation(&out, outcome.evaluation)?;
+    out.set_item("densified_states", checked.densified_states)?;
     out.set_item(
-        "trajectory",
-        matrix_array(py, outcome.trajectory, panda::DOF),
+        "max_translation_deviation_m",
+        checked.max_translation_deviation_m,
     )?;
-    out.set_item("substeps", substeps)?;
-    out.set_item("micros", micros)?;
+    out.set_item(
+        "max_rotation_deviation_rad",
+        checked.max_rotation_deviation_rad,
+    )?;
+    out.set_item("goal_translation_error_m", checked.goal_translation_error_m)?;
+    out.set_item("goal_rotation_error_rad", checked.goal_rotation_error_rad)?;
+    let flat: Vec<f64> = checked.trajectory.iter().flatten().copied().collect();
+    out.set_item("trajectory", matrix_array(py, flat, panda::DOF))?;
+    out.set_item("substeps", checked.substeps)?;
+    out.set_item("micros", checked.micros)?;
     Ok(out)
 }
 

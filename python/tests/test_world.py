@@ -67,7 +67,7 @@ def test_check_matches_the_cli(world, small_world_dir, cli):
     # The three-number base with yaw= is the same candidate.
     split = mpao.check(world, found["object"], base[:3], arm, yaw=base[3])
     np.testing.assert_array_equal(split["trajectory"], ours["trajectory"])
-    with pytest.raises(ValueError, match="yaw: base .* gives the heading already"):
+    with pytest.raises(ValueError, match="field `yaw`: the base gives the heading as its fourth number"):
         mpao.check(world, found["object"], base, arm, yaw=base[3])
     assert ours["densified_states"] == out["densified_states"]
     np.testing.assert_allclose(ours["trajectory"], out["trajectory"], rtol=0, atol=1e-12)

@@ -264,7 +264,9 @@ fn check_reports_a_feasible_candidate_and_explains_infeasible_ones() {
     assert_eq!(same["trajectory"], rec["trajectory"]);
     let both = mpao(&[&again[..], &["--yaw", "0.1"]].concat());
     assert_eq!(both.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&both.stderr).contains("leave out --yaw"));
+    assert!(String::from_utf8_lossy(&both.stderr).contains(
+        "field `yaw`: the base gives the heading as its fourth number; leave out the separate yaw"
+    ));
     assert_eq!(
         rec["trajectory"].as_array().unwrap().len(),
         9 * mpao_decode::DEFAULT_SUBSTEPS + 1

@@ -7,8 +7,10 @@
 //! - [`hash`]: the content hashes that tie labels and models to their world and Θ;
 //! - [`label_stats`]: a dataset's verdicts per articulation type on a split;
 //! - [`job`]: the resumable, shardable labelling job over a world;
-//! - [`search`]: first-feasible search per object and its Table II / Fig. 5 aggregates.
+//! - [`search`]: first-feasible search per object and its Table II / Fig. 5 aggregates;
+//! - [`check_one`]: one candidate (or one given plan) checked in its full scene.
 
+pub mod check_one;
 pub mod dataset;
 mod error;
 pub mod hash;

@@ -4,12 +4,10 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::report::candidate_failure_json;
-use mpao_check::{Candidate, FeasibilityChecker};
-use mpao_decode::PlanTolerances;
-use mpao_search::search::TargetScene;
+use mpao_check::Candidate;
+use mpao_decode::whole_body::BASE_DOF;
+use mpao_search::check_one::{candidate_from_base, check_candidate, CheckOutput, CheckSettings};
 use mpao_world::io::load_world;
-use serde::Serialize;
 
 /// Arguments of `mpao check`.
 #[derive(Args, Debug)]
@@ -68,30 +66,6 @@ pub struct CheckArgs {
     robot: crate::robot_arg::RobotDirArg,
 }
 
-#[derive(Serialize)]
-struct CheckOutput {
-    object: String,
-    feasible: bool,
-    /// x, y, height (m), heading (rad): the form `mpao plan` and `mpao search` print.
-    base: [f64; 4],
-    /// The heading again (kept for one release; `base[3]` holds it).
-    yaw: f64,
-    arm: Vec<f64>,
-    failure: Option<serde_json::Value>,
-    densified_states: usize,
-    max_translation_deviation_m: Option<f64>,
-    max_rotation_deviation_rad: Option<f64>,
-    goal_translation_error_m: Option<f64>,
-    goal_rotation_error_rad: Option<f64>,
-    trajectory: Vec<Vec<f64>>,
-    substeps: usize,
-    /// `fixed` or `holonomic`: with base motion each state is `[dx, dy, dheading, q1…q7]`.
-    base_motion: &'static str,
-    /// `column` or `floating`.
-    base_model: &'static str,
-    micros: f64,
-}
-
 /// The candidate `--plan` or `--base`, `--arm` and `--yaw` give for `object`, checked, and the
 /// plan read from `--plan`.
 fn candidate_of(
@@ -104,28 +78,23 @@ fn candidate_of(
         .as_deref()
         .map(|p| read_plan(p, dof))
         .transpose()?;
-    let mut candidate = match &given {
-        Some(plan) => plan.candidate(object),
+    let candidate = match &given {
+        Some(plan) => {
+            let mut c = plan.candidate(object);
+            if let Some(yaw) = args.yaw {
+                c.yaw = yaw;
+            }
+            c.validate(dof).context("the candidate")?;
+            c
+        }
         None => {
             let text = args.base.as_deref().unwrap_or("");
             let n = if text.split(',').count() == 4 { 4 } else { 3 };
             let base = super::numbers(text, "--base", n)?;
             let arm = super::numbers(args.arm.as_deref().unwrap_or(""), "--arm", dof)?;
-            let mut candidate = Candidate::facing(object, base[0], base[1], base[2], arm);
-            if let Some(&yaw) = base.get(3) {
-                anyhow::ensure!(
-                    args.yaw.is_none(),
-                    "--base gives the heading as its fourth number; leave out --yaw"
-                );
-                candidate.yaw = yaw;
-            }
-            candidate
+            candidate_from_base(object, &base, args.yaw, arm, dof).context("the candidate")?
         }
     };
-    if let Some(yaw) = args.yaw {
-        candidate.yaw = yaw;
-    }
-    candidate.validate(dof).context("the candidate")?;
     Ok((candidate, given))
 }
 
@@ -144,64 +113,28 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let robot = args.robot.load()?;
     let chain = &robot.chain;
     let (candidate, given) = candidate_of(&args, object, chain.dof())?;
-    let model = &robot.spheres;
     let motion = given
         .as_ref()
         .map_or(args.base_motion.motion(), |p| p.base_motion);
-    let whole_body = robot.whole_body(motion)?;
-    let start = std::time::Instant::now();
-    // The other objects stay closed and solid while this one is articulated.
-    let target = TargetScene::new(scene, index);
-    let build = start.elapsed();
-    let mut checker = FeasibilityChecker::new(
-        chain,
-        model,
-        &target.collider,
-        &target.scene,
-        object,
-        PlanTolerances::default(),
-    );
-    checker.set_substeps(args.seqik_substeps);
-    checker.set_exhaustive(true);
-    checker.set_whole_body(whole_body.as_ref());
-    checker.set_base_model(args.base_model.model());
-    let start = std::time::Instant::now();
-    let outcome = match &given {
-        Some(plan) => {
-            checker.check_trajectory(&candidate, &plan.flat_trajectory(checker.state_dof())?)
-        }
-        None => checker.check(&candidate),
+    let state_dof = chain.dof() + if motion.is_fixed() { 0 } else { BASE_DOF };
+    let trajectory = given
+        .as_ref()
+        .map(|p| p.flat_trajectory(state_dof))
+        .transpose()?;
+    let settings = CheckSettings {
+        substeps: args.seqik_substeps,
+        base_motion: motion,
+        base_model: args.base_model.model(),
     };
-    let micros = start.elapsed().as_secs_f64() * 1e6;
-    let failure = outcome.failure.map(candidate_failure_json);
-    let eval = outcome.evaluation;
-    let finite = |v: f64| v.is_finite().then_some(v);
-    let out = CheckOutput {
-        object: object.id.clone(),
-        feasible: outcome.is_feasible(),
-        base: [candidate.x, candidate.y, candidate.height, candidate.yaw],
-        yaw: candidate.yaw,
-        arm: candidate.arm.clone(),
-        failure,
-        densified_states: eval.map_or(0, |e| e.states),
-        max_translation_deviation_m: eval.map(|e| e.max_translation_deviation),
-        max_rotation_deviation_rad: eval.map(|e| e.max_rotation_deviation),
-        goal_translation_error_m: eval.and_then(|e| finite(e.goal_translation_error)),
-        goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
-        trajectory: outcome
-            .trajectory
-            .chunks(checker.state_dof())
-            .map(<[f64]>::to_vec)
-            .collect(),
-        substeps: checker.substeps(),
-        base_motion: if checker.base_moves() {
-            "holonomic"
-        } else {
-            "fixed"
-        },
-        base_model: args.base_model.model().as_str(),
-        micros,
-    };
+    let out = check_candidate(
+        &robot,
+        scene,
+        index,
+        &candidate,
+        trajectory.as_deref(),
+        settings,
+    )?;
+    let build = std::time::Duration::from_secs_f64(out.build_micros / 1e6);
     if let (Some(dir), false) = (&args.out, out.trajectory.is_empty()) {
         let verdict = if out.feasible {
             "feasible"
@@ -217,7 +150,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
             super::view::PlanToDraw {
                 candidate: &candidate,
                 trajectory: &out.trajectory,
-                base_moves: checker.base_moves(),
+                base_moves: out.base_motion == "holonomic",
                 feasible: Some(out.feasible),
                 title,
             },
