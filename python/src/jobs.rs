@@ -163,28 +163,26 @@ pub fn train<'py>(
             "arch: {arch:?} is not resnet18-w16, resnet34-w16, resnet18 or resnet34"
         ))
     })?;
+    use mpao_rank::options::limits;
     let bounded = [
-        ("epochs", epochs, 10_000),
-        ("batch_size", batch_size, 1024),
-        ("views", views, 64),
+        ("epochs", epochs, limits::EPOCHS),
+        ("batch_size", batch_size, limits::BATCH_SIZE),
+        ("views", views, limits::VIEWS),
     ];
-    if let Some((name, v, hi)) = bounded
-        .into_iter()
-        .find(|&(_, v, hi)| !(1..=hi).contains(&v))
-    {
+    if let Some((name, v, range)) = bounded.into_iter().find(|(_, v, r)| !r.contains(v)) {
         return Err(PyValueError::new_err(format!(
-            "{name}: {v} is not in 1..={hi}"
+            "{name}: {v} is not in {range:?}"
         )));
     }
-    if !(learning_rate.is_finite() && learning_rate > 0.0 && learning_rate <= 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "learning_rate: {learning_rate} is not in (0, 1]"
-        )));
-    }
-    if !(listwise_weight.is_finite() && (0.0..=100.0).contains(&listwise_weight)) {
-        return Err(PyValueError::new_err(format!(
-            "listwise_weight: {listwise_weight} is not in 0…100"
-        )));
+    for (name, v, range) in [
+        ("learning_rate", learning_rate, limits::LEARNING_RATE),
+        ("listwise_weight", listwise_weight, limits::LISTWISE_WEIGHT),
+    ] {
+        if !(v.is_finite() && range.contains(&v)) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {v} is not in {range:?}"
+            )));
+        }
     }
     let world_dir = world_dir
         .or_else(|| world_of_labels(&data))

@@ -6,6 +6,23 @@ use serde::{Deserialize, Serialize};
 
 use crate::input::Augmentation;
 
+/// What a training run accepts, each setting's bounds: `mpao train`'s flags and Python's
+/// `mpao.train` check against these (counts that size work or memory are bounded).
+pub mod limits {
+    use std::ops::RangeInclusive;
+
+    /// Passes over the training set.
+    pub const EPOCHS: RangeInclusive<usize> = 1..=10_000;
+    /// Images per optimisation step.
+    pub const BATCH_SIZE: RangeInclusive<usize> = 1..=1024;
+    /// Rendered views per training object.
+    pub const VIEWS: RangeInclusive<usize> = 1..=64;
+    /// Adam's learning rate.
+    pub const LEARNING_RATE: RangeInclusive<f64> = 1e-9..=1.0;
+    /// Weight of the listwise ranking term.
+    pub const LISTWISE_WEIGHT: RangeInclusive<f64> = 0.0..=100.0;
+}
+
 /// Training hyper-parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

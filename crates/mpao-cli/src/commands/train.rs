@@ -2,6 +2,7 @@
 //! val split after every epoch; resumable; writes weights, metrics, a loss curve and the
 //! training-split prior the "No NN" baseline ranks by.
 
+use mpao_rank::options::limits;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
@@ -38,20 +39,20 @@ pub struct TrainArgs {
     #[arg(long, value_enum, default_value_t = ArchArg::Resnet18W16)]
     pub(crate) arch: ArchArg,
     /// Epochs.
-    #[arg(long, default_value_t = 12, value_parser = super::count_in(1, 10_000))]
+    #[arg(long, default_value_t = 12, value_parser = super::count_in(*limits::EPOCHS.start(), *limits::EPOCHS.end()))]
     pub(crate) epochs: usize,
     /// Images per step.
-    #[arg(long, default_value_t = 32, value_parser = super::count_in(1, 1024))]
+    #[arg(long, default_value_t = 32, value_parser = super::count_in(*limits::BATCH_SIZE.start(), *limits::BATCH_SIZE.end()))]
     pub(crate) batch_size: usize,
     /// Adam's initial learning rate (cosine decay to 5 %).
-    #[arg(long, default_value_t = 1e-3, value_parser = super::finite_in(1e-9, 1.0))]
+    #[arg(long, default_value_t = 1e-3, value_parser = super::finite_in(*limits::LEARNING_RATE.start(), *limits::LEARNING_RATE.end()))]
     pub(crate) learning_rate: f64,
     /// Weight of the listwise cross-entropy added to BCE (0: BCE alone, as the paper; the default
     /// 0.05 ranks doors and ovens far better, see docs/learning.md).
-    #[arg(long, default_value_t = 0.05, value_parser = super::finite_in(0.0, 100.0))]
+    #[arg(long, default_value_t = 0.05, value_parser = super::finite_in(*limits::LISTWISE_WEIGHT.start(), *limits::LISTWISE_WEIGHT.end()))]
     pub(crate) listwise_weight: f64,
     /// Training views per object.
-    #[arg(long, default_value_t = 2, value_parser = super::count_in(1, 64))]
+    #[arg(long, default_value_t = 2, value_parser = super::count_in(*limits::VIEWS.start(), *limits::VIEWS.end()))]
     pub(crate) views: usize,
     /// Seed of views, initialisation, shuffles and augmentations.
     #[arg(long, default_value_t = 0)]
