@@ -483,7 +483,15 @@ mod tests {
         let panda = Robot::panda().unwrap();
         let path = Path::new("/robots/x/robot.json");
         type Spoil = fn(&mut RobotFile);
-        let cases: [(Spoil, &str); 5] = [
+        let cases: [(Spoil, &str); 7] = [
+            (
+                |f| f.finger_stroke_m = Some(2.0),
+                "field `finger_stroke_m`: 2: expected a length in (0, 0.5] m",
+            ),
+            (
+                |f| f.finger_stroke_m = Some(f64::NAN),
+                "field `finger_stroke_m`",
+            ),
             (|f| f.format = "v0".into(), "field `format`"),
             (|f| f.name = "../up".into(), "field `name`"),
             (
