@@ -114,22 +114,8 @@ impl ArchArg {
 
 /// Runs `mpao train`.
 pub fn run(args: TrainArgs) -> Result<()> {
+    // The flags' bounds (`mpao_rank::options::limits`) are checked as they are parsed.
     let config = args.arch.config();
-    if args.epochs == 0 || args.batch_size == 0 || args.views == 0 {
-        bail!("--epochs, --batch-size and --views must be at least 1");
-    }
-    if !(args.listwise_weight.is_finite() && args.listwise_weight >= 0.0) {
-        bail!(
-            "--listwise-weight {}: must be a number ≥ 0",
-            args.listwise_weight
-        );
-    }
-    if !(args.learning_rate.is_finite() && args.learning_rate > 0.0) {
-        bail!(
-            "--learning-rate {}: must be a positive number",
-            args.learning_rate
-        );
-    }
     let world_dir = match args.world.clone().or_else(|| world_of_labels(&args.data)) {
         Some(w) => w,
         None => bail!(
