@@ -133,6 +133,31 @@ pub struct PreparedProblem {
 }
 
 impl CrosscheckProblems {
+    /// A problem file of the first `count` built-in problems for `chain` (the Panda's), with its
+    /// joints, limits and the constraint in words; refused for 0, or when the built-in variations
+    /// run out before `count`.
+    pub fn builtin(chain: &SerialChain, count: usize) -> Result<Self, CrosscheckError> {
+        if count == 0 {
+            return Err(CrosscheckError::field("--count", "0: nothing to export"));
+        }
+        let problems = builtin_problems(chain, count)?;
+        Ok(Self {
+            format: FORMAT.to_string(),
+            version: VERSION,
+            tcp_frame: mpao_robot::panda::TCP_LINK.to_string(),
+            joints: chain.joints().iter().map(|j| j.name.clone()).collect(),
+            lower: chain.lower_limits().collect(),
+            upper: chain.upper_limits().collect(),
+            constraint:
+                "F(q, s) = (p_path(s) − p_tcp(q), log(R_path(s) R_tcp(q)ᵀ)) = 0 in the base \
+                         frame; ambient state (q1…q7, s), s ∈ [0, goal_parameter]; free space: no \
+                         collision checks of any kind"
+                    .to_string(),
+            tolerances: PlanTolerances::default(),
+            problems,
+        })
+    }
+
     /// Checks the header and every problem against `chain`; errors name the field.
     pub fn prepare(&self, chain: &SerialChain) -> Result<Vec<PreparedProblem>, CrosscheckError> {
         if self.format != FORMAT {

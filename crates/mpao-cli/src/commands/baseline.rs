@@ -9,9 +9,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
 use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
-use mpao_plan::crosscheck::{
-    builtin_problems, run_ladder_problem, run_problem, CrosscheckProblems, FORMAT, VERSION,
-};
+use mpao_plan::crosscheck::{run_ladder_problem, run_problem, CrosscheckProblems};
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
 use mpao_search::search::{fixed_order, TargetScene};
@@ -198,42 +196,22 @@ pub fn run(command: BaselineCommand) -> Result<()> {
 /// `mpao baseline crosscheck`: export the free-space problems, or plan them with our planner.
 fn crosscheck(a: CrosscheckArgs) -> Result<()> {
     let chain = panda::chain(panda::TCP_LINK)?;
-    if let Some(out) = &a.export {
-        if a.count == 0 {
-            bail!("--count 0: nothing to export");
-        }
-        let problems = builtin_problems(&chain, a.count)?;
-        if problems.len() < a.count {
-            bail!(
-                "--count {}: only {} built-in problems",
-                a.count,
-                problems.len()
-            );
-        }
-        let file = CrosscheckProblems {
-            format: FORMAT.to_string(),
-            version: VERSION,
-            tcp_frame: panda::TCP_LINK.to_string(),
-            joints: chain.joints().iter().map(|j| j.name.clone()).collect(),
-            lower: chain.lower_limits().collect(),
-            upper: chain.upper_limits().collect(),
-            constraint:
-                "F(q, s) = (p_path(s) − p_tcp(q), log(R_path(s) R_tcp(q)ᵀ)) = 0 in the base \
-                         frame; ambient state (q1…q7, s), s ∈ [0, goal_parameter]; free space: no \
-                         collision checks of any kind"
-                    .to_string(),
-            tolerances: mpao_decode::PlanTolerances::default(),
-            problems,
-        };
-        std::fs::write(out, serde_json::to_string_pretty(&file)? + "\n")
-            .with_context(|| format!("writing {}", out.display()))?;
-        eprintln!(
-            "wrote {} problems to {}",
-            file.problems.len(),
-            out.display()
-        );
-        return Ok(());
-    }
+    let Some(out) = &a.export else {
+        return plan_crosscheck_problems(&a, &chain);
+    };
+    let file = CrosscheckProblems::builtin(&chain, a.count)?;
+    std::fs::write(out, serde_json::to_string_pretty(&file)? + "\n")
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "wrote {} problems to {}",
+        file.problems.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `mpao baseline crosscheck --problems FILE`: our constrained or ladder planner on each problem.
+fn plan_crosscheck_problems(a: &CrosscheckArgs, chain: &mpao_robot::SerialChain) -> Result<()> {
     let Some(path) = &a.problems else {
         bail!("give --export FILE or --problems FILE");
     };
@@ -252,7 +230,7 @@ fn crosscheck(a: CrosscheckArgs) -> Result<()> {
     let file: CrosscheckProblems = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a crosscheck problem file", path.display()))?;
     let prepared = file
-        .prepare(&chain)
+        .prepare(chain)
         .with_context(|| format!("{}", path.display()))?;
     let settings = ConstrainedSettings {
         variant,
@@ -269,8 +247,8 @@ fn crosscheck(a: CrosscheckArgs) -> Result<()> {
     for problem in &prepared {
         for run in 0..a.runs {
             results.push(match &ladder {
-                Some(l) => run_ladder_problem(&chain, problem, l, budget, run),
-                None => run_problem(&chain, problem, &settings, budget, run),
+                Some(l) => run_ladder_problem(chain, problem, l, budget, run),
+                None => run_problem(chain, problem, &settings, budget, run),
             });
         }
     }
@@ -306,8 +284,8 @@ fn crosscheck(a: CrosscheckArgs) -> Result<()> {
             r.problem,
             r.run,
             if r.success { "yes" } else { "no" },
-            dash(r.max_translation_deviation),
-            dash(r.max_rotation_deviation),
+            dash(r.max_translation_deviation_m),
+            dash(r.max_rotation_deviation_rad),
             r.seconds
         );
     }
