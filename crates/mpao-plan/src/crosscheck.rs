@@ -601,6 +601,15 @@ mod tests {
         }
         let err = bad.prepare(&chain).unwrap_err().to_string();
         assert!(err.starts_with("problems[0].path.direction"), "{err}");
+        // A version 1 file (paths tagged "type") is refused with how to convert it.
+        let mut old = file.clone();
+        old.version = 1;
+        let err = old.prepare(&chain).unwrap_err().to_string();
+        assert!(
+            err.starts_with("version: 1:")
+                && err.contains("rename each path's \"type\" to \"kind\""),
+            "{err}"
+        );
     }
 
     /// The free-space drawers and doors are solvable (each has a start and goal on its path):
