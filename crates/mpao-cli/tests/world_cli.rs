@@ -518,16 +518,20 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
     std::fs::write(&objects, serde_json::to_string(&scene.objects).unwrap()).unwrap();
     let imported = temp("import-out");
     let mesh = dir.join("scenes/s000/static.obj");
-    let o = mpao(&[
-        "world",
-        "import",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--objects",
-        objects.to_str().unwrap(),
-        "--out",
-        imported.to_str().unwrap(),
-    ]);
+    let import = |extra: &[&str]| {
+        let args = [
+            "world",
+            "import",
+            "--mesh",
+            mesh.to_str().unwrap(),
+            "--objects",
+            objects.to_str().unwrap(),
+            "--out",
+            imported.to_str().unwrap(),
+        ];
+        mpao(&[&args[..], extra].concat())
+    };
+    let o = import(&[]);
     // The small preset's lid (seed 4, s000_o008) opens 6° past where it meets its tank: the
     // import refuses it, naming both, unless asked to cut the range back.
     assert_eq!(o.status.code(), Some(2));
@@ -537,17 +541,7 @@ fn an_imported_scan_runs_through_the_checks_like_the_scene_it_came_from() {
             && stderr.contains("--cap-ranges"),
         "{stderr}"
     );
-    let o = mpao(&[
-        "world",
-        "import",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--objects",
-        objects.to_str().unwrap(),
-        "--out",
-        imported.to_str().unwrap(),
-        "--cap-ranges",
-    ]);
+    let o = import(&["--cap-ranges"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("capped the range of s000_o008"));
     let scan = mpao_world::io::load_world(&imported).unwrap();

@@ -173,21 +173,19 @@ fn box_distance(b: &OrientedBox, p: &Vector3<f64>) -> f64 {
     Vector3::from_fn(|k, _| (local[k].abs() - b.half_extents[k]).max(0.0)).norm()
 }
 
-/// How far the part's farthest point moves per unit of articulation (m per rad or per m).
-fn reach_rate(o: &ArticulatedObject, local: &Convex) -> f64 {
+/// How far the part's farthest point moves per unit of articulation (m per rad or per m), from
+/// the part placed closed.
+fn reach_rate(o: &ArticulatedObject, closed: &Convex) -> f64 {
     match o.motion() {
         crate::Motion::Translation { .. } => 1.0,
-        crate::Motion::Rotation { point, direction } => {
-            let closed = part_at(o, local, 0.0);
-            closed
-                .corners
-                .iter()
-                .map(|c| {
-                    let d = c - point;
-                    (d - direction.into_inner() * d.dot(&direction)).norm()
-                })
-                .fold(MIN_STEP, f64::max)
-        }
+        crate::Motion::Rotation { point, direction } => closed
+            .corners
+            .iter()
+            .map(|c| {
+                let d = c - point;
+                (d - direction.into_inner() * d.dot(&direction)).norm()
+            })
+            .fold(MIN_STEP, f64::max),
     }
 }
 
@@ -222,8 +220,8 @@ pub fn first_clash_deeper_than(
     tolerance: f64,
 ) -> Option<SweepClash> {
     let local = part_in_face_frame(o);
-    let rate = reach_rate(o, &local);
     let closed = part_at(o, &local, 0.0);
+    let rate = reach_rate(o, &closed);
     let (centre, radius) = swept_sphere(&closed, rate * o.range);
     let obstacles: Vec<(&str, Convex)> = elements
         .iter()
