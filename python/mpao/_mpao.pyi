@@ -10,6 +10,7 @@ from mpao.types import (
     F64,
     ArrayLike,
     CheckResult,
+    DemoResult,
     EpochMetrics,
     EvalResult,
     FramePlanResult,
@@ -24,7 +25,7 @@ from mpao.types import (
 
 __all__ = [
     "Error", "RobotError", "WorldError", "ModelError", "QueryError", "Robot", "TaskPath", "World",
-    "Model", "seqik", "check", "search", "label", "train", "eval", "run_cli",
+    "Model", "seqik", "check", "search", "label", "train", "eval", "demo", "run_cli",
 ]
 
 class Error(Exception):
@@ -234,6 +235,26 @@ def train(
     ``{"event": "start"|"step"|"epoch"|"message", …}``. Ctrl-C or an exception raised by
     ``progress`` stops it after the step in hand, keeping every finished epoch for the same call
     to resume from. Returns the per-epoch metrics."""
+
+def demo(
+    out: Union[str, PathLike[str]],
+    quick: bool = False,
+    builtin_only: bool = False,
+    random_theta0: int = 1000,
+    seed: int = 1,
+    world_seed: int = 0,
+    epochs: int = 8,
+    train_views: int = 6,
+    per_type: int = 20,
+    progress: Optional[Callable[[dict[str, Any]], None]] = None,
+) -> DemoResult:
+    """``mpao demo``'s pipeline into ``out`` (the same files): the built-in problems, then unless
+    ``builtin_only`` the ``small`` world searched, labelled, trained and evaluated, then unless
+    ``quick`` the shipped model at paper scale. ``progress`` gets ``{"event": "message"|
+    "label_start"|"labelled"|"epoch"|"eval_start"|"evaluated"|"view_written", …}``. Ctrl-C or an
+    exception raised by ``progress`` stops it after the step in hand. Returns ``mpao demo
+    --json``'s fields and ``text``, the report in words."""
+    ...
 
 def eval(
     world_dir: Union[str, PathLike[str]],

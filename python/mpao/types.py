@@ -205,3 +205,12 @@ class EvalResult(TypedDict):
     results: list[EvalQuery]
     full_search: list[EvalFullSearch]
     markdown: str
+
+class DemoResult(TypedDict):
+    """``demo``: ``mpao demo --json``'s fields (a part not run is None) and the report in words."""
+
+    problems: list[dict[str, Any]]
+    world: Optional[dict[str, Any]]
+    mpao: Optional[dict[str, Any]]
+    paper_scale: Optional[dict[str, Any]]
+    text: str

@@ -268,7 +268,10 @@ fn train_event_fields(d: &Bound<'_, PyDict>, e: TrainEvent<'_>) -> PyResult<()> 
     }
 }
 
-fn epoch_fields(d: &Bound<'_, PyDict>, m: &mpao_rank::options::EpochMetrics) -> PyResult<()> {
+pub(crate) fn epoch_fields(
+    d: &Bound<'_, PyDict>,
+    m: &mpao_rank::options::EpochMetrics,
+) -> PyResult<()> {
     d.set_item("epoch", m.epoch)?;
     d.set_item("train_loss", m.train_loss)?;
     d.set_item("val_loss", m.val_loss)?;

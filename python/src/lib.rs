@@ -3,6 +3,7 @@
 //! MPAO's query, with numpy arrays in and out. The Python package `mpao` re-exports this module, `mpao._mpao`.
 
 mod arrays;
+mod demo;
 mod evaluation;
 mod interrupt;
 mod jobs;
@@ -84,6 +85,7 @@ fn _mpao(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     jobs::register(m)?;
     evaluation::register(m)?;
+    demo::register(m)?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     Ok(())
 }

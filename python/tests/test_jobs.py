@@ -9,6 +9,7 @@ import struct
 import pytest
 
 import mpao
+import mpao.types
 
 
 def tensors(path):
@@ -153,3 +154,50 @@ def test_ctrl_c_during_eval_stops_it(small_world_dir, tmp_path, sigint_raises):
 def test_eval_refuses_bad_arguments_by_name(small_world_dir, tmp_path, kwargs, words):
     with pytest.raises(ValueError, match=words):
         mpao.eval(small_world_dir, tmp_path / "eval", **kwargs)
+
+
+def without_timings(value, out_dir):
+    """`mpao demo --json`'s fields without its wall times, its output directory as `OUT`."""
+    if isinstance(value, dict):
+        return {k: without_timings(v, out_dir) for k, v in value.items() if "seconds" not in k and "micros" not in k}
+    if isinstance(value, list):
+        return [without_timings(v, out_dir) for v in value]
+    if isinstance(value, str):
+        return value.replace(str(out_dir), "OUT")
+    return value
+
+
+def test_demo_equals_the_cli_and_reports_progress(cli, tmp_path):
+    events = []
+    ours = mpao.demo(tmp_path / "py", quick=True, random_theta0=20, epochs=1, train_views=1, progress=events.append)
+    theirs = json.loads(cli(["demo", "--quick", "--json", "--random-theta0", "20", "--epochs", "1", "--train-views", "1", "--out", str(tmp_path / "cli")]))
+    assert set(ours) == set(mpao.types.DemoResult.__annotations__)
+    assert ours["text"].startswith("mpao demo: SeqIK+θ0 on the built-in problems")
+    assert "success within 1 / 10 / 100 tries" in ours["text"]
+    del ours["text"]
+    assert without_timings(ours, tmp_path / "py") == without_timings(theirs, tmp_path / "cli")
+    assert ours["paper_scale"] is None and ours["mpao"]["labelled_objects"] == 44
+    assert [e for e in events if e["event"] == "label_start"] == [{"event": "label_start", "todo": 44}]
+    assert sum(e["event"] == "labelled" for e in events) == 44
+    assert [e["epoch"] for e in events if e["event"] == "epoch"] == [1]
+    for name in ["README.md", "table_ii.md", "eval/fig6.md"]:
+        assert (tmp_path / "py" / "report" / name).is_file()
+
+
+def test_demo_stops_at_a_callback_exception(tmp_path):
+    def stop(event):
+        if event["event"] == "labelled":
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        mpao.demo(tmp_path / "demo", quick=True, random_theta0=0, progress=stop)
+    assert not (tmp_path / "demo" / "model").exists()
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [({"epochs": 0}, r"epochs: 0 is not in 1…10000"), ({"train_views": 65}, r"train_views: 65 is not in 1…64"), ({"seed": -1}, r"seed: -1")],
+)
+def test_demo_refuses_bad_arguments_by_name(tmp_path, kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        mpao.demo(tmp_path / "demo", **kwargs)

@@ -293,6 +293,19 @@ pub fn run_eval(
     events: &(dyn Fn(EvalEvent<'_>) + Sync),
     stop: &AtomicBool,
 ) -> Result<EvalReport, EvalError> {
+    let world = load(&request.world_dir)?;
+    run_eval_on(request, &world, robot, events, stop)
+}
+
+/// [`run_eval`] on `world`, already in memory (the world of `request.world_dir`, whose Θ and
+/// labels the run may read).
+pub fn run_eval_on(
+    request: &EvalRequest,
+    world: &World,
+    robot: &Robot,
+    events: &(dyn Fn(EvalEvent<'_>) + Sync),
+    stop: &AtomicBool,
+) -> Result<EvalReport, EvalError> {
     if !(1..=mpao_search::theta::SIZE).contains(&request.max_tries) {
         return Err(EvalError::MaxTries(request.max_tries));
     }
@@ -301,8 +314,7 @@ pub fn run_eval(
         return Err(EvalError::NoMethods);
     }
     let models = Models::open(request, &methods)?;
-    let world = load(&request.world_dir)?;
-    let theta = models.theta(request, &world, robot, events)?;
+    let theta = models.theta(request, world, robot, events)?;
     let base_motion = run_setup::base_motion_for(request.base_motion, models.dir.as_ref())?;
     let whole_body = robot.whole_body(base_motion)?;
     // Every method decodes with the SeqIK the model's labels were made with.
@@ -327,15 +339,14 @@ pub fn run_eval(
         per_type: request.per_type,
     };
     let objects = match request.per_type {
-        Some(k) => crate::sample_per_type(&world, request.split, k).len(),
-        None => mpao_rank::data::objects_of(&world, request.split).len(),
+        Some(k) => crate::sample_per_type(world, request.split, k).len(),
+        None => mpao_rank::data::objects_of(world, request.split).len(),
     };
     events(EvalEvent::Start { objects });
     let start = Instant::now();
     let progress = |object: &str| events(EvalEvent::Evaluated { object });
-    let (results, full) =
-        evaluate_split(&world, request.split, &inputs, &settings, &progress, stop)
-            .ok_or(EvalError::Interrupted)?;
+    let (results, full) = evaluate_split(world, request.split, &inputs, &settings, &progress, stop)
+        .ok_or(EvalError::Interrupted)?;
     let seconds = start.elapsed().as_secs_f64();
     let curves = curves(&results, &methods, request.max_tries);
     let mut report = EvalReport {

@@ -24,7 +24,7 @@ pub mod table_two_report;
 pub use evaluate::{
     evaluate_split, sample_per_type, EvalInputs, EvalSettings, Method, QueryResult,
 };
-pub use job::{run_eval, EvalError, EvalEvent, EvalReport, EvalRequest};
+pub use job::{run_eval, run_eval_on, EvalError, EvalEvent, EvalReport, EvalRequest};
 
 /// Why a report could not be written.
 #[derive(Debug, thiserror::Error)]

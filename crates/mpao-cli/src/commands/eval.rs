@@ -106,29 +106,54 @@ impl EvalArgs {
     }
 }
 
+/// A progress bar on stderr that shows an evaluation's events.
+pub(crate) struct EvalProgress(indicatif::ProgressBar);
+
+/// A hidden-until-started evaluation progress bar.
+pub(crate) fn eval_progress() -> EvalProgress {
+    EvalProgress(bar(0, "evaluating"))
+}
+
+impl EvalProgress {
+    /// Shows `event`.
+    pub(crate) fn show(&self, event: EvalEvent<'_>) {
+        let pb = &self.0;
+        match event {
+            EvalEvent::Note(note) => pb.suspend(|| eprintln!("{note}")),
+            EvalEvent::ThetaObject => {
+                pb.set_message("theta select: training objects");
+                pb.set_length(mpao_search::search::THETA_SELECTION.sample_objects as u64);
+                pb.inc(1);
+            }
+            EvalEvent::Start { objects } => {
+                pb.set_message("evaluating");
+                pb.set_position(0);
+                pb.set_length(objects as u64);
+            }
+            EvalEvent::Evaluated { .. } => pb.inc(1),
+        }
+    }
+
+    /// Clears the bar.
+    pub(crate) fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
 /// Evaluates `request` for the robot `robot` names, with progress bars on stderr.
 pub fn evaluate_and_report(
     request: &EvalRequest,
     robot: &crate::robot_arg::RobotDirArg,
 ) -> Result<EvalReport> {
     let robot = robot.load()?;
-    let pb = bar(0, "evaluating");
-    let events = |event: EvalEvent<'_>| match event {
-        EvalEvent::Note(note) => pb.suspend(|| eprintln!("{note}")),
-        EvalEvent::ThetaObject => {
-            pb.set_message("theta select: training objects");
-            pb.set_length(mpao_search::search::THETA_SELECTION.sample_objects as u64);
-            pb.inc(1);
-        }
-        EvalEvent::Start { objects } => {
-            pb.set_message("evaluating");
-            pb.set_position(0);
-            pb.set_length(objects as u64);
-        }
-        EvalEvent::Evaluated { .. } => pb.inc(1),
-    };
-    let report = run_eval(request, &robot, &events, &AtomicBool::new(false));
-    pb.finish_and_clear();
+    let progress = eval_progress();
+    let report = run_eval(
+        request,
+        &robot,
+        &|e| progress.show(e),
+        &AtomicBool::new(false),
+    );
+    progress.finish();
     Ok(report?)
 }
 

@@ -4,7 +4,6 @@ pub mod annotate;
 pub mod baseline;
 pub mod check;
 pub mod demo;
-mod demo_paper;
 pub mod detect;
 pub mod eval;
 pub mod label;
@@ -196,4 +195,11 @@ pub(crate) fn numbers(text: &str, flag: &str, n: usize) -> anyhow::Result<Vec<f6
         anyhow::bail!("{flag}: {v} is not a finite number");
     }
     Ok(values)
+}
+
+/// `mutex`'s guard, also when another thread panicked holding it (progress bars only).
+pub(crate) fn lock<T>(mutex: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }

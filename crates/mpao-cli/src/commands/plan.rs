@@ -103,7 +103,7 @@ fn write_pictures(
     let summary = write_query_pictures_into(p, robot, dir)
         .with_context(|| format!("writing the pictures into {}", dir.display()))?;
     if let Some(summary) = summary {
-        super::view::say_written(dir, &summary, start);
+        super::view::say_written(dir, &summary, start.elapsed().as_secs_f64() * 1e3);
     }
     Ok(())
 }

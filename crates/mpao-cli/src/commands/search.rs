@@ -203,7 +203,7 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
 }
 
 /// Writes Table II and Fig. 5 of `results` into `dir` (`mpao_eval::table_two_report`) and says so.
-pub fn write_report(
+fn write_report(
     dir: &Path,
     split: Split,
     rows: &[TableTwoRow],

@@ -16,12 +16,9 @@ use std::io::Read;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::report::{plan_failure_json, seqik_failure_json};
-use mpao_decode::{
-    PathSpec, PlanEvaluation, PlanTolerances, SeqIkFailure, SeqIkParams, SeqikProblem, TaskPath,
-};
+use mpao_check::report::decode_and_report;
+use mpao_decode::{PathSpec, PlanTolerances, SeqIkParams, SeqikProblem, TaskPath};
 use mpao_robot::SerialChain;
-use serde::Serialize;
 
 use crate::json_input::JsonObject;
 use crate::robot_arg::RobotArgs;
@@ -38,37 +35,6 @@ pub struct SeqikArgs {
     base_motion: super::BaseMotionArg,
 }
 
-/// The JSON written by `mpao seqik` (also used by `mpao demo --json`).
-#[derive(Serialize)]
-pub struct SeqikOutput {
-    /// Whether SeqIK decoded every waypoint and the plan passed the metric.
-    pub success: bool,
-    /// One configuration per decoded IK target: the waypoints and `substeps − 1` states between
-    /// consecutive ones, `(waypoints − 1) · substeps + 1` when every waypoint was reached.
-    pub trajectory: Vec<Vec<f64>>,
-    /// Number of waypoints in the problem.
-    pub waypoints: usize,
-    /// IK solves per interval between waypoints; the states at the waypoints are every
-    /// `substeps`-th of `trajectory` from the first.
-    pub substeps: usize,
-    /// Densified states the metric examined.
-    pub densified_states: usize,
-    /// Largest distance of a densified state from the path (m).
-    pub max_translation_deviation_m: f64,
-    /// Largest rotation of a densified state from the path (rad).
-    pub max_rotation_deviation_rad: f64,
-    /// Final state's distance from the goal (m).
-    pub goal_translation_error_m: Option<f64>,
-    /// Final state's rotation from the goal (rad).
-    pub goal_rotation_error_rad: Option<f64>,
-    /// `null` on success, otherwise the first failure.
-    pub failure: Option<serde_json::Value>,
-    /// Wall time of decoding plus checking (µs).
-    pub micros: f64,
-    /// `fixed` or `holonomic`.
-    pub base_motion: mpao_decode::whole_body::BaseMotion,
-}
-
 /// Runs `mpao seqik`.
 pub fn run(args: SeqikArgs) -> Result<()> {
     let chain = args.robot.load()?;
@@ -82,67 +48,9 @@ pub fn run(args: SeqikArgs) -> Result<()> {
     let whole_body = args
         .robot
         .load_whole_body(args.base_motion.motion(), &chain)?;
-    let output = decode_and_check_with(&chain, whole_body.as_ref(), &problem);
+    let output = decode_and_report(&chain, whole_body.as_ref(), &problem);
     println!("{}", serde_json::to_string(&output)?);
     Ok(())
-}
-
-/// Decodes a problem with SeqIK and runs the world-free metric on the result.
-pub fn decode_and_check(chain: &SerialChain, problem: &SeqikProblem) -> SeqikOutput {
-    decode_and_check_with(chain, None, problem)
-}
-
-/// [`decode_and_check`], with whole-body SeqIK when `whole_body` is given.
-pub fn decode_and_check_with(
-    chain: &SerialChain,
-    whole_body: Option<&SerialChain>,
-    problem: &SeqikProblem,
-) -> SeqikOutput {
-    let decoded = problem.decode_and_check_with(chain, whole_body);
-    let mut output = output_of(
-        whole_body.unwrap_or(chain).dof(),
-        problem.waypoints.len(),
-        problem.substeps,
-        decoded.trajectory,
-        decoded.seqik_failure,
-        decoded.evaluation,
-        decoded.micros,
-    );
-    if whole_body.is_some() {
-        output.base_motion = mpao_decode::whole_body::BaseMotion::Holonomic;
-    }
-    output
-}
-
-fn output_of(
-    dof: usize,
-    waypoints: usize,
-    substeps: usize,
-    trajectory: Vec<f64>,
-    seqik_failure: Option<SeqIkFailure>,
-    eval: Option<PlanEvaluation>,
-    micros: f64,
-) -> SeqikOutput {
-    let failure = match (&seqik_failure, &eval) {
-        (Some(f), _) => Some(seqik_failure_json(f)),
-        (None, Some(e)) => e.failure.map(plan_failure_json),
-        (None, None) => None,
-    };
-    let finite = |v: f64| v.is_finite().then_some(v);
-    SeqikOutput {
-        success: failure.is_none(),
-        trajectory: trajectory.chunks(dof).map(<[f64]>::to_vec).collect(),
-        waypoints,
-        substeps,
-        densified_states: eval.map_or(0, |e| e.states),
-        max_translation_deviation_m: eval.map_or(f64::NAN, |e| e.max_translation_deviation),
-        max_rotation_deviation_rad: eval.map_or(f64::NAN, |e| e.max_rotation_deviation),
-        goal_translation_error_m: eval.and_then(|e| finite(e.goal_translation_error)),
-        goal_rotation_error_rad: eval.and_then(|e| finite(e.goal_rotation_error)),
-        failure,
-        micros,
-        base_motion: mpao_decode::whole_body::BaseMotion::Fixed,
-    }
 }
 
 /// Parses and validates a SeqIK problem document.

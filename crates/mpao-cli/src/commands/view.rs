@@ -87,18 +87,18 @@ pub fn write_plan_view(
         },
     )
     .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
-    say_written(dir, &summary, start);
+    say_written(dir, &summary, start.elapsed().as_secs_f64() * 1e3);
     Ok(summary)
 }
 
-/// Says on stderr where the 3D view `summary` went, and how long since `start` it took.
-pub fn say_written(dir: &Path, summary: &PlanSummary, start: std::time::Instant) {
+/// Says on stderr where the 3D view `summary` went, and that writing it took `millis`.
+pub fn say_written(dir: &Path, summary: &PlanSummary, millis: f64) {
     eprintln!(
         "wrote {} and plan.html ({} states, {:.1} s of motion) in {:.0} ms; see it with `mpao view {}`",
         dir.join("plan.glb").display(),
         summary.states.len(),
         summary.duration_s,
-        start.elapsed().as_secs_f64() * 1e3,
+        millis,
         dir.display()
     );
 }
