@@ -2,8 +2,8 @@
 //! callback and Ctrl-C stopping it after the step in hand.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use mpao_demo::settings::{MAX_EPOCHS, MAX_PER_TYPE, MAX_RANDOM_THETA0, MAX_TRAIN_VIEWS};
 use mpao_demo::{run_demo, DemoEvent, DemoSettings};
@@ -88,34 +88,12 @@ pub fn demo<'py>(
         per_type: count_in(per_type, "per_type", 1, MAX_PER_TYPE)?,
     };
     let stop = Arc::new(AtomicBool::new(false));
-    let failed: Mutex<Option<PyErr>> = Mutex::new(None);
-    let events = |event: DemoEvent<'_>| {
-        let Some(callback) = &progress else { return };
-        let mut failed = failed.lock().unwrap_or_else(|p| p.into_inner());
-        if failed.is_some() {
-            return;
-        }
-        Python::attach(|py| {
-            let d = PyDict::new(py);
-            let called = event_fields(&d, &event).and_then(|pass| {
-                if pass {
-                    callback.call1(py, (d,)).map(drop)
-                } else {
-                    Ok(())
-                }
-            });
-            if let Err(e) = called {
-                *failed = Some(e);
-                stop.store(true, Ordering::Relaxed);
-            }
-        });
-    };
+    let progress = crate::interrupt::Progress::new(progress, &stop);
+    let events = |event: DemoEvent<'_>| progress.send(|d| event_fields(d, &event));
     let (report, raised) =
         crate::interrupt::run_watched(py, &stop, || run_demo(&settings, &events, &stop));
-    if let Some(e) = raised {
-        return Err(e);
-    }
-    if let Some(e) = failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    // Ctrl-C's KeyboardInterrupt, then the callback's exception, before the job's "stopped".
+    if let Some(e) = raised.or_else(|| progress.raised()) {
         return Err(e);
     }
     let report = report.map_err(|e| ModelError::new_err(chain(&e)))?;

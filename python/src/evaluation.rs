@@ -2,8 +2,7 @@
 //! with progress reaching Python as a callback and Ctrl-C stopping it between objects.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
 
 use mpao_eval::{run_eval, EvalError, EvalEvent, EvalRequest, Method};
 use pyo3::exceptions::PyValueError;
@@ -101,30 +100,12 @@ pub fn eval<'py>(
     };
     let robot = crate::load_robot(robot.as_deref())?;
     let stop = AtomicBool::new(false);
-    let failed: Mutex<Option<PyErr>> = Mutex::new(None);
-    let events = |event: EvalEvent<'_>| {
-        let Some(callback) = &progress else { return };
-        let mut failed = failed.lock().unwrap_or_else(|p| p.into_inner());
-        if failed.is_some() {
-            return;
-        }
-        Python::attach(|py| {
-            let d = PyDict::new(py);
-            if let Err(e) =
-                event_fields(&d, &event).and_then(|()| callback.call1(py, (d,)).map(drop))
-            {
-                *failed = Some(e);
-                stop.store(true, Ordering::Relaxed);
-            }
-        });
-    };
+    let progress = crate::interrupt::Progress::new(progress, &stop);
+    let events = |event: EvalEvent<'_>| progress.send(|d| event_fields(d, &event).map(|()| true));
     let (report, raised) =
         crate::interrupt::run_watched(py, &stop, || run_eval(&request, &robot, &events, &stop));
     // Ctrl-C's KeyboardInterrupt, then the callback's exception, before the job's "stopped".
-    if let Some(e) = raised {
-        return Err(e);
-    }
-    if let Some(e) = failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    if let Some(e) = raised.or_else(|| progress.raised()) {
         return Err(e);
     }
     let report = report.map_err(|e| match e {

@@ -36,3 +36,53 @@ pub(crate) fn run_watched<T: Send>(
         }
     })
 }
+
+/// A job's optional Python progress callback: each event it is given becomes a dict and a call,
+/// the GIL taken for it; the first exception the callback raises is kept and sets `stop`.
+pub(crate) struct Progress<'a> {
+    callback: Option<Py<PyAny>>,
+    stop: &'a AtomicBool,
+    failed: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl<'a> Progress<'a> {
+    /// Calls `callback` (when given) for the job that watches `stop`.
+    pub(crate) fn new(callback: Option<Py<PyAny>>, stop: &'a AtomicBool) -> Self {
+        Self {
+            callback,
+            stop,
+            failed: std::sync::Mutex::new(None),
+        }
+    }
+
+    /// Calls the callback with the dict `fill` makes, unless `fill` says `false` (an event not
+    /// passed on) or the callback has raised before.
+    pub(crate) fn send(
+        &self,
+        fill: impl FnOnce(&Bound<'_, pyo3::types::PyDict>) -> PyResult<bool>,
+    ) {
+        let Some(callback) = &self.callback else {
+            return;
+        };
+        let mut failed = self.failed.lock().unwrap_or_else(|p| p.into_inner());
+        if failed.is_some() {
+            return;
+        }
+        Python::attach(|py| {
+            let d = pyo3::types::PyDict::new(py);
+            let called = fill(&d).and_then(|pass| match pass {
+                true => callback.call1(py, (d,)).map(drop),
+                false => Ok(()),
+            });
+            if let Err(e) = called {
+                *failed = Some(e);
+                self.stop.store(true, Ordering::Relaxed);
+            }
+        });
+    }
+
+    /// The first exception the callback raised.
+    pub(crate) fn raised(self) -> Option<PyErr> {
+        self.failed.into_inner().unwrap_or_else(|p| p.into_inner())
+    }
+}
