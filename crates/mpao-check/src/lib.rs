@@ -13,7 +13,6 @@
 //! - [`report`]: failures as the JSON the front ends print;
 //! - [`robot`]: a robot as every stage uses it (chain, spheres, grasp links, base, mount
 //!   heights), the built-in Panda or a robot directory;
-//! - [`robot_import`]: a robot directory made from a URDF's own collision geometry.
 
 pub mod base;
 pub mod collision_validator;
@@ -26,7 +25,6 @@ pub mod moving_part;
 pub mod posed_spheres;
 pub mod report;
 pub mod robot;
-pub mod robot_import;
 pub mod scene_collider;
 pub mod sphere_model;
 pub mod task;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use mpao_check::robot_import::{import_robot, ImportSettings};
+use mpao_robot_import::{import_robot, ImportSettings};
 use serde::Serialize;
 
 /// Arguments of `mpao robot import`.

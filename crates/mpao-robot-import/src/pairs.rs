@@ -5,9 +5,9 @@
 use mpao_robot::{KinematicsData, Pose, SerialChain};
 use rand::{Rng, SeedableRng};
 
-use crate::posed_spheres::PosedSpheres;
-use crate::robot::SkippedPair;
-use crate::SphereModel;
+use mpao_check::posed_spheres::PosedSpheres;
+use mpao_check::robot::SkippedPair;
+use mpao_check::SphereModel;
 
 /// Share of samples in contact above which a pair counts as always touching.
 pub const ALWAYS: f64 = 0.95;
@@ -81,7 +81,7 @@ mod tests {
 
     #[test]
     fn the_panda_s_sampled_pairs_include_every_pair_its_srdf_checks_that_can_touch() {
-        let robot = crate::Robot::panda().unwrap();
+        let robot = mpao_check::Robot::panda().unwrap();
         // Every pair enabled, then classified by sampling.
         let names: Vec<String> = robot.spheres.links.iter().map(|l| l.name.clone()).collect();
         let mut all = Vec::new();

@@ -2,20 +2,19 @@
 //! fitted to each link's collision geometry with their coverage measured, the self-collision
 //! pairs (the SRDF's, or found by sampling), the grasp links, base footprint and mount heights.
 
-pub mod fit;
-pub mod geometry;
-pub mod pairs;
-
 use std::path::{Path, PathBuf};
 
 use mpao_robot::SerialChain;
 
-use crate::robot::{
+use mpao_check::robot::{
     chain_reach, read_bounded_text, FitReport, Robot, RobotFile, RobotFileError, SkippedPair,
     ROBOT_FORMAT,
 };
-use crate::sphere_model::{disabled_pairs, SphereFileLink};
-use crate::SphereModel;
+use mpao_check::sphere_model::{disabled_pairs, SphereFileLink};
+use mpao_check::SphereModel;
+
+use crate::error::ImportError;
+use crate::{fit, geometry, pairs};
 
 /// What `mpao robot import` is asked for.
 #[derive(Clone, Debug)]
@@ -51,73 +50,11 @@ impl Default for ImportSettings {
             srdf: None,
             grasp_links: None,
             base_footprint: [0.6, 0.6],
-            mount_heights: crate::base::PAPER_MOUNT_HEIGHTS,
+            mount_heights: mpao_check::base::PAPER_MOUNT_HEIGHTS,
             points_per_link: 2000,
             pair_samples: 5000,
         }
     }
-}
-
-/// Why a robot cannot be imported.
-#[derive(Debug, thiserror::Error)]
-pub enum ImportError {
-    /// The URDF cannot be read or parsed.
-    #[error("{path}: not a readable URDF")]
-    Urdf {
-        /// The URDF.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// The chain root → tip cannot be built.
-    #[error("{path}: no chain to the tip")]
-    Chain {
-        /// The URDF.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: Box<mpao_robot::RobotError>,
-    },
-    /// A mesh file named by a link is not found.
-    #[error("link {link}: mesh {filename:?} not found as a regular file (package:// paths are looked for in the ancestors of {urdf}'s directory, relative ones beside it, file:// ones as given)")]
-    MeshPath {
-        /// The link.
-        link: String,
-        /// The URDF's filename attribute.
-        filename: String,
-        /// The URDF.
-        urdf: PathBuf,
-    },
-    /// A mesh file cannot be read.
-    #[error("link {link}: collision mesh")]
-    Mesh {
-        /// The link.
-        link: String,
-        /// The cause.
-        #[source]
-        source: Box<mpao_world::WorldError>,
-    },
-    /// A collision shape is unusable, or a setting names something the robot lacks.
-    #[error("link {link}: {reason}")]
-    Geometry {
-        /// The link (or the setting).
-        link: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The SRDF cannot be read or is not one.
-    #[error("{path}: not a readable SRDF")]
-    Srdf {
-        /// The SRDF.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: Box<RobotFileError>,
-    },
-    /// The description made is refused (a bad name, footprint or heights).
-    #[error("the robot description")]
-    Description(#[source] Box<RobotFileError>),
 }
 
 /// The link pairs (indices into a sphere model's links) checked, and those skipped with why.
@@ -129,10 +66,10 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         path: urdf_path.to_path_buf(),
         source: e,
     };
-    crate::robot::check_base(
+    mpao_check::robot::check_base(
         settings.base_footprint,
         settings.mount_heights,
-        &urdf_path.with_file_name(crate::robot::ROBOT_FILE),
+        &urdf_path.with_file_name(mpao_check::robot::ROBOT_FILE),
     )
     .map_err(|e| ImportError::Description(Box::new(e)))?;
     let text = read_bounded_text(urdf_path).map_err(|e| urdf_error(e.into()))?;
@@ -228,7 +165,7 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
     Robot::from_parts(
         file,
         text,
-        &urdf_path.with_file_name(crate::robot::ROBOT_FILE),
+        &urdf_path.with_file_name(mpao_check::robot::ROBOT_FILE),
     )
     .map_err(|e| ImportError::Description(Box::new(e)))
 }

@@ -8,7 +8,7 @@ use mpao_robot::pose::{pose_from_xyz_rpy, Pose};
 use mpao_robot::SerialChain;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
-use super::ImportError;
+use crate::error::ImportError;
 
 /// Segments around a tessellated cylinder, capsule or sphere: the polygon lies within
 /// r·(1 − cos(π/64)) ≈ 0.12 % of the radius inside the true surface.

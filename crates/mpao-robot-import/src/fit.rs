@@ -167,7 +167,7 @@ mod tests {
 
     /// A rod 0.5 m long and 0.1 m across, as triangles of its box.
     fn rod() -> Vec<[Vector3<f64>; 3]> {
-        super::super::geometry::box_triangles(Vector3::new(0.25, 0.05, 0.05))
+        crate::geometry::box_triangles(Vector3::new(0.25, 0.05, 0.05))
     }
 
     #[test]
