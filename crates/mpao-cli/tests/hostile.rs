@@ -3,10 +3,12 @@
 //! nothing written outside the case's output directory.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::sync::OnceLock;
 
 use serde::Deserialize;
+
+mod common;
 
 /// One case of the corpus.
 #[derive(Deserialize)]
@@ -80,7 +82,7 @@ fn files_under(dir: &Path, out: &mut Vec<(PathBuf, u64, std::time::SystemTime)>)
 
 /// The real binary with `args`, its three streams piped.
 fn spawn(args: &[String]) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_mpao"))
+    common::mpao_command()
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())

@@ -8,7 +8,8 @@
 //! - [`label_stats`]: a dataset's verdicts per articulation type on a split;
 //! - [`job`]: the resumable, shardable labelling job over a world;
 //! - [`search`]: first-feasible search per object and its Table II / Fig. 5 aggregates;
-//! - [`check_one`]: one candidate (or one given plan) checked in its full scene.
+//! - [`check_one`]: one candidate (or one given plan) checked in its full scene;
+//! - [`plan_file`]: a returned plan read back from its file, checked against the robot.
 
 pub mod check_one;
 pub mod dataset;
@@ -17,6 +18,7 @@ pub mod hash;
 pub mod job;
 pub mod label;
 pub mod label_stats;
+pub mod plan_file;
 pub mod search;
 pub mod theta;
 

@@ -7,6 +7,7 @@ use clap::Args;
 use mpao_check::Candidate;
 use mpao_decode::whole_body::BASE_DOF;
 use mpao_search::check_one::{candidate_from_base, check_candidate, CheckOutput, CheckSettings};
+use mpao_search::plan_file::PlanFile;
 use mpao_world::io::load_world;
 
 /// Arguments of `mpao check`.
@@ -72,11 +73,11 @@ fn candidate_of(
     args: &CheckArgs,
     object: &mpao_world::ArticulatedObject,
     dof: usize,
-) -> Result<(Candidate, Option<GivenPlan>)> {
+) -> Result<(Candidate, Option<PlanFile>)> {
     let given = args
         .plan
         .as_deref()
-        .map(|p| read_plan(p, dof))
+        .map(|p| PlanFile::read(p, dof).context("--plan"))
         .transpose()?;
     let candidate = match &given {
         Some(plan) => {
@@ -119,7 +120,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
     let state_dof = chain.dof() + if motion.is_fixed() { 0 } else { BASE_DOF };
     let trajectory = given
         .as_ref()
-        .map(|p| p.flat_trajectory(state_dof))
+        .map(|p| p.flat_trajectory(state_dof).context("--plan"))
         .transpose()?;
     let settings = CheckSettings {
         substeps: args.seqik_substeps,
@@ -184,94 +185,4 @@ fn print_human(out: &CheckOutput, category: &str, scene: &str, build: std::time:
         out.micros,
         build.as_secs_f64() * 1e3
     );
-}
-
-/// The plan `--plan` names: `mpao plan --json`'s fields that make a plan.
-#[derive(serde::Deserialize)]
-struct PlanFile {
-    /// x, y, height, heading.
-    base: Option<[f64; 4]>,
-    /// θ0.
-    arm: Option<Vec<f64>>,
-    /// One state per SeqIK target.
-    trajectory: Vec<Vec<f64>>,
-    /// Whether the base moves.
-    #[serde(default)]
-    base_motion: mpao_decode::whole_body::BaseMotion,
-}
-
-/// A plan read from `--plan`.
-struct GivenPlan {
-    base: [f64; 4],
-    arm: Vec<f64>,
-    trajectory: Vec<Vec<f64>>,
-    base_motion: mpao_decode::whole_body::BaseMotion,
-}
-
-/// Largest plan file read (bytes): a plan of 10⁵ states of 10 joints is about 20 MB.
-const MAX_PLAN_FILE: u64 = 64 * 1024 * 1024;
-
-/// Reads `--plan`: a returned plan, with a base, θ0 of `dof` joints and a trajectory.
-fn read_plan(path: &std::path::Path, dof: usize) -> Result<GivenPlan> {
-    let name = || format!("--plan {}", path.display());
-    let size = std::fs::metadata(path).with_context(name)?.len();
-    if size > MAX_PLAN_FILE {
-        bail!(
-            "{}: {size} bytes, larger than the {MAX_PLAN_FILE} a plan file may have",
-            name()
-        );
-    }
-    let text = std::fs::read_to_string(path).with_context(name)?;
-    let file: PlanFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not `mpao plan --json`'s output", name()))?;
-    let (Some(base), Some(arm)) = (file.base, file.arm) else {
-        bail!(
-            "{}: the plan has no base or arm: its query found no plan",
-            name()
-        );
-    };
-    if arm.len() != dof || file.trajectory.is_empty() {
-        bail!(
-            "{}: θ0 has {} joints and the trajectory {} states; expected {dof} joints and at least one state",
-            name(),
-            arm.len(),
-            file.trajectory.len()
-        );
-    }
-    if base
-        .iter()
-        .chain(&arm)
-        .chain(file.trajectory.iter().flatten())
-        .any(|v| !v.is_finite())
-    {
-        bail!("{}: not every number is finite", name());
-    }
-    Ok(GivenPlan {
-        base,
-        arm,
-        trajectory: file.trajectory,
-        base_motion: file.base_motion,
-    })
-}
-
-impl GivenPlan {
-    /// The plan's θ0 at its base, heading included.
-    fn candidate(&self, object: &mpao_world::ArticulatedObject) -> Candidate {
-        let [x, y, h, yaw] = self.base;
-        let mut c = Candidate::facing(object, x, y, h, self.arm.clone());
-        c.yaw = yaw;
-        c
-    }
-
-    /// The trajectory state after state, each of `state_dof` values.
-    fn flat_trajectory(&self, state_dof: usize) -> Result<Vec<f64>> {
-        if let Some(s) = self.trajectory.iter().find(|s| s.len() != state_dof) {
-            bail!(
-                "--plan: a state has {} values; this robot with base motion {} has {state_dof}",
-                s.len(),
-                self.base_motion.as_str()
-            );
-        }
-        Ok(self.trajectory.concat())
-    }
 }

@@ -1,5 +1,8 @@
 //! What the end-to-end tests share: running the real binary and reading what it printed.
 
+// Each test binary uses some of these.
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -14,7 +17,6 @@ pub fn mpao_command() -> Command {
 }
 
 /// Runs `mpao ARGS…` with `stdin` on its standard input.
-#[allow(dead_code)] // Only the binaries that pipe a problem in call it.
 pub fn mpao_with_stdin(args: &[&str], stdin: &str) -> Output {
     use std::io::Write;
     use std::process::Stdio;
@@ -32,7 +34,6 @@ pub fn mpao_with_stdin(args: &[&str], stdin: &str) -> Output {
 
 /// An empty directory `NAME` of this test binary under cargo's temporary directory (removed
 /// first if a run before left it).
-#[allow(dead_code)] // Not every test binary writes files.
 pub fn temp(name: &str) -> PathBuf {
     let d =
         Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{}-{name}", env!("CARGO_CRATE_NAME")));
@@ -51,7 +52,6 @@ pub fn ok(out: &Output) -> String {
 }
 
 /// Writes the `small` preset's world of seed `seed` into `dir`.
-#[allow(dead_code)] // Not every test binary writes a world.
 pub fn small_world(seed: &str, dir: &Path) {
     ok(&mpao(&[
         "world",
@@ -72,7 +72,6 @@ pub fn s(p: &Path) -> &str {
 
 /// The full search's success (%) on the objects of `articulation` in an `eval.json`: the ceiling
 /// every method's curve stays under.
-#[allow(dead_code)] // Only the binaries that evaluate call it.
 pub fn full_search_ceiling(eval: &serde_json::Value, articulation: &str) -> f64 {
     let of: Vec<&serde_json::Value> = eval["full_search"]
         .as_array()
@@ -84,7 +83,6 @@ pub fn full_search_ceiling(eval: &serde_json::Value, articulation: &str) -> f64 
 }
 
 /// A running `mpao serve` on a free loopback port, stopped (SIGKILL) when dropped.
-#[allow(dead_code)] // Only the service's tests start one.
 pub struct Server {
     /// The process.
     pub child: std::process::Child,
@@ -92,7 +90,6 @@ pub struct Server {
     pub port: u16,
 }
 
-#[allow(dead_code)]
 impl Server {
     /// Starts `mpao serve --port 0 ARGS…` and waits for the line that says it listens.
     pub fn start(args: &[&str]) -> Self {
@@ -146,7 +143,6 @@ impl Server {
 /// so the answer ends where the stream does): the status and the body. Written on `std::net`
 /// rather than with an HTTP client crate, whose URL stack would change the features of crates the
 /// binary shares with the tests and rebuild them.
-#[allow(dead_code)]
 pub fn http(port: u16, method: &str, path: &str, body: &str) -> (u16, String) {
     use std::io::{Read, Write};
     let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).expect("connects");
@@ -203,7 +199,6 @@ impl Drop for Server {
 }
 
 /// The body of a plan request for the frame `PREFIX_*` (its camera file as the `camera`).
-#[allow(dead_code)]
 pub fn frame_request(prefix: &Path) -> serde_json::Value {
     use base64::Engine;
     let read = |suffix: &str| {
