@@ -8,17 +8,21 @@
 //!   orbit, play/pause and a time slider;
 //! - [`pictures`]: a query's pictures — its view, the ranking heat map, what the robot knew and
 //!   the plan at four states — beside its 3D view;
+//! - [`drawn_plan`]: a robot's plan drawn into a directory (`plan.glb`, `plan.html`);
+//! - [`search_views`]: the views of a full-information search's found plans, with an index;
 //! - [`world_view`]: a whole scene as glTF (`mpao world show --glb`);
 //! - [`serve`]: `mpao view DIR`, the directory's files on 127.0.0.1;
 //! - [`glb`], [`scene_mesh`], [`robot_shape`]: the GLB writer, the scene's coloured meshes and
 //!   the robot's (the Panda's simplified visual meshes, or any robot's collision spheres).
 
+pub mod drawn_plan;
 pub mod glb;
 pub mod page;
 pub mod pictures;
 pub mod plan_view;
 pub mod robot_shape;
 pub mod scene_mesh;
+pub mod search_views;
 pub mod serve;
 pub mod world_view;
 

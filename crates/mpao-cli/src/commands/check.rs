@@ -148,7 +148,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
             &robot,
             scene,
             index,
-            super::view::PlanToDraw {
+            mpao_view::drawn_plan::PlanToDraw {
                 candidate: &candidate,
                 trajectory: &out.trajectory,
                 base_moves: out.base_motion == "holonomic",

@@ -5,14 +5,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use mpao_check::feasibility::FeasibilityChecker;
-use mpao_check::Robot;
-use mpao_decode::plan_check::PlanTolerances;
 use mpao_search::search::{
-    fixed_order, search_split, table_two, Decoding, ObjectSearch, TableTwoRow, TargetScene,
-    THETA_SELECTION,
+    fixed_order, search_split, table_two, Decoding, ObjectSearch, TableTwoRow, THETA_SELECTION,
 };
-use mpao_search::theta::ThetaSet;
+use mpao_view::search_views::SearchViews;
 use mpao_world::io::load_world;
 use mpao_world::Split;
 
@@ -181,13 +177,19 @@ pub fn run_search(a: SearchArgs) -> Result<()> {
             dir.display()
         );
         write_report(dir, split, &rows, &results, &command)?;
-        let views = ReportViews {
+        let views = SearchViews {
             world: &world,
             theta: &theta,
             robot: &robot,
             decoding,
         };
-        views.write(&dir.join("plans"), &results, a.report_views)?;
+        let plans = dir.join("plans");
+        let written = views
+            .write(&plans, &results, a.report_views)
+            .with_context(|| format!("writing the 3D views into {}", plans.display()))?;
+        for view in &written {
+            super::view::say_written(&view.dir, &view.summary, view.millis);
+        }
     }
     if a.json {
         println!(
@@ -214,85 +216,4 @@ fn write_report(
         .with_context(|| format!("--report {}", dir.display()))?;
     eprintln!("wrote Table II and Fig. 5 to {}", dir.display());
     Ok(())
-}
-
-/// The 3D views of a search's found plans.
-struct ReportViews<'a> {
-    world: &'a mpao_world::World,
-    theta: &'a ThetaSet,
-    robot: &'a Robot,
-    decoding: Decoding<'a>,
-}
-
-impl ReportViews<'_> {
-    /// Decodes the first `limit` found plans again and writes their views under `dir/OBJECT/`,
-    /// with `dir/index.md` linking them.
-    fn write(&self, dir: &Path, results: &[ObjectSearch], limit: usize) -> Result<()> {
-        let found: Vec<(&ObjectSearch, usize)> = results
-            .iter()
-            // Plans from between Θ's cells are not Θ's candidates: their views are not redrawn.
-            .filter(|r| !r.between_cells)
-            .filter_map(|r| r.found.map(|i| (r, i)))
-            .take(limit)
-            .collect();
-        if found.is_empty() {
-            return Ok(());
-        }
-        let mut index = String::from("# 3D views of the found plans\n\nOpen a page from disk, or serve it with `mpao view DIR`.\n\n");
-        for (r, i) in found {
-            let (scene, k) = self
-                .world
-                .object_index(&r.object)
-                .context("a searched object is in the world")?;
-            let object = &scene.objects[k];
-            let candidate = self.theta.candidate(object, i);
-            let target = TargetScene::new(scene, k);
-            let mut checker = FeasibilityChecker::new(
-                &self.robot.chain,
-                &self.robot.spheres,
-                &target.collider,
-                &target.scene,
-                object,
-                PlanTolerances::default(),
-            );
-            checker.set_substeps(self.decoding.substeps);
-            checker.set_whole_body(self.decoding.whole_body);
-            checker.set_base_model(self.decoding.base_model);
-            checker.set_grasp_turned(r.grasp_turned);
-            let outcome = checker.check(&candidate);
-            let trajectory: Vec<Vec<f64>> = outcome
-                .trajectory
-                .chunks(checker.state_dof())
-                .map(<[f64]>::to_vec)
-                .collect();
-            if trajectory.is_empty() {
-                continue;
-            }
-            let title = format!(
-                "mpao search: {} with candidate {i} after {} tries",
-                r.object, r.tries
-            );
-            super::view::write_plan_view(
-                &dir.join(&r.object),
-                self.robot,
-                scene,
-                k,
-                super::view::PlanToDraw {
-                    candidate: &candidate,
-                    trajectory: &trajectory,
-                    base_moves: checker.base_moves(),
-                    feasible: Some(outcome.is_feasible()),
-                    title,
-                },
-            )?;
-            index += &format!(
-                "- [{}]({}/plan.html) ({}, candidate {i})\n",
-                r.object,
-                r.object,
-                r.articulation.as_str()
-            );
-        }
-        mpao_world::io::write_atomic(&dir.join("index.md"), index.as_bytes())?;
-        Ok(())
-    }
 }

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mpao_check::{Candidate, Robot};
-use mpao_view::robot_shape::RobotShape;
+use mpao_check::Robot;
+use mpao_view::drawn_plan::{draw_plan, PlanToDraw};
 use mpao_view::serve::DirServer;
-use mpao_view::{PlanSummary, PlanViewInput};
+use mpao_view::PlanSummary;
 use mpao_world::Scene;
 
 /// Arguments of `mpao view`.
@@ -43,52 +43,19 @@ pub fn run(args: ViewArgs) -> Result<()> {
     server.run()
 }
 
-/// A plan to draw: its start θ0, its states and what is known of it.
-pub struct PlanToDraw<'a> {
-    /// θ0.
-    pub candidate: &'a Candidate,
-    /// SeqIK's states (the whole body's when `base_moves`).
-    pub trajectory: &'a [Vec<f64>],
-    /// Whether the base moves during the plan.
-    pub base_moves: bool,
-    /// The full check's verdict, when known.
-    pub feasible: Option<bool>,
-    /// The page's title.
-    pub title: String,
-}
-
 /// Writes `plan.glb` and `plan.html` of `robot`'s plan for object `index` of `scene` into
-/// `dir` (created if missing) and prints where. The built-in Panda is drawn with its meshes,
-/// another robot as its collision spheres.
+/// `dir` (`mpao_view::drawn_plan`) and says where.
 pub fn write_plan_view(
     dir: &Path,
     robot: &Robot,
     scene: &Scene,
     index: usize,
     plan: PlanToDraw,
-) -> Result<PlanSummary> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let start = std::time::Instant::now();
-    let (chain, spheres) = (&robot.chain, &robot.spheres);
-    let shape = RobotShape::of_robot(robot)?;
-    let summary = mpao_view::write_plan_view(
-        dir,
-        &PlanViewInput {
-            scene,
-            index,
-            candidate: plan.candidate,
-            trajectory: plan.trajectory,
-            base_moves: plan.base_moves,
-            chain,
-            spheres,
-            shape: &shape,
-            title: plan.title,
-            feasible: plan.feasible,
-        },
-    )
-    .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
-    say_written(dir, &summary, start.elapsed().as_secs_f64() * 1e3);
-    Ok(summary)
+) -> Result<()> {
+    let view = draw_plan(dir, robot, scene, index, plan)
+        .with_context(|| format!("writing the 3D view into {}", dir.display()))?;
+    say_written(&view.dir, &view.summary, view.millis);
+    Ok(())
 }
 
 /// Says on stderr where the 3D view `summary` went, and that writing it took `millis`.
