@@ -403,3 +403,60 @@ fn crosscheck_problems_export_and_both_planner_variants_solve_them() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("problems.json"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_imitation_baseline_trains_and_ranks_in_eval() {
+    let d = common::temp("imitation");
+    let (world, labels, model, report) = (d.join("w"), d.join("l"), d.join("m"), d.join("r"));
+    small_world("0", &world);
+    ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
+    let metrics: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
+        "train",
+        "--kind",
+        "imitation",
+        "--data",
+        s(&labels),
+        "--out",
+        s(&model),
+        "--epochs",
+        "1",
+        "--views",
+        "1",
+        "--json",
+    ])))
+    .unwrap();
+    let epochs = metrics.as_array().unwrap();
+    assert_eq!(epochs.len(), 1);
+    let first = epochs[0]["val_first_error"].as_f64().unwrap();
+    let best = epochs[0]["val_best_error"].as_f64().unwrap();
+    // The best of the proposals is at least as close as the first-ranked one.
+    assert!(best.is_finite() && best <= first, "{metrics}");
+    for f in ["model.safetensors", "model.json", "loss.png"] {
+        assert!(model.join(f).exists(), "{f} missing");
+    }
+    ok(&mpao(&[
+        "eval",
+        "--world",
+        s(&world),
+        "--imitation",
+        s(&model),
+        "--methods",
+        "il,il-loose",
+        "--per-type",
+        "1",
+        "--max-tries",
+        "5",
+        "--out",
+        s(&report),
+    ]));
+    let eval: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("eval.json")).unwrap()).unwrap();
+    let methods: std::collections::BTreeSet<&str> = eval["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods.len(), 2, "{methods:?}");
+    let _ = std::fs::remove_dir_all(&d);
+}

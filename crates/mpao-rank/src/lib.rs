@@ -7,6 +7,7 @@
 //! - [`data`]: training samples from the world's views and the label dataset;
 //! - [`options`]: a training run's options and per-epoch metrics, as model files record them;
 //! - [`train`]: the training loop, validation metrics, checkpoints and resume;
+//! - [`imitation_job`]: the imitation baseline's training run, label dataset in, model out;
 //! - [`train_job`]: a whole training run, label dataset in, model directory out (priors, Θ, curves);
 //! - [`store`]: model files (safetensors weights + JSON);
 //! - [`model_dir`]: a model directory on disk or shipped — its network, Θ and priors, checked;
@@ -20,6 +21,7 @@
 pub mod backbone;
 pub mod data;
 pub mod imitation;
+pub mod imitation_job;
 pub mod imitation_train;
 pub mod input;
 pub mod metrics;

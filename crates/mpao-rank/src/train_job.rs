@@ -41,6 +41,16 @@ pub enum JobEvent<'a> {
         /// Validation images.
         val: usize,
     },
+    /// The imitation baseline's samples are made: training images, those of them with a
+    /// ground-truth plan, validation images.
+    ImitationSamples {
+        /// Training images.
+        train: usize,
+        /// Training images with a ground-truth plan.
+        with_plan: usize,
+        /// Validation images.
+        val: usize,
+    },
     /// An event of the training loop.
     Train(TrainEvent<'a>),
 }

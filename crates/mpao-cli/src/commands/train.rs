@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_rank::data::world_of_labels;
+use mpao_rank::imitation_job::{train_imitation_run, ImitationSettings};
 use mpao_rank::model::RankNetConfig;
 use mpao_rank::train::{TrainEvent, TrainOptions};
 use mpao_rank::train_job::{
@@ -128,7 +129,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     // Before any work: labels of this world, and which SeqIK they are for (the model records it
     // for its queries).
     let labels = LabelSet::open(&args.data, &world_dir)?;
-    let substeps = labels_substeps(&labels, &args.data)?;
+    labels_substeps(&labels, &args.data)?;
     let count = |split| {
         world
             .scenes
@@ -147,15 +148,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         return Ok(());
     }
     if args.kind == KindArg::Imitation {
-        let motion = labels.manifest().base_motion;
-        if !motion.is_fixed() {
-            bail!(
-                "--kind imitation: {} records base motion {}; the imitation baseline regresses arm trajectories of a fixed base (label with `--base-motion fixed`)",
-                args.data.join("manifest.json").display(),
-                motion.as_str()
-            );
-        }
-        return train_imitation_cli(&args, config, &world, &labels, substeps);
+        return train_imitation_cli(&args, config, &world, &labels);
     }
     let pb = bar(count(Split::Train) + count(Split::Val), "rendering views");
     let settings = RankingSettings {
@@ -188,6 +181,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                     args.views, config.input_width, config.input_height, args.arch.name()
                 );
             }
+            JobEvent::ImitationSamples { .. } => {}
             JobEvent::Train(e) => show_train_event(&mut bar_now, e),
         },
     )?;
@@ -232,80 +226,49 @@ pub(crate) fn show_train_event(pb: &mut Option<indicatif::ProgressBar>, e: Train
     }
 }
 
+/// Trains the imitation baseline (`mpao_rank::imitation_job`), with progress bars on stderr.
 fn train_imitation_cli(
     args: &TrainArgs,
     config: RankNetConfig,
     world: &World,
     labels: &LabelSet,
-    substeps: usize,
 ) -> Result<()> {
-    use mpao_rank::imitation_train::{build_imitation_samples, train_imitation};
-    let robot_of_labels = args.robot.load()?;
-    let (chain, model) = (&robot_of_labels.chain, &robot_of_labels.spheres);
-    let theta = labels.manifest().theta.clone();
-    theta
-        .check_robot(&args.data.join("manifest.json"), &robot_of_labels)
-        .context("--robot: the imitation baseline decodes with the labels' robot")?;
+    let robot = args.robot.load()?;
     let n: usize = world.scenes.iter().map(|s| s.objects.len()).sum();
     let pb = bar(n as u64, "views and ground-truth plans");
-    let tick = || pb.inc(1);
-    let robot = (chain, model, &theta);
-    let train_set = build_imitation_samples(
-        world,
-        labels,
-        Split::Train,
-        args.views,
-        args.seed,
-        &config,
-        robot,
-        substeps,
-        &tick,
-    )?;
-    let val = build_imitation_samples(
-        world,
-        labels,
-        Split::Val,
-        1,
-        args.seed,
-        &config,
-        robot,
-        substeps,
-        &tick,
-    )?;
-    pb.finish_and_clear();
-    eprintln!(
-        "{} training images ({} with a ground-truth plan), {} validation images",
-        train_set.len(),
-        train_set.iter().filter(|s| !s.truths.is_empty()).count(),
-        val.len()
-    );
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let options = TrainOptions {
-        epochs: args.epochs,
-        batch_size: args.batch_size,
-        learning_rate: args.learning_rate,
-        seed: args.seed,
-        seqik_substeps: substeps,
-        theta_hash: Some(theta.hash()),
-        labels_world_hash: Some(labels.manifest().world_hash.clone()),
-        ..TrainOptions::default()
+    let settings = ImitationSettings {
+        config,
+        options: TrainOptions {
+            epochs: args.epochs,
+            batch_size: args.batch_size,
+            learning_rate: args.learning_rate,
+            seed: args.seed,
+            ..TrainOptions::default()
+        },
+        views: args.views,
     };
-    let mut pb: Option<indicatif::ProgressBar> = None;
-    let metrics = train_imitation(&args.out, config, &options, &train_set, &val, &mut |e| {
-        show_train_event(&mut pb, e)
-    })?;
-    let points: Vec<(f64, f64)> = metrics
-        .iter()
-        .map(|m| (m.epoch as f64, m.train_loss))
-        .collect();
-    mpao_render::plot::line_chart_fitted(
-        &args.out.join("loss.png"),
-        "Training of the imitation baseline",
-        "epoch",
-        "loss (matched L2 + error head)",
-        &[("train".into(), points)],
-    )?;
+    let mut bar_now: Option<indicatif::ProgressBar> = None;
+    let metrics = train_imitation_run(
+        world,
+        labels,
+        &args.out,
+        &settings,
+        &robot,
+        &|| pb.inc(1),
+        &mut |e| match e {
+            JobEvent::ImitationSamples {
+                train,
+                with_plan,
+                val,
+            } => {
+                pb.finish_and_clear();
+                eprintln!("{train} training images ({with_plan} with a ground-truth plan), {val} validation images");
+            }
+            JobEvent::Samples { .. } => {}
+            JobEvent::Train(e) => show_train_event(&mut bar_now, e),
+        },
+    )
+    .context("--kind imitation")?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&metrics)?);
     } else {
