@@ -4,7 +4,6 @@
 //! It is a thin layer of argument parsing and JSON glue over the library crates.
 
 mod commands;
-mod json_input;
 mod robot_arg;
 
 use clap::{Parser, Subcommand};

@@ -9,14 +9,17 @@
 //! - [`plan_check`]: deviation, goal error and a per-state validity hook for collisions;
 //! - [`path_spec`]: the one JSON form of poses and task paths that files and requests carry;
 //! - [`problem`]: one SeqIK problem decoded and checked (no collisions);
+//! - [`problem_json`]: `mpao seqik`'s problem document, read field by field ([`json_fields`]);
 //! - [`whole_body`]: SeqIK over the base's planar motion and the arm together.
 
 pub mod builtin;
 pub mod densify;
 pub mod ik;
+pub mod json_fields;
 pub mod path_spec;
 pub mod plan_check;
 pub mod problem;
+pub mod problem_json;
 pub mod seqik;
 pub mod task_path;
 pub mod whole_body;

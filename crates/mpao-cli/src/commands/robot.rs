@@ -11,8 +11,8 @@ use mpao_robot::KinematicsData;
 use rand::SeedableRng;
 use serde::Serialize;
 
-use crate::json_input::{parse_line, JsonObject};
 use crate::robot_arg::RobotArgs;
+use mpao_decode::json_fields::{parse_line, JsonObject};
 
 /// `mpao robot` subcommands.
 #[derive(Subcommand, Debug)]
@@ -161,13 +161,15 @@ fn ik(args: IkArgs) -> Result<()> {
         obj.only(&["translation", "rotation", "q_seed", "q", "link"])?;
         if let Some(link) = obj.get("link") {
             if link.as_str() != Some(chain.tip_link.as_str()) {
-                return Err(obj.error(
-                    "link",
-                    format!(
-                        "{link} is not the link solved for ({}; see --link)",
-                        chain.tip_link
-                    ),
-                ));
+                return Err(obj
+                    .error(
+                        "link",
+                        format!(
+                            "{link} is not the link solved for ({}; see --link)",
+                            chain.tip_link
+                        ),
+                    )
+                    .into());
             }
         }
         let target = obj.pose()?;

@@ -1,8 +1,29 @@
-//! Reading JSON input with errors that name the line and the field.
+//! JSON input read field by field, with errors that name the line or document, the field and
+//! what was expected (`mpao seqik`'s problem, `mpao robot fk|ik`'s lines).
 
-use anyhow::{anyhow, bail, Result};
 use mpao_robot::pose::Pose;
 use serde_json::{Map, Value};
+
+use crate::path_spec::SpecError;
+
+/// Why a JSON input was refused: where, which field, what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    /// A field is missing, of the wrong kind or out of range (the message names them).
+    #[error("{0}")]
+    Field(String),
+    /// A pose or task path's written form is not one.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+}
+
+/// The result of reading a field.
+pub type Result<T, E = InputError> = std::result::Result<T, E>;
+
+/// `message` as an input error.
+fn fail(message: String) -> InputError {
+    InputError::Field(message)
+}
 
 /// A JSON object from one input line (or document), with its location for error messages.
 pub struct JsonObject<'a> {
@@ -14,7 +35,8 @@ pub struct JsonObject<'a> {
 
 /// Parses one line of JSON lines input as an object.
 pub fn parse_line(line: &str, line_number: usize) -> Result<Value> {
-    serde_json::from_str(line).map_err(|e| anyhow!("stdin line {line_number}: not valid JSON: {e}"))
+    serde_json::from_str(line)
+        .map_err(|e| fail(format!("stdin line {line_number}: not valid JSON: {e}")))
 }
 
 impl<'a> JsonObject<'a> {
@@ -23,13 +45,16 @@ impl<'a> JsonObject<'a> {
         let location = location.into();
         match value.as_object() {
             Some(map) => Ok(Self { map, location }),
-            None => bail!("{location}: expected a JSON object, got {}", kind(value)),
+            None => Err(fail(format!(
+                "{location}: expected a JSON object, got {}",
+                kind(value)
+            ))),
         }
     }
 
     /// Error naming this object's location and `field`.
-    pub fn error(&self, field: &str, reason: impl std::fmt::Display) -> anyhow::Error {
-        anyhow!("{}: field `{field}`: {reason}", self.location)
+    pub fn error(&self, field: &str, reason: impl std::fmt::Display) -> InputError {
+        fail(format!("{}: field `{field}`: {reason}", self.location))
     }
 
     /// Fails naming the first field of this object that is not in `known`, and the known ones:
@@ -128,8 +153,8 @@ impl<'a> JsonObject<'a> {
     }
 
     /// This object as a pose's written form (`translation`, `rotation`), its rotation checked.
-    pub fn pose_spec(&self) -> Result<mpao_decode::PoseSpec> {
-        Ok(mpao_decode::PoseSpec {
+    pub fn pose_spec(&self) -> Result<crate::PoseSpec> {
+        Ok(crate::PoseSpec {
             translation: self.vector3("translation")?,
             rotation: self.rotation("rotation")?,
         })
@@ -145,7 +170,7 @@ fn finite(v: &Value) -> Option<f64> {
     v.as_f64().filter(|x| x.is_finite())
 }
 
-fn numbers_of(v: &Value, len: Option<usize>) -> std::result::Result<Vec<f64>, String> {
+fn numbers_of(v: &Value, len: Option<usize>) -> Result<Vec<f64>, String> {
     let items = v
         .as_array()
         .ok_or_else(|| format!("expected an array of numbers, got {}", kind(v)))?;
