@@ -7,15 +7,15 @@ use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use mpao_plan::baseline::{rows, run_object, BaselineSettings, Method};
+use mpao_plan::baseline::{rows, BaselineSettings, Method};
+use mpao_plan::baseline_split::{method_name, rows_markdown, run_split};
 use mpao_plan::constrained::{ConstrainedSettings, ConstrainedVariant};
-use mpao_plan::crosscheck::{run_ladder_problem, run_problem, CrosscheckProblems};
+use mpao_plan::crosscheck::CrosscheckProblems;
+use mpao_plan::crosscheck_run::{outcomes_markdown, plan_problems, CrosscheckPlanner};
 use mpao_plan::rrt::RrtSettings;
 use mpao_robot::panda;
-use mpao_search::search::{fixed_order, TargetScene};
 use mpao_world::io::load_world;
 use mpao_world::Split;
-use rayon::prelude::*;
 
 use super::progress::bar;
 
@@ -127,16 +127,6 @@ pub fn run(command: BaselineCommand) -> Result<()> {
         .with_context(|| format!("loading the world in {}", a.world.display()))?;
     let robot = a.robot.load()?;
     let theta = super::world_theta(&robot, &world, &a.world)?;
-    let (chain, model) = (&robot.chain, &robot.spheres);
-    let scenes: Vec<_> = world.scenes.iter().filter(|s| s.split == split).collect();
-    let mut jobs: Vec<(usize, usize)> = scenes
-        .iter()
-        .enumerate()
-        .flat_map(|(si, s)| (0..s.objects.len()).map(move |oi| (si, oi)))
-        .collect();
-    if let Some(n) = a.objects {
-        jobs.truncate(n);
-    }
     let settings = BaselineSettings {
         budget: Duration::from_secs_f64(a.budget),
         method,
@@ -146,49 +136,22 @@ pub fn run(command: BaselineCommand) -> Result<()> {
             ..ConstrainedSettings::default()
         },
     };
-    let order = fixed_order(0);
-    let pb = bar(jobs.len() as u64, "baseline");
-    let results: Vec<_> = jobs
-        .par_iter()
-        .map(|&(si, oi)| {
-            let target = TargetScene::new(scenes[si], oi);
-            let r = run_object(
-                chain,
-                model,
-                &target.collider,
-                &target.scene,
-                &scenes[si].objects[oi],
-                &theta,
-                &order,
-                &settings,
-            );
-            pb.inc(1);
-            r
-        })
-        .collect();
+    let n = mpao_rank::data::objects_of(&world, split).len();
+    let pb = bar(a.objects.map_or(n, |k| k.min(n)) as u64, "baseline");
+    let results = run_split(&world, split, &robot, &theta, &settings, a.objects, &|| {
+        pb.inc(1)
+    });
     pb.finish_and_clear();
     let table = rows(&results);
     if a.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({"method": match method { Method::Rrt => "rrt_connect", Method::RrtThroughWaypoints => "rrt_connect_waypoints", Method::Constrained => match variant { ConstrainedVariant::Projected => "constrained_projected", ConstrainedVariant::TangentBundle => "constrained_tangent_bundle" } }, "budget_s": a.budget, "rows": table, "objects": results})
-            )?
+            serde_json::to_string_pretty(&serde_json::json!({
+                "method": method_name(&settings), "budget_s": a.budget, "rows": table, "objects": results
+            }))?
         );
-        return Ok(());
-    }
-    println!("| Articulation type | Objects | Planned (%) | Success rate (%) | Translational deviation (m) | Rotational deviation (rad) | Time per object (s) |\n|---|---|---|---|---|---|---|");
-    for r in &table {
-        println!(
-            "| {} | {} | {:.1} | {:.1} | {:.4} | {:.4} | {:.2} |",
-            r.articulation.as_str(),
-            r.objects,
-            r.planned_percent,
-            r.success_rate_percent,
-            r.mean_translation_deviation_m,
-            r.mean_rotation_deviation_rad,
-            r.mean_seconds
-        );
+    } else {
+        print!("{}", rows_markdown(&table));
     }
     Ok(())
 }
@@ -237,21 +200,16 @@ fn plan_crosscheck_problems(a: &CrosscheckArgs, chain: &mpao_robot::SerialChain)
         ..ConstrainedSettings::default()
     };
     let budget = Duration::from_secs_f64(a.budget);
-    let ladder = match a.planner.as_str() {
-        "constrained" => None,
-        "ladder" => Some(mpao_plan::ladder::LadderSettings::default()),
+    let planner = match a.planner.as_str() {
+        "constrained" => CrosscheckPlanner::Constrained(settings),
+        "ladder" => CrosscheckPlanner::Ladder(mpao_plan::ladder::LadderSettings::default()),
         other => bail!("--planner {other:?}: expected constrained or ladder"),
     };
-    // One problem at a time on one thread, as OMPL's runs in the script.
-    let mut results = Vec::new();
-    for problem in &prepared {
-        for run in 0..a.runs {
-            results.push(match &ladder {
-                Some(l) => run_ladder_problem(chain, problem, l, budget, run),
-                None => run_problem(chain, problem, &settings, budget, run),
-            });
-        }
-    }
+    let ladder = match &planner {
+        CrosscheckPlanner::Ladder(l) => Some(l),
+        CrosscheckPlanner::Constrained(_) => None,
+    };
+    let results = plan_problems(chain, &prepared, &planner, budget, a.runs);
     if a.json {
         println!(
             "{}",
@@ -276,18 +234,6 @@ fn plan_crosscheck_problems(a: &CrosscheckArgs, chain: &mpao_robot::SerialChain)
         );
         return Ok(());
     }
-    println!("| Problem | Run | Success | Transl. dev. (m) | Rot. dev. (rad) | Time (s) |\n|---|---|---|---|---|---|");
-    let dash = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.5}"));
-    for r in &results {
-        println!(
-            "| {} | {} | {} | {} | {} | {:.3} |",
-            r.problem,
-            r.run,
-            if r.success { "yes" } else { "no" },
-            dash(r.max_translation_deviation_m),
-            dash(r.max_rotation_deviation_rad),
-            r.seconds
-        );
-    }
+    print!("{}", outcomes_markdown(&results));
     Ok(())
 }
