@@ -15,6 +15,7 @@
 //! - [`stats`]: Table I of a world;
 //! - [`id`]: the ids that become file names, checked where read and written;
 //! - [`import`]: real scans with lifted objects as scenes;
+//! - [`import_job`]: a scan and its objects files imported as a one-scene world, sweeps checked;
 //! - [`mesh_file`]: a mesh file of any format read (GLB, OBJ, PLY, STL: [`mesh_glb`],
 //!   [`mesh_obj`], [`mesh_ply`], [`mesh_stl`], sharing [`mesh`]'s limits).
 
@@ -26,6 +27,7 @@ pub mod furniture;
 pub mod generate;
 pub mod id;
 pub mod import;
+pub mod import_job;
 pub mod io;
 pub mod mesh;
 pub mod mesh_file;

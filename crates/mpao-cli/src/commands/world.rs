@@ -149,58 +149,30 @@ fn import(a: ImportArgs) -> Result<()> {
     let Some(split) = mpao_world::Split::parse(&a.split) else {
         bail!("--split {:?}: expected train, val or test", a.split);
     };
-    let text = std::fs::read_to_string(&a.objects)
-        .with_context(|| format!("reading {}", a.objects.display()))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not valid JSON", a.objects.display()))?;
-    let list = if value.is_array() {
-        value
-    } else {
-        serde_json::Value::Array(vec![value])
-    };
-    let objects: Vec<mpao_world::ArticulatedObject> = serde_json::from_value(list)
-        .with_context(|| format!("{}: not a list of articulated objects", a.objects.display()))?;
-    let triangles = mpao_world::mesh_file::read_mesh(&a.mesh)?;
-    let settings = mpao_world::import::ImportSettings {
-        voxel: a.voxel,
-        y_up: a.y_up,
-    };
-    let mut scene = mpao_world::import::scene_from_scan(
-        &a.scene_id,
+    let request = mpao_world::import_job::ScanImport {
+        scene_id: &a.scene_id,
         split,
-        &triangles,
-        objects,
-        settings,
-        &a.mesh,
-    )?;
-    if a.cap_ranges {
-        for c in mpao_world::sweep::cap_ranges(&mut scene, &a.objects)? {
-            eprintln!(
-                "capped the range of {} from {:.3} to {:.3}: beyond, its part meets {:?}",
-                c.object, c.from, c.to, c.obstacle
-            );
-        }
-    } else {
-        mpao_world::sweep::check_world(
-            &mpao_world::World {
-                preset: "import".into(),
-                seed: 0,
-                scenes: vec![scene.clone()],
-            },
-            std::slice::from_ref(&a.objects),
-        )
-        .context("the import is refused (--cap-ranges cuts such ranges back instead)")?;
-    }
-    let world = mpao_world::World {
-        preset: "import".into(),
-        seed: 0,
-        scenes: vec![scene],
+        mesh: &a.mesh,
+        objects: &a.objects,
+        settings: mpao_world::import::ImportSettings {
+            voxel: a.voxel,
+            y_up: a.y_up,
+        },
+        cap_ranges: a.cap_ranges,
     };
-    save_world(&world, &a.out)
+    let imported = mpao_world::import_job::import_scan(&request)?;
+    for c in &imported.capped {
+        eprintln!(
+            "capped the range of {} from {:.3} to {:.3}: beyond, its part meets {:?}",
+            c.object, c.from, c.to, c.obstacle
+        );
+    }
+    let world = &imported.world;
+    save_world(world, &a.out)
         .with_context(|| format!("writing the world to {}", a.out.display()))?;
     eprintln!(
         "imported {} triangles as {} static boxes with {} objects into {}",
-        triangles.len(),
+        imported.triangles,
         world.scenes[0].static_elements.len(),
         world.scenes[0].objects.len(),
         a.out.display()
