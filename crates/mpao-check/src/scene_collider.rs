@@ -120,18 +120,7 @@ impl SceneCollider {
             BAND
         };
         let prepared: Vec<PreparedBox> = boxes.iter().map(PreparedBox::new).collect();
-        let mut lo = Vector3::repeat(f64::INFINITY);
-        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for b in boxes {
-            for c in b.corners() {
-                lo = lo.inf(&c);
-                hi = hi.sup(&c);
-            }
-        }
-        if boxes.is_empty() {
-            lo = Vector3::zeros();
-            hi = Vector3::zeros();
-        }
+        let (lo, hi) = scene_bounds(boxes);
         let origin = lo - Vector3::repeat(band);
         let extent = hi - lo + Vector3::repeat(2.0 * band);
         let dims = [0, 1, 2].map(|k| ((extent[k] / CELL).ceil() as usize).max(1));
@@ -141,105 +130,23 @@ impl SceneCollider {
         // Each box's cell ranges (within the band of its axis-aligned bounds), then the grid layer
         // by layer of z in parallel: layers are contiguous in the cell order, so each worker owns
         // its slice of the clearance field and its own (cell, box) pairs, visited in box order.
-        let ranges: Vec<[std::ops::Range<usize>; 3]> = boxes
-            .iter()
-            .map(|raw| {
-                let mut blo = Vector3::repeat(f64::INFINITY);
-                let mut bhi = Vector3::repeat(f64::NEG_INFINITY);
-                for c in raw.corners() {
-                    blo = blo.inf(&c);
-                    bhi = bhi.sup(&c);
-                }
-                [0, 1, 2].map(|k| {
-                    let a = (((blo[k] - band - origin[k]) / CELL).floor().max(0.0)) as usize;
-                    let z = (((bhi[k] + band - origin[k]) / CELL).ceil() as usize).min(dims[k]);
-                    a..z
-                })
-            })
-            .collect();
-        let layer = dims[0] * dims[1];
-        let band_sq = band * band;
+        let ranges = box_cell_ranges(boxes, band, &origin, dims);
+        let grid = GridLayout {
+            origin,
+            dims,
+            layer: dims[0] * dims[1],
+            band_sq: band * band,
+            list_reach,
+        };
         let mut clearance = vec![round_down(band); n];
-        let cell_center = |i: usize, k: usize| origin[k] + (i as f64 + 0.5) * CELL;
         // (cell, box) pairs, bucketed by cell below: flat vectors instead of a Vec per cell
         // (the per-cell allocations were half the build time of a depth image's collider).
         let layer_pairs: Vec<Vec<(u32, u32)>> = clearance
-            .par_chunks_mut(layer)
+            .par_chunks_mut(grid.layer)
             .enumerate()
-            .map(|(iz, slab)| {
-                let mut pairs = Vec::new();
-                let mut visit = |local: usize, d: f64, bi: usize| {
-                    let bound = round_down(d);
-                    if bound < slab[local] {
-                        slab[local] = bound;
-                    }
-                    if d <= list_reach {
-                        pairs.push(((iz * layer + local) as u32, bi as u32));
-                    }
-                };
-                for (bi, (raw, r)) in boxes.iter().zip(&ranges).enumerate() {
-                    if !r[2].contains(&iz) {
-                        continue;
-                    }
-                    if raw.yaw == 0.0 {
-                        // Axis-aligned (every voxel of a depth image): the distance separates
-                        // per axis, and rows of cells beyond the band are skipped whole. Hand-
-                        // written because this loop was most of building a depth image's collider.
-                        let (c, h) = (raw.center, raw.half_extents);
-                        let ez = (cell_center(iz, 2) - c.z).abs() - h.z;
-                        let oz = ez.max(0.0);
-                        for ix in r[0].clone() {
-                            let ex = (cell_center(ix, 0) - c.x).abs() - h.x;
-                            let ox = ex.max(0.0);
-                            let partial = ox * ox + oz * oz;
-                            if partial >= band_sq {
-                                continue;
-                            }
-                            for iy in r[1].clone() {
-                                let ey = (cell_center(iy, 1) - c.y).abs() - h.y;
-                                let oy = ey.max(0.0);
-                                let outside_sq = partial + oy * oy;
-                                // Beyond the band neither the clearance (capped at the band) nor
-                                // the list (its reach is at most the band) changes: skipped before
-                                // the square root, as are about half the cells of a voxel's range.
-                                if outside_sq > band_sq {
-                                    continue;
-                                }
-                                let d = outside_sq.sqrt() + ex.max(ey).max(ez).min(0.0);
-                                visit(iy * dims[0] + ix, d, bi);
-                            }
-                        }
-                        continue;
-                    }
-                    let b = &prepared[bi];
-                    for ix in r[0].clone() {
-                        for iy in r[1].clone() {
-                            let center = Vector3::new(
-                                cell_center(ix, 0),
-                                cell_center(iy, 1),
-                                cell_center(iz, 2),
-                            );
-                            visit(iy * dims[0] + ix, b.signed_distance(&center), bi);
-                        }
-                    }
-                }
-                pairs
-            })
+            .map(|(iz, slab)| fill_layer(&grid, boxes, &prepared, &ranges, iz, slab))
             .collect();
-        let mut list_start = vec![0u32; n + 1];
-        for &(c, _) in layer_pairs.iter().flatten() {
-            list_start[c as usize + 1] += 1;
-        }
-        for c in 0..n {
-            list_start[c + 1] += list_start[c];
-        }
-        let mut fill = list_start.clone();
-        let mut lists = vec![0u32; list_start[n] as usize];
-        // Within a layer boxes were visited in index order, so each cell's list stays in box order.
-        for &(c, b) in layer_pairs.iter().flatten() {
-            lists[fill[c as usize] as usize] = b;
-            fill[c as usize] += 1;
-        }
+        let (list_start, lists) = bucket_pairs(&layer_pairs, n);
         Self {
             boxes: prepared,
             origin,
@@ -374,6 +281,189 @@ impl SceneCollider {
             None => (radius <= self.band).then_some(self.band - radius),
         }
     }
+}
+
+/// The grid geometry that [`fill_layer`] visits cells with.
+struct GridLayout {
+    /// Corner of the grid's first cell.
+    origin: Vector3<f64>,
+    dims: [usize; 3],
+    /// Cells per layer of z.
+    layer: usize,
+    /// The band, squared.
+    band_sq: f64,
+    /// Distance from a cell centre within which a box is listed for the cell.
+    list_reach: f64,
+}
+
+impl GridLayout {
+    /// Coordinate `k` of the centre of the cells with index `i` along axis `k`.
+    #[inline(always)]
+    fn cell_center(&self, i: usize, k: usize) -> f64 {
+        self.origin[k] + (i as f64 + 0.5) * CELL
+    }
+}
+
+/// Axis-aligned bounds of all the boxes' corners (both zero when there are no boxes).
+fn scene_bounds(boxes: &[OrientedBox]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for b in boxes {
+        for c in b.corners() {
+            lo = lo.inf(&c);
+            hi = hi.sup(&c);
+        }
+    }
+    if boxes.is_empty() {
+        lo = Vector3::zeros();
+        hi = Vector3::zeros();
+    }
+    (lo, hi)
+}
+
+/// Per box, the cell index ranges along each axis that lie within `band` of its axis-aligned
+/// bounds (clipped to the grid).
+fn box_cell_ranges(
+    boxes: &[OrientedBox],
+    band: f64,
+    origin: &Vector3<f64>,
+    dims: [usize; 3],
+) -> Vec<[std::ops::Range<usize>; 3]> {
+    boxes
+        .iter()
+        .map(|raw| {
+            let mut blo = Vector3::repeat(f64::INFINITY);
+            let mut bhi = Vector3::repeat(f64::NEG_INFINITY);
+            for c in raw.corners() {
+                blo = blo.inf(&c);
+                bhi = bhi.sup(&c);
+            }
+            [0, 1, 2].map(|k| {
+                let a = (((blo[k] - band - origin[k]) / CELL).floor().max(0.0)) as usize;
+                let z = (((bhi[k] + band - origin[k]) / CELL).ceil() as usize).min(dims[k]);
+                a..z
+            })
+        })
+        .collect()
+}
+
+/// Lowers the clearances of layer `iz` (its cells in `slab`) to each box's distance and returns
+/// the layer's (cell, box) pairs within the list reach, in box order.
+fn fill_layer(
+    grid: &GridLayout,
+    boxes: &[OrientedBox],
+    prepared: &[PreparedBox],
+    ranges: &[[std::ops::Range<usize>; 3]],
+    iz: usize,
+    slab: &mut [f32],
+) -> Vec<(u32, u32)> {
+    let layer = grid.layer;
+    let list_reach = grid.list_reach;
+    let mut pairs = Vec::new();
+    let mut visit = |local: usize, d: f64, bi: usize| {
+        let bound = round_down(d);
+        if bound < slab[local] {
+            slab[local] = bound;
+        }
+        if d <= list_reach {
+            pairs.push(((iz * layer + local) as u32, bi as u32));
+        }
+    };
+    for (bi, (raw, r)) in boxes.iter().zip(ranges).enumerate() {
+        if !r[2].contains(&iz) {
+            continue;
+        }
+        if raw.yaw == 0.0 {
+            visit_aligned_box(grid, raw, r, iz, bi, &mut visit);
+            continue;
+        }
+        visit_rotated_box(grid, &prepared[bi], r, iz, bi, &mut visit);
+    }
+    pairs
+}
+
+/// Visits the cells of layer `iz` in range `r` that lie within the band of axis-aligned box
+/// `raw` (index `bi`), with their signed distance to it.
+#[inline]
+fn visit_aligned_box(
+    grid: &GridLayout,
+    raw: &OrientedBox,
+    r: &[std::ops::Range<usize>; 3],
+    iz: usize,
+    bi: usize,
+    visit: &mut impl FnMut(usize, f64, usize),
+) {
+    // Axis-aligned (every voxel of a depth image): the distance separates per axis, and rows of
+    // cells beyond the band are skipped whole. Hand-written because this loop was most of
+    // building a depth image's collider.
+    let band_sq = grid.band_sq;
+    let (c, h) = (raw.center, raw.half_extents);
+    let ez = (grid.cell_center(iz, 2) - c.z).abs() - h.z;
+    let oz = ez.max(0.0);
+    for ix in r[0].clone() {
+        let ex = (grid.cell_center(ix, 0) - c.x).abs() - h.x;
+        let ox = ex.max(0.0);
+        let partial = ox * ox + oz * oz;
+        if partial >= band_sq {
+            continue;
+        }
+        for iy in r[1].clone() {
+            let ey = (grid.cell_center(iy, 1) - c.y).abs() - h.y;
+            let oy = ey.max(0.0);
+            let outside_sq = partial + oy * oy;
+            // Beyond the band neither the clearance (capped at the band) nor the list (its reach
+            // is at most the band) changes: skipped before the square root, as are about half
+            // the cells of a voxel's range.
+            if outside_sq > band_sq {
+                continue;
+            }
+            let d = outside_sq.sqrt() + ex.max(ey).max(ez).min(0.0);
+            visit(iy * grid.dims[0] + ix, d, bi);
+        }
+    }
+}
+
+/// Visits every cell of layer `iz` in range `r` with its signed distance to the rotated box `b`
+/// (index `bi`).
+#[inline]
+fn visit_rotated_box(
+    grid: &GridLayout,
+    b: &PreparedBox,
+    r: &[std::ops::Range<usize>; 3],
+    iz: usize,
+    bi: usize,
+    visit: &mut impl FnMut(usize, f64, usize),
+) {
+    for ix in r[0].clone() {
+        for iy in r[1].clone() {
+            let center = Vector3::new(
+                grid.cell_center(ix, 0),
+                grid.cell_center(iy, 1),
+                grid.cell_center(iz, 2),
+            );
+            visit(iy * grid.dims[0] + ix, b.signed_distance(&center), bi);
+        }
+    }
+}
+
+/// Buckets the (cell, box) pairs by cell: the start of each of the `n` cells' lists (plus the
+/// end) and the lists' box indices, each list in box order.
+fn bucket_pairs(layer_pairs: &[Vec<(u32, u32)>], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut list_start = vec![0u32; n + 1];
+    for &(c, _) in layer_pairs.iter().flatten() {
+        list_start[c as usize + 1] += 1;
+    }
+    for c in 0..n {
+        list_start[c + 1] += list_start[c];
+    }
+    let mut fill = list_start.clone();
+    let mut lists = vec![0u32; list_start[n] as usize];
+    // Within a layer boxes were visited in index order, so each cell's list stays in box order.
+    for &(c, b) in layer_pairs.iter().flatten() {
+        lists[fill[c as usize] as usize] = b;
+        fill[c as usize] += 1;
+    }
+    (list_start, lists)
 }
 
 /// The largest f32 not above `d` (so the stored clearance never overstates the distance).

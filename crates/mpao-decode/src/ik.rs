@@ -361,6 +361,78 @@ impl<'a> IkSolver<'a> {
         e - jz
     }
 
+    /// The damped step from `self.q` into `self.trial` (damping `lambda`): solves, pins the
+    /// joints the step pushes past a limit (moving them there in `self.q` and updating `e` and
+    /// `cost`) and re-solves once without them. Returns whether any joint was pinned; when the
+    /// system is not positive definite, sets `stalled_singular` and leaves `self.trial` at
+    /// `self.q`.
+    #[inline]
+    fn pinned_step(
+        &mut self,
+        target: &Pose,
+        mu: f64,
+        lambda: f64,
+        e: &mut Vector6<f64>,
+        cost: &mut f64,
+        stalled_singular: &mut bool,
+    ) -> bool {
+        let chain = self.chain;
+        self.pinned.iter_mut().for_each(|v| *v = false);
+        let mut any_pinned = false;
+        // Solve, pin joints the step pushes past a limit, re-solve once without them.
+        for pass in 0..2 {
+            let e_step = self.centred_error(e, mu);
+            let Some(y) = solve_damped(
+                self.data.jacobian(),
+                &self.pinned,
+                &self.inverse_weights,
+                lambda,
+                &e_step,
+            ) else {
+                // Not positive definite: treat as a rejected step (more damping next time).
+                *stalled_singular = true;
+                self.trial.copy_from_slice(&self.q);
+                break;
+            };
+            let mut newly_pinned = false;
+            for (i, &(lower, upper)) in self.bounds.iter().enumerate() {
+                let dq = if self.pinned[i] {
+                    0.0
+                } else if self.centering > 0.0 {
+                    self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
+                        + self.null_step[i]
+                } else {
+                    self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
+                };
+                let v = self.q[i] + dq;
+                if v < lower || v > upper {
+                    if pass == 0 && !self.pinned[i] {
+                        self.pinned[i] = true;
+                        newly_pinned = true;
+                    }
+                    self.trial[i] = v.clamp(lower, upper);
+                } else {
+                    self.trial[i] = v;
+                }
+            }
+            if newly_pinned {
+                any_pinned = true;
+                // Pinned joints go to their limit, the rest re-solve around them.
+                for i in 0..self.q.len() {
+                    if self.pinned[i] {
+                        self.q[i] = self.trial[i];
+                    }
+                }
+                chain.fk_and_jacobian(&mut self.data, &self.q);
+                *e = pose_error(self.data.tip(), target);
+                *cost = 0.5 * e.norm_squared();
+                continue;
+            }
+            break;
+        }
+        any_pinned
+    }
+
     /// One LM run from `self.q`; leaves the last accepted iterate in `self.q`.
     fn attempt(&mut self, target: &Pose) -> Attempt {
         let p = self.params;
@@ -384,59 +456,8 @@ impl<'a> IkSolver<'a> {
                 };
             }
             let lambda = mu * (cost + p.base_damping);
-            self.pinned.iter_mut().for_each(|v| *v = false);
-            let mut any_pinned = false;
-            // Solve, pin joints the step pushes past a limit, re-solve once without them.
-            for pass in 0..2 {
-                let e_step = self.centred_error(&e, mu);
-                let Some(y) = solve_damped(
-                    self.data.jacobian(),
-                    &self.pinned,
-                    &self.inverse_weights,
-                    lambda,
-                    &e_step,
-                ) else {
-                    // Not positive definite: treat as a rejected step (more damping next time).
-                    stalled_singular = true;
-                    self.trial.copy_from_slice(&self.q);
-                    break;
-                };
-                let mut newly_pinned = false;
-                for (i, &(lower, upper)) in self.bounds.iter().enumerate() {
-                    let dq = if self.pinned[i] {
-                        0.0
-                    } else if self.centering > 0.0 {
-                        self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
-                            + self.null_step[i]
-                    } else {
-                        self.inverse_weights[i] * self.data.jacobian().column(i).dot(&y)
-                    };
-                    let v = self.q[i] + dq;
-                    if v < lower || v > upper {
-                        if pass == 0 && !self.pinned[i] {
-                            self.pinned[i] = true;
-                            newly_pinned = true;
-                        }
-                        self.trial[i] = v.clamp(lower, upper);
-                    } else {
-                        self.trial[i] = v;
-                    }
-                }
-                if newly_pinned {
-                    any_pinned = true;
-                    // Pinned joints go to their limit, the rest re-solve around them.
-                    for i in 0..self.q.len() {
-                        if self.pinned[i] {
-                            self.q[i] = self.trial[i];
-                        }
-                    }
-                    chain.fk_and_jacobian(&mut self.data, &self.q);
-                    e = pose_error(self.data.tip(), target);
-                    cost = 0.5 * e.norm_squared();
-                    continue;
-                }
-                break;
-            }
+            let any_pinned =
+                self.pinned_step(target, mu, lambda, &mut e, &mut cost, &mut stalled_singular);
             // The trial's Jacobian is needed only if the step is kept and more steps follow.
             chain.forward_kinematics(&mut self.data, &self.trial);
             let e_trial = pose_error(self.data.tip(), target);

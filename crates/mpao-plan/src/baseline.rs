@@ -6,10 +6,11 @@ use std::time::{Duration, Instant};
 
 use mpao_check::{FeasibilityChecker, SceneCollider, SphereModel};
 use mpao_decode::{IkParams, IkSolver, PlanTolerances};
-use mpao_robot::SerialChain;
+use mpao_robot::{Pose, SerialChain};
 use mpao_search::theta::ThetaSet;
 use mpao_world::{ArticulatedObject, ArticulationType, Scene};
 use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::constrained::{constrained_rrt_connect, ConstrainedSettings, TaskManifold};
@@ -81,12 +82,7 @@ pub fn run_object(
         PlanTolerances::default(),
     );
     checker.set_exhaustive(true);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-        object
-            .id
-            .bytes()
-            .fold(7u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b))),
-    );
+    let mut rng = object_rng(object);
     let mut solver = IkSolver::new(
         chain,
         IkParams {
@@ -119,73 +115,149 @@ pub fn run_object(
             continue;
         }
         let base_from_scene = candidate.scene_from_base().inverse();
-        // Collision-free IK solutions of the goal waypoints, each solved on its own from random
-        // seeds (as the paper's baseline: a planner gets IK goals, not a SeqIK decode).
-        let mut configs: Vec<Vec<f64>> = Vec::new();
-        for &w in &goals {
-            let target = base_from_scene * checker.scene_waypoints()[w];
-            let report = solver.solve_cold(&target, &mut rng);
-            if !report.converged() || !checker.configuration_is_free(solver.solution()) {
-                break;
-            }
-            configs.push(solver.solution().to_vec());
-        }
+        let configs = goal_configs(
+            &mut checker,
+            &mut solver,
+            &mut rng,
+            &goals,
+            &base_from_scene,
+        );
         if configs.len() < goals.len() {
             continue;
         }
-        let path: Vec<Vec<f64>> = if settings.method == Method::Constrained {
-            let task = checker.prepared_path().expect("prepared above").clone();
-            let mut manifold = TaskManifold::new(chain, &task);
-            let (mut start, mut goal) = (configs[0].clone(), configs[1].clone());
-            start.push(0.0);
-            goal.push(task.end());
-            let dof = chain.dof();
-            let mut valid = |x: &[f64]| checker.configuration_is_free(&x[..dof]);
-            match constrained_rrt_connect(
-                &mut manifold,
-                &start,
-                &goal,
-                &mut valid,
-                &settings.constrained,
-                &mut rng,
-                deadline,
-            ) {
-                Some(states) => states
-                    .into_iter()
-                    .map(|mut x| {
-                        x.truncate(dof);
-                        x
-                    })
-                    .collect(),
-                None => return result(false, None, false),
-            }
-        } else {
-            let mut valid = |q: &[f64]| checker.configuration_is_free(q);
-            let mut path: Vec<Vec<f64>> = vec![configs[0].clone()];
-            for pair in configs.windows(2) {
-                match rrt_connect(
-                    &pair[0],
-                    &pair[1],
-                    &bounds,
-                    &mut valid,
-                    &settings.rrt,
-                    &mut rng,
-                    deadline,
-                ) {
-                    Some(mut segment) => {
-                        shortcut(&mut segment, &mut valid, &settings.rrt, &mut rng);
-                        path.extend(segment.into_iter().skip(1));
-                    }
-                    None => return result(false, None, false),
-                }
-            }
-            path
+        let Some(path) = plan_path(
+            chain,
+            &mut checker,
+            &configs,
+            &bounds,
+            settings,
+            &mut rng,
+            deadline,
+        ) else {
+            return result(false, None, false);
         };
         let flat: Vec<f64> = path.into_iter().flatten().collect();
         let outcome = checker.check_trajectory(&candidate, &flat);
         return result(true, outcome.evaluation, outcome.is_feasible());
     }
     result(false, None, false)
+}
+
+/// The baseline's random source on `object`, seeded from its id.
+fn object_rng(object: &ArticulatedObject) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(
+        object
+            .id
+            .bytes()
+            .fold(7u64, |h, b| h.wrapping_mul(131).wrapping_add(u64::from(b))),
+    )
+}
+
+/// Collision-free IK solutions of the goal waypoints `goals` for the base at
+/// `base_from_scene`, in order, up to the first waypoint without one.
+fn goal_configs(
+    checker: &mut FeasibilityChecker<'_>,
+    solver: &mut IkSolver<'_>,
+    rng: &mut ChaCha8Rng,
+    goals: &[usize],
+    base_from_scene: &Pose,
+) -> Vec<Vec<f64>> {
+    // Each solved on its own from random seeds (as the paper's baseline: a planner gets IK
+    // goals, not a SeqIK decode).
+    let mut configs: Vec<Vec<f64>> = Vec::new();
+    for &w in goals {
+        let target = base_from_scene * checker.scene_waypoints()[w];
+        let report = solver.solve_cold(&target, rng);
+        if !report.converged() || !checker.configuration_is_free(solver.solution()) {
+            break;
+        }
+        configs.push(solver.solution().to_vec());
+    }
+    configs
+}
+
+/// The joint path `settings.method` plans through the goal configurations `configs`; `None`
+/// when it finds none before `deadline`.
+fn plan_path(
+    chain: &SerialChain,
+    checker: &mut FeasibilityChecker<'_>,
+    configs: &[Vec<f64>],
+    bounds: &[(f64, f64)],
+    settings: &BaselineSettings,
+    rng: &mut ChaCha8Rng,
+    deadline: Instant,
+) -> Option<Vec<Vec<f64>>> {
+    if settings.method == Method::Constrained {
+        constrained_path(
+            chain,
+            checker,
+            configs,
+            &settings.constrained,
+            rng,
+            deadline,
+        )
+    } else {
+        waypoint_path(checker, configs, bounds, &settings.rrt, rng, deadline)
+    }
+}
+
+/// RRT-Connect on the task manifold of the prepared path from `configs[0]` to `configs[1]`
+/// (joint values only); `None` when it finds no path before `deadline`.
+fn constrained_path(
+    chain: &SerialChain,
+    checker: &mut FeasibilityChecker<'_>,
+    configs: &[Vec<f64>],
+    settings: &ConstrainedSettings,
+    rng: &mut ChaCha8Rng,
+    deadline: Instant,
+) -> Option<Vec<Vec<f64>>> {
+    let task = checker.prepared_path().expect("prepared above").clone();
+    let mut manifold = TaskManifold::new(chain, &task);
+    let (mut start, mut goal) = (configs[0].clone(), configs[1].clone());
+    start.push(0.0);
+    goal.push(task.end());
+    let dof = chain.dof();
+    let mut valid = |x: &[f64]| checker.configuration_is_free(&x[..dof]);
+    let states = constrained_rrt_connect(
+        &mut manifold,
+        &start,
+        &goal,
+        &mut valid,
+        settings,
+        rng,
+        deadline,
+    )?;
+    Some(
+        states
+            .into_iter()
+            .map(|mut x| {
+                x.truncate(dof);
+                x
+            })
+            .collect(),
+    )
+}
+
+/// Unconstrained RRT-Connect through `configs` in turn, each segment shortcut; `None` when a
+/// segment is not found before `deadline`.
+fn waypoint_path(
+    checker: &mut FeasibilityChecker<'_>,
+    configs: &[Vec<f64>],
+    bounds: &[(f64, f64)],
+    settings: &RrtSettings,
+    rng: &mut ChaCha8Rng,
+    deadline: Instant,
+) -> Option<Vec<Vec<f64>>> {
+    let mut valid = |q: &[f64]| checker.configuration_is_free(q);
+    let mut path: Vec<Vec<f64>> = vec![configs[0].clone()];
+    for pair in configs.windows(2) {
+        let mut segment = rrt_connect(
+            &pair[0], &pair[1], bounds, &mut valid, settings, rng, deadline,
+        )?;
+        shortcut(&mut segment, &mut valid, settings, rng);
+        path.extend(segment.into_iter().skip(1));
+    }
+    Some(path)
 }
 
 /// One Table II row of the baseline.

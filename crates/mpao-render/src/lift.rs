@@ -184,6 +184,76 @@ pub fn lift(
     camera: &Camera,
     id: &str,
 ) -> Result<ArticulatedObject, LiftError> {
+    check_annotation(annotation, depth, camera)?;
+    let poly = &annotation.face_polygon;
+    let points = face_points(poly, depth, camera);
+    if points.len() < 30 {
+        return Err(LiftError::TooFewPoints(points.len()));
+    }
+    let plane = fit_plane(&points).facing(&camera.scene_from_camera.translation.vector);
+    let n = plane.normal;
+    let corners: Vec<Vector3<f64>> = poly
+        .iter()
+        .map(|p| {
+            ray_plane(camera, *p, &plane).ok_or(LiftError::Field {
+                field: "face_polygon",
+                reason: "a corner's ray misses the fitted plane".into(),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let handle_on_plane = match handle_point(annotation, depth, camera, &plane) {
+        Some(p) => p - n * (n.dot(&p) - plane.offset),
+        None => ray_plane(camera, annotation.handle, &plane).ok_or(LiftError::Field {
+            field: "handle",
+            reason: "the handle's ray misses the plane".into(),
+        })?,
+    };
+    let axis_points = axis_points(annotation, camera, &plane)?;
+    let up = in_plane_up(axis_points, &handle_on_plane, &n)?;
+    let right = up.cross(&n);
+    let face = face_rectangle(&corners, &n, &up, &right);
+    let defaults = annotation.category.defaults();
+    let direction = match (annotation.articulation, annotation.category) {
+        (_, Category::ToiletLid) => right,
+        (ArticulationType::VerticalHinge, _) => up,
+        _ => right,
+    };
+    let mut object = ArticulatedObject {
+        id: id.to_string(),
+        category: annotation.category,
+        articulation: annotation.articulation,
+        hinge_side: annotation.hinge_side,
+        // A hinge sits where the category's hinges sit (behind and beyond the face's edge), as in
+        // the generated worlds; an annotated axis line replaces it below.
+        hinge_offset: annotation
+            .articulation
+            .is_hinge()
+            .then_some(defaults.hinge_offset),
+        direction: None,
+        face,
+        handle: Handle {
+            position: handle_on_plane + n * defaults.handle_standoff,
+            direction,
+        },
+        axis: None,
+        range: defaults.range,
+        part: PartShape::Box {
+            depth: defaults.part_depth,
+        },
+    };
+    if let Some((Some(a), Some(b))) = axis_points {
+        object.axis = Some(axis_of_line(&a, &b, &handle_on_plane, &n));
+        object.hinge_offset = None;
+    }
+    Ok(object)
+}
+
+/// Checks the annotation's fields and that `depth` has one value per pixel of `camera`.
+fn check_annotation(
+    annotation: &Annotation,
+    depth: &[f32],
+    camera: &Camera,
+) -> Result<(), LiftError> {
     let poly = &annotation.face_polygon;
     if poly.len() < 4 {
         return Err(LiftError::Field {
@@ -219,6 +289,12 @@ pub fn lift(
             reason: format!("{} pixels for a {w} × {h} camera", depth.len()),
         });
     }
+    Ok(())
+}
+
+/// The scene points of the valid depth pixels whose centres lie inside `poly`, row by row.
+fn face_points(poly: &[[f64; 2]], depth: &[f32], camera: &Camera) -> Vec<Vector3<f64>> {
+    let (w, h) = (camera.width as usize, camera.height as usize);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in poly {
         for k in 0..2 {
@@ -236,22 +312,20 @@ pub fn lift(
             }
         }
     }
-    if points.len() < 30 {
-        return Err(LiftError::TooFewPoints(points.len()));
-    }
-    let plane = fit_plane(&points).facing(&camera.scene_from_camera.translation.vector);
+    points
+}
+
+/// The handle's scene point: the centre of the bar's points near the annotated pixel (1–8 cm in
+/// front of `plane`, within 8 px); without any (a flush handle, a lid tip), the pixel's own
+/// point; `None` where that pixel has no valid depth either.
+fn handle_point(
+    annotation: &Annotation,
+    depth: &[f32],
+    camera: &Camera,
+    plane: &Plane,
+) -> Option<Vector3<f64>> {
+    let (w, h) = (camera.width as usize, camera.height as usize);
     let n = plane.normal;
-    let corners: Vec<Vector3<f64>> = poly
-        .iter()
-        .map(|p| {
-            ray_plane(camera, *p, &plane).ok_or(LiftError::Field {
-                field: "face_polygon",
-                reason: "a corner's ray misses the fitted plane".into(),
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    // The handle: the bar's points near the annotated pixel (1–8 cm in front of the plane, within
-    // 8 px) give its centre; without any (a flush handle, a lid tip), the pixel's own point.
     let (hu, hv) = (
         annotation.handle[0].clamp(0.0, w as f64 - 1.0),
         annotation.handle[1].clamp(0.0, h as f64 - 1.0),
@@ -275,113 +349,107 @@ pub fn lift(
         }
     }
     let hz = f64::from(depth[hv as usize * w + hu as usize]);
-    let handle_point = if bar_count >= 3 {
+    if bar_count >= 3 {
         Some(bar / bar_count as f64)
     } else if hz.is_finite() && hz > 0.0 {
         Some(back_project(camera, [hu, hv], hz))
     } else {
         None
-    };
-    let handle_on_plane = match handle_point {
-        Some(p) => p - n * (n.dot(&p) - plane.offset),
-        None => ray_plane(camera, annotation.handle, &plane).ok_or(LiftError::Field {
-            field: "handle",
-            reason: "the handle's ray misses the plane".into(),
-        })?,
-    };
-    // In-plane up: world up for vertical faces; for a horizontal lid, from its hinge toward the tip.
-    let axis_points = match (&annotation.axis, annotation.category) {
-        (Some(a), _) => Some((
-            ray_plane(camera, a[0], &plane),
-            ray_plane(camera, a[1], &plane),
-        )),
-        (None, Category::ToiletLid) => {
-            return Err(LiftError::Field {
-                field: "axis",
-                reason: "toilet lids need the hinge line".into(),
-            })
-        }
-        _ => None,
-    };
-    let up = match axis_points {
+    }
+}
+
+/// Where the rays of an annotated axis line's two pixels meet the plane (`None` for a pixel
+/// whose ray misses it); `None` without an axis line.
+type AxisPoints = Option<(Option<Vector3<f64>>, Option<Vector3<f64>>)>;
+
+/// The annotated axis line's points on `plane` (toilet lids need the line).
+fn axis_points(
+    annotation: &Annotation,
+    camera: &Camera,
+    plane: &Plane,
+) -> Result<AxisPoints, LiftError> {
+    match (&annotation.axis, annotation.category) {
+        (Some(a), _) => Ok(Some((
+            ray_plane(camera, a[0], plane),
+            ray_plane(camera, a[1], plane),
+        ))),
+        (None, Category::ToiletLid) => Err(LiftError::Field {
+            field: "axis",
+            reason: "toilet lids need the hinge line".into(),
+        }),
+        _ => Ok(None),
+    }
+}
+
+/// The face's in-plane up (on the plane with normal `n`): from the axis line toward the handle
+/// where one is annotated (a horizontal lid), else world up projected onto the plane.
+fn in_plane_up(
+    axis_points: AxisPoints,
+    handle_on_plane: &Vector3<f64>,
+    n: &Vector3<f64>,
+) -> Result<Vector3<f64>, LiftError> {
+    match axis_points {
         Some((Some(a), Some(b))) => {
             let along = (b - a).normalize();
             let lever = handle_on_plane - a;
-            (lever - along * lever.dot(&along)).normalize()
+            Ok((lever - along * lever.dot(&along)).normalize())
         }
-        Some(_) => {
-            return Err(LiftError::Field {
-                field: "axis",
-                reason: "an axis pixel's ray misses the plane".into(),
-            })
-        }
+        Some(_) => Err(LiftError::Field {
+            field: "axis",
+            reason: "an axis pixel's ray misses the plane".into(),
+        }),
         None => {
             let z = Vector3::z();
-            (z - n * z.dot(&n))
+            Ok((z - n * z.dot(n))
                 .try_normalize(1e-6)
-                .unwrap_or_else(|| n.cross(&Vector3::x()).normalize())
+                .unwrap_or_else(|| n.cross(&Vector3::x()).normalize()))
         }
-    };
-    let right = up.cross(&n);
+    }
+}
+
+/// The rectangle in the plane (normal `n`, in-plane `up` and `right`) that bounds `corners`.
+fn face_rectangle(
+    corners: &[Vector3<f64>],
+    n: &Vector3<f64>,
+    up: &Vector3<f64>,
+    right: &Vector3<f64>,
+) -> Face {
     let origin = corners.iter().sum::<Vector3<f64>>() / corners.len() as f64;
     let (mut rlo, mut rhi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for c in &corners {
-        let q = [(c - origin).dot(&right), (c - origin).dot(&up)];
+    for c in corners {
+        let q = [(c - origin).dot(right), (c - origin).dot(up)];
         for k in 0..2 {
             rlo[k] = rlo[k].min(q[k]);
             rhi[k] = rhi[k].max(q[k]);
         }
     }
     let center = origin + right * ((rlo[0] + rhi[0]) / 2.0) + up * ((rlo[1] + rhi[1]) / 2.0);
-    let face = Face {
+    Face {
         center,
         width: rhi[0] - rlo[0],
         height: rhi[1] - rlo[1],
-        normal: n,
-        up,
-    };
-    let defaults = annotation.category.defaults();
-    let direction = match (annotation.articulation, annotation.category) {
-        (_, Category::ToiletLid) => right,
-        (ArticulationType::VerticalHinge, _) => up,
-        _ => right,
-    };
-    let mut object = ArticulatedObject {
-        id: id.to_string(),
-        category: annotation.category,
-        articulation: annotation.articulation,
-        hinge_side: annotation.hinge_side,
-        // A hinge sits where the category's hinges sit (behind and beyond the face's edge), as in
-        // the generated worlds; an annotated axis line replaces it below.
-        hinge_offset: annotation
-            .articulation
-            .is_hinge()
-            .then_some(defaults.hinge_offset),
-        direction: None,
-        face,
-        handle: Handle {
-            position: handle_on_plane + n * defaults.handle_standoff,
-            direction,
-        },
-        axis: None,
-        range: defaults.range,
-        part: PartShape::Box {
-            depth: defaults.part_depth,
-        },
-    };
-    if let Some((Some(a), Some(b))) = axis_points {
-        let along = (b - a).normalize();
-        let point = a + along * (handle_on_plane - a).dot(&along);
-        let lever = handle_on_plane - point;
-        let direction = if along.cross(&lever).dot(&n) >= 0.0 {
-            along
-        } else {
-            -along
-        };
-        object.axis = Some(Axis { point, direction });
-        object.hinge_offset = None;
+        normal: *n,
+        up: *up,
     }
-    Ok(object)
+}
+
+/// The hinge axis along the annotated line from `a` to `b`, through the handle's foot on it,
+/// directed so that a positive turn about it moves the handle along the face normal `n`.
+fn axis_of_line(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    handle_on_plane: &Vector3<f64>,
+    n: &Vector3<f64>,
+) -> Axis {
+    let along = (b - a).normalize();
+    let point = a + along * (handle_on_plane - a).dot(&along);
+    let lever = handle_on_plane - point;
+    let direction = if along.cross(&lever).dot(n) >= 0.0 {
+        along
+    } else {
+        -along
+    };
+    Axis { point, direction }
 }
 
 fn category_allows(a: &Annotation) -> bool {

@@ -95,55 +95,8 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         Some(g) => g.clone(),
         None => default_grasp_links(&robot, &chain, &sphere_links),
     };
-    let names: Vec<&str> = sphere_links.iter().map(|l| l.link.as_str()).collect();
-    let mut all_pairs = Vec::new();
-    for (i, a) in names.iter().enumerate() {
-        for b in &names[i + 1..] {
-            all_pairs.push((*a, *b));
-        }
-    }
-    let grasping: Vec<&str> = grasp_links.iter().map(String::as_str).collect();
-    let every =
-        SphereModel::from_links(&chain, &sphere_links, &all_pairs, &grasping).map_err(|e| {
-            ImportError::Geometry {
-                link: chain.tip_link.clone(),
-                reason: e.to_string(),
-            }
-        })?;
-    let (checked, skipped) = match &settings.srdf {
-        Some(srdf_path) => {
-            // The SRDF's pairs assume the exact meshes: a pair the spheres make touch in nearly
-            // every configuration (or neighbours) cannot be checked with spheres, so sampling
-            // still removes those.
-            let (srdf_checked, mut skipped) = srdf_pairs(srdf_path, &every)?;
-            let (_, sampled_skips) = pairs::sampled_pairs(&chain, &every, settings.pair_samples, 0);
-            let mut checked = Vec::new();
-            for (a, b) in srdf_checked {
-                let names = [every.links[a].name.clone(), every.links[b].name.clone()];
-                match sampled_skips
-                    .iter()
-                    .find(|p| p.links == names && p.reason != "never")
-                {
-                    Some(p) => skipped.push(p.clone()),
-                    None => checked.push((a, b)),
-                }
-            }
-            notes.notes.push(format!(
-                "self-collision pairs from {}, less those the spheres make always touch or that are neighbours ({} configurations sampled)",
-                srdf_path.file_name().unwrap_or_default().to_string_lossy(),
-                settings.pair_samples
-            ));
-            (checked, skipped)
-        }
-        None => {
-            let (checked, skipped) = pairs::sampled_pairs(&chain, &every, settings.pair_samples, 0);
-            notes.notes.push(format!(
-                "self-collision pairs found by sampling {} configurations",
-                settings.pair_samples
-            ));
-            (checked, skipped)
-        }
-    };
+    let every = every_pair_model(&chain, &sphere_links, &grasp_links)?;
+    let (checked, skipped) = self_collision_pairs(&chain, &every, settings, &mut notes)?;
     let pair_names =
         |&(a, b): &(usize, usize)| [every.links[a].name.clone(), every.links[b].name.clone()];
     let file = RobotFile {
@@ -168,6 +121,73 @@ pub fn import_robot(urdf_path: &Path, settings: &ImportSettings) -> Result<Robot
         &urdf_path.with_file_name(mpao_check::robot::ROBOT_FILE),
     )
     .map_err(|e| ImportError::Description(Box::new(e)))
+}
+
+/// The sphere model of `sphere_links` that checks every pair of links (the grasp links
+/// `grasp_links` allowed to touch the part).
+fn every_pair_model(
+    chain: &SerialChain,
+    sphere_links: &[SphereFileLink],
+    grasp_links: &[String],
+) -> Result<SphereModel, ImportError> {
+    let names: Vec<&str> = sphere_links.iter().map(|l| l.link.as_str()).collect();
+    let mut all_pairs = Vec::new();
+    for (i, a) in names.iter().enumerate() {
+        for b in &names[i + 1..] {
+            all_pairs.push((*a, *b));
+        }
+    }
+    let grasping: Vec<&str> = grasp_links.iter().map(String::as_str).collect();
+    SphereModel::from_links(chain, sphere_links, &all_pairs, &grasping).map_err(|e| {
+        ImportError::Geometry {
+            link: chain.tip_link.clone(),
+            reason: e.to_string(),
+        }
+    })
+}
+
+/// The self-collision pairs of `every`'s links to check and those skipped: the SRDF's less those
+/// sampling finds always touching or neighbours, or sampling's alone; notes how in `notes`.
+fn self_collision_pairs(
+    chain: &SerialChain,
+    every: &SphereModel,
+    settings: &ImportSettings,
+    notes: &mut geometry::GeometryNotes,
+) -> Result<PairSplit, ImportError> {
+    Ok(match &settings.srdf {
+        Some(srdf_path) => {
+            // The SRDF's pairs assume the exact meshes: a pair the spheres make touch in nearly
+            // every configuration (or neighbours) cannot be checked with spheres, so sampling
+            // still removes those.
+            let (srdf_checked, mut skipped) = srdf_pairs(srdf_path, every)?;
+            let (_, sampled_skips) = pairs::sampled_pairs(chain, every, settings.pair_samples, 0);
+            let mut checked = Vec::new();
+            for (a, b) in srdf_checked {
+                let names = [every.links[a].name.clone(), every.links[b].name.clone()];
+                match sampled_skips
+                    .iter()
+                    .find(|p| p.links == names && p.reason != "never")
+                {
+                    Some(p) => skipped.push(p.clone()),
+                    None => checked.push((a, b)),
+                }
+            }
+            notes.notes.push(format!(
+                "self-collision pairs from {}, less those the spheres make always touch or that are neighbours ({} configurations sampled)",
+                srdf_path.file_name().unwrap_or_default().to_string_lossy(),
+                settings.pair_samples
+            ));
+            (checked, skipped)
+        }
+        None => {
+            let (checked, skipped) = pairs::sampled_pairs(chain, every, settings.pair_samples, 0);
+            notes.notes.push(format!(
+                "self-collision pairs found by sampling {} configurations",
+                settings.pair_samples
+            ));
+            (checked, skipped)
+        }
+    })
 }
 
 /// Spheres per link and the fit's coverage over all links.

@@ -65,6 +65,34 @@ fn chain_from_robot(
         robot: robot.name.clone(),
         available: link_names.join(", "),
     };
+    let parent_joint = parent_joints(robot)?;
+    if !link_names.contains(&tip_link) {
+        return Err(not_found(tip_link));
+    }
+    let base = match base_link {
+        Some(b) if link_names.contains(&b) => b.to_string(),
+        Some(b) => return Err(not_found(b)),
+        None => root_of(tip_link, &parent_joint, robot.joints.len())?.to_string(),
+    };
+    let path = joint_path(&parent_joint, &base, tip_link, robot.joints.len())?;
+    let (joints, frames) = fold_fixed_joints(&path, &base)?;
+    if joints.is_empty() {
+        return Err(RobotError::NoMovingJoint {
+            base,
+            tip: tip_link.to_string(),
+        });
+    }
+    SerialChain::new(
+        robot.name.clone(),
+        base,
+        tip_link.to_string(),
+        joints,
+        frames,
+    )
+}
+
+/// Each link's parent joint, by the link's name (a link with two is an error).
+fn parent_joints(robot: &urdf_rs::Robot) -> Result<HashMap<&str, &urdf_rs::Joint>, RobotError> {
     let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     for joint in &robot.joints {
         if parent_joint
@@ -76,57 +104,54 @@ fn chain_from_robot(
             });
         }
     }
-    if !link_names.contains(&tip_link) {
-        return Err(not_found(tip_link));
-    }
-    let base = match base_link {
-        Some(b) if link_names.contains(&b) => b.to_string(),
-        Some(b) => return Err(not_found(b)),
-        None => root_of(tip_link, &parent_joint, robot.joints.len())?.to_string(),
-    };
+    Ok(parent_joint)
+}
 
+/// The joints from `base` down to `tip_link`, in order (a cycle is found once the path is
+/// longer than the robot's `joint_count` joints).
+fn joint_path<'a>(
+    parent_joint: &HashMap<&str, &'a urdf_rs::Joint>,
+    base: &str,
+    tip_link: &'a str,
+    joint_count: usize,
+) -> Result<Vec<&'a urdf_rs::Joint>, RobotError> {
     // Walk from the tip up to the base, then reverse.
     let mut path: Vec<&urdf_rs::Joint> = Vec::new();
     let mut link = tip_link;
     while link != base {
         let joint = parent_joint.get(link).ok_or_else(|| RobotError::NoChain {
-            base: base.clone(),
+            base: base.to_string(),
             tip: tip_link.to_string(),
         })?;
         path.push(joint);
         link = joint.parent.link.as_str();
-        if path.len() > robot.joints.len() {
+        if path.len() > joint_count {
             return Err(RobotError::MalformedTree {
                 reason: format!("cycle above link `{tip_link}`"),
             });
         }
     }
     path.reverse();
+    Ok(path)
+}
 
+/// The moving joints along `path` and the frame of every link from `base` on, with the fixed
+/// joints folded into the constant transforms between moving joints.
+fn fold_fixed_joints(
+    path: &[&urdf_rs::Joint],
+    base: &str,
+) -> Result<(Vec<Joint>, Vec<ChainFrame>), RobotError> {
     let mut joints = Vec::new();
     let mut frames = vec![ChainFrame {
-        name: base.clone(),
+        name: base.to_string(),
         after_joint: None,
         joint_from_frame: Pose::identity(),
     }];
     // Transform accumulated since the last moving joint (fixed joints folded in).
     let mut since_last = Pose::identity();
-    for urdf_joint in path {
+    for &urdf_joint in path {
         let origin = origin_pose(urdf_joint)?;
-        let kind = match urdf_joint.joint_type {
-            urdf_rs::JointType::Fixed => None,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                Some(JointKind::Revolute)
-            }
-            urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
-            ref other => {
-                return Err(RobotError::UnsupportedJoint {
-                    joint: urdf_joint.name.clone(),
-                    kind: format!("{other:?}").to_lowercase(),
-                })
-            }
-        };
-        match kind {
+        match joint_kind(urdf_joint)? {
             None => since_last *= origin,
             Some(kind) => {
                 if urdf_joint.mimic.is_some() {
@@ -145,19 +170,23 @@ fn chain_from_robot(
             joint_from_frame: since_last,
         });
     }
-    if joints.is_empty() {
-        return Err(RobotError::NoMovingJoint {
-            base,
-            tip: tip_link.to_string(),
-        });
-    }
-    SerialChain::new(
-        robot.name.clone(),
-        base,
-        tip_link.to_string(),
-        joints,
-        frames,
-    )
+    Ok((joints, frames))
+}
+
+/// How `urdf_joint` moves: `None` for a fixed joint; joint types other than revolute,
+/// continuous and prismatic are errors.
+fn joint_kind(urdf_joint: &urdf_rs::Joint) -> Result<Option<JointKind>, RobotError> {
+    Ok(match urdf_joint.joint_type {
+        urdf_rs::JointType::Fixed => None,
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => Some(JointKind::Revolute),
+        urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+        ref other => {
+            return Err(RobotError::UnsupportedJoint {
+                joint: urdf_joint.name.clone(),
+                kind: format!("{other:?}").to_lowercase(),
+            })
+        }
+    })
 }
 
 fn root_of<'a>(

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::glb::{mesh_node, z_up_to_y_up, Blend, GlbBuilder, MeshData};
 use crate::robot_shape::{RobotShape, ROBOT_COLOR, ROBOT_DARK_COLOR};
-use crate::scene_mesh::{linear, part_mesh, push_triangles, static_meshes};
+use crate::scene_mesh::{linear, part_mesh, push_triangles, static_meshes, StaticMeshes};
 use crate::ViewError;
 use gltf::json::mesh::Mode;
 
@@ -360,6 +360,64 @@ fn write_glb(
     let scene = input.scene;
     let object = &scene.objects[input.index];
     let mut b = GlbBuilder::new("mpao plan view");
+    let m = add_materials(&mut b);
+
+    let root = b.node(
+        gltf::json::Node {
+            name: Some("mpao (z up)".into()),
+            rotation: Some(z_up_to_y_up()),
+            ..Default::default()
+        },
+        None,
+    );
+    let statics = static_meshes(scene, near);
+    let palette = Palette::for_scene(&scene.id);
+    add_scene(&mut b, root, input, &statics, &m, &palette);
+
+    let times: Vec<f32> = motion.states.iter().map(|s| s.t as f32).collect();
+    b.keyframe_times(&times);
+    let part = part_mesh(scene, object);
+    let mesh = b.mesh(
+        &format!("part {}", object.id),
+        &[(&part, m.surfaces, Mode::Triangles)],
+    );
+    let node = b.node(mesh_node(&format!("part {}", object.id), mesh), Some(root));
+    track(&mut b, node, &motion.part)?;
+
+    for (link, poses) in input.shape.links.iter().zip(&motion.links) {
+        let mesh = b.mesh(
+            &link.name,
+            &[
+                (&link.shell, m.shell, Mode::Triangles),
+                (&link.dark, m.dark, Mode::Triangles),
+            ],
+        );
+        let node = b.node(mesh_node(&link.name, mesh), Some(root));
+        track(&mut b, node, poses)?;
+    }
+
+    add_base_column(&mut b, root, input, &motion.base, m.column, &palette)?;
+    add_task_path(&mut b, root, object, &m);
+    if let Some(c) = &motion.closest {
+        add_closest_approach(&mut b, root, c, m.warn);
+    }
+    b.finish("plan")
+}
+
+/// The plan view's glTF materials.
+struct PlanMaterials {
+    surfaces: gltf::json::Index<gltf::json::Material>,
+    walls: gltf::json::Index<gltf::json::Material>,
+    shell: gltf::json::Index<gltf::json::Material>,
+    dark: gltf::json::Index<gltf::json::Material>,
+    column: gltf::json::Index<gltf::json::Material>,
+    marker: gltf::json::Index<gltf::json::Material>,
+    path: gltf::json::Index<gltf::json::Material>,
+    warn: gltf::json::Index<gltf::json::Material>,
+}
+
+/// Adds the plan view's materials to `b`.
+fn add_materials(b: &mut GlbBuilder) -> PlanMaterials {
     let surfaces = b.material("surfaces", [1.0; 3], Blend::Opaque);
     let walls = b.material("walls", [1.0; 3], Blend::Translucent(0.22));
     let shell = b.material("robot", linear_f32(ROBOT_COLOR), Blend::Opaque);
@@ -372,58 +430,58 @@ fn write_glb(
     let marker = b.material("waypoints", [0.05, 0.25, 0.9], Blend::Opaque);
     let path = b.material("task_path", [0.0, 0.6, 0.15], Blend::Opaque);
     let warn = b.material("closest_approach", [0.9, 0.02, 0.02], Blend::Opaque);
+    PlanMaterials {
+        surfaces,
+        walls,
+        shell,
+        dark,
+        column,
+        marker,
+        path,
+        warn,
+    }
+}
 
-    let root = b.node(
-        gltf::json::Node {
-            name: Some("mpao (z up)".into()),
-            rotation: Some(z_up_to_y_up()),
-            ..Default::default()
-        },
-        None,
-    );
-    let statics = static_meshes(scene, near);
+/// Adds the scene under `root`: the static elements (`statics`) and the other objects' closed
+/// parts within reach of the planned object's handle.
+fn add_scene(
+    b: &mut GlbBuilder,
+    root: gltf::json::Index<gltf::json::Node>,
+    input: &PlanViewInput,
+    statics: &StaticMeshes,
+    m: &PlanMaterials,
+    palette: &Palette,
+) {
+    let scene = input.scene;
     let mut others = MeshData::default();
-    let palette = Palette::for_scene(&scene.id);
-    let handle = object.handle.position;
+    let handle = scene.objects[input.index].handle.position;
     for (j, o) in scene.objects.iter().enumerate() {
         let reach = (o.handle.position - handle).xy().norm();
         if j != input.index && reach <= PLAN_REACH {
-            push_triangles(&mut others, &part_triangles(o, 0.0, 0), &palette);
+            push_triangles(&mut others, &part_triangles(o, 0.0, 0), palette);
         }
     }
     let mesh = b.mesh(
         "scene",
         &[
-            (&statics.solid, surfaces, Mode::Triangles),
-            (&others, surfaces, Mode::Triangles),
-            (&statics.walls, walls, Mode::Triangles),
+            (&statics.solid, m.surfaces, Mode::Triangles),
+            (&others, m.surfaces, Mode::Triangles),
+            (&statics.walls, m.walls, Mode::Triangles),
         ],
     );
     b.node(mesh_node("scene", mesh), Some(root));
+}
 
-    let times: Vec<f32> = motion.states.iter().map(|s| s.t as f32).collect();
-    b.keyframe_times(&times);
-    let part = part_mesh(scene, object);
-    let mesh = b.mesh(
-        &format!("part {}", object.id),
-        &[(&part, surfaces, Mode::Triangles)],
-    );
-    let node = b.node(mesh_node(&format!("part {}", object.id), mesh), Some(root));
-    track(&mut b, node, &motion.part)?;
-
-    for (link, poses) in input.shape.links.iter().zip(&motion.links) {
-        let mesh = b.mesh(
-            &link.name,
-            &[
-                (&link.shell, shell, Mode::Triangles),
-                (&link.dark, dark, Mode::Triangles),
-            ],
-        );
-        let node = b.node(mesh_node(&link.name, mesh), Some(root));
-        track(&mut b, node, poses)?;
-    }
-
-    // The column in the arm's base frame (from the floor up to the mount), moved with the base.
+/// Adds the base column under `root`, in the arm's base frame (from the floor up to the mount)
+/// and moved with the base through `base_poses`.
+fn add_base_column(
+    b: &mut GlbBuilder,
+    root: gltf::json::Index<gltf::json::Node>,
+    input: &PlanViewInput,
+    base_poses: &[Pose],
+    column: gltf::json::Index<gltf::json::Material>,
+    palette: &Palette,
+) -> Result<(), ViewError> {
     let mut base = MeshData::default();
     let footprint = input.spheres.base;
     let h = input.candidate.height;
@@ -435,12 +493,20 @@ fn write_glb(
     push_triangles(
         &mut base,
         &box_triangles(&column_box, 0, Material::RobotBase),
-        &palette,
+        palette,
     );
     let mesh = b.mesh("base column", &[(&base, column, Mode::Triangles)]);
     let node = b.node(mesh_node("base column", mesh), Some(root));
-    track(&mut b, node, &motion.base)?;
+    track(b, node, base_poses)
+}
 
+/// Adds `object`'s ten waypoints and its task path (a line strip) under `root`.
+fn add_task_path(
+    b: &mut GlbBuilder,
+    root: gltf::json::Index<gltf::json::Node>,
+    object: &mpao_world::ArticulatedObject,
+    m: &PlanMaterials,
+) {
     let task = scene_task_path(object);
     let mut waypoints = MeshData::default();
     for w in task.waypoints(10) {
@@ -456,29 +522,35 @@ fn write_glb(
     let mesh = b.mesh(
         "waypoints and task path",
         &[
-            (&waypoints, marker, Mode::Triangles),
-            (&line, path, Mode::LineStrip),
+            (&waypoints, m.marker, Mode::Triangles),
+            (&line, m.path, Mode::LineStrip),
         ],
     );
     b.node(mesh_node("waypoints and task path", mesh), Some(root));
+}
 
-    if let Some(c) = &motion.closest {
-        let mut dots = MeshData::default();
-        let (robot, scene_point) = (Vector3::from(c.robot_point), Vector3::from(c.scene_point));
-        dots.push_sphere(&robot, 0.012, [1.0; 3]);
-        dots.push_sphere(&scene_point, 0.012, [1.0; 3]);
-        let gap = MeshData {
-            positions: vec![crate::glb::to_f32(&robot), crate::glb::to_f32(&scene_point)],
-            indices: vec![0, 1],
-            ..Default::default()
-        };
-        let mesh = b.mesh(
-            "closest approach",
-            &[(&dots, warn, Mode::Triangles), (&gap, warn, Mode::Lines)],
-        );
-        b.node(mesh_node("closest approach", mesh), Some(root));
-    }
-    b.finish("plan")
+/// Adds the closest approach `c` under `root`: a dot on the robot, one on the scene and the line
+/// between them.
+fn add_closest_approach(
+    b: &mut GlbBuilder,
+    root: gltf::json::Index<gltf::json::Node>,
+    c: &ClosestApproach,
+    warn: gltf::json::Index<gltf::json::Material>,
+) {
+    let mut dots = MeshData::default();
+    let (robot, scene_point) = (Vector3::from(c.robot_point), Vector3::from(c.scene_point));
+    dots.push_sphere(&robot, 0.012, [1.0; 3]);
+    dots.push_sphere(&scene_point, 0.012, [1.0; 3]);
+    let gap = MeshData {
+        positions: vec![crate::glb::to_f32(&robot), crate::glb::to_f32(&scene_point)],
+        indices: vec![0, 1],
+        ..Default::default()
+    };
+    let mesh = b.mesh(
+        "closest approach",
+        &[(&dots, warn, Mode::Triangles), (&gap, warn, Mode::Lines)],
+    );
+    b.node(mesh_node("closest approach", mesh), Some(root));
 }
 
 fn linear_f32(c: [f32; 3]) -> [f32; 3] {

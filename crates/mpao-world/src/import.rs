@@ -74,6 +74,52 @@ pub fn scene_from_scan(
             format!("{v} m is not a voxel size in 0.005–0.5 m"),
         ));
     }
+    let (voxels, lo, hi) = sample_triangles(triangles, &rot, v, mesh_path)?;
+    let extent = hi - lo;
+    if extent.max() > 200.0 {
+        return Err(WorldError::Mesh {
+            path: mesh_path.to_path_buf(),
+            reason: format!(
+                "the mesh spans {:.0} m: scans must be in metres",
+                extent.max()
+            ),
+        });
+    }
+    for (i, o) in objects.iter().enumerate() {
+        validate_object(o, &format!("objects[{i}]"), mesh_path)?;
+    }
+    let static_elements = scan_elements(voxels, &objects);
+    let objects = objects
+        .into_iter()
+        .enumerate()
+        .map(|(k, mut o)| {
+            o.id = format!("{id}_o{k:03}");
+            o
+        })
+        .collect();
+    Ok(Scene {
+        id: id.to_string(),
+        split,
+        rooms: vec![Room {
+            kind: RoomKind::Kitchen,
+            min: [lo.x, lo.y],
+            max: [hi.x, hi.y],
+            height: hi.z,
+            layout: "scan".into(),
+        }],
+        static_elements,
+        objects,
+    })
+}
+
+/// The triangles, turned by `rot`, sampled into voxels of edge `v`, and the bounds of their
+/// vertices (a vertex that is not finite is an error).
+fn sample_triangles(
+    triangles: &[[Vector3<f64>; 3]],
+    rot: &Rotation3<f64>,
+    v: f64,
+    mesh_path: &Path,
+) -> Result<(VoxelBounds, Vector3<f64>, Vector3<f64>), WorldError> {
     let mut voxels = VoxelBounds::new(v);
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
@@ -106,19 +152,12 @@ pub fn scene_from_scan(
             }
         }
     }
-    let extent = hi - lo;
-    if extent.max() > 200.0 {
-        return Err(WorldError::Mesh {
-            path: mesh_path.to_path_buf(),
-            reason: format!(
-                "the mesh spans {:.0} m: scans must be in metres",
-                extent.max()
-            ),
-        });
-    }
-    for (i, o) in objects.iter().enumerate() {
-        validate_object(o, &format!("objects[{i}]"), mesh_path)?;
-    }
+    Ok((voxels, lo, hi))
+}
+
+/// The voxels' boxes (grown by 3 mm) as static elements, floor below 2 cm, less those inside
+/// an object's closed part (grown by 2 cm).
+fn scan_elements(voxels: VoxelBounds, objects: &[ArticulatedObject]) -> Vec<StaticElement> {
     let inside_part = |p: &Vector3<f64>| {
         objects.iter().any(|o| {
             let f = &o.face;
@@ -146,25 +185,5 @@ pub fn scene_from_scan(
             shape,
         });
     }
-    let objects = objects
-        .into_iter()
-        .enumerate()
-        .map(|(k, mut o)| {
-            o.id = format!("{id}_o{k:03}");
-            o
-        })
-        .collect();
-    Ok(Scene {
-        id: id.to_string(),
-        split,
-        rooms: vec![Room {
-            kind: RoomKind::Kitchen,
-            min: [lo.x, lo.y],
-            max: [hi.x, hi.y],
-            height: hi.z,
-            layout: "scan".into(),
-        }],
-        static_elements,
-        objects,
-    })
+    static_elements
 }

@@ -46,6 +46,43 @@ type Property = (String, String, Option<String>);
 
 /// Reads a PLY file into vertices and triangles (polygons fanned).
 pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
+    let header = read_header(bytes, path)?;
+    check_counts(&header.elements, bytes.len() - header.end, path)?;
+    let (vertices, triangles) = read_body(bytes, path, &header)?;
+    if let Some(t) = triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i >= vertices.len()))
+    {
+        return Err(err(
+            path,
+            format!(
+                "a face refers to vertex {} of {}",
+                t.iter().max().unwrap_or(&0),
+                vertices.len()
+            ),
+        ));
+    }
+    if triangles.is_empty() {
+        return Err(err(path, "no faces"));
+    }
+    Ok((vertices, triangles))
+}
+
+/// A PLY element: name, record count and properties.
+type Element = (String, usize, Vec<Property>);
+
+/// What a PLY header says.
+struct PlyHeader {
+    /// Where the body starts (just past `end_header\n`).
+    end: usize,
+    /// Whether the body is binary little-endian (else ASCII).
+    binary: bool,
+    /// The elements, in the body's order.
+    elements: Vec<Element>,
+}
+
+/// Parses the header of the PLY file `bytes`: its end, its format and its elements.
+fn read_header(bytes: &[u8], path: &Path) -> Result<PlyHeader, WorldError> {
     let header_end = bytes
         .windows(11)
         .position(|w| w == b"end_header\n")
@@ -59,7 +96,7 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
     }
     let mut format = "";
     // (element name, count, properties as (name, type, list count type))
-    let mut elements: Vec<(String, usize, Vec<Property>)> = Vec::new();
+    let mut elements: Vec<Element> = Vec::new();
     for line in lines {
         let parts: Vec<&str> = line.split_whitespace().collect();
         match parts.as_slice() {
@@ -94,10 +131,18 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
             ))
         }
     };
+    Ok(PlyHeader {
+        end: header_end,
+        binary,
+        elements,
+    })
+}
+
+/// Refuses element counts a body of `body` bytes cannot hold.
+fn check_counts(elements: &[Element], body: usize, path: &Path) -> Result<(), WorldError> {
     // Every record takes at least one byte of the body: a count beyond that is a lie that would
     // loop (or allocate) for nothing.
-    let body = bytes.len() - header_end;
-    for (name, count, props) in &elements {
+    for (name, count, props) in elements {
         if *count > 0 && (props.is_empty() || *count > body) {
             return Err(err(
                 path,
@@ -108,68 +153,67 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// The scalars of a PLY body, read in order: little-endian values from `bytes` at `at` when
+/// binary, else the body's ASCII tokens.
+struct BodyReader<'a> {
+    bytes: &'a [u8],
+    path: &'a Path,
+    binary: bool,
+    at: usize,
+    tokens: Option<std::str::SplitAsciiWhitespace<'a>>,
+}
+
+impl BodyReader<'_> {
+    /// The next scalar, of PLY type `t`, in element `name`.
+    fn scalar(&mut self, t: &str, name: &str) -> Result<f64, WorldError> {
+        let path = self.path;
+        if self.binary {
+            let size =
+                type_size(t).ok_or_else(|| err(path, format!("property type {t:?} unknown")))?;
+            let v = self
+                .bytes
+                .get(self.at..self.at + size)
+                .ok_or_else(|| err(path, format!("truncated in element {name}")))?;
+            self.at += size;
+            Ok(read_scalar(v, t))
+        } else {
+            let tok = self
+                .tokens
+                .as_mut()
+                .and_then(|t| t.next())
+                .ok_or_else(|| err(path, format!("truncated in element {name}")))?;
+            tok.parse()
+                .map_err(|_| err(path, format!("{tok:?} is not a number in element {name}")))
+        }
+    }
+}
+
+/// Reads the body's records: the vertices' x, y, z and the faces' polygons, fanned.
+fn read_body(bytes: &[u8], path: &Path, header: &PlyHeader) -> Result<TriangleMesh, WorldError> {
+    let binary = header.binary;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
-    let mut tokens = std::str::from_utf8(&bytes[header_end..])
-        .ok()
-        .filter(|_| !binary)
-        .map(|s| s.split_ascii_whitespace());
-    let mut at = header_end;
-    for (name, count, props) in &elements {
+    let mut reader = BodyReader {
+        bytes,
+        path,
+        binary,
+        at: header.end,
+        tokens: std::str::from_utf8(&bytes[header.end..])
+            .ok()
+            .filter(|_| !binary)
+            .map(|s| s.split_ascii_whitespace()),
+    };
+    for (name, count, props) in &header.elements {
         for _ in 0..*count {
             let mut xyz = [0.0; 3];
             for (pname, t, list) in props {
-                let mut scalar = |t: &str| -> Result<f64, WorldError> {
-                    if binary {
-                        let size = type_size(t)
-                            .ok_or_else(|| err(path, format!("property type {t:?} unknown")))?;
-                        let v = bytes
-                            .get(at..at + size)
-                            .ok_or_else(|| err(path, format!("truncated in element {name}")))?;
-                        at += size;
-                        Ok(read_scalar(v, t))
-                    } else {
-                        let tok = tokens
-                            .as_mut()
-                            .and_then(|t| t.next())
-                            .ok_or_else(|| err(path, format!("truncated in element {name}")))?;
-                        tok.parse().map_err(|_| {
-                            err(path, format!("{tok:?} is not a number in element {name}"))
-                        })
-                    }
-                };
                 match list {
-                    Some(ct) => {
-                        let whole = |v: f64, what: &str| -> Result<usize, WorldError> {
-                            if v.is_finite() && v >= 0.0 && v.fract() == 0.0 {
-                                Ok(v as usize)
-                            } else {
-                                Err(err(
-                                    path,
-                                    format!("element {name}: {what} {v} is not a whole number ≥ 0"),
-                                ))
-                            }
-                        };
-                        let n = whole(scalar(ct)?, "list length")?;
-                        if n > MAX_POLYGON {
-                            return Err(err(
-                                path,
-                                format!(
-                                    "element {name}: a list of {n} entries (at most {MAX_POLYGON})"
-                                ),
-                            ));
-                        }
-                        let idx: Vec<usize> = (0..n)
-                            .map(|_| scalar(t).and_then(|v| whole(v, "vertex index")))
-                            .collect::<Result<_, _>>()?;
-                        if name == "face" && pname.starts_with("vertex_ind") {
-                            for k in 1..n.saturating_sub(1) {
-                                triangles.push([idx[0], idx[k], idx[k + 1]]);
-                            }
-                        }
-                    }
+                    Some(ct) => read_list(&mut reader, ct, t, name, pname, &mut triangles)?,
                     None => {
-                        let v = scalar(t)?;
+                        let v = reader.scalar(t, name)?;
                         if name == "vertex" {
                             match pname.as_str() {
                                 "x" => xyz[0] = v,
@@ -186,23 +230,50 @@ pub fn read_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh, WorldError> {
             }
         }
     }
-    if let Some(t) = triangles
-        .iter()
-        .find(|t| t.iter().any(|&i| i >= vertices.len()))
-    {
+    Ok((vertices, triangles))
+}
+
+/// Reads list property `pname` (count type `ct`, entries of type `t`) of a record of element
+/// `name`; a face's vertex indices are fanned into `triangles`.
+fn read_list(
+    reader: &mut BodyReader<'_>,
+    ct: &str,
+    t: &str,
+    name: &str,
+    pname: &str,
+    triangles: &mut Vec<[usize; 3]>,
+) -> Result<(), WorldError> {
+    let path = reader.path;
+    let whole = |v: f64, what: &str| -> Result<usize, WorldError> {
+        if v.is_finite() && v >= 0.0 && v.fract() == 0.0 {
+            Ok(v as usize)
+        } else {
+            Err(err(
+                path,
+                format!("element {name}: {what} {v} is not a whole number ≥ 0"),
+            ))
+        }
+    };
+    let n = whole(reader.scalar(ct, name)?, "list length")?;
+    if n > MAX_POLYGON {
         return Err(err(
             path,
-            format!(
-                "a face refers to vertex {} of {}",
-                t.iter().max().unwrap_or(&0),
-                vertices.len()
-            ),
+            format!("element {name}: a list of {n} entries (at most {MAX_POLYGON})"),
         ));
     }
-    if triangles.is_empty() {
-        return Err(err(path, "no faces"));
+    let idx: Vec<usize> = (0..n)
+        .map(|_| {
+            reader
+                .scalar(t, name)
+                .and_then(|v| whole(v, "vertex index"))
+        })
+        .collect::<Result<_, _>>()?;
+    if name == "face" && pname.starts_with("vertex_ind") {
+        for k in 1..n.saturating_sub(1) {
+            triangles.push([idx[0], idx[k], idx[k + 1]]);
+        }
     }
-    Ok((vertices, triangles))
+    Ok(())
 }
 
 /// Most vertices of one PLY face (polygons are fanned into triangles).

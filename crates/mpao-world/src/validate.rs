@@ -6,7 +6,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::articulation::ArticulationType;
+use crate::articulation::{ArticulationType, Axis, HingeOffset};
 use crate::id::check_id;
 use crate::object::{ArticulatedObject, PartShape};
 use crate::scene::Scene;
@@ -150,28 +150,7 @@ fn validate_hinge(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(),
         ));
     }
     if let Some(offset) = &o.hinge_offset {
-        if o.axis.is_some() {
-            return Err(bad(
-                "hinge_offset",
-                "is for axes derived from a face edge; an explicit axis already places the pivot"
-                    .into(),
-            ));
-        }
-        for (name, v) in [
-            ("behind", offset.behind),
-            ("beyond_edge", offset.beyond_edge),
-        ] {
-            if !(v.is_finite() && HINGE_OFFSET_RANGE.contains(&v)) {
-                return Err(bad(
-                    &format!("hinge_offset.{name}"),
-                    format!(
-                        "{v} m is outside {}…{} m",
-                        HINGE_OFFSET_RANGE.start(),
-                        HINGE_OFFSET_RANGE.end()
-                    ),
-                ));
-            }
-        }
+        validate_hinge_offset(o, offset, field, path)?;
     }
     if let Some(axis) = &o.axis {
         finite_vec(&axis.point, || format!("{field}.axis.point"), path)?;
@@ -180,7 +159,55 @@ fn validate_hinge(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(),
     let Some(axis) = o.hinge_axis() else {
         return Ok(());
     };
-    let distance = axis_distance_to_part(o, &axis);
+    validate_hinge_axis(o, &axis, field, path)
+}
+
+/// A hinge offset: only for axes derived from the face edge, each value within
+/// [`HINGE_OFFSET_RANGE`].
+fn validate_hinge_offset(
+    o: &ArticulatedObject,
+    offset: &HingeOffset,
+    field: &str,
+    path: &Path,
+) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    if o.axis.is_some() {
+        return Err(bad(
+            "hinge_offset",
+            "is for axes derived from a face edge; an explicit axis already places the pivot"
+                .into(),
+        ));
+    }
+    for (name, v) in [
+        ("behind", offset.behind),
+        ("beyond_edge", offset.beyond_edge),
+    ] {
+        if !(v.is_finite() && HINGE_OFFSET_RANGE.contains(&v)) {
+            return Err(bad(
+                &format!("hinge_offset.{name}"),
+                format!(
+                    "{v} m is outside {}…{} m",
+                    HINGE_OFFSET_RANGE.start(),
+                    HINGE_OFFSET_RANGE.end()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A hinge's axis: within [`MAX_AXIS_DISTANCE`] of the part's closed box, opening at positive
+/// angles, and within [`MAX_AXIS_TILT_DEG`] of vertical or horizontal as the type says.
+fn validate_hinge_axis(
+    o: &ArticulatedObject,
+    axis: &Axis,
+    field: &str,
+    path: &Path,
+) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    let distance = axis_distance_to_part(o, axis);
     if distance > MAX_AXIS_DISTANCE {
         return Err(bad(
             "axis",
@@ -323,50 +350,8 @@ pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Resul
     let bad =
         |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
     check_id(&o.id).map_err(|r| bad("id", r))?;
-    let f = &o.face;
-    finite_vec(&f.center, || format!("{field}.face.center"), path)?;
-    unit(&f.normal, &format!("{field}.face.normal"), path)?;
-    unit(&f.up, &format!("{field}.face.up"), path)?;
-    if f.normal.dot(&f.up).abs() > 1e-6 {
-        return Err(bad("face.up", "is not perpendicular to face.normal".into()));
-    }
-    for (name, v) in [("width", f.width), ("height", f.height)] {
-        if !v.is_finite() || v <= 0.0 {
-            return Err(bad(
-                &format!("face.{name}"),
-                format!("{v} must be a positive length (a degenerate or inverted rectangle)"),
-            ));
-        }
-        if !(MIN_FACE_SIZE..=MAX_FACE_SIZE).contains(&v) {
-            return Err(bad(
-                &format!("face.{name}"),
-                format!(
-                    "{v} m is not a plausible face size ({MIN_FACE_SIZE}–{MAX_FACE_SIZE} m): lengths are metres"
-                ),
-            ));
-        }
-    }
-    finite_vec(
-        &o.handle.position,
-        || format!("{field}.handle.position"),
-        path,
-    )?;
-    unit(
-        &o.handle.direction,
-        &format!("{field}.handle.direction"),
-        path,
-    )?;
-    let rel = o.handle.position - f.center;
-    let off_plane = rel.dot(&f.normal);
-    let (x, y) = (rel.dot(&f.right()), rel.dot(&f.up));
-    if !(-0.02..=0.2).contains(&off_plane)
-        || x.abs() > f.width / 2.0 + 0.05
-        || y.abs() > f.height / 2.0 + 0.05
-    {
-        return Err(bad("handle.position", format!(
-            "is not on the face (in-plane offset ({x:.3}, {y:.3}) m for a {:.3} × {:.3} m face, {off_plane:.3} m off it)", f.width, f.height
-        )));
-    }
+    validate_face(o, field, path)?;
+    validate_handle(o, field, path)?;
     if !o.category.allows(o.articulation) {
         return Err(bad(
             "articulation",
@@ -395,6 +380,74 @@ pub fn validate_object(o: &ArticulatedObject, field: &str, path: &Path) -> Resul
             ),
         ));
     }
+    validate_part(o, field, path)
+}
+
+/// The face: a finite centre, unit normal and up perpendicular to each other, and sides of a
+/// plausible size.
+fn validate_face(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    let f = &o.face;
+    finite_vec(&f.center, || format!("{field}.face.center"), path)?;
+    unit(&f.normal, &format!("{field}.face.normal"), path)?;
+    unit(&f.up, &format!("{field}.face.up"), path)?;
+    if f.normal.dot(&f.up).abs() > 1e-6 {
+        return Err(bad("face.up", "is not perpendicular to face.normal".into()));
+    }
+    for (name, v) in [("width", f.width), ("height", f.height)] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(bad(
+                &format!("face.{name}"),
+                format!("{v} must be a positive length (a degenerate or inverted rectangle)"),
+            ));
+        }
+        if !(MIN_FACE_SIZE..=MAX_FACE_SIZE).contains(&v) {
+            return Err(bad(
+                &format!("face.{name}"),
+                format!(
+                    "{v} m is not a plausible face size ({MIN_FACE_SIZE}–{MAX_FACE_SIZE} m): lengths are metres"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The handle: a finite position on the face (or just in front of it) and a unit direction.
+fn validate_handle(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
+    let f = &o.face;
+    finite_vec(
+        &o.handle.position,
+        || format!("{field}.handle.position"),
+        path,
+    )?;
+    unit(
+        &o.handle.direction,
+        &format!("{field}.handle.direction"),
+        path,
+    )?;
+    let rel = o.handle.position - f.center;
+    let off_plane = rel.dot(&f.normal);
+    let (x, y) = (rel.dot(&f.right()), rel.dot(&f.up));
+    if !(-0.02..=0.2).contains(&off_plane)
+        || x.abs() > f.width / 2.0 + 0.05
+        || y.abs() > f.height / 2.0 + 0.05
+    {
+        return Err(bad("handle.position", format!(
+            "is not on the face (in-plane offset ({x:.3}, {y:.3}) m for a {:.3} × {:.3} m face, {off_plane:.3} m off it)", f.width, f.height
+        )));
+    }
+    Ok(())
+}
+
+/// The closed part: a positive depth of at most 2 m, and for a prism a convex,
+/// counter-clockwise outline of at least 3 finite vertices.
+fn validate_part(o: &ArticulatedObject, field: &str, path: &Path) -> Result<(), WorldError> {
+    let bad =
+        |sub: &str, reason: String| WorldError::invalid(path, format!("{field}.{sub}"), reason);
     let depth = o.part.depth();
     if !depth.is_finite() || depth <= 0.0 || depth > 2.0 {
         return Err(bad(

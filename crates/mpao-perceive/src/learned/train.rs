@@ -164,27 +164,9 @@ pub fn train_detector(
     }
     let device = training_device();
     device.seed(options.seed);
-    let mut net = materialize(config.init(&device));
-    if let Some(path) = &training.init_weights {
-        net = super::store::load_weights(net, path, true)?;
-    }
-    let optim: ModuleOptimizer = AdamConfig::new().init();
     let (mut net, mut optim, start, mut metrics) =
-        resume(out, &config, options, world_hash, net, optim)?;
-    // A finished run (a rerun after its last checkpoint) renders nothing: it only writes the
-    // detector's files again.
-    let val = if start < options.epochs {
-        report(TrainEvent::Message("rendering the validation views".into()));
-        render_samples(
-            world,
-            Split::Val,
-            view_seed(options.seed, Split::Val),
-            &config,
-            &|| {},
-        )
-    } else {
-        Vec::new()
-    };
+        starting_point(out, training, world_hash, &device)?;
+    let val = validation_samples(world, training, start, report);
     let train_objects = objects_of(world, Split::Train).len();
     let steps = announce(
         report,
@@ -227,31 +209,104 @@ pub fn train_detector(
             val_kind_accuracy: kind_accuracy,
             seconds: t0.elapsed().as_secs_f64(),
         };
-        let line = format!(
-            "epoch {}: train loss {:.4}, validation loss {:.4}, mask IoU {:.3}, kind accuracy {:.1} % ({:.0} s)",
-            m.epoch, m.train_loss, m.val_loss, m.val_mask_iou, 100.0 * m.val_kind_accuracy, m.seconds
-        );
+        let line = epoch_line(&m);
         metrics.push(m);
-        let state = DetectCheckpoint {
-            config,
-            options: options.clone(),
-            world_hash: world_hash.into(),
-            epochs_done: metrics.len(),
-            metrics: metrics.clone(),
-        };
-        write_checkpoint(out, &net, &optim, metrics.len(), &state)?;
+        save_checkpoint(out, &net, &optim, training, world_hash, &metrics)?;
         report(TrainEvent::Message(line));
     }
+    write_detector(out, &net, training, world_hash, &metrics)?;
+    Ok(metrics)
+}
+
+/// The freshly initialised network (with `training`'s starting weights, if any) and optimizer,
+/// or the state of the checkpoint in `out` to resume from: the model, the optimizer, the epochs
+/// done and their figures.
+fn starting_point(
+    out: &Path,
+    training: &DetectTraining,
+    world_hash: &str,
+    device: &Device,
+) -> Result<(DetectNet, ModuleOptimizer, usize, Vec<DetectEpoch>), LearnError> {
+    let (config, options) = (training.config, &training.options);
+    let mut net = materialize(config.init(device));
+    if let Some(path) = &training.init_weights {
+        net = super::store::load_weights(net, path, true)?;
+    }
+    let optim: ModuleOptimizer = AdamConfig::new().init();
+    resume(out, &config, options, world_hash, net, optim)
+}
+
+/// The fixed validation views, or none when the run starting at epoch `start` is already
+/// finished.
+fn validation_samples(
+    world: &World,
+    training: &DetectTraining,
+    start: usize,
+    report: &mut dyn FnMut(TrainEvent<'_>),
+) -> Vec<Sample> {
+    let (config, options) = (training.config, &training.options);
+    // A finished run (a rerun after its last checkpoint) renders nothing: it only writes the
+    // detector's files again.
+    if start < options.epochs {
+        report(TrainEvent::Message("rendering the validation views".into()));
+        render_samples(
+            world,
+            Split::Val,
+            view_seed(options.seed, Split::Val),
+            &config,
+            &|| {},
+        )
+    } else {
+        Vec::new()
+    }
+}
+
+/// The line reporting an epoch's figures.
+fn epoch_line(m: &DetectEpoch) -> String {
+    format!(
+        "epoch {}: train loss {:.4}, validation loss {:.4}, mask IoU {:.3}, kind accuracy {:.1} % ({:.0} s)",
+        m.epoch, m.train_loss, m.val_loss, m.val_mask_iou, 100.0 * m.val_kind_accuracy, m.seconds
+    )
+}
+
+/// Writes the checkpoint after the epochs `metrics` covers: the model, the optimizer and the
+/// run's state.
+fn save_checkpoint(
+    out: &Path,
+    net: &DetectNet,
+    optim: &ModuleOptimizer,
+    training: &DetectTraining,
+    world_hash: &str,
+    metrics: &[DetectEpoch],
+) -> Result<(), LearnError> {
+    let state = DetectCheckpoint {
+        config: training.config,
+        options: training.options.clone(),
+        world_hash: world_hash.into(),
+        epochs_done: metrics.len(),
+        metrics: metrics.to_vec(),
+    };
+    write_checkpoint(out, net, optim, metrics.len(), &state)?;
+    Ok(())
+}
+
+/// Writes the trained detector (weights and description) and its `metrics.csv` into `out`.
+fn write_detector(
+    out: &Path,
+    net: &DetectNet,
+    training: &DetectTraining,
+    world_hash: &str,
+    metrics: &[DetectEpoch],
+) -> Result<(), LearnError> {
     let info = DetectorInfo {
         format: super::store::FORMAT.into(),
-        config,
-        options: options.clone(),
+        config: training.config,
+        options: training.options.clone(),
         world_hash: world_hash.into(),
-        metrics: metrics.clone(),
+        metrics: metrics.to_vec(),
     };
     save_detector(out, &net.valid(), &info)?;
-    write_metrics(out, &metrics)?;
-    Ok(metrics)
+    write_metrics(out, metrics)
 }
 
 /// One pass over `train` (epoch `epoch` of a run of `steps` steps an epoch): mirrored and

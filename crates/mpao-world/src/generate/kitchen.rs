@@ -27,17 +27,7 @@ const TOP_MATERIALS: [&str; 3] = ["stone", "laminate", "wood"];
 
 /// Adds a kitchen occupying `room` to the scene.
 pub fn add_kitchen<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
-    let counter_height = uniform(rng, 0.86, 0.95);
-    let style = KitchenStyle {
-        counter_height,
-        base_depth: uniform(rng, 0.56, 0.64),
-        toe_kick: uniform(rng, 0.08, 0.12),
-        wall_bottom: counter_height + uniform(rng, 0.45, 0.6),
-        wall_height: uniform(rng, 0.6, 0.9),
-        wall_depth: uniform(rng, 0.3, 0.36),
-        carcass: CARCASS_MATERIALS[rng.random_range(0..CARCASS_MATERIALS.len())],
-        top: TOP_MATERIALS[rng.random_range(0..TOP_MATERIALS.len())],
-    };
+    let style = KitchenStyle::draw(rng);
     add_room_shell(b, &room, "paint");
     let layout = match rng.random_range(0..10) {
         0..=2 => "straight",
@@ -53,51 +43,14 @@ pub fn add_kitchen<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
     };
     b.rooms
         .push(room_record(RoomKind::Kitchen, &room, layout_name));
-    // Runs along the back wall (y = max), then the left (x = min) and right (x = max) walls.
-    let back = RunFrame {
-        origin: Vector2::new(room.min.x, room.max.y),
-        along: Vector2::x(),
-        out: -Vector2::y(),
-    };
-    let left = RunFrame {
-        origin: Vector2::new(room.min.x, room.max.y),
-        along: -Vector2::y(),
-        out: Vector2::x(),
-    };
-    let right = RunFrame {
-        origin: Vector2::new(room.max.x, room.max.y),
-        along: -Vector2::y(),
-        out: -Vector2::x(),
-    };
+    let [back, left, right] = wall_frames(&room);
     let depth = style.base_depth;
     let mut features = Features::draw(rng);
     // Where runs meet, the corner is a blind cabinet: the back run's fronts start after it, so no
     // front faces the side of the other run.
     let corner_left = layout != "straight";
     let corner_right = layout == "u_shape";
-    for (at_start, present) in [(true, corner_left), (false, corner_right)] {
-        if present {
-            let s = if at_start {
-                (0.0, depth)
-            } else {
-                (w - depth, w)
-            };
-            b.add_static(
-                ElementKind::Carcass,
-                style.carcass,
-                back.cuboid(s, (0.0, depth), (0.0, style.counter_height - 0.04)),
-            );
-            b.add_static(
-                ElementKind::Counter,
-                style.top,
-                back.cuboid(
-                    s,
-                    (0.0, depth + 0.025),
-                    (style.counter_height - 0.04, style.counter_height),
-                ),
-            );
-        }
-    }
+    add_blind_corners(b, &style, &back, w, corner_left, corner_right);
     let back_span = (
         if corner_left { depth } else { 0.0 },
         if corner_right { w - depth } else { w },
@@ -128,64 +81,151 @@ pub fn add_kitchen<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: RoomBox) {
         );
     }
     if island {
-        let cx = (room.min.x + room.max.x) / 2.0;
-        let cy = room.max.y - depth - uniform(rng, 1.1, 1.4) - depth;
-        let len = uniform(rng, 1.4, (w - 2.6).min(2.6));
-        let frame = RunFrame {
-            origin: Vector2::new(cx + len / 2.0, cy),
-            along: -Vector2::x(),
-            out: Vector2::y(),
-        };
-        add_run(
-            b,
-            rng,
-            &style,
-            &frame,
-            (0.0, len),
-            false,
-            false,
-            &mut features,
-        );
-        // Stools on the far side.
-        let n = rng.random_range(1..=3);
-        for k in 0..n {
-            let sx = cx - len / 2.0 + (k as f64 + 0.5) * len / n as f64;
-            let sy = cy - uniform(rng, 0.35, 0.5);
-            b.add_static(
-                ElementKind::Clutter,
-                "metal",
-                OrientedBox::from_min_max(
-                    nalgebra::Vector3::new(sx - 0.18, sy - 0.18, 0.0),
-                    nalgebra::Vector3::new(sx + 0.18, sy + 0.18, uniform(rng, 0.6, 0.75)),
-                ),
-            );
-        }
+        add_island(b, rng, &style, &room, &mut features);
     } else if w > 3.5 && d > 3.5 && rng.random_bool(0.6) {
-        // A small table in the open floor.
-        let tx = uniform(rng, room.min.x + 1.2, room.max.x - 1.2);
-        let ty = room.min.y + uniform(rng, 0.6, 1.0);
-        b.add_static(
-            ElementKind::Clutter,
-            "wood",
-            OrientedBox::from_min_max(
-                nalgebra::Vector3::new(tx - 0.45, ty - 0.4, 0.0),
-                nalgebra::Vector3::new(tx + 0.45, ty + 0.4, 0.75),
-            ),
-        );
+        add_table(b, rng, &room);
     }
     // A bin near the end of the back run.
     if rng.random_bool(0.5) {
-        let bx = room.max.x - uniform(rng, 0.25, 0.5);
-        let by = room.max.y - depth - uniform(rng, 0.25, 0.4);
+        add_bin(b, rng, &room, depth);
+    }
+}
+
+impl KitchenStyle {
+    /// Draws a kitchen's heights, depths and materials.
+    fn draw<R: Rng>(rng: &mut R) -> Self {
+        let counter_height = uniform(rng, 0.86, 0.95);
+        Self {
+            counter_height,
+            base_depth: uniform(rng, 0.56, 0.64),
+            toe_kick: uniform(rng, 0.08, 0.12),
+            wall_bottom: counter_height + uniform(rng, 0.45, 0.6),
+            wall_height: uniform(rng, 0.6, 0.9),
+            wall_depth: uniform(rng, 0.3, 0.36),
+            carcass: CARCASS_MATERIALS[rng.random_range(0..CARCASS_MATERIALS.len())],
+            top: TOP_MATERIALS[rng.random_range(0..TOP_MATERIALS.len())],
+        }
+    }
+}
+
+/// The frames of runs along the back wall (y = max), the left (x = min) and the right (x = max)
+/// walls.
+fn wall_frames(room: &RoomBox) -> [RunFrame; 3] {
+    let back = RunFrame {
+        origin: Vector2::new(room.min.x, room.max.y),
+        along: Vector2::x(),
+        out: -Vector2::y(),
+    };
+    let left = RunFrame {
+        origin: Vector2::new(room.min.x, room.max.y),
+        along: -Vector2::y(),
+        out: Vector2::x(),
+    };
+    let right = RunFrame {
+        origin: Vector2::new(room.max.x, room.max.y),
+        along: -Vector2::y(),
+        out: -Vector2::x(),
+    };
+    [back, left, right]
+}
+
+/// Adds the blind corner cabinets (carcass and counter) at the back run's start and end where
+/// another run meets it (`corner_left`, `corner_right`; the back wall is `w` long).
+fn add_blind_corners(
+    b: &mut SceneBuilder,
+    style: &KitchenStyle,
+    back: &RunFrame,
+    w: f64,
+    corner_left: bool,
+    corner_right: bool,
+) {
+    let depth = style.base_depth;
+    for (at_start, present) in [(true, corner_left), (false, corner_right)] {
+        if present {
+            let s = if at_start {
+                (0.0, depth)
+            } else {
+                (w - depth, w)
+            };
+            b.add_static(
+                ElementKind::Carcass,
+                style.carcass,
+                back.cuboid(s, (0.0, depth), (0.0, style.counter_height - 0.04)),
+            );
+            b.add_static(
+                ElementKind::Counter,
+                style.top,
+                back.cuboid(
+                    s,
+                    (0.0, depth + 0.025),
+                    (style.counter_height - 0.04, style.counter_height),
+                ),
+            );
+        }
+    }
+}
+
+/// Adds an island run in front of the back run, with one to three stools on its far side.
+fn add_island<R: Rng>(
+    b: &mut SceneBuilder,
+    rng: &mut R,
+    style: &KitchenStyle,
+    room: &RoomBox,
+    features: &mut Features,
+) {
+    let w = room.max.x - room.min.x;
+    let depth = style.base_depth;
+    let cx = (room.min.x + room.max.x) / 2.0;
+    let cy = room.max.y - depth - uniform(rng, 1.1, 1.4) - depth;
+    let len = uniform(rng, 1.4, (w - 2.6).min(2.6));
+    let frame = RunFrame {
+        origin: Vector2::new(cx + len / 2.0, cy),
+        along: -Vector2::x(),
+        out: Vector2::y(),
+    };
+    add_run(b, rng, style, &frame, (0.0, len), false, false, features);
+    // Stools on the far side.
+    let n = rng.random_range(1..=3);
+    for k in 0..n {
+        let sx = cx - len / 2.0 + (k as f64 + 0.5) * len / n as f64;
+        let sy = cy - uniform(rng, 0.35, 0.5);
         b.add_static(
             ElementKind::Clutter,
             "metal",
             OrientedBox::from_min_max(
-                nalgebra::Vector3::new(bx - 0.15, by - 0.15, 0.0),
-                nalgebra::Vector3::new(bx + 0.15, by + 0.15, uniform(rng, 0.45, 0.7)),
+                nalgebra::Vector3::new(sx - 0.18, sy - 0.18, 0.0),
+                nalgebra::Vector3::new(sx + 0.18, sy + 0.18, uniform(rng, 0.6, 0.75)),
             ),
         );
     }
+}
+
+/// Adds a small table in the open floor, near the wall opposite the back run (y = min).
+fn add_table<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: &RoomBox) {
+    let tx = uniform(rng, room.min.x + 1.2, room.max.x - 1.2);
+    let ty = room.min.y + uniform(rng, 0.6, 1.0);
+    b.add_static(
+        ElementKind::Clutter,
+        "wood",
+        OrientedBox::from_min_max(
+            nalgebra::Vector3::new(tx - 0.45, ty - 0.4, 0.0),
+            nalgebra::Vector3::new(tx + 0.45, ty + 0.4, 0.75),
+        ),
+    );
+}
+
+/// Adds a bin in front of the end of the back run (base cabinets `depth` deep).
+fn add_bin<R: Rng>(b: &mut SceneBuilder, rng: &mut R, room: &RoomBox, depth: f64) {
+    let bx = room.max.x - uniform(rng, 0.25, 0.5);
+    let by = room.max.y - depth - uniform(rng, 0.25, 0.4);
+    b.add_static(
+        ElementKind::Clutter,
+        "metal",
+        OrientedBox::from_min_max(
+            nalgebra::Vector3::new(bx - 0.15, by - 0.15, 0.0),
+            nalgebra::Vector3::new(bx + 0.15, by + 0.15, uniform(rng, 0.45, 0.7)),
+        ),
+    );
 }
 
 /// Which one-off appliances this kitchen still has to place.
