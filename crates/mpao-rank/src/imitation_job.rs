@@ -63,7 +63,15 @@ pub fn train_imitation_run(
         rendered,
     )?;
     let val = build_imitation_samples(
-        world, labels, Split::Val, 1, seed, &config, decoder, substeps, rendered,
+        world,
+        labels,
+        Split::Val,
+        1,
+        seed,
+        &config,
+        decoder,
+        substeps,
+        rendered,
     )?;
     report(JobEvent::ImitationSamples {
         train: train_set.len(),
