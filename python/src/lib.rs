@@ -116,12 +116,6 @@ pub(crate) fn parse_base_motion(
 /// The robot of a `robot` argument: a robot directory from `mpao robot import` (checked as
 /// `--robot` is), or the built-in Panda for `None`.
 pub(crate) fn load_robot(path: Option<&std::path::Path>) -> pyo3::PyResult<mpao_check::Robot> {
-    let Some(dir) = path else {
-        return mpao_check::Robot::panda().map_err(|e| RobotError::new_err(chain(&e)));
-    };
-    let robot = mpao_check::Robot::load(dir)
-        .map_err(|e| RobotError::new_err(format!("robot {}: {}", dir.display(), chain(&e))))?;
-    mpao_search::search::check_plan_reach(&robot)
-        .map_err(|e| RobotError::new_err(format!("robot {}: {e}", dir.display())))?;
-    Ok(robot)
+    mpao_rank::run_setup::planning_robot(path)
+        .map_err(|e| RobotError::new_err(format!("robot {}", chain(&e))))
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 use mpao_robot::{panda, SerialChain};
 
@@ -99,22 +99,8 @@ pub struct RobotDirArg {
 }
 
 impl RobotDirArg {
-    /// The robot these arguments name.
+    /// The robot these arguments name (`mpao_rank::run_setup::planning_robot`).
     pub fn load(&self) -> Result<mpao_check::Robot> {
-        match &self.robot {
-            None => Ok(mpao_check::Robot::panda()?),
-            Some(dir) if !dir.is_dir() => bail!(
-                "--robot {}: expected a robot directory (with robot.json and robot.urdf); make one from a URDF with `mpao robot import --urdf {} --tip LINK --out DIR`",
-                dir.display(),
-                dir.display()
-            ),
-            Some(dir) => {
-                let robot = mpao_check::Robot::load(dir)
-                    .with_context(|| format!("--robot {}", dir.display()))?;
-                mpao_search::search::check_plan_reach(&robot)
-                    .map_err(|e| anyhow::anyhow!("--robot {}: {e}", dir.display()))?;
-                Ok(robot)
-            }
-        }
+        mpao_rank::run_setup::planning_robot(self.robot.as_deref()).context("--robot")
     }
 }

@@ -2,6 +2,8 @@
 //! with every check on the way: the CLI, Python and the demo call these and print what they
 //! return.
 //!
+//! - [`planning_robot`]: the robot a run plans for, the built-in Panda or a robot directory whose
+//!   reach fits the scenes;
 //! - [`world_theta`]: a world's Θ for a robot, chosen (and saved) first when the world has none;
 //! - [`model_theta`]: the Θ a model ranks, refused when the model is of another robot;
 //! - [`base_motion_for`]: the decoder's base motion, the model's when there is one.
@@ -21,9 +23,35 @@ use mpao_world::{Split, World};
 use crate::model_dir::ModelDir;
 use crate::RankError;
 
-/// Why a run's Θ, model or decoder cannot be settled.
+/// Why a run's robot, Θ, model or decoder cannot be settled.
 #[derive(Debug, thiserror::Error)]
 pub enum SetupError {
+    /// The built-in Panda cannot be built.
+    #[error("the built-in Panda")]
+    Builtin(#[from] mpao_check::CheckError),
+    /// The robot path is not a directory.
+    #[error("{}: expected a robot directory (with robot.json and robot.urdf); make one from a URDF with `mpao robot import --urdf {} --tip LINK --out DIR`", dir.display(), dir.display())]
+    NotARobotDirectory {
+        /// The path given.
+        dir: PathBuf,
+    },
+    /// The robot directory cannot be read.
+    #[error("{}", dir.display())]
+    Robot {
+        /// The robot directory.
+        dir: PathBuf,
+        /// Why.
+        #[source]
+        source: mpao_check::robot::RobotFileError,
+    },
+    /// The robot reaches farther than the scenes keep around a part.
+    #[error("{}: {reason}", dir.display())]
+    Reach {
+        /// The robot directory.
+        dir: PathBuf,
+        /// The measurement.
+        reason: String,
+    },
     /// A Θ file could not be read or is of another robot.
     #[error(transparent)]
     Theta(#[from] DatasetError),
@@ -64,6 +92,28 @@ pub enum SetupError {
         /// What its labels used.
         trained: &'static str,
     },
+}
+
+/// The robot a run plans for: the built-in Panda, or the robot directory `dir` (from `mpao robot
+/// import`), refused when it cannot be read or reaches farther than the scenes keep around a part.
+pub fn planning_robot(dir: Option<&Path>) -> Result<Robot, SetupError> {
+    let Some(dir) = dir else {
+        return Ok(Robot::panda()?);
+    };
+    if !dir.is_dir() {
+        return Err(SetupError::NotARobotDirectory {
+            dir: dir.to_path_buf(),
+        });
+    }
+    let robot = Robot::load(dir).map_err(|source| SetupError::Robot {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    mpao_search::search::check_plan_reach(&robot).map_err(|reason| SetupError::Reach {
+        dir: dir.to_path_buf(),
+        reason,
+    })?;
+    Ok(robot)
 }
 
 /// A Θ and what the caller should be told about how it was found.
@@ -231,5 +281,32 @@ pub fn base_motion_for(
             trained: trained.as_str(),
         }),
         _ => Ok(trained),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_planning_robot_is_the_panda_by_default_and_a_file_is_refused_naming_it() {
+        let panda = planning_robot(None).unwrap();
+        assert!(panda.is_builtin_panda());
+        let file =
+            std::env::temp_dir().join(format!("mpao-not-a-robot-{}.urdf", std::process::id()));
+        std::fs::write(&file, "<robot/>").unwrap();
+        let e = planning_robot(Some(&file)).unwrap_err();
+        let text = e.to_string();
+        assert!(matches!(e, SetupError::NotARobotDirectory { .. }), "{text}");
+        assert!(
+            text.contains(&file.display().to_string()) && text.contains("mpao robot import"),
+            "{text}"
+        );
+        let _ = std::fs::remove_file(&file);
+        let empty = std::env::temp_dir().join(format!("mpao-empty-robot-{}", std::process::id()));
+        std::fs::create_dir_all(&empty).unwrap();
+        let e = planning_robot(Some(&empty)).unwrap_err();
+        assert!(matches!(e, SetupError::Robot { .. }), "{e}");
+        let _ = std::fs::remove_dir_all(&empty);
     }
 }
