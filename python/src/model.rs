@@ -9,7 +9,6 @@ use mpao_query::{
     plan_frame, run_query, run_query_on_view, FrameSettings, QueryRun, QuerySettings,
 };
 use mpao_rank::input::InputImage;
-use mpao_rank::model_dir::ModelDir;
 use mpao_rank::ranker::Ranker;
 use mpao_render::camera::Camera;
 use mpao_render::view_files::{
@@ -39,10 +38,6 @@ pub struct Model {
     source: (Option<PathBuf>, Option<PathBuf>, Option<String>),
     /// The model directory's content hash when it was loaded.
     hash: String,
-}
-
-fn model_error(e: mpao_rank::RankError) -> PyErr {
-    ModelError::new_err(chain(&e))
 }
 
 impl Model {
@@ -153,34 +148,17 @@ impl Model {
             .as_deref()
             .map(|m| crate::parse_base_motion(m, "base_motion"))
             .transpose()?;
-        let dir = ModelDir::or_shipped_for(path.as_deref(), asked);
-        mpao_rank::run_setup::base_motion_for(asked, Some(&dir))
-            .map_err(|e| ModelError::new_err(chain(&e)))?;
-        let trained_for = dir.robot().map_err(model_error)?;
-        if trained_for != robot.recorded_identity() {
-            let name = |r: Option<mpao_check::RobotIdentity>| {
-                r.map_or("the built-in Panda".to_string(), |r| r.to_string())
-            };
-            return Err(ModelError::new_err(format!(
-                "{} ranks Θ for {}, but the robot asked for is {} (robot=)",
-                dir.describe(),
-                name(trained_for),
-                name(robot.recorded_identity())
-            )));
-        }
-        let dof = robot.chain.dof();
-        let (ranker, theta, hash) = py
-            .detach(|| -> Result<_, mpao_rank::RankError> {
-                let ranker = Ranker::open(&dir)?;
-                Ok((ranker, dir.theta(dof)?, dir.content_hash()?))
+        let (model, hash) = py
+            .detach(|| -> Result<_, String> {
+                let model = mpao_rank::run_setup::query_model(path.as_deref(), asked, None, &robot)
+                    .map_err(|e| chain(&e))?;
+                let hash = model.dir.content_hash().map_err(|e| chain(&e))?;
+                Ok((model, hash))
             })
-            .map_err(model_error)?;
-        let theta = theta.ok_or_else(|| {
-            ModelError::new_err(format!(
-                "{}: the model records no Θ (retrain it)",
-                dir.describe()
-            ))
-        })?;
+            .map_err(ModelError::new_err)?;
+        let mpao_rank::run_setup::QueryModel {
+            dir, ranker, theta, ..
+        } = model;
         Ok(Self {
             ranker: Mutex::new(ranker),
             theta,

@@ -6,7 +6,8 @@
 //!   reach fits the scenes;
 //! - [`world_theta`]: a world's Θ for a robot, chosen (and saved) first when the world has none;
 //! - [`model_theta`]: the Θ a model ranks, refused when the model is of another robot;
-//! - [`base_motion_for`]: the decoder's base motion, the model's when there is one.
+//! - [`base_motion_for`]: the decoder's base motion, the model's when there is one;
+//! - [`query_model`]: all of the model's side at once — directory, network, Θ, base motion.
 //!
 //! Warnings (a world's Θ that the model does not rank, a model from before models carried Θ)
 //! come back as notes for the caller to show; errors name both sides of a mismatch.
@@ -65,7 +66,7 @@ pub enum SetupError {
         dir: PathBuf,
     },
     /// The model ranks Θ for another robot.
-    #[error("{model} ranks Θ for {trained_for}, but the robot asked for is {asked} (--robot): train a model on labels made with that robot")]
+    #[error("{model} ranks Θ for {trained_for}, but the robot asked for is {asked}: train a model on labels made with that robot")]
     RobotMismatch {
         /// The model, described.
         model: String,
@@ -282,6 +283,43 @@ pub fn base_motion_for(
         }),
         _ => Ok(trained),
     }
+}
+
+/// The model a query ranks with, settled: its directory, network, Θ and decoder.
+pub struct QueryModel {
+    /// The model directory (given, or shipped).
+    pub dir: ModelDir,
+    /// Its network.
+    pub ranker: crate::ranker::Ranker,
+    /// The Θ it ranks ([`model_theta`]).
+    pub theta: ThetaSet,
+    /// The base motion its labels were made with, which the query decodes with.
+    pub base_motion: BaseMotion,
+    /// What the caller should be told about how Θ was found.
+    pub notes: Vec<String>,
+}
+
+/// The model at `path` (the shipped model of `base_motion` when `None`) for `robot`: refused when
+/// its labels' base motion is not `base_motion` (when given) or it ranks Θ for another robot; its
+/// Θ the one [`model_theta`] gives with `world_dir`.
+pub fn query_model(
+    path: Option<&Path>,
+    base_motion: Option<BaseMotion>,
+    world_dir: Option<&Path>,
+    robot: &Robot,
+) -> Result<QueryModel, SetupError> {
+    let dir = ModelDir::or_shipped_for(path, base_motion);
+    let base_motion = base_motion_for(base_motion, Some(&dir))?;
+    // The network first: a directory without one is named by its missing file.
+    let ranker = crate::ranker::Ranker::open(&dir)?;
+    let choice = model_theta(world_dir, &dir, robot)?;
+    Ok(QueryModel {
+        dir,
+        ranker,
+        theta: choice.theta,
+        base_motion,
+        notes: choice.notes,
+    })
 }
 
 #[cfg(test)]

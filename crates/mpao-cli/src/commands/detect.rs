@@ -219,11 +219,9 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
     let planner = if a.no_plans {
         None
     } else {
-        let dir = mpao_rank::model_dir::ModelDir::or_shipped(a.model.as_deref());
-        super::model_base_motion(None, Some(&dir))?;
-        let ranker = mpao_rank::ranker::Ranker::open(&dir)?;
         let panda = mpao_check::Robot::panda()?;
-        Some((super::model_theta(Some(&a.world), &dir, &panda)?, ranker))
+        let model = super::query_model(&a.model, None, Some(&a.world), &panda)?;
+        Some((model.theta, model.ranker))
     };
     let pb = bar(n as u64, "detecting");
     let start = std::time::Instant::now();

@@ -109,17 +109,6 @@ impl BaseMotionArg {
     }
 }
 
-/// The base motion a command with a model decodes with (`mpao_rank::run_setup::base_motion_for`).
-pub(crate) fn model_base_motion(
-    flag: Option<BaseMotionArg>,
-    model: Option<&mpao_rank::model_dir::ModelDir>,
-) -> anyhow::Result<mpao_decode::whole_body::BaseMotion> {
-    Ok(mpao_rank::run_setup::base_motion_for(
-        flag.map(BaseMotionArg::motion),
-        model,
-    )?)
-}
-
 /// The split `--split` names and the world in `dir`, each refused with the flag or the directory.
 pub(crate) fn split_and_world(
     split: &str,
@@ -156,15 +145,18 @@ pub(crate) fn world_theta(
     Ok(choice.theta)
 }
 
-/// The Θ `model` ranks for `robot` (`mpao_rank::run_setup::model_theta`), its notes printed.
-pub(crate) fn model_theta(
+/// The model `--model` and `--base-motion` name for `robot` (`mpao_rank::run_setup::query_model`),
+/// its notes printed.
+pub(crate) fn query_model(
+    model: &Option<std::path::PathBuf>,
+    base_motion: Option<BaseMotionArg>,
     world_dir: Option<&std::path::Path>,
-    model: &mpao_rank::model_dir::ModelDir,
     robot: &mpao_check::Robot,
-) -> anyhow::Result<mpao_search::theta::ThetaSet> {
-    let choice = mpao_rank::run_setup::model_theta(world_dir, model, robot)?;
-    print_notes(&choice.notes);
-    Ok(choice.theta)
+) -> anyhow::Result<mpao_rank::run_setup::QueryModel> {
+    let motion = base_motion.map(BaseMotionArg::motion);
+    let model = mpao_rank::run_setup::query_model(model.as_deref(), motion, world_dir, robot)?;
+    print_notes(&model.notes);
+    Ok(model)
 }
 
 /// The whole-body chain of `robot`, when `motion` asks for one.

@@ -8,8 +8,6 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use mpao_query::query::{run_query, QueryRun, QuerySettings};
 use mpao_query::{plan_frame, FrameSettings, PlanCore, QueryError};
-use mpao_rank::model_dir::ModelDir;
-use mpao_rank::ranker::Ranker;
 use mpao_render::view_files::read_frame;
 use mpao_view::pictures::{write_query_pictures as write_query_pictures_into, QueryPictures};
 use mpao_world::io::load_world;
@@ -115,14 +113,8 @@ pub fn run(args: PlanArgs) -> Result<()> {
     };
     let world = load_world(world_dir)
         .with_context(|| format!("loading the world in {}", world_dir.display()))?;
-    let model_dir = ModelDir::or_shipped_for(
-        args.model.as_deref(),
-        args.base_motion.map(super::BaseMotionArg::motion),
-    );
-    super::model_base_motion(args.base_motion, Some(&model_dir))?;
-    let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
-    let theta = super::model_theta(Some(world_dir), &model_dir, &robot)?;
+    let model = super::query_model(&args.model, args.base_motion, Some(world_dir), &robot)?;
     let detector = args
         .detect
         .as_deref()
@@ -131,8 +123,8 @@ pub fn run(args: PlanArgs) -> Result<()> {
         .context("--detect")?;
     let run = run_query(
         &world,
-        &theta,
-        &ranker,
+        &model.theta,
+        &model.ranker,
         object,
         QuerySettings {
             view: args.view,
@@ -183,14 +175,8 @@ fn run_frame(args: &PlanArgs) -> Result<()> {
              --detect DET|geometric (optionally --pixel U,V)"
         );
     };
-    let model_dir = ModelDir::or_shipped_for(
-        args.model.as_deref(),
-        args.base_motion.map(super::BaseMotionArg::motion),
-    );
-    super::model_base_motion(args.base_motion, Some(&model_dir))?;
-    let ranker = Ranker::open(&model_dir)?;
     let robot = args.robot.load()?;
-    let theta = super::model_theta(None, &model_dir, &robot)?;
+    let model = super::query_model(&args.model, args.base_motion, None, &robot)?;
     let detector = super::detect::open_detector(detect).context("--detect")?;
     let pixel = args
         .pixel
@@ -202,8 +188,8 @@ fn run_frame(args: &PlanArgs) -> Result<()> {
     let mut run = plan_frame(
         &files,
         pixel,
-        &theta,
-        &ranker,
+        &model.theta,
+        &model.ranker,
         FrameSettings {
             detector: &detector,
             robot: &robot,
