@@ -119,3 +119,15 @@ mod tests {
         );
     }
 }
+
+/// Writes Fig. 6 with detected beside known waypoints into `dir`: `fig6_detected.csv` with every
+/// curve and one chart per type (`fig6_detected_TYPE.png`).
+pub fn write_detected_fig6(dir: &Path, curves: &[WaypointCurve]) -> Result<(), crate::ReportError> {
+    std::fs::create_dir_all(dir).map_err(|e| mpao_world::WorldError::io(dir, e))?;
+    mpao_world::io::write_atomic(
+        &dir.join("fig6_detected.csv"),
+        curves_csv(curves).as_bytes(),
+    )?;
+    plot_curves(curves, dir)?;
+    Ok(())
+}

@@ -237,7 +237,9 @@ fn eval(a: &DetectEvalArgs) -> Result<()> {
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(dir) = &a.out {
-        write_curves(dir, &report.curves)?;
+        mpao_eval::detection_report::write_detected_fig6(dir, &report.curves)
+            .with_context(|| format!("--out {}", dir.display()))?;
+        eprintln!("wrote Fig. 6 with detected waypoints to {}", dir.display());
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -300,20 +302,5 @@ fn train(a: &DetectTrainArgs) -> Result<()> {
             start.elapsed().as_secs_f64()
         );
     }
-    Ok(())
-}
-
-/// Fig. 6 with detected beside known waypoints: the CSV of every curve and one chart per type.
-fn write_curves(
-    dir: &std::path::Path,
-    curves: &[mpao_eval::detection::WaypointCurve],
-) -> Result<()> {
-    use mpao_eval::detection_report::{curves_csv, plot_curves};
-    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
-    let path = dir.join("fig6_detected.csv");
-    std::fs::write(&path, curves_csv(curves))
-        .with_context(|| format!("writing {}", path.display()))?;
-    plot_curves(curves, dir).with_context(|| format!("writing Fig. 6 into {}", dir.display()))?;
-    eprintln!("wrote Fig. 6 with detected waypoints to {}", dir.display());
     Ok(())
 }
