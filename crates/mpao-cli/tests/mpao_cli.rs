@@ -14,12 +14,23 @@ fn workdir() -> PathBuf {
     d
 }
 
+/// The `small` world (seed 0) and its labels, made once per test binary and only read after.
+fn labelled_small_world() -> &'static (PathBuf, PathBuf) {
+    static LABELLED: std::sync::OnceLock<(PathBuf, PathBuf)> = std::sync::OnceLock::new();
+    LABELLED.get_or_init(|| {
+        let d = common::temp("labelled");
+        let (world, labels) = (d.join("w"), d.join("l"));
+        small_world("0", &world);
+        ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
+        (world, labels)
+    })
+}
+
 #[test]
 fn label_train_plan_eval_on_the_small_world() {
     let d = workdir();
-    let (world, labels, model, report) = (d.join("w"), d.join("l"), d.join("m"), d.join("r"));
-    small_world("0", &world);
-    ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
+    let (world, labels) = labelled_small_world().clone();
+    let (model, report) = (d.join("m"), d.join("r"));
     // The manifest records the world, so --world is optional for training.
     let train = |epochs: &str| {
         mpao(&[
@@ -407,9 +418,8 @@ fn crosscheck_problems_export_and_both_planner_variants_solve_them() {
 #[test]
 fn the_imitation_baseline_trains_and_ranks_in_eval() {
     let d = common::temp("imitation");
-    let (world, labels, model, report) = (d.join("w"), d.join("l"), d.join("m"), d.join("r"));
-    small_world("0", &world);
-    ok(&mpao(&["label", "--world", s(&world), "--out", s(&labels)]));
+    let (world, labels) = labelled_small_world().clone();
+    let (model, report) = (d.join("m"), d.join("r"));
     let metrics: serde_json::Value = serde_json::from_str(&ok(&mpao(&[
         "train",
         "--kind",
