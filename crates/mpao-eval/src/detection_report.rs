@@ -99,6 +99,18 @@ pub fn plot_curves(curves: &[WaypointCurve], dir: &Path) -> Result<Vec<PathBuf>,
     Ok(written)
 }
 
+/// Writes Fig. 6 with detected beside known waypoints into `dir`: `fig6_detected.csv` with every
+/// curve and one chart per type (`fig6_detected_TYPE.png`).
+pub fn write_detected_fig6(dir: &Path, curves: &[WaypointCurve]) -> Result<(), crate::ReportError> {
+    std::fs::create_dir_all(dir).map_err(|e| mpao_world::WorldError::io(dir, e))?;
+    mpao_world::io::write_atomic(
+        &dir.join("fig6_detected.csv"),
+        curves_csv(curves).as_bytes(),
+    )?;
+    plot_curves(curves, dir)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,16 +130,4 @@ mod tests {
              prismatic,known,1,20.000\nprismatic,known,2,40.000\n"
         );
     }
-}
-
-/// Writes Fig. 6 with detected beside known waypoints into `dir`: `fig6_detected.csv` with every
-/// curve and one chart per type (`fig6_detected_TYPE.png`).
-pub fn write_detected_fig6(dir: &Path, curves: &[WaypointCurve]) -> Result<(), crate::ReportError> {
-    std::fs::create_dir_all(dir).map_err(|e| mpao_world::WorldError::io(dir, e))?;
-    mpao_world::io::write_atomic(
-        &dir.join("fig6_detected.csv"),
-        curves_csv(curves).as_bytes(),
-    )?;
-    plot_curves(curves, dir)?;
-    Ok(())
 }
