@@ -113,6 +113,19 @@ impl ArchArg {
     }
 }
 
+impl TrainArgs {
+    /// The training loop's options these flags set (epochs, batch size, learning rate, seed).
+    fn loop_options(&self) -> TrainOptions {
+        TrainOptions {
+            epochs: self.epochs,
+            batch_size: self.batch_size,
+            learning_rate: self.learning_rate,
+            seed: self.seed,
+            ..TrainOptions::default()
+        }
+    }
+}
+
 /// Runs `mpao train`.
 pub fn run(args: TrainArgs) -> Result<()> {
     // The flags' bounds (`mpao_rank::options::limits`) are checked as they are parsed.
@@ -154,12 +167,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let settings = RankingSettings {
         config,
         options: TrainOptions {
-            epochs: args.epochs,
-            batch_size: args.batch_size,
-            learning_rate: args.learning_rate,
-            seed: args.seed,
             listwise_weight: args.listwise_weight,
-            ..TrainOptions::default()
+            ..args.loop_options()
         },
         views: args.views,
         init_weights: args.init_weights.clone(),
@@ -238,13 +247,7 @@ fn train_imitation_cli(
     let pb = bar(n as u64, "views and ground-truth plans");
     let settings = ImitationSettings {
         config,
-        options: TrainOptions {
-            epochs: args.epochs,
-            batch_size: args.batch_size,
-            learning_rate: args.learning_rate,
-            seed: args.seed,
-            ..TrainOptions::default()
-        },
+        options: args.loop_options(),
         views: args.views,
     };
     let mut bar_now: Option<indicatif::ProgressBar> = None;
